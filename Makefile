@@ -1,0 +1,134 @@
+# softdisk — one GNU Makefile, objects in $(BUILD).
+#
+# The determinism and warning flags are fixed; EXTRA_CFLAGS can add flags
+# but not remove them. WERROR=-Werror turns warnings into errors (CI).
+
+BUILD ?= build
+WERROR ?=
+EXTRA_CFLAGS ?=
+EXTRA_LDFLAGS ?=
+PYTHON ?= python3
+
+DETERMINISM := -std=c99 -ffp-contract=off
+WARNINGS := -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
+            -Wmissing-prototypes -Wdouble-promotion
+override CFLAGS := $(DETERMINISM) -O2 -g $(WARNINGS) $(WERROR) $(EXTRA_CFLAGS)
+override CPPFLAGS := -Iinclude -D_POSIX_C_SOURCE=200809L
+LDLIBS := -lgsl -lgslcblas -lm
+
+DEB_PACKAGES := libgsl-dev libcmocka-dev
+
+MODULES := error accum box potential state rng cells force observe fire \
+           packing io
+LIB := $(BUILD)/libsoftdisk.a
+TLIB := $(BUILD)/test/libsoftdisk.a
+BIN := $(BUILD)/softdisk
+OBJS := $(MODULES:%=$(BUILD)/%.o)
+TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
+
+TESTS := testlib error accum box potential state rng cells force observe \
+         fire packing io golden cli
+TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
+
+# Modules of the simulation path: they may call no transcendental libm
+# function (SPEC §6), only + - * / and sqrt.
+LIBM_CLEAN := box cells potential force
+LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
+                  expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
+                  lgamma
+
+.PHONY: all deps check check-names check-libm check-asan check-valgrind \
+        golden docs clean validate-jamming format format-check lint
+
+all: $(BIN) $(LIB)
+
+deps:
+	@scripts/ensure-deps.sh $(DEB_PACKAGES)
+
+$(BUILD)/%.o: src/%.c $(wildcard include/softdisk/*.h) | deps
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/test/%.o: src/%.c $(wildcard include/softdisk/*.h) | deps
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) -DUNIT_TESTING $(CFLAGS) -c $< -o $@
+
+$(LIB): $(OBJS)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(TLIB): $(TOBJS)
+	rm -f $@
+	$(AR) rcs $@ $^
+
+$(BIN): src/main.c $(LIB)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
+
+$(BUILD)/test/testlib.o: tests/testlib.c tests/testlib.h | deps
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) -Itests -DUNIT_TESTING $(CFLAGS) -c $< -o $@
+
+$(BUILD)/test/test_%: tests/test_%.c $(BUILD)/test/testlib.o $(TLIB) \
+                      tests/testlib.h
+	$(CC) $(CPPFLAGS) -Itests -DUNIT_TESTING $(CFLAGS) $< \
+	    $(BUILD)/test/testlib.o $(TLIB) -o $@ $(EXTRA_LDFLAGS) -lcmocka \
+	    $(LDLIBS)
+
+# The whole suite: every test program, the symbol and libm checks; ends
+# with one line "N passed, N failed".
+check: $(BIN) $(TESTBINS)
+	@SOFTDISK_BIN=$(BIN) BUILD=$(BUILD) sh tests/run.sh $(TESTBINS) \
+	    -- "check-names:$(MAKE) -s --no-print-directory check-names" \
+	       "check-libm:$(MAKE) -s --no-print-directory check-libm"
+
+# Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule).
+check-names: $(OBJS)
+	@bad=0; for m in $(MODULES); do \
+	    for s in $$(nm -g --defined-only $(BUILD)/$$m.o | awk '{print $$3}'); do \
+	        case $$s in sd_$${m}_*) ;; *) echo "check-names: $$m.o exports $$s"; bad=1 ;; esac; \
+	    done; \
+	done; test $$bad = 0 && echo "check-names: every symbol has its module's prefix"
+
+# The simulation path calls no transcendental libm function.
+check-libm: $(OBJS)
+	@bad=0; for m in $(LIBM_CLEAN); do \
+	    for s in $$(nm -u $(BUILD)/$$m.o | awk '{print $$2}'); do \
+	        for f in $(LIBM_FORBIDDEN); do \
+	            case $$s in $$f|$$f@*|$${f}f|$${f}l) echo "check-libm: $$m.o calls $$s"; bad=1 ;; esac; \
+	        done; \
+	    done; \
+	done; test $$bad = 0 && echo "check-libm: $(LIBM_CLEAN) call no transcendental function"
+
+# The suite under AddressSanitizer and UndefinedBehaviorSanitizer.
+SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+check-asan:
+	$(MAKE) check BUILD=$(BUILD)/asan EXTRA_CFLAGS="$(EXTRA_CFLAGS) $(SAN)" \
+	    EXTRA_LDFLAGS="$(SAN)"
+
+# A short run of each command under valgrind memcheck.
+check-valgrind: $(BIN)
+	@scripts/ensure-deps.sh valgrind
+	sh tests/valgrind.sh $(BIN)
+
+# Regenerate the regression goldens into $(BUILD)/golden-new and show the
+# difference; never overwrites golden/.
+golden: $(BIN)
+	sh golden/make-golden.sh $(BIN) $(BUILD)/golden-new
+
+# p0 and z against phi, fit of phi_J (docs/validation.md); not in check.
+validate-jamming: $(BIN)
+	@scripts/ensure-deps.sh gnuplot-nox
+	$(PYTHON) scripts/validate_jamming.py --bin $(BIN) --out docs
+
+format:
+	clang-format -i src/*.c include/softdisk/*.h tests/*.c tests/*.h
+
+format-check:
+	clang-format --dry-run --Werror src/*.c include/softdisk/*.h tests/*.c tests/*.h
+
+lint:
+	cppcheck --quiet --enable=warning,performance,portability --std=c99 \
+	    -Iinclude --error-exitcode=1 src tests
+
+clean:
+	rm -rf $(BUILD)

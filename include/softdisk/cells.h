@@ -1,0 +1,100 @@
+/**
+ * @file cells.h
+ * Neighbour search (SPEC §4): pair lists from an O(N) cell list, a Verlet
+ * list with a skin and a rebuild criterion safe under Lees–Edwards shear,
+ * and the O(N^2) brute-force oracle.
+ *
+ * A pair list holds every pair (i < j) whose minimum-image distance is below
+ * d_ij + skin. Forces are computed from positions, never from cell shifts, so
+ * every list with the same contacts gives the same force bits.
+ */
+#ifndef SOFTDISK_CELLS_H
+#define SOFTDISK_CELLS_H
+
+#include "softdisk/error.h"
+#include "softdisk/state.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/** A list of pairs i < j. */
+struct sd_pairs {
+    size_t n;     /**< number of pairs */
+    size_t cap;   /**< capacity of i and j */
+    uint32_t *i;  /**< first disk, i[k] < j[k] */
+    uint32_t *j;  /**< second disk */
+};
+
+/** Cell list and Verlet list workspace. */
+struct sd_cells {
+    size_t N;          /**< number of disks */
+    double skin;       /**< Verlet skin, r0 units */
+    double rc;         /**< cell cut-off d_max + skin, r0 */
+    double L;          /**< box side the cells were sized for, r0 */
+    size_t nx;         /**< cells along x */
+    size_t ny;         /**< cells along y */
+    size_t *start;     /**< nx*ny+1 offsets into order */
+    uint32_t *order;   /**< disks sorted by cell, ascending index within a cell */
+    uint32_t *cell;    /**< cell of each disk */
+    struct sd_pairs pairs; /**< the Verlet list */
+    double *x0;        /**< x at the last rebuild, r0 */
+    double *y0;        /**< y at the last rebuild, r0 */
+    double offset0;    /**< Lees–Edwards offset at the last rebuild, r0 */
+    uint64_t rebuilds; /**< number of rebuilds so far */
+};
+
+/** Initialise an empty pair list. */
+void sd_cells_pairs_init(struct sd_pairs *p);
+
+/** Free the storage of a pair list (not the struct). */
+void sd_cells_pairs_free(struct sd_pairs *p);
+
+/**
+ * Allocate a cell workspace for the disks of @p s with Verlet skin @p skin.
+ * The box must be at least 2 (d_max + skin) wide (SPEC §4).
+ * @return NULL with err set (SD_EBOX, SD_EINVAL, SD_ENOMEM)
+ */
+struct sd_cells *sd_cells_alloc(const struct sd_state *s, double skin,
+                                struct sd_error *err);
+
+/** Free a cell workspace; NULL is allowed. */
+void sd_cells_free(struct sd_cells *c);
+
+/**
+ * Sort disks into cells and build the Verlet list: every pair with
+ * minimum-image distance r < d_ij + skin. Records positions and offset for
+ * the rebuild criterion.
+ * @return SD_ENOMEM; SD_EINVAL if the box side changed since alloc
+ */
+enum sd_status sd_cells_rebuild(struct sd_cells *c, const struct sd_state *s,
+                                struct sd_error *err);
+
+/**
+ * Whether the Verlet list may have missed a contact. With u1 >= u2 the two
+ * largest minimum-image displacements since the rebuild and dD the change of
+ * the reduced offset (periodic in L), a pair image comes closer by at most
+ * u1 + u2 + |dD|; a disk that crossed y = 0 or L was shifted by the offset at
+ * its crossing, which the displacement estimate can be off by at most |dD|
+ * per disk when the strain moved one way since the rebuild. The list is kept
+ * while u1 + u2 + 3|dD| < skin.
+ * @return 1 if a rebuild is needed
+ */
+int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s);
+
+/**
+ * All pairs with r < d_ij + skin from the cell list, without storing cell
+ * state (a one-off search; the Verlet list is sd_cells_rebuild).
+ * @param[out] out pair list, grown as needed
+ */
+enum sd_status sd_cells_pairs_cell(const struct sd_state *s, double skin,
+                                   struct sd_pairs *out, struct sd_error *err);
+
+/**
+ * The oracle: all pairs i < j with r < d_ij + skin, by checking all
+ * N(N-1)/2 pairs with the same minimum image (O(N^2)).
+ */
+enum sd_status sd_cells_pairs_brute(const struct sd_state *s, double skin,
+                                    struct sd_pairs *out,
+                                    struct sd_error *err);
+
+#endif

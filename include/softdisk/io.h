@@ -1,0 +1,68 @@
+/**
+ * @file io.h
+ * State files in extended XYZ (read by OVITO and ASE) and atomic writes.
+ *
+ * Format (docs/io.md): line 1 is N; line 2 holds
+ *   Lattice="L 0 0 D L 0 0 0 1" Properties=species:S:1:pos:R:3:radius:R:1
+ *   [:dir:R:2] pbc="T T F" softdisk_version=1 potential=NAME
+ *   boundary=periodic|lees-edwards strain=G offset=D step=S time=T [dt=DT]
+ *   [p0=P]
+ * where the second lattice vector (D, L, 0) is the Lees–Edwards image
+ * (D = 0 for a periodic box); then one line per disk:
+ *   species x y 0 radius [nx ny].
+ * Doubles are written with %.17g, so every value reads back bit for bit.
+ */
+#ifndef SOFTDISK_IO_H
+#define SOFTDISK_IO_H
+
+#include "softdisk/error.h"
+#include "softdisk/state.h"
+
+#include <stdio.h>
+
+/** An output file being written under a temporary name. */
+struct sd_io_atomic {
+    FILE *fp;          /**< stream to write to */
+    char path[4096];   /**< final name */
+    char tmp[4096];    /**< temporary name in the same folder */
+};
+
+/**
+ * Open a temporary file next to @p path for writing.
+ * @return SD_EIO naming the path and the system's reason
+ */
+enum sd_status sd_io_atomic_open(struct sd_io_atomic *a, const char *path,
+                                 struct sd_error *err);
+
+/**
+ * Flush, fsync and close the temporary file, then rename it to the final
+ * name, so no half-written file is ever visible under that name.
+ * @return SD_EIO (the temporary file is removed)
+ */
+enum sd_status sd_io_atomic_commit(struct sd_io_atomic *a,
+                                   struct sd_error *err);
+
+/** Close and remove the temporary file without touching the final name. */
+void sd_io_atomic_abort(struct sd_io_atomic *a);
+
+/**
+ * Write a state as extended XYZ to @p path atomically.
+ * @return SD_ENONFINITE if any value is not finite (nothing is written);
+ *         SD_EIO
+ */
+enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
+                               struct sd_error *err);
+
+/**
+ * Read an extended XYZ state file. Any radii are accepted. Keys other than
+ * Lattice and Properties are optional: potential (else @p default_potential
+ * must be given, i.e. >= 0), boundary, strain, offset (else the x component
+ * of the second lattice vector), step, time, dt, p0.
+ * @param[out] out a newly allocated state, owned by the caller
+ * @return SD_EFORMAT naming file and line; SD_EINVAL for bad values;
+ *         SD_EIO if the file cannot be opened
+ */
+enum sd_status sd_io_read_xyz(const char *path, int default_potential,
+                              struct sd_state **out, struct sd_error *err);
+
+#endif

@@ -1,0 +1,558 @@
+/* Extended XYZ state files and atomic writes (docs/io.md). */
+#include "softdisk/io.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* The shortest disk line, "S 0 0 0 1\n", bounds N by the file size, so a
+ * file that claims a huge N cannot make us allocate for it. */
+#define MIN_DISK_LINE 10
+
+enum sd_status sd_io_atomic_open(struct sd_io_atomic *a, const char *path,
+                                 struct sd_error *err)
+{
+    int fd;
+    a->fp = NULL;
+    if (strlen(path) + 16 > sizeof a->tmp)
+        SD_RETURN_ERROR(err, SD_EINVAL, "path too long: %s", path);
+    strcpy(a->path, path);
+    snprintf(a->tmp, sizeof a->tmp, "%s.tmp.XXXXXX", path);
+    fd = mkstemp(a->tmp);
+    if (fd < 0)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot create %s: %s", a->tmp,
+                        strerror(errno));
+    a->fp = fdopen(fd, "w");
+    if (a->fp == NULL) {
+        int e = errno;
+        close(fd);
+        remove(a->tmp);
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", a->tmp,
+                        strerror(e));
+    }
+    return SD_OK;
+}
+
+enum sd_status sd_io_atomic_commit(struct sd_io_atomic *a,
+                                   struct sd_error *err)
+{
+    int bad = 0, e = 0;
+    if (fflush(a->fp) != 0 || ferror(a->fp)) {
+        bad = 1;
+        e = errno;
+    }
+    if (!bad && fsync(fileno(a->fp)) != 0) {
+        bad = 1;
+        e = errno;
+    }
+    if (fclose(a->fp) != 0 && !bad) {
+        bad = 1;
+        e = errno;
+    }
+    a->fp = NULL;
+    if (!bad && rename(a->tmp, a->path) != 0) {
+        bad = 1;
+        e = errno;
+    }
+    if (bad) {
+        remove(a->tmp);
+        SD_RETURN_ERROR(err, SD_EIO, "cannot write %s: %s", a->path,
+                        strerror(e));
+    }
+    return SD_OK;
+}
+
+void sd_io_atomic_abort(struct sd_io_atomic *a)
+{
+    if (a->fp != NULL)
+        fclose(a->fp);
+    a->fp = NULL;
+    remove(a->tmp);
+}
+
+static const char *species_of(double a)
+{
+    if (a == SD_RADIUS_SMALL)
+        return "S";
+    if (a == SD_RADIUS_LARGE)
+        return "L";
+    return "X";
+}
+
+enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
+                               struct sd_error *err)
+{
+    struct sd_io_atomic a;
+    const double L = s->box.L, D = s->box.offset;
+    const int dir = s->nx != NULL;
+    enum sd_status st;
+    size_t i;
+    /* NaN is never written: check everything first. */
+    if (!isfinite(L) || !isfinite(D) || !isfinite(s->box.gamma))
+        SD_RETURN_ERROR(err, SD_ENONFINITE,
+                        "refusing to write %s: box L = %g, offset %g, "
+                        "strain %g not all finite",
+                        path, L, D, s->box.gamma);
+    for (i = 0; i < s->N; i++) {
+        int ok = isfinite(s->x[i]) && isfinite(s->y[i]) && isfinite(s->a[i]);
+        if (dir)
+            ok = ok && isfinite(s->nx[i]) && isfinite(s->ny[i]);
+        if (!ok)
+            SD_RETURN_ERROR(err, SD_ENONFINITE,
+                            "refusing to write %s: disk %zu has a "
+                            "non-finite value (x %g, y %g, radius %g)",
+                            path, i, s->x[i], s->y[i], s->a[i]);
+    }
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp, "%zu\n", s->N);
+    fprintf(a.fp,
+            "Lattice=\"%.17g 0 0 %.17g %.17g 0 0 0 1\" "
+            "Properties=species:S:1:pos:R:3:radius:R:1%s pbc=\"T T F\" "
+            "softdisk_version=%d potential=%s boundary=%s strain=%.17g "
+            "offset=%.17g step=%llu time=%.17g",
+            L, D, L, dir ? ":dir:R:2" : "", SD_STATE_VERSION,
+            sd_potential_name(s->potential),
+            s->box.lees_edwards ? "lees-edwards" : "periodic", s->box.gamma,
+            D, (unsigned long long)s->step, (double)s->step * s->dt);
+    if (s->dt > 0.0)
+        fprintf(a.fp, " dt=%.17g", s->dt);
+    if (isfinite(s->p0))
+        fprintf(a.fp, " p0=%.17g", s->p0);
+    fputc('\n', a.fp);
+    for (i = 0; i < s->N; i++) {
+        fprintf(a.fp, "%s %.17g %.17g 0 %.17g", species_of(s->a[i]), s->x[i],
+                s->y[i], s->a[i]);
+        if (dir)
+            fprintf(a.fp, " %.17g %.17g", s->nx[i], s->ny[i]);
+        fputc('\n', a.fp);
+    }
+    if (ferror(a.fp)) {
+        sd_io_atomic_abort(&a);
+        SD_RETURN_ERROR(err, SD_EIO, "cannot write %s", path);
+    }
+    return sd_io_atomic_commit(&a, err);
+}
+
+/* ---- reading ---------------------------------------------------------- */
+
+struct reader {
+    FILE *fp;
+    const char *path;
+    char *line;
+    size_t cap;
+    size_t lineno;
+};
+
+/* Next line without its newline; 0 at end of file. */
+static int next_line(struct reader *r)
+{
+    ssize_t n = getline(&r->line, &r->cap, r->fp);
+    if (n < 0)
+        return 0;
+    r->lineno++;
+    while (n > 0 && (r->line[n - 1] == '\n' || r->line[n - 1] == '\r'))
+        r->line[--n] = '\0';
+    return 1;
+}
+
+/* Parse a whole token as a finite double. */
+static int parse_double(const char *tok, double *v)
+{
+    char *end = NULL;
+    double d;
+    if (*tok == '\0')
+        return 0;
+    errno = 0;
+    d = strtod(tok, &end);
+    if (*end != '\0' || !isfinite(d))
+        return 0;
+    /* Underflow to a subnormal is fine; overflow is caught by isfinite. */
+    *v = d;
+    return 1;
+}
+
+static int parse_u64(const char *tok, unsigned long long *v)
+{
+    char *end = NULL;
+    unsigned long long u;
+    if (!isdigit((unsigned char)*tok))
+        return 0;
+    errno = 0;
+    u = strtoull(tok, &end, 10);
+    if (*end != '\0' || errno == ERANGE)
+        return 0;
+    *v = u;
+    return 1;
+}
+
+/* Split the header into key=value tokens; values may be double-quoted.
+ * Keys and values point into the (modified) line. */
+#define MAX_KEYS 64
+struct kv {
+    char *key[MAX_KEYS];
+    char *val[MAX_KEYS];
+    int n;
+};
+
+static int split_header(char *p, struct kv *kv)
+{
+    kv->n = 0;
+    for (;;) {
+        char *key, *val;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '\0')
+            return 1;
+        key = p;
+        while (*p != '\0' && *p != '=' && *p != ' ' && *p != '\t')
+            p++;
+        if (*p != '=')
+            return 0;
+        *p++ = '\0';
+        if (*p == '"') {
+            val = ++p;
+            while (*p != '\0' && *p != '"')
+                p++;
+            if (*p != '"')
+                return 0;
+            *p++ = '\0';
+        } else {
+            val = p;
+            while (*p != '\0' && *p != ' ' && *p != '\t')
+                p++;
+            if (*p != '\0')
+                *p++ = '\0';
+        }
+        if (kv->n == MAX_KEYS)
+            return 0;
+        kv->key[kv->n] = key;
+        kv->val[kv->n] = val;
+        kv->n++;
+    }
+}
+
+static const char *kv_get(const struct kv *kv, const char *key)
+{
+    int k;
+    for (k = 0; k < kv->n; k++)
+        if (strcmp(kv->key[k], key) == 0)
+            return kv->val[k];
+    return NULL;
+}
+
+/* Column layout from Properties: where species, x, y, radius and the
+ * optional direction start, and how many columns a disk line has. */
+struct columns {
+    int species, pos, radius, dir, total;
+};
+
+static int parse_properties(char *p, struct columns *c)
+{
+    int col = 0;
+    c->species = c->pos = c->radius = c->dir = -1;
+    while (*p != '\0') {
+        char *name = p, *type, *count;
+        unsigned long long n;
+        type = strchr(name, ':');
+        if (type == NULL)
+            return 0;
+        *type++ = '\0';
+        count = strchr(type, ':');
+        if (count == NULL)
+            return 0;
+        *count++ = '\0';
+        p = strchr(count, ':');
+        if (p != NULL)
+            *p++ = '\0';
+        else
+            p = count + strlen(count);
+        if (!parse_u64(count, &n) || n == 0 || n > 16)
+            return 0;
+        if (strcmp(name, "species") == 0 && strcmp(type, "S") == 0 && n == 1)
+            c->species = col;
+        else if (strcmp(name, "pos") == 0 && strcmp(type, "R") == 0 &&
+                 (n == 2 || n == 3))
+            c->pos = col;
+        else if (strcmp(name, "radius") == 0 && strcmp(type, "R") == 0 &&
+                 n == 1)
+            c->radius = col;
+        else if (strcmp(name, "dir") == 0 && strcmp(type, "R") == 0 &&
+                 n == 2)
+            c->dir = col;
+        col += (int)n;
+    }
+    c->total = col;
+    return c->pos >= 0 && c->radius >= 0;
+}
+
+#define MAX_COLS 64
+
+enum sd_status sd_io_read_xyz(const char *path, int default_potential,
+                              struct sd_state **out, struct sd_error *err)
+{
+    struct reader r = {NULL, NULL, NULL, 0, 0};
+    struct sd_state *s = NULL;
+    struct kv kv;
+    struct columns col;
+    struct stat sb;
+    unsigned long long N = 0, step = 0;
+    double lat[9], L, D, gamma = 0.0, dt = 0.0, p0 = (double)NAN;
+    int le = 0;
+    enum sd_potential pot = SD_POTENTIAL_HARMONIC;
+    enum sd_status st = SD_OK;
+    const char *v;
+    size_t i;
+    *out = NULL;
+    r.path = path;
+    r.fp = fopen(path, "r");
+    if (r.fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
+                        strerror(errno));
+    if (!next_line(&r)) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:1: empty file (expected the number of disks)",
+                          path);
+        goto out;
+    }
+    {
+        char *t = r.line;
+        while (*t == ' ' || *t == '\t')
+            t++;
+        {
+            char *e = t + strlen(t);
+            while (e > t && (e[-1] == ' ' || e[-1] == '\t'))
+                *--e = '\0';
+        }
+        if (!parse_u64(t, &N) || N == 0) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:1: '%s' is not a positive number of disks",
+                              path, r.line);
+            goto out;
+        }
+    }
+    if (fstat(fileno(r.fp), &sb) == 0 && S_ISREG(sb.st_mode) &&
+        N > (unsigned long long)sb.st_size / MIN_DISK_LINE) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:1: N = %llu disks cannot fit in a file of %lld "
+                          "bytes (truncated file or wrong N)",
+                          path, N, (long long)sb.st_size);
+        goto out;
+    }
+    if (!next_line(&r)) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:2: file ended before the header line", path);
+        goto out;
+    }
+    if (!split_header(r.line, &kv)) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:2: header is not a list of key=value pairs",
+                          path);
+        goto out;
+    }
+    v = kv_get(&kv, "Lattice");
+    {
+        char buf[1024], *tok, *save = NULL;
+        int k = 0;
+        if (v == NULL || strlen(v) >= sizeof buf) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:2: no Lattice=\"...\" in the header", path);
+            goto out;
+        }
+        strcpy(buf, v);
+        for (tok = strtok_r(buf, " \t", &save); tok != NULL;
+             tok = strtok_r(NULL, " \t", &save)) {
+            if (k == 9 || !parse_double(tok, &lat[k])) {
+                k = -1;
+                break;
+            }
+            k++;
+        }
+        if (k != 9) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:2: Lattice=\"%s\" is not 9 finite numbers",
+                              path, v);
+            goto out;
+        }
+    }
+    L = lat[0];
+    D = lat[3];
+    if (!(L > 0.0) || lat[1] != 0.0 || lat[2] != 0.0 || lat[4] != L ||
+        lat[5] != 0.0) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:2: Lattice must be a square box with vectors "
+                          "(L, 0, 0) and (offset, L, 0), L > 0",
+                          path);
+        goto out;
+    }
+    v = kv_get(&kv, "Properties");
+    if (v == NULL || !parse_properties((char *)v, &col) ||
+        col.total > MAX_COLS) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:2: Properties must list pos:R:3 and "
+                          "radius:R:1 (optionally species:S:1, dir:R:2)",
+                          path);
+        goto out;
+    }
+    v = kv_get(&kv, "potential");
+    if (v != NULL) {
+        st = sd_potential_parse(v, &pot, err);
+        if (st != SD_OK) {
+            sd_error_prefix(err, "%s:2", path);
+            goto out;
+        }
+    } else if (default_potential >= 0) {
+        pot = (enum sd_potential)default_potential;
+    } else {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:2: no potential= in the header; give one with "
+                          "--potential",
+                          path);
+        goto out;
+    }
+#define NUMKEY(name, var)                                                    \
+    v = kv_get(&kv, name);                                                   \
+    if (v != NULL && !parse_double(v, &(var))) {                             \
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,               \
+                          "%s:2: %s=%s is not a finite number", path, name,  \
+                          v);                                                \
+        goto out;                                                            \
+    }
+    NUMKEY("strain", gamma)
+    NUMKEY("offset", D)
+    NUMKEY("dt", dt)
+    NUMKEY("p0", p0)
+#undef NUMKEY
+    v = kv_get(&kv, "step");
+    if (v != NULL && !parse_u64(v, &step)) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:2: step=%s is not a whole number", path, v);
+        goto out;
+    }
+    v = kv_get(&kv, "boundary");
+    if (v != NULL) {
+        if (strcmp(v, "lees-edwards") == 0)
+            le = 1;
+        else if (strcmp(v, "periodic") != 0) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:2: boundary=%s is not periodic or "
+                              "lees-edwards",
+                              path, v);
+            goto out;
+        }
+    } else {
+        le = D != 0.0;
+    }
+    if (!(dt >= 0.0)) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "%s:2: dt=%.17g must be >= 0", path, dt);
+        goto out;
+    }
+    s = sd_state_alloc((size_t)N);
+    if (s == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "%s: no memory for %llu disks", path, N);
+        goto out;
+    }
+    if (col.dir >= 0) {
+        s->nx = malloc((size_t)N * sizeof *s->nx);
+        s->ny = malloc((size_t)N * sizeof *s->ny);
+        if (s->nx == NULL || s->ny == NULL) {
+            st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                              "%s: no memory for %llu directions", path, N);
+            goto out;
+        }
+    }
+    st = sd_box_init(&s->box, L, le, err);
+    if (st == SD_OK)
+        st = sd_box_set_shear(&s->box, gamma, D, err);
+    if (st != SD_OK) {
+        sd_error_prefix(err, "%s:2", path);
+        goto out;
+    }
+    s->potential = pot;
+    s->step = step;
+    s->dt = dt;
+    s->p0 = p0;
+    for (i = 0; i < s->N; i++) {
+        char *tok[MAX_COLS + 1], *save = NULL, *t;
+        int nt = 0;
+        double xv, yv, av;
+        if (!next_line(&r)) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:%zu: file ended after %zu of %llu disks",
+                              path, r.lineno + 1, i, N);
+            goto out;
+        }
+        for (t = strtok_r(r.line, " \t", &save); t != NULL && nt <= MAX_COLS;
+             t = strtok_r(NULL, " \t", &save))
+            tok[nt++] = t;
+        if (nt != col.total) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:%zu: disk %zu has %d columns, Properties "
+                              "says %d",
+                              path, r.lineno, i, nt, col.total);
+            goto out;
+        }
+        if (!parse_double(tok[col.pos], &xv) ||
+            !parse_double(tok[col.pos + 1], &yv) ||
+            !parse_double(tok[col.radius], &av)) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:%zu: disk %zu: position or radius is not "
+                              "a finite number",
+                              path, r.lineno, i);
+            goto out;
+        }
+        if (!(av > 0.0)) {
+            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                              "%s:%zu: disk %zu: radius %.17g must be "
+                              "positive",
+                              path, r.lineno, i, av);
+            goto out;
+        }
+        if (!(xv >= 0.0 && xv < L && yv >= 0.0 && yv < L)) {
+            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                              "%s:%zu: disk %zu: position (%.17g, %.17g) "
+                              "outside the box [0, %.17g)",
+                              path, r.lineno, i, xv, yv, L);
+            goto out;
+        }
+        s->x[i] = xv;
+        s->y[i] = yv;
+        s->a[i] = av;
+        if (col.dir >= 0 && (!parse_double(tok[col.dir], &s->nx[i]) ||
+                             !parse_double(tok[col.dir + 1], &s->ny[i]))) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:%zu: disk %zu: direction is not two finite "
+                              "numbers",
+                              path, r.lineno, i);
+            goto out;
+        }
+    }
+    while (next_line(&r)) {
+        const char *t = r.line;
+        while (*t == ' ' || *t == '\t')
+            t++;
+        if (*t != '\0') {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:%zu: more lines than the %llu disks the "
+                              "file declares",
+                              path, r.lineno, N);
+            goto out;
+        }
+    }
+out:
+    free(r.line);
+    fclose(r.fp);
+    if (st != SD_OK) {
+        sd_state_free(s);
+        return st;
+    }
+    *out = s;
+    return SD_OK;
+}

@@ -1,0 +1,391 @@
+/* The softdisk command: argv, then parameters, then the work, then the exit
+ * code (0 success, 1 failure at run time, 2 bad usage). */
+#include "softdisk/cells.h"
+#include "softdisk/error.h"
+#include "softdisk/force.h"
+#include "softdisk/io.h"
+#include "softdisk/observe.h"
+#include "softdisk/packing.h"
+
+#include <errno.h>
+#include <gsl/gsl_errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define EXIT_USAGE 2
+
+static const char *usage_main =
+    "usage: softdisk COMMAND [OPTIONS]\n"
+    "\n"
+    "Overdamped athermal soft-disk simulations (code units: small-disk\n"
+    "radius r0 = 1, energy eps = 1, mobility D = 1).\n"
+    "\n"
+    "commands:\n"
+    "  init   make a jammed packing with FIRE and write it as extended XYZ\n"
+    "  eval   energy, contact pressure tensor and forces of a state file\n"
+    "\n"
+    "'softdisk COMMAND --help' describes each command.\n";
+
+static const char *usage_init =
+    "usage: softdisk init --n N --phi PHI --potential harmonic|hertzian\n"
+    "                     --seed S [--ftol TOL] [--max-iter M] [--quiet]\n"
+    "                     -o FILE.xyz\n"
+    "\n"
+    "Random positions of N/2 disks of radius 1 and N/2 of radius 1.4 in a\n"
+    "square periodic box of side L = sqrt(N pi (1 + 1.4^2) / (2 PHI)), then\n"
+    "FIRE 2.0 until max_i |F_i| < TOL (default 1e-13, eps/r0). Writes the\n"
+    "packing (with p0) atomically and prints name-value lines:\n"
+    "  p0               contact pressure, eps/r0^2\n"
+    "  energy_per_disk  U/N, eps\n"
+    "  z                mean contact number\n"
+    "  z_no_rattlers    the same without rattlers (< 3 contacts, removed\n"
+    "                   iteratively)\n"
+    "  rattlers         number of rattlers\n"
+    "  iterations       FIRE iterations\n"
+    "  max_force        max_i |F_i| reached, eps/r0\n"
+    "  L                box side, r0\n"
+    "Progress goes to stderr when it is a terminal (--quiet: never).\n";
+
+static const char *usage_eval =
+    "usage: softdisk eval FILE.xyz [--potential harmonic|hertzian]\n"
+    "                     [--offset DELTA] [--forces OUT.csv]\n"
+    "\n"
+    "Reads any extended XYZ state file (any N, any radii) and prints, with\n"
+    "17 significant digits:\n"
+    "  energy        total energy U, eps\n"
+    "  pxx pyy pxy   contact part of the pressure tensor\n"
+    "                P_ab = (1/L^2) sum_{i<j} r_ij,a f_ij,b, eps/r0^2\n"
+    "  pressure      (pxx + pyy)/2, eps/r0^2\n"
+    "  shear_stress  sigma = -pxy, eps/r0^2\n"
+    "  contacts      pairs with r_ij < a_i + a_j\n"
+    "--potential overrides the file's potential= key; --offset sets a\n"
+    "Lees-Edwards offset DELTA in [0, L) (r0); --forces writes i,fx,fy per\n"
+    "disk in file order (eps/r0), atomically.\n";
+
+/* Parse helpers: each names the flag and the bad text. */
+static int parse_size(const char *cmd, const char *flag, const char *v,
+                      size_t *out)
+{
+    char *end = NULL;
+    unsigned long long u;
+    errno = 0;
+    if (v == NULL || *v < '0' || *v > '9') {
+        fprintf(stderr, "softdisk %s: %s: '%s' is not a whole number\n", cmd,
+                flag, v ? v : "");
+        return 0;
+    }
+    u = strtoull(v, &end, 10);
+    if (*end != '\0' || errno == ERANGE || u > (unsigned long long)SIZE_MAX) {
+        fprintf(stderr, "softdisk %s: %s: '%s' is not a whole number\n", cmd,
+                flag, v);
+        return 0;
+    }
+    *out = (size_t)u;
+    return 1;
+}
+
+static int parse_u64(const char *cmd, const char *flag, const char *v,
+                     uint64_t *out)
+{
+    size_t s;
+    char *end = NULL;
+    unsigned long long u;
+    if (sizeof(size_t) >= sizeof(uint64_t))
+        return parse_size(cmd, flag, v, &s) ? (*out = s, 1) : 0;
+    errno = 0;
+    u = strtoull(v, &end, 10);
+    if (*end != '\0' || errno == ERANGE) {
+        fprintf(stderr, "softdisk %s: %s: '%s' is not a whole number\n", cmd,
+                flag, v);
+        return 0;
+    }
+    *out = (uint64_t)u;
+    return 1;
+}
+
+static int parse_real(const char *cmd, const char *flag, const char *v,
+                      double *out)
+{
+    char *end = NULL;
+    double d;
+    if (v == NULL || *v == '\0') {
+        fprintf(stderr, "softdisk %s: %s needs a number\n", cmd, flag);
+        return 0;
+    }
+    d = strtod(v, &end);
+    if (*end != '\0' || !isfinite(d)) {
+        fprintf(stderr, "softdisk %s: %s: '%s' is not a finite number\n",
+                cmd, flag, v);
+        return 0;
+    }
+    *out = d;
+    return 1;
+}
+
+/* The value of a flag that takes one, or NULL with a message. */
+static const char *flag_value(const char *cmd, int argc, char **argv, int *k)
+{
+    if (*k + 1 >= argc) {
+        fprintf(stderr, "softdisk %s: %s needs a value\n", cmd, argv[*k]);
+        return NULL;
+    }
+    (*k)++;
+    return argv[*k];
+}
+
+static int fail(const char *cmd, const struct sd_error *err)
+{
+    fprintf(stderr, "softdisk %s: %s\n", cmd, err->msg);
+    return EXIT_FAILURE;
+}
+
+static int cmd_init(int argc, char **argv)
+{
+    const char *cmd = "init";
+    struct sd_packing_params par;
+    struct sd_packing_report rep;
+    struct sd_state *s = NULL;
+    struct sd_error err;
+    const char *out = NULL;
+    int have_n = 0, have_phi = 0, have_pot = 0, have_seed = 0, quiet = 0;
+    int k, rc;
+    sd_error_clear(&err);
+    sd_packing_defaults(&par);
+    for (k = 1; k < argc; k++) {
+        const char *a = argv[k], *v;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(usage_init, stdout);
+            return EXIT_SUCCESS;
+        } else if (strcmp(a, "--quiet") == 0) {
+            quiet = 1;
+            continue;
+        }
+        if (strcmp(a, "--n") != 0 && strcmp(a, "--phi") != 0 &&
+            strcmp(a, "--potential") != 0 && strcmp(a, "--seed") != 0 &&
+            strcmp(a, "--ftol") != 0 && strcmp(a, "--max-iter") != 0 &&
+            strcmp(a, "-o") != 0) {
+            fprintf(stderr,
+                    "softdisk init: unknown option '%s' (see softdisk init "
+                    "--help)\n",
+                    a);
+            return EXIT_USAGE;
+        }
+        v = flag_value(cmd, argc, argv, &k);
+        if (v == NULL)
+            return EXIT_USAGE;
+        if (strcmp(a, "--n") == 0) {
+            if (!parse_size(cmd, a, v, &par.N))
+                return EXIT_USAGE;
+            if (par.N == 0 || par.N % 2 != 0) {
+                fprintf(stderr,
+                        "softdisk init: --n: N = %s must be even and "
+                        "positive (N/2 small and N/2 large disks)\n",
+                        v);
+                return EXIT_USAGE;
+            }
+            have_n = 1;
+        } else if (strcmp(a, "--phi") == 0) {
+            if (!parse_real(cmd, a, v, &par.phi))
+                return EXIT_USAGE;
+            if (!(par.phi > 0.0 && par.phi < 1.0)) {
+                fprintf(stderr,
+                        "softdisk init: --phi: %s is outside (0, 1)\n", v);
+                return EXIT_USAGE;
+            }
+            have_phi = 1;
+        } else if (strcmp(a, "--potential") == 0) {
+            if (sd_potential_parse(v, &par.potential, &err) != SD_OK) {
+                fprintf(stderr, "softdisk init: --potential: %s\n", err.msg);
+                return EXIT_USAGE;
+            }
+            have_pot = 1;
+        } else if (strcmp(a, "--seed") == 0) {
+            if (!parse_u64(cmd, a, v, &par.seed))
+                return EXIT_USAGE;
+            have_seed = 1;
+        } else if (strcmp(a, "--ftol") == 0) {
+            if (!parse_real(cmd, a, v, &par.ftol))
+                return EXIT_USAGE;
+            if (!(par.ftol > 0.0)) {
+                fprintf(stderr, "softdisk init: --ftol: %s must be > 0\n", v);
+                return EXIT_USAGE;
+            }
+        } else if (strcmp(a, "--max-iter") == 0) {
+            if (!parse_u64(cmd, a, v, &par.max_iter))
+                return EXIT_USAGE;
+        } else {
+            out = v;
+        }
+    }
+    if (!have_n || !have_phi || !have_pot || !have_seed || out == NULL) {
+        fprintf(stderr,
+                "softdisk init: missing %s (see softdisk init --help)\n",
+                !have_n     ? "--n N"
+                : !have_phi ? "--phi PHI"
+                : !have_pot ? "--potential harmonic|hertzian"
+                : !have_seed ? "--seed S"
+                             : "-o FILE.xyz");
+        return EXIT_USAGE;
+    }
+    if (sd_packing_make(&par, &s, &rep,
+                        (!quiet && isatty(fileno(stderr))) ? stderr : NULL,
+                        &err) != SD_OK)
+        return fail(cmd, &err);
+    rc = EXIT_SUCCESS;
+    if (sd_io_write_xyz(out, s, &err) != SD_OK) {
+        rc = fail(cmd, &err);
+    } else {
+        printf("p0 %.17g\n", rep.p0);
+        printf("energy_per_disk %.17g\n", rep.energy_per_disk);
+        printf("z %.17g\n", rep.z);
+        printf("z_no_rattlers %.17g\n", rep.z_no_rattlers);
+        printf("rattlers %zu\n", rep.rattlers);
+        printf("iterations %llu\n", (unsigned long long)rep.iterations);
+        printf("max_force %.17g\n", rep.max_force);
+        printf("L %.17g\n", s->box.L);
+    }
+    sd_state_free(s);
+    return rc;
+}
+
+static enum sd_status write_forces(const char *path,
+                                   const struct sd_forces *f,
+                                   struct sd_error *err)
+{
+    struct sd_io_atomic a;
+    size_t i;
+    enum sd_status st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp, "# i: disk index in file order; fx, fy: total contact "
+                  "force on the disk, eps/r0\n");
+    fprintf(a.fp, "i,fx,fy\n");
+    for (i = 0; i < f->N; i++)
+        fprintf(a.fp, "%zu,%.17g,%.17g\n", i, f->fx[i], f->fy[i]);
+    return sd_io_atomic_commit(&a, err);
+}
+
+static int cmd_eval(int argc, char **argv)
+{
+    const char *cmd = "eval";
+    const char *file = NULL, *forces_out = NULL;
+    struct sd_state *s = NULL;
+    struct sd_forces *f = NULL;
+    struct sd_pairs pairs;
+    struct sd_error err;
+    enum sd_potential pot = SD_POTENTIAL_HARMONIC;
+    int have_pot = 0, have_offset = 0, k, rc = EXIT_FAILURE;
+    double offset = 0.0;
+    sd_error_clear(&err);
+    sd_cells_pairs_init(&pairs);
+    for (k = 1; k < argc; k++) {
+        const char *a = argv[k], *v;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(usage_eval, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (a[0] == '-' && a[1] != '\0') {
+            if (strcmp(a, "--potential") != 0 && strcmp(a, "--offset") != 0 &&
+                strcmp(a, "--forces") != 0) {
+                fprintf(stderr,
+                        "softdisk eval: unknown option '%s' (see softdisk "
+                        "eval --help)\n",
+                        a);
+                return EXIT_USAGE;
+            }
+            v = flag_value(cmd, argc, argv, &k);
+            if (v == NULL)
+                return EXIT_USAGE;
+            if (strcmp(a, "--potential") == 0) {
+                if (sd_potential_parse(v, &pot, &err) != SD_OK) {
+                    fprintf(stderr, "softdisk eval: --potential: %s\n",
+                            err.msg);
+                    return EXIT_USAGE;
+                }
+                have_pot = 1;
+            } else if (strcmp(a, "--offset") == 0) {
+                if (!parse_real(cmd, a, v, &offset))
+                    return EXIT_USAGE;
+                have_offset = 1;
+            } else {
+                forces_out = v;
+            }
+        } else if (file == NULL) {
+            file = a;
+        } else {
+            fprintf(stderr, "softdisk eval: one state file only ('%s' and "
+                            "'%s' given)\n",
+                    file, a);
+            return EXIT_USAGE;
+        }
+    }
+    if (file == NULL) {
+        fprintf(stderr, "softdisk eval: missing FILE.xyz (see softdisk eval "
+                        "--help)\n");
+        return EXIT_USAGE;
+    }
+    if (sd_io_read_xyz(file, have_pot ? (int)pot : -1, &s, &err) != SD_OK)
+        return fail(cmd, &err);
+    if (have_pot)
+        s->potential = pot;
+    if (have_offset) {
+        s->box.lees_edwards = 1;
+        if (sd_box_set_shear(&s->box, s->box.gamma, offset, &err) != SD_OK) {
+            fprintf(stderr, "softdisk eval: --offset: %s\n", err.msg);
+            rc = EXIT_USAGE;
+            goto out;
+        }
+    }
+    if (sd_cells_pairs_cell(s, 0.0, &pairs, &err) != SD_OK) {
+        sd_error_prefix(&err, "%s", file);
+        rc = fail(cmd, &err);
+        goto out;
+    }
+    f = sd_force_alloc(s, &err);
+    if (f == NULL || sd_force_compute(s, &pairs, SD_FORCE_ALL, f, &err)) {
+        sd_error_prefix(&err, "%s", file);
+        rc = fail(cmd, &err);
+        goto out;
+    }
+    if (forces_out != NULL && write_forces(forces_out, f, &err) != SD_OK) {
+        rc = fail(cmd, &err);
+        goto out;
+    }
+    printf("energy %.17g\n", f->energy);
+    printf("pxx %.17g\n", f->pxx);
+    printf("pyy %.17g\n", f->pyy);
+    printf("pxy %.17g\n", f->pxy);
+    printf("pressure %.17g\n", sd_observe_pressure(f));
+    printf("shear_stress %.17g\n", sd_observe_shear_stress(f));
+    printf("contacts %zu\n", f->contacts);
+    rc = EXIT_SUCCESS;
+out:
+    sd_cells_pairs_free(&pairs);
+    sd_force_free(f);
+    sd_state_free(s);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off();
+    if (argc < 2) {
+        fputs(usage_main, stderr);
+        return EXIT_USAGE;
+    }
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
+        strcmp(argv[1], "help") == 0) {
+        fputs(usage_main, stdout);
+        return EXIT_SUCCESS;
+    }
+    if (strcmp(argv[1], "init") == 0)
+        return cmd_init(argc - 1, argv + 1);
+    if (strcmp(argv[1], "eval") == 0)
+        return cmd_eval(argc - 1, argv + 1);
+    fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval)\n",
+            argv[1]);
+    return EXIT_USAGE;
+}

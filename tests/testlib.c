@@ -1,0 +1,162 @@
+/* Shared test helpers. */
+#include "testlib.h"
+
+#include "softdisk/rng.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+int sd_test_close(double act, double exp, double rtol, double atol)
+{
+    if (!isfinite(act) || !isfinite(exp))
+        return 0;
+    return fabs(act - exp) <= atol + rtol * fabs(exp);
+}
+
+int sd_test_bits_equal(double a, double b)
+{
+    uint64_t ua, ub;
+    memcpy(&ua, &a, sizeof ua);
+    memcpy(&ub, &b, sizeof ub);
+    return ua == ub;
+}
+
+void sd_test_assert_close(double act, double exp, double rtol, double atol,
+                          const char *file, int line)
+{
+    if (!sd_test_close(act, exp, rtol, atol)) {
+        print_error("%.17g is not close to %.17g (rtol %g, atol %g, "
+                    "difference %.3g)\n",
+                    act, exp, rtol, atol, act - exp);
+        _fail(file, line);
+    }
+}
+
+void sd_test_assert_bits(double a, double b, const char *file, int line)
+{
+    if (!sd_test_bits_equal(a, b)) {
+        print_error("bits differ: %a != %a\n", a, b);
+        _fail(file, line);
+    }
+}
+
+#define NTMP 8
+static char tmp_paths[NTMP][256];
+static int tmp_next;
+
+const char *sd_test_tmpdir(void)
+{
+    char *p = tmp_paths[tmp_next++ % NTMP];
+    const char *base = getenv("TMPDIR");
+    snprintf(p, 256, "%s/softdisk-test-XXXXXX", base ? base : "/tmp");
+    if (mkdtemp(p) == NULL) {
+        print_error("mkdtemp failed for %s\n", p);
+        fail();
+    }
+    return p;
+}
+
+void sd_test_rmdir(const char *dir)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    char path[512];
+    if (d == NULL)
+        return;
+    while ((e = readdir(d)) != NULL) {
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+            continue;
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        remove(path);
+    }
+    closedir(d);
+    rmdir(dir);
+}
+
+uint64_t sd_test_seed(uint64_t fixed)
+{
+    const char *v = getenv("SD_TEST_SEED");
+    uint64_t s = fixed;
+    if (v != NULL && *v != '\0')
+        s = (uint64_t)strtoull(v, NULL, 10);
+    print_message("seed %llu (set SD_TEST_SEED to change)\n",
+                  (unsigned long long)s);
+    return s;
+}
+
+struct sd_state *sd_test_random_state(size_t N, double phi,
+                                      enum sd_potential pot, int lees_edwards,
+                                      uint64_t seed)
+{
+    struct sd_state *s = sd_state_alloc(N);
+    struct sd_error err;
+    gsl_rng *r;
+    assert_non_null(s);
+    assert_int_equal(sd_state_init_mixture(s, phi, pot, lees_edwards, &err),
+                     SD_OK);
+    r = sd_rng_alloc(seed, SD_RNG_POSITIONS, &err);
+    assert_non_null(r);
+    sd_rng_positions(r, s);
+    gsl_rng_free(r);
+    return s;
+}
+
+struct sd_forces *sd_test_forces_brute(const struct sd_state *s,
+                                       unsigned flags)
+{
+    struct sd_error err;
+    struct sd_pairs p;
+    struct sd_forces *f = sd_force_alloc(s, &err);
+    assert_non_null(f);
+    sd_cells_pairs_init(&p);
+    assert_int_equal(sd_cells_pairs_brute(s, 0.0, &p, &err), SD_OK);
+    assert_int_equal(sd_force_compute(s, &p, flags, f, &err), SD_OK);
+    sd_cells_pairs_free(&p);
+    return f;
+}
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
+
+size_t sd_test_pair_keys(const struct sd_pairs *p, size_t N, uint64_t **keys)
+{
+    size_t k;
+    uint64_t *out = malloc((p->n ? p->n : 1) * sizeof *out);
+    assert_non_null(out);
+    for (k = 0; k < p->n; k++)
+        out[k] = (uint64_t)p->i[k] * N + p->j[k];
+    qsort(out, p->n, sizeof *out, cmp_u64);
+    *keys = out;
+    return p->n;
+}
+
+char *sd_test_slurp(const char *path, size_t *len)
+{
+    FILE *fp = fopen(path, "rb");
+    char *buf;
+    long n;
+    if (fp == NULL)
+        return NULL;
+    fseek(fp, 0, SEEK_END);
+    n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    buf = malloc((size_t)n + 1);
+    assert_non_null(buf);
+    if (fread(buf, 1, (size_t)n, fp) != (size_t)n) {
+        fclose(fp);
+        free(buf);
+        return NULL;
+    }
+    buf[n] = '\0';
+    fclose(fp);
+    if (len)
+        *len = (size_t)n;
+    return buf;
+}

@@ -1,0 +1,57 @@
+/* Shared test helpers (STYLE §6): closeness with rtol/atol, bit equality
+ * with hex floats, golden files, temporary folders, small states. */
+#ifndef SOFTDISK_TESTLIB_H
+#define SOFTDISK_TESTLIB_H
+
+#include "softdisk/cells.h"
+#include "softdisk/force.h"
+#include "softdisk/state.h"
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+/** 1 if |act - exp| <= atol + rtol |exp| and both are finite. */
+int sd_test_close(double act, double exp, double rtol, double atol);
+
+/** 1 if the two doubles have the same bits. */
+int sd_test_bits_equal(double a, double b);
+
+void sd_test_assert_close(double act, double exp, double rtol, double atol,
+                          const char *file, int line);
+void sd_test_assert_bits(double a, double b, const char *file, int line);
+
+#define sd_assert_close(act, exp, rtol, atol)                                \
+    sd_test_assert_close((act), (exp), (rtol), (atol), __FILE__, __LINE__)
+#define sd_assert_bits_equal(a, b)                                           \
+    sd_test_assert_bits((a), (b), __FILE__, __LINE__)
+
+/** A fresh temporary folder (mkdtemp); the path is static storage per call
+ * slot (up to 8 live at once). */
+const char *sd_test_tmpdir(void);
+/** Remove a temporary folder and the files in it (not recursive). */
+void sd_test_rmdir(const char *dir);
+
+/** The seed of a randomised test: SD_TEST_SEED if set, else @p fixed;
+ * printed either way. */
+uint64_t sd_test_seed(uint64_t fixed);
+
+/** A random state of the standard mixture (positions from the seed). */
+struct sd_state *sd_test_random_state(size_t N, double phi,
+                                      enum sd_potential pot, int lees_edwards,
+                                      uint64_t seed);
+
+/** Forces from a brute-force pair list with skin 0. */
+struct sd_forces *sd_test_forces_brute(const struct sd_state *s,
+                                       unsigned flags);
+
+/** Pair list as a sorted array of i * N + j keys (for set comparison). */
+size_t sd_test_pair_keys(const struct sd_pairs *p, size_t N, uint64_t **keys);
+
+/** Read a whole file into a NUL-terminated buffer (caller frees). */
+char *sd_test_slurp(const char *path, size_t *len);
+
+#endif
