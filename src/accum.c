@@ -19,13 +19,13 @@ int sd_accum_force_shift(double fmax)
     return 52 - e;
 }
 
-void sd_accum128_zero(struct sd_accum128 *a)
+void sd_accum_wide_zero(struct sd_accum_wide *a)
 {
     a->hi = 0;
     a->lo = 0;
 }
 
-double sd_accum128_value(const struct sd_accum128 *a, int shift)
+double sd_accum_wide_value(const struct sd_accum_wide *a, int shift)
 {
     /* hi * 2^64 is exact in double for |hi| < 2^53 (always true here); the
      * low limb is split in two 32-bit halves so each converts exactly, and

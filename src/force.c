@@ -71,15 +71,15 @@ static inline enum sd_status pair_loop(const struct sd_state *s,
     const double gscale = ldexp(1.0, SD_ACCUM_GLOBAL_SHIFT);
     uint64_t *qx = (uint64_t *)f->qx;
     uint64_t *qy = (uint64_t *)f->qy;
-    struct sd_accum128 eu, vxx, vyy, vxy, vyx;
+    struct sd_accum_wide eu, vxx, vyy, vxy, vyx;
     size_t k, contacts = 0;
     const int want_e = (flags & SD_FORCE_ENERGY) != 0;
     const int want_v = (flags & SD_FORCE_VIRIAL) != 0;
-    sd_accum128_zero(&eu);
-    sd_accum128_zero(&vxx);
-    sd_accum128_zero(&vyy);
-    sd_accum128_zero(&vxy);
-    sd_accum128_zero(&vyx);
+    sd_accum_wide_zero(&eu);
+    sd_accum_wide_zero(&vxx);
+    sd_accum_wide_zero(&vyy);
+    sd_accum_wide_zero(&vxy);
+    sd_accum_wide_zero(&vyx);
     for (k = 0; k < pairs->n; k++) {
         const size_t i = pairs->i[k], j = pairs->j[k];
         double dx = s->x[i] - s->x[j];
@@ -117,24 +117,24 @@ static inline enum sd_status pair_loop(const struct sd_state *s,
         f->nc[j]++;
         contacts++;
         if (want_e)
-            sd_accum128_add(&eu, sd_accum_round(u, gscale));
+            sd_accum_wide_add(&eu, sd_accum_round(u, gscale));
         if (want_v) {
             /* Virial terms r_ij,a f_ij,b, each below 1 in magnitude. */
-            sd_accum128_add(&vxx, sd_accum_round(dx * fxp, gscale));
-            sd_accum128_add(&vyy, sd_accum_round(dy * fyp, gscale));
-            sd_accum128_add(&vxy, sd_accum_round(dx * fyp, gscale));
-            sd_accum128_add(&vyx, sd_accum_round(dy * fxp, gscale));
+            sd_accum_wide_add(&vxx, sd_accum_round(dx * fxp, gscale));
+            sd_accum_wide_add(&vyy, sd_accum_round(dy * fyp, gscale));
+            sd_accum_wide_add(&vxy, sd_accum_round(dx * fyp, gscale));
+            sd_accum_wide_add(&vyx, sd_accum_round(dy * fxp, gscale));
         }
     }
     f->contacts = contacts;
     if (want_e)
-        f->energy = sd_accum128_value(&eu, SD_ACCUM_GLOBAL_SHIFT);
+        f->energy = sd_accum_wide_value(&eu, SD_ACCUM_GLOBAL_SHIFT);
     if (want_v) {
         const double inv_area = 1.0 / (s->box.L * s->box.L);
-        f->pxx = sd_accum128_value(&vxx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
-        f->pyy = sd_accum128_value(&vyy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
-        f->pxy = sd_accum128_value(&vxy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
-        f->pyx = sd_accum128_value(&vyx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
+        f->pxx = sd_accum_wide_value(&vxx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
+        f->pyy = sd_accum_wide_value(&vyy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
+        f->pxy = sd_accum_wide_value(&vxy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
+        f->pyx = sd_accum_wide_value(&vyx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
     }
     return SD_OK;
 }

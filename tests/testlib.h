@@ -7,12 +7,25 @@
 #include "softdisk/force.h"
 #include "softdisk/state.h"
 
+#include <gsl/gsl_rng.h>
+#include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include <cmocka.h>
+
+/* cmocka's allocation wrappers would mix with the library's own malloc and
+ * free across the API (a state allocated here is freed there); ASan and
+ * valgrind check leaks instead. */
+#undef malloc
+#undef calloc
+#undef realloc
+#undef free
 
 /** 1 if |act - exp| <= atol + rtol |exp| and both are finite. */
 int sd_test_close(double act, double exp, double rtol, double atol);

@@ -31,7 +31,7 @@
 #define SD_ACCUM_GLOBAL_SHIFT 62
 
 /** A signed 128-bit integer as two limbs: value = hi * 2^64 + lo. */
-struct sd_accum128 {
+struct sd_accum_wide {
     int64_t hi;  /**< upper limb, signed */
     uint64_t lo; /**< lower limb, unsigned */
 };
@@ -54,7 +54,7 @@ static inline int64_t sd_accum_round(double v, double scale)
 }
 
 /** Add a signed 64-bit term to a 128-bit accumulator, exactly. */
-static inline void sd_accum128_add(struct sd_accum128 *a, int64_t q)
+static inline void sd_accum_wide_add(struct sd_accum_wide *a, int64_t q)
 {
     uint64_t uq = (uint64_t)q;
     uint64_t lo = a->lo + uq;
@@ -67,9 +67,9 @@ static inline void sd_accum128_add(struct sd_accum128 *a, int64_t q)
  * The value hi * 2^64 + lo times 2^-shift, as a double. Deterministic: the
  * same accumulator always gives the same double.
  */
-double sd_accum128_value(const struct sd_accum128 *a, int shift);
+double sd_accum_wide_value(const struct sd_accum_wide *a, int shift);
 
 /** Set a 128-bit accumulator to zero. */
-void sd_accum128_zero(struct sd_accum128 *a);
+void sd_accum_wide_zero(struct sd_accum_wide *a);
 
 #endif

@@ -1,0 +1,29 @@
+#!/bin/sh
+# Regenerate the regression goldens into a new folder and show how they
+# differ from golden/; golden/ itself is never overwritten. A change to
+# golden/ is its own commit that says why.
+# Usage: golden/make-golden.sh BUILD/softdisk OUTDIR
+set -eu
+bin=$1
+out=$2
+mkdir -p "$out/packing"
+for pot in harmonic hertzian; do
+    name=n256_phi0.9137_${pot}_seed20261212
+    "$bin" init --n 256 --phi 0.9137 --potential "$pot" --seed 20261212 \
+        --quiet -o "$out/packing/$name.xyz" >"$out/packing/$name.report"
+done
+status=0
+for f in "$out"/packing/*.xyz; do
+    g=golden/packing/$(basename "$f")
+    if [ ! -f "$g" ]; then
+        echo "new: $g"
+        status=1
+    elif ! cmp -s "$f" "$g"; then
+        echo "differs: $g"
+        diff "$g" "$f" | head -n 20
+        status=1
+    fi
+done
+[ "$status" -eq 0 ] && echo "golden: regression goldens unchanged"
+echo "new files in $out"
+exit 0

@@ -1,0 +1,237 @@
+/* The softdisk command: every documented error path, exit codes, and an
+ * init -> eval round trip. The binary comes from SOFTDISK_BIN. */
+#include "testlib.h"
+
+#include <sys/wait.h>
+
+static char out_path[512], err_path[512], dir_path[256];
+static char *out_text, *err_text;
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir_path, sizeof dir_path, "%s", sd_test_tmpdir());
+    snprintf(out_path, sizeof out_path, "%s/stdout", dir_path);
+    snprintf(err_path, sizeof err_path, "%s/stderr", dir_path);
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    free(out_text);
+    free(err_text);
+    out_text = err_text = NULL;
+    sd_test_rmdir(dir_path);
+    return 0;
+}
+
+/* Run "softdisk ARGS" and return its exit status; stdout and stderr are in
+ * out_text and err_text. */
+static int run(const char *args)
+{
+    const char *bin = getenv("SOFTDISK_BIN");
+    char cmd[4096];
+    int st;
+    if (bin == NULL)
+        bin = "build/softdisk";
+    snprintf(cmd, sizeof cmd, "cd %s && %s%s %s >%s 2>%s", dir_path,
+             bin[0] == '/' ? "" : "\"$OLDPWD\"/", bin, args, out_path,
+             err_path);
+    st = system(cmd);
+    free(out_text);
+    free(err_text);
+    out_text = sd_test_slurp(out_path, NULL);
+    err_text = sd_test_slurp(err_path, NULL);
+    assert_non_null(out_text);
+    assert_non_null(err_text);
+    assert_true(WIFEXITED(st));
+    return WEXITSTATUS(st);
+}
+
+struct cli_case {
+    const char *args;
+    int status;
+    const char *message; /* expected part of stderr */
+};
+
+static const struct cli_case usage_cases[] = {
+    {"", 2, "usage: softdisk COMMAND"},
+    {"frobnicate", 2, "unknown command 'frobnicate'"},
+    {"init --bogus 3", 2, "unknown option '--bogus'"},
+    {"init --n 7 --phi 0.9 --potential harmonic --seed 1 -o p.xyz", 2,
+     "--n: N = 7 must be even"},
+    {"init --n 0 --phi 0.9 --potential harmonic --seed 1 -o p.xyz", 2,
+     "--n: N = 0 must be even and positive"},
+    {"init --n 12x --phi 0.9 --potential harmonic --seed 1 -o p.xyz", 2,
+     "--n: '12x' is not a whole number"},
+    {"init --n 64 --phi 1.5 --potential harmonic --seed 1 -o p.xyz", 2,
+     "--phi: 1.5 is outside (0, 1)"},
+    {"init --n 64 --phi 0 --potential harmonic --seed 1 -o p.xyz", 2,
+     "--phi: 0 is outside (0, 1)"},
+    {"init --n 64 --phi abc --potential harmonic --seed 1 -o p.xyz", 2,
+     "--phi: 'abc' is not a finite number"},
+    {"init --n 64 --phi nan --potential harmonic --seed 1 -o p.xyz", 2,
+     "--phi: 'nan' is not a finite number"},
+    {"init --n 64 --phi 0.9 --potential lj --seed 1 -o p.xyz", 2,
+     "--potential: potential 'lj' is not one of"},
+    {"init --n 64 --phi 0.9 --potential harmonic --seed -1 -o p.xyz", 2,
+     "--seed: '-1' is not a whole number"},
+    {"init --n 64 --phi 0.9 --potential harmonic --seed 1", 2,
+     "missing -o FILE.xyz"},
+    {"init --phi 0.9 --potential harmonic --seed 1 -o p.xyz", 2,
+     "missing --n N"},
+    {"init --n 64 --phi 0.9 --potential harmonic --seed 1 --ftol -1 -o p.xyz",
+     2, "--ftol: -1 must be > 0"},
+    {"init --n", 2, "--n needs a value"},
+    {"eval", 2, "missing FILE.xyz"},
+    {"eval a.xyz b.xyz", 2, "one state file only"},
+    {"eval a.xyz --bogus", 2, "unknown option '--bogus'"},
+    {"eval a.xyz --potential lj", 2, "--potential: potential 'lj'"},
+    {"eval a.xyz --offset x", 2, "--offset: 'x' is not a finite number"},
+};
+
+static void test_cli_usage_errors_exit_2_with_one_line(void **state)
+{
+    size_t k;
+    (void)state;
+    for (k = 0; k < sizeof usage_cases / sizeof usage_cases[0]; k++) {
+        int st = run(usage_cases[k].args);
+        if (st != usage_cases[k].status ||
+            strstr(err_text, usage_cases[k].message) == NULL) {
+            print_error("softdisk %s: status %d, stderr '%s'; expected %d "
+                        "with '%s'\n",
+                        usage_cases[k].args, st, err_text,
+                        usage_cases[k].status, usage_cases[k].message);
+            fail();
+        }
+        /* No half-written output on failure. */
+        assert_null(strstr(out_text, "p0"));
+    }
+}
+
+static void write_file(const char *name, const char *text)
+{
+    char path[512];
+    FILE *fp;
+    snprintf(path, sizeof path, "%s/%s", dir_path, name);
+    fp = fopen(path, "w");
+    assert_non_null(fp);
+    fputs(text, fp);
+    fclose(fp);
+}
+
+#define HDR "Lattice=\"10 0 0 0 10 0 0 0 1\" " \
+            "Properties=species:S:1:pos:R:3:radius:R:1 potential=harmonic\n"
+
+static void test_cli_bad_files_exit_1_naming_file_and_line(void **state)
+{
+    (void)state;
+    assert_int_equal(run("eval missing.xyz"), 1);
+    assert_non_null(strstr(err_text, "cannot open missing.xyz"));
+    write_file("neg.xyz", "2\n" HDR "S 1 1 0 1\nS 4 4 0 -1\n");
+    assert_int_equal(run("eval neg.xyz"), 1);
+    assert_non_null(strstr(err_text, "neg.xyz:4: disk 1: radius -1"));
+    write_file("nan.xyz", "2\n" HDR "S 1 1 0 1\nS nan 4 0 1\n");
+    assert_int_equal(run("eval nan.xyz"), 1);
+    assert_non_null(strstr(err_text, "nan.xyz:4: disk 1: position"));
+    write_file("short.xyz", "3\n" HDR "S 1 1 0 1\nS 4 4 0 1\n");
+    assert_int_equal(run("eval short.xyz"), 1);
+    assert_non_null(strstr(err_text, "short.xyz:5: file ended after 2 of 3"));
+    write_file("small.xyz", "2\nLattice=\"5 0 0 0 5 0 0 0 1\" "
+                            "Properties=species:S:1:pos:R:3:radius:R:1 "
+                            "potential=harmonic\nL 1 1 0 1.4\nL 3 3 0 1.4\n");
+    assert_int_equal(run("eval small.xyz"), 1);
+    assert_non_null(strstr(err_text, "smaller than 2 (d_max + skin)"));
+    write_file("same.xyz", "2\n" HDR "S 1 1 0 1\nS 1 1 0 1\n");
+    assert_int_equal(run("eval same.xyz"), 1);
+    assert_non_null(strstr(err_text, "disks 0 and 1 coincide"));
+    /* Offset outside [0, L) on a good file is a usage error. */
+    write_file("ok.xyz", "2\n" HDR "S 1 1 0 1\nS 2.5 1 0 1\n");
+    assert_int_equal(run("eval ok.xyz --offset 10"), 2);
+    assert_non_null(strstr(err_text, "--offset: offset 10 outside [0, L)"));
+    /* FIRE not converging: exit 1 and no output file. */
+    assert_int_equal(run("init --n 64 --phi 0.9 --potential harmonic --seed 1"
+                         " --max-iter 3 -o p.xyz"),
+                     1);
+    assert_non_null(strstr(err_text, "FIRE did not reach"));
+    assert_int_equal(run("eval p.xyz"), 1);
+    /* A folder that does not exist: exit 1, named. */
+    assert_int_equal(run("init --n 64 --phi 0.9 --potential harmonic --seed 1"
+                         " -o nowhere/p.xyz"),
+                     1);
+    assert_non_null(strstr(err_text, "nowhere/p.xyz"));
+}
+
+static double value_of(const char *text, const char *name)
+{
+    char key[64];
+    const char *p;
+    snprintf(key, sizeof key, "\n%s ", name);
+    p = strstr(text, key);
+    if (p == NULL && strncmp(text, key + 1, strlen(key + 1)) == 0)
+        p = text - 1;
+    assert_non_null(p);
+    return strtod(p + strlen(key), NULL);
+}
+
+static void test_cli_init_then_eval_round_trip(void **state)
+{
+    static const char *init_lines[] = {"p0", "energy_per_disk", "z",
+                                       "z_no_rattlers", "iterations",
+                                       "max_force"};
+    static const char *eval_lines[] = {"energy", "pxx", "pyy", "pxy",
+                                       "pressure", "shear_stress",
+                                       "contacts"};
+    char *init_out;
+    char path[512];
+    size_t k, lines = 0;
+    char *csv, *c;
+    (void)state;
+    assert_int_equal(run("init --n 128 --phi 0.9137 --potential hertzian "
+                         "--seed 5 -o p.xyz"),
+                     0);
+    for (k = 0; k < 6; k++)
+        (void)value_of(out_text, init_lines[k]);
+    assert_true(value_of(out_text, "max_force") < 1e-13);
+    init_out = strdup(out_text);
+    assert_int_equal(run("eval p.xyz --forces f.csv"), 0);
+    for (k = 0; k < 7; k++)
+        (void)value_of(out_text, eval_lines[k]);
+    /* eval of the packing measures what init reported. */
+    sd_assert_bits_equal(value_of(out_text, "pressure"),
+                         value_of(init_out, "p0"));
+    sd_assert_close(value_of(out_text, "energy") / 128.0,
+                    value_of(init_out, "energy_per_disk"), 1e-15, 0);
+    sd_assert_bits_equal(value_of(out_text, "shear_stress"),
+                         -value_of(out_text, "pxy"));
+    snprintf(path, sizeof path, "%s/f.csv", dir_path);
+    csv = sd_test_slurp(path, NULL);
+    assert_non_null(csv);
+    assert_non_null(strstr(csv, "\ni,fx,fy\n0,"));
+    for (c = csv; *c; c++)
+        lines += *c == '\n';
+    assert_int_equal(lines, 128 + 2);
+    free(csv);
+    free(init_out);
+    /* Each command describes itself. */
+    assert_int_equal(run("init --help"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk init"));
+    assert_int_equal(run("eval --help"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk eval"));
+    assert_int_equal(run("--help"), 0);
+    assert_non_null(strstr(out_text, "commands:"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(
+            test_cli_usage_errors_exit_2_with_one_line, setup, teardown),
+        cmocka_unit_test_setup_teardown(
+            test_cli_bad_files_exit_1_naming_file_and_line, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cli_init_then_eval_round_trip,
+                                        setup, teardown),
+    };
+    return cmocka_run_group_tests_name("cli", tests, NULL, NULL);
+}

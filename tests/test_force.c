@@ -1,0 +1,350 @@
+/* Forces, energy and virial (SPEC §2, §5, §6): gradients, exact identities,
+ * oracles and invariance. */
+#include "testlib.h"
+
+#include "softdisk/force.h"
+
+static double energy_of(const struct sd_state *s)
+{
+    struct sd_forces *f = sd_test_forces_brute(s, SD_FORCE_ENERGY);
+    double u = f->energy;
+    sd_force_free(f);
+    return u;
+}
+
+static void check_gradient(enum sd_potential pot)
+{
+    struct sd_state *s = sd_test_random_state(64, 0.9137, pot, 1, 41);
+    struct sd_forces *f;
+    const double h = 1e-6;
+    double fmax;
+    size_t i;
+    s->box.offset = 0.31 * s->box.L;
+    f = sd_test_forces_brute(s, SD_FORCE_ALL);
+    fmax = sd_force_max(f);
+    assert_true(fmax > 1e-2);
+    for (i = 0; i < s->N; i += 3) {
+        const double x0 = s->x[i], y0 = s->y[i];
+        double up, um, gx, gy;
+        s->x[i] = x0 + h;
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+        up = energy_of(s);
+        s->x[i] = x0 - h;
+        s->y[i] = y0;
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+        um = energy_of(s);
+        gx = (up - um) / (2.0 * h);
+        s->x[i] = x0;
+        s->y[i] = y0 + h;
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+        up = energy_of(s);
+        s->x[i] = x0;
+        s->y[i] = y0 - h;
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+        um = energy_of(s);
+        gy = (up - um) / (2.0 * h);
+        s->x[i] = x0;
+        s->y[i] = y0;
+        /* F = -grad U, to 1e-7 of the largest force. */
+        sd_assert_close(f->fx[i], -gx, 1e-7, 1e-7 * fmax);
+        sd_assert_close(f->fy[i], -gy, 1e-7, 1e-7 * fmax);
+    }
+    sd_force_free(f);
+    sd_state_free(s);
+}
+
+static void test_force_is_minus_energy_gradient_harmonic(void **state)
+{
+    (void)state;
+    check_gradient(SD_POTENTIAL_HARMONIC);
+}
+
+static void test_force_is_minus_energy_gradient_hertzian(void **state)
+{
+    (void)state;
+    check_gradient(SD_POTENTIAL_HERTZIAN);
+}
+
+/* U after an affine strain dg: x += dg y, offset += dg L. */
+static double strained_energy(const struct sd_state *s0, double dg)
+{
+    struct sd_state *s = sd_state_alloc(s0->N);
+    struct sd_error err;
+    double u;
+    size_t i;
+    assert_int_equal(sd_state_copy(s, s0, &err), SD_OK);
+    sd_box_shear(&s->box, dg);
+    for (i = 0; i < s->N; i++) {
+        s->x[i] += dg * s->y[i];
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+    }
+    u = energy_of(s);
+    sd_state_free(s);
+    return u;
+}
+
+static void check_stress(enum sd_potential pot)
+{
+    struct sd_state *s = sd_test_random_state(80, 0.905, pot, 1, 43);
+    struct sd_forces *f;
+    const double dg = 1e-6;
+    double dUdg, L2 = s->box.L * s->box.L;
+    s->box.offset = 0.123 * s->box.L;
+    f = sd_test_forces_brute(s, SD_FORCE_ALL);
+    dUdg = (strained_energy(s, dg) - strained_energy(s, -dg)) / (2.0 * dg);
+    /* sigma = -P_xy = (1/L^2) dU/dgamma (SPEC §5). */
+    sd_assert_close(-f->pxy, dUdg / L2, 1e-7, 0);
+    /* Central forces: P_xy = P_yx to rounding. */
+    sd_assert_close(f->pyx, f->pxy, 1e-12, 0);
+    sd_force_free(f);
+    sd_state_free(s);
+}
+
+static void test_force_shear_stress_is_strain_derivative_harmonic(void **state)
+{
+    (void)state;
+    check_stress(SD_POTENTIAL_HARMONIC);
+}
+
+static void test_force_shear_stress_is_strain_derivative_hertzian(void **state)
+{
+    (void)state;
+    check_stress(SD_POTENTIAL_HERTZIAN);
+}
+
+static void test_force_pair_is_antisymmetric_bits(void **state)
+{
+    /* f_ij = -f_ji bit for bit: each contact alone in a list. */
+    struct sd_state *s = sd_test_random_state(200, 0.9, SD_POTENTIAL_HERTZIAN,
+                                              1, 44);
+    struct sd_error err;
+    struct sd_pairs all, one;
+    struct sd_forces *f = sd_force_alloc(s, &err);
+    uint32_t pi, pj;
+    size_t k, tried = 0;
+    (void)state;
+    s->box.offset = 0.77 * s->box.L;
+    sd_cells_pairs_init(&all);
+    assert_int_equal(sd_cells_pairs_brute(s, 0.0, &all, &err), SD_OK);
+    one.n = 1;
+    one.cap = 1;
+    one.i = &pi;
+    one.j = &pj;
+    for (k = 0; k < all.n; k += 7) {
+        pi = all.i[k];
+        pj = all.j[k];
+        assert_int_equal(sd_force_compute(s, &one, 0, f, &err), SD_OK);
+        sd_assert_bits_equal(f->fx[pi], -f->fx[pj]);
+        sd_assert_bits_equal(f->fy[pi], -f->fy[pj]);
+        assert_true(f->fx[pi] != 0.0 || f->fy[pi] != 0.0);
+        tried++;
+    }
+    assert_true(tried > 20);
+    sd_cells_pairs_free(&all);
+    sd_force_free(f);
+    sd_state_free(s);
+}
+
+static void test_force_sum_is_exactly_zero(void **state)
+{
+    struct sd_state *s = sd_test_random_state(1000, 0.93,
+                                              SD_POTENTIAL_HARMONIC, 1, 45);
+    struct sd_forces *f;
+    uint64_t sx = 0, sy = 0;
+    size_t i, nonzero = 0;
+    (void)state;
+    s->box.offset = 0.5 * s->box.L;
+    f = sd_test_forces_brute(s, 0);
+    for (i = 0; i < s->N; i++) {
+        sx += (uint64_t)f->qx[i];
+        sy += (uint64_t)f->qy[i];
+        nonzero += f->qx[i] != 0;
+    }
+    /* The integer sums are zero exactly, and the test is not vacuous. */
+    assert_true(sx == 0 && sy == 0);
+    assert_true(nonzero > 900);
+    sd_force_free(f);
+    sd_state_free(s);
+}
+
+static void assert_same_force_bits(const struct sd_forces *a,
+                                   const struct sd_forces *b)
+{
+    size_t i;
+    for (i = 0; i < a->N; i++) {
+        sd_assert_bits_equal(a->fx[i], b->fx[i]);
+        sd_assert_bits_equal(a->fy[i], b->fy[i]);
+    }
+    sd_assert_bits_equal(a->energy, b->energy);
+    sd_assert_bits_equal(a->pxx, b->pxx);
+    sd_assert_bits_equal(a->pyy, b->pyy);
+    sd_assert_bits_equal(a->pxy, b->pxy);
+    assert_int_equal(a->contacts, b->contacts);
+}
+
+static void test_force_brute_cell_verlet_same_bits(void **state)
+{
+    const enum sd_potential pots[] = {SD_POTENTIAL_HARMONIC,
+                                      SD_POTENTIAL_HERTZIAN};
+    int p;
+    (void)state;
+    for (p = 0; p < 2; p++) {
+        struct sd_state *s = sd_test_random_state(700, 0.9137, pots[p], 1,
+                                                  46 + (uint64_t)p);
+        const double offs[] = {0.0, 0.5, 1.0 - 1e-12 / 80.0, 1e-14, 0.613};
+        struct sd_error err;
+        struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
+        struct sd_forces *fb = sd_force_alloc(s, &err);
+        struct sd_forces *fc = sd_force_alloc(s, &err);
+        struct sd_forces *fv = sd_force_alloc(s, &err);
+        struct sd_pairs pb, pc;
+        size_t k;
+        sd_cells_pairs_init(&pb);
+        sd_cells_pairs_init(&pc);
+        for (k = 0; k < 5; k++) {
+            s->box.offset = offs[k] * s->box.L;
+            if (s->box.offset >= s->box.L)
+                s->box.offset = 0.0;
+            assert_int_equal(sd_cells_pairs_brute(s, 0.0, &pb, &err), SD_OK);
+            assert_int_equal(sd_cells_pairs_cell(s, 0.0, &pc, &err), SD_OK);
+            assert_int_equal(sd_cells_rebuild(c, s, &err), SD_OK);
+            assert_int_equal(sd_force_compute(s, &pb, SD_FORCE_ALL, fb, &err),
+                             SD_OK);
+            assert_int_equal(sd_force_compute(s, &pc, SD_FORCE_ALL, fc, &err),
+                             SD_OK);
+            assert_int_equal(
+                sd_force_compute(s, &c->pairs, SD_FORCE_ALL, fv, &err), SD_OK);
+            /* The lists differ (skin, order) but not the bits. */
+            assert_true(c->pairs.n > pb.n);
+            assert_same_force_bits(fb, fc);
+            assert_same_force_bits(fb, fv);
+        }
+        sd_cells_pairs_free(&pb);
+        sd_cells_pairs_free(&pc);
+        sd_cells_free(c);
+        sd_force_free(fb);
+        sd_force_free(fc);
+        sd_force_free(fv);
+        sd_state_free(s);
+    }
+}
+
+static void test_force_relabelling_permutes_forces_bits(void **state)
+{
+    struct sd_state *s = sd_test_random_state(500, 0.91, SD_POTENTIAL_HERTZIAN,
+                                              1, 47);
+    struct sd_state *t = sd_state_alloc(500);
+    struct sd_error err;
+    struct sd_forces *fs, *ft;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t *perm = malloc(500 * sizeof *perm);
+    size_t i;
+    (void)state;
+    gsl_rng_set(r, 48);
+    s->box.offset = 0.29 * s->box.L;
+    assert_int_equal(sd_state_copy(t, s, &err), SD_OK);
+    for (i = 0; i < 500; i++)
+        perm[i] = i;
+    for (i = 499; i > 0; i--) {
+        size_t j = gsl_rng_uniform_int(r, i + 1), tmp = perm[i];
+        perm[i] = perm[j];
+        perm[j] = tmp;
+    }
+    /* Disk i of s is disk perm[i] of t. */
+    for (i = 0; i < 500; i++) {
+        t->x[perm[i]] = s->x[i];
+        t->y[perm[i]] = s->y[i];
+        t->a[perm[i]] = s->a[i];
+    }
+    fs = sd_test_forces_brute(s, SD_FORCE_ALL);
+    ft = sd_test_forces_brute(t, SD_FORCE_ALL);
+    for (i = 0; i < 500; i++) {
+        sd_assert_bits_equal(ft->fx[perm[i]], fs->fx[i]);
+        sd_assert_bits_equal(ft->fy[perm[i]], fs->fy[i]);
+    }
+    sd_assert_bits_equal(ft->energy, fs->energy);
+    sd_assert_bits_equal(ft->pxx, fs->pxx);
+    sd_assert_bits_equal(ft->pyy, fs->pyy);
+    sd_assert_bits_equal(ft->pxy, fs->pxy);
+    free(perm);
+    gsl_rng_free(r);
+    sd_force_free(fs);
+    sd_force_free(ft);
+    sd_state_free(s);
+    sd_state_free(t);
+}
+
+static void test_force_coincident_disks_name_the_pair(void **state)
+{
+    struct sd_state *s = sd_test_random_state(40, 0.8, SD_POTENTIAL_HARMONIC,
+                                              0, 49);
+    struct sd_error err;
+    struct sd_pairs p;
+    struct sd_forces *f = sd_force_alloc(s, &err);
+    (void)state;
+    s->x[31] = s->x[12];
+    s->y[31] = s->y[12];
+    sd_cells_pairs_init(&p);
+    assert_int_equal(sd_cells_pairs_brute(s, 0.0, &p, &err), SD_OK);
+    assert_int_equal(sd_force_compute(s, &p, SD_FORCE_ALL, f, &err),
+                     SD_ECOINCIDENT);
+    assert_non_null(strstr(err.msg, "disks 12 and 31 coincide"));
+    sd_cells_pairs_free(&p);
+    sd_force_free(f);
+    sd_state_free(s);
+}
+
+static void test_force_contact_bound_exceeded_is_an_error(void **state)
+{
+    /* One disk of radius 40 overlapped by 1100 unit disks: more contacts
+     * than the 1024 that keep its int64 force sum provably exact. */
+    const size_t N = 1101;
+    struct sd_state *s = sd_state_alloc(N);
+    struct sd_error err;
+    struct sd_pairs p;
+    struct sd_forces *f;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t i;
+    (void)state;
+    gsl_rng_set(r, 50);
+    assert_int_equal(sd_box_init(&s->box, 200.0, 0, &err), SD_OK);
+    s->a[0] = 40.0;
+    s->x[0] = 100.0;
+    s->y[0] = 100.0;
+    for (i = 1; i < N; i++) {
+        double u, v;
+        do {
+            u = 2.0 * gsl_rng_uniform(r) - 1.0;
+            v = 2.0 * gsl_rng_uniform(r) - 1.0;
+        } while (u * u + v * v >= 1.0 || u * u + v * v < 0.01);
+        s->a[i] = 1.0;
+        s->x[i] = 100.0 + 40.5 * u;
+        s->y[i] = 100.0 + 40.5 * v;
+    }
+    f = sd_force_alloc(s, &err);
+    sd_cells_pairs_init(&p);
+    assert_int_equal(sd_cells_pairs_cell(s, 0.0, &p, &err), SD_OK);
+    assert_int_equal(sd_force_compute(s, &p, 0, f, &err), SD_EBOUND);
+    assert_non_null(strstr(err.msg, "disk 0 has 1100 contacts"));
+    sd_cells_pairs_free(&p);
+    sd_force_free(f);
+    gsl_rng_free(r);
+    sd_state_free(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_force_is_minus_energy_gradient_harmonic),
+        cmocka_unit_test(test_force_is_minus_energy_gradient_hertzian),
+        cmocka_unit_test(test_force_shear_stress_is_strain_derivative_harmonic),
+        cmocka_unit_test(test_force_shear_stress_is_strain_derivative_hertzian),
+        cmocka_unit_test(test_force_pair_is_antisymmetric_bits),
+        cmocka_unit_test(test_force_sum_is_exactly_zero),
+        cmocka_unit_test(test_force_brute_cell_verlet_same_bits),
+        cmocka_unit_test(test_force_relabelling_permutes_forces_bits),
+        cmocka_unit_test(test_force_coincident_disks_name_the_pair),
+        cmocka_unit_test(test_force_contact_bound_exceeded_is_an_error),
+    };
+    return cmocka_run_group_tests_name("force", tests, NULL, NULL);
+}

@@ -1,0 +1,237 @@
+/* Extended XYZ state files and atomic writes. */
+#include "testlib.h"
+
+#include "softdisk/io.h"
+
+#include <dirent.h>
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *fp = fopen(path, "w");
+    assert_non_null(fp);
+    fputs(text, fp);
+    fclose(fp);
+}
+
+static size_t count_files(const char *dir)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    size_t n = 0;
+    assert_non_null(d);
+    while ((e = readdir(d)) != NULL)
+        n += e->d_name[0] != '.';
+    closedir(d);
+    return n;
+}
+
+static void test_io_xyz_round_trip_is_bit_exact(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    char path[512];
+    struct sd_state *s = sd_test_random_state(300, 0.9137,
+                                              SD_POTENTIAL_HERTZIAN, 1, 71);
+    struct sd_state *t = NULL;
+    struct sd_error err;
+    size_t i;
+    (void)state;
+    s->box.gamma = 12.345678901234567;
+    s->box.offset = 0.7071067811865476 * s->box.L;
+    s->step = 123456789012ULL;
+    s->dt = 0.085;
+    s->p0 = 4.8579743891499529e-3;
+    s->nx = malloc(s->N * sizeof *s->nx);
+    s->ny = malloc(s->N * sizeof *s->ny);
+    for (i = 0; i < s->N; i++) {
+        s->nx[i] = sqrt(1.0 - 1.0 / (double)(i + 2));
+        s->ny[i] = -1.0 / sqrt((double)(i + 2));
+        s->x[i] = nextafter(s->x[i], 0.0); /* odd last bits */
+    }
+    snprintf(path, sizeof path, "%s/state.xyz", dir);
+    assert_int_equal(sd_io_write_xyz(path, s, &err), SD_OK);
+    assert_int_equal(count_files(dir), 1); /* no temporary left */
+    assert_int_equal(sd_io_read_xyz(path, -1, &t, &err), SD_OK);
+    assert_int_equal(t->N, s->N);
+    for (i = 0; i < s->N; i++) {
+        sd_assert_bits_equal(t->x[i], s->x[i]);
+        sd_assert_bits_equal(t->y[i], s->y[i]);
+        sd_assert_bits_equal(t->a[i], s->a[i]);
+        sd_assert_bits_equal(t->nx[i], s->nx[i]);
+        sd_assert_bits_equal(t->ny[i], s->ny[i]);
+    }
+    sd_assert_bits_equal(t->box.L, s->box.L);
+    sd_assert_bits_equal(t->box.offset, s->box.offset);
+    sd_assert_bits_equal(t->box.gamma, s->box.gamma);
+    sd_assert_bits_equal(t->dt, s->dt);
+    sd_assert_bits_equal(t->p0, s->p0);
+    assert_true(t->step == s->step);
+    assert_int_equal(t->box.lees_edwards, 1);
+    assert_int_equal(t->potential, SD_POTENTIAL_HERTZIAN);
+    sd_state_free(s);
+    sd_state_free(t);
+    sd_test_rmdir(dir);
+}
+
+static void test_io_write_refuses_nonfinite_and_bad_folder(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    char path[512];
+    struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
+                                              0, 72);
+    struct sd_error err;
+    FILE *fp;
+    (void)state;
+    snprintf(path, sizeof path, "%s/bad.xyz", dir);
+    s->y[3] = (double)NAN;
+    assert_int_equal(sd_io_write_xyz(path, s, &err), SD_ENONFINITE);
+    assert_non_null(strstr(err.msg, "disk 3"));
+    assert_int_equal(count_files(dir), 0);
+    s->y[3] = 1.0;
+    snprintf(path, sizeof path, "%s/missing/dir/x.xyz", dir);
+    assert_int_equal(sd_io_write_xyz(path, s, &err), SD_EIO);
+    assert_non_null(strstr(err.msg, "missing/dir"));
+    /* An existing file is replaced whole, never left half-written. */
+    snprintf(path, sizeof path, "%s/keep.xyz", dir);
+    write_text(path, "old contents\n");
+    assert_int_equal(sd_io_write_xyz(path, s, &err), SD_OK);
+    fp = fopen(path, "r");
+    assert_non_null(fp);
+    {
+        char line[64];
+        assert_non_null(fgets(line, sizeof line, fp));
+        assert_string_equal(line, "10\n");
+    }
+    fclose(fp);
+    assert_int_equal(count_files(dir), 1);
+    sd_state_free(s);
+    sd_test_rmdir(dir);
+}
+
+static void test_io_reads_minimal_files_of_other_codes(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    char path[512];
+    struct sd_state *t = NULL;
+    struct sd_error err;
+    (void)state;
+    snprintf(path, sizeof path, "%s/other.xyz", dir);
+    /* No softdisk keys, 2D positions, radii outside the mixture. */
+    write_text(path, "3\n"
+                     "Lattice=\"12 0 0 0 12 0 0 0 1\" "
+                     "Properties=species:S:1:pos:R:2:radius:R:1\n"
+                     "A 1.5 2.5 0.7\nB 3 4 1.9\nA 11.9 0 0.85\n");
+    assert_int_equal(sd_io_read_xyz(path, -1, &t, &err), SD_EFORMAT);
+    assert_non_null(strstr(err.msg, ":2: no potential="));
+    assert_int_equal(
+        sd_io_read_xyz(path, (int)SD_POTENTIAL_HARMONIC, &t, &err), SD_OK);
+    assert_int_equal(t->N, 3);
+    sd_assert_bits_equal(t->a[1], 1.9);
+    sd_assert_bits_equal(t->x[2], 11.9);
+    assert_int_equal(t->box.lees_edwards, 0);
+    assert_true(isnan(t->p0));
+    sd_state_free(t);
+    sd_test_rmdir(dir);
+}
+
+struct bad_case {
+    const char *text;     /* file contents */
+    enum sd_status code;  /* expected status */
+    const char *message;  /* expected part of the message */
+};
+
+#define HDR "Lattice=\"10 0 0 0 10 0 0 0 1\" " \
+            "Properties=species:S:1:pos:R:3:radius:R:1 potential=harmonic\n"
+
+static const struct bad_case bad_cases[] = {
+    {"", SD_EFORMAT, ":1: empty file"},
+    {"two\n" HDR, SD_EFORMAT, ":1: 'two' is not a positive number"},
+    {"0\n" HDR, SD_EFORMAT, ":1: '0' is not a positive number"},
+    {"-3\n" HDR, SD_EFORMAT, ":1: '-3' is not a positive number"},
+    {"1000000000000\n" HDR "S 1 1 0 1\n", SD_EFORMAT,
+     "N = 1000000000000 disks cannot fit"},
+    {"1\n", SD_EFORMAT, ":1: N = 1 disks cannot fit in a file of 2 bytes"},
+    {"2\n" HDR "S 1 1 0 1\n", SD_EFORMAT, ":4: file ended after 1 of 2"},
+    {"1\nProperties=species:S:1:pos:R:3:radius:R:1\nS 1 1 0 1\n", SD_EFORMAT,
+     ":2: no Lattice"},
+    {"1\nLattice=\"10 0 0 0 11 0 0 0 1\" "
+     "Properties=species:S:1:pos:R:3:radius:R:1\nS 1 1 0 1\n",
+     SD_EFORMAT, ":2: Lattice must be a square box"},
+    {"1\nLattice=\"10 0 0 0 10 0\" "
+     "Properties=species:S:1:pos:R:3:radius:R:1\nS 1 1 0 1\n",
+     SD_EFORMAT, "is not 9 finite numbers"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1\n"
+     "S 1 1 0 1\n",
+     SD_EFORMAT, ":2: Properties must list"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=lj\nS 1 1 0 1\n",
+     SD_EINVAL, ":2: potential 'lj'"},
+    {"1\n" HDR "S nan 1 0 1\n", SD_EFORMAT, ":3: disk 0: position or radius"},
+    {"1\n" HDR "S 1 inf 0 1\n", SD_EFORMAT, ":3: disk 0: position or radius"},
+    {"1\n" HDR "S 1.5abc 1 0 1\n", SD_EFORMAT, ":3: disk 0"},
+    {"1\n" HDR "S 1 1 0 -1\n", SD_EINVAL, ":3: disk 0: radius -1 must be"},
+    {"1\n" HDR "S 1 1 0 0\n", SD_EINVAL, ":3: disk 0: radius 0 must be"},
+    {"2\n" HDR "S 1 1 0 1\nS 10 1 0 1\n", SD_EINVAL,
+     ":4: disk 1: position (10, 1) outside the box"},
+    {"1\n" HDR "S -0.5 1 0 1\n", SD_EINVAL, "outside the box"},
+    {"1\n" HDR "S 1 1 0\n", SD_EFORMAT, ":3: disk 0 has 4 columns"},
+    {"1\n" HDR "S 1 1 0 1 7\n", SD_EFORMAT, "has 6 columns, Properties says 5"},
+    {"1\n" HDR "S 1 1 0 1\nS 2 2 0 1\n", SD_EFORMAT, ":4: more lines than"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic strain=abc\nS 1 1 0 1\n",
+     SD_EFORMAT, ":2: strain=abc is not a finite number"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic boundary=periodic offset=2\nS 1 1 0 1\n",
+     SD_EINVAL, "periodic box"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic boundary=lees-edwards offset=12\n"
+     "S 1 1 0 1\n",
+     SD_EINVAL, "outside [0, L)"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic boundary=twisted\nS 1 1 0 1\n",
+     SD_EFORMAT, "boundary=twisted"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1 Properties=x\n", SD_EFORMAT,
+     ":2: header is not a list of key=value pairs"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic step=-4\nS 1 1 0 1\n",
+     SD_EFORMAT, "step=-4 is not a whole number"},
+};
+
+static void test_io_malformed_files_name_file_and_line(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    char path[512];
+    size_t k;
+    (void)state;
+    snprintf(path, sizeof path, "%s/bad.xyz", dir);
+    for (k = 0; k < sizeof bad_cases / sizeof bad_cases[0]; k++) {
+        struct sd_state *t = NULL;
+        struct sd_error err;
+        enum sd_status st;
+        write_text(path, bad_cases[k].text);
+        sd_error_clear(&err);
+        st = sd_io_read_xyz(path, -1, &t, &err);
+        if (st != bad_cases[k].code ||
+            strstr(err.msg, bad_cases[k].message) == NULL ||
+            strstr(err.msg, "bad.xyz") == NULL) {
+            print_error("case %zu: status %d, message '%s'; expected %d "
+                        "with '%s'\n",
+                        k, (int)st, err.msg, (int)bad_cases[k].code,
+                        bad_cases[k].message);
+            fail();
+        }
+        assert_null(t);
+    }
+    assert_int_equal(sd_io_read_xyz("/nonexistent/x.xyz", -1, &(struct sd_state *){NULL}, NULL), SD_EIO);
+    sd_test_rmdir(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_io_xyz_round_trip_is_bit_exact),
+        cmocka_unit_test(test_io_write_refuses_nonfinite_and_bad_folder),
+        cmocka_unit_test(test_io_reads_minimal_files_of_other_codes),
+        cmocka_unit_test(test_io_malformed_files_name_file_and_line),
+    };
+    return cmocka_run_group_tests_name("io", tests, NULL, NULL);
+}
