@@ -7,7 +7,6 @@ BUILD ?= build
 WERROR ?=
 EXTRA_CFLAGS ?=
 EXTRA_LDFLAGS ?=
-PYTHON ?= python3
 
 DETERMINISM := -std=c99 -ffp-contract=off
 WARNINGS := -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
@@ -19,7 +18,7 @@ LDLIBS := -lgsl -lgslcblas -lm
 DEB_PACKAGES := libgsl-dev libcmocka-dev
 
 MODULES := error accum box potential state rng cells force observe fire \
-           packing io
+           packing io fit
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk
@@ -27,7 +26,7 @@ OBJS := $(MODULES:%=$(BUILD)/%.o)
 TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error accum box potential state rng cells force observe \
-         fire packing io golden cli
+         fire packing io fit golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm
@@ -37,7 +36,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all deps check check-names check-libm check-asan check-valgrind \
+.PHONY: all deps crosscheck check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -116,9 +115,31 @@ golden: $(BIN)
 	sh golden/make-golden.sh $(BIN) $(BUILD)/golden-new
 
 # p0 and z against phi, fit of phi_J (docs/validation.md); not in check.
-validate-jamming: $(BIN)
+$(BUILD)/validate_jamming: tools/validate_jamming.c $(LIB)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
+
+validate-jamming: $(BUILD)/validate_jamming
 	@scripts/ensure-deps.sh gnuplot-nox
-	$(PYTHON) scripts/validate_jamming.py --bin $(BIN) --out docs
+	@mkdir -p $(BUILD)/validation
+	$(BUILD)/validate_jamming docs $(BUILD)
+	gnuplot $(BUILD)/validation/jamming.gp
+	@echo "validate-jamming: wrote docs/validation.md and docs/validation_jamming.png"
+
+# eval of N = 1024 packings against an independent exact-arithmetic
+# implementation (golden/force/crosscheck.py); needs python3.
+crosscheck: $(BIN)
+	@scripts/ensure-deps.sh python3
+	@mkdir -p $(BUILD)/crosscheck
+	$(BIN) init --n 1024 --phi 0.9 --potential harmonic --seed 7 --quiet \
+	    -o $(BUILD)/crosscheck/p.xyz >/dev/null
+	$(BIN) init --n 1024 --phi 0.8803 --potential hertzian --seed 8 --quiet \
+	    -o $(BUILD)/crosscheck/h.xyz >/dev/null
+	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/p.xyz --bin $(BIN)
+	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/p.xyz --bin $(BIN) \
+	    --offset 23.71
+	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/h.xyz --bin $(BIN)
+	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/h.xyz --bin $(BIN) \
+	    --potential harmonic --offset 61.3
 
 format:
 	clang-format -i src/*.c include/softdisk/*.h tests/*.c tests/*.h

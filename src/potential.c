@@ -12,7 +12,8 @@ const char *sd_potential_name(enum sd_potential p)
     case SD_POTENTIAL_HERTZIAN:
         return "hertzian";
     }
-    SD_ASSERT(0 && "unknown potential");
+    /* Only a corrupted enum gets here. */
+    SD_ASSERT(p == SD_POTENTIAL_HARMONIC || p == SD_POTENTIAL_HERTZIAN);
     return "?";
 }
 

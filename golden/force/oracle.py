@@ -138,13 +138,17 @@ def wrap(x, y, L, D):
 
 def build(name, potential, L, D, clusters, radii, seed):
     """Grow clusters of overlapping disks (unwrapped around the given centres),
-    rejecting any trial that brings a pair close to a discontinuity."""
+    rejecting any trial that brings a pair close to a discontinuity.
+    Returns None if a disk cannot be placed in 2000 trials."""
     rng = random.Random(seed)
     case = dict(name=name, potential=potential, L=Fr(L), D=Fr(D), Lf=L, Df=D,
                 pos=[], rad=[], xy=[], af=[])
     for (cx, cy), m in clusters:
-        unwrapped = []
+        unwrapped, trials = [], 0
         while len(unwrapped) < m:
+            trials += 1
+            if trials > 2000:
+                return None
             a = rng.choice(radii)
             if not unwrapped:
                 ux, uy = cx + rng.uniform(-0.6, 0.6), cy + rng.uniform(-0.6, 0.6)
@@ -252,12 +256,15 @@ CASES = [
 
 def cases():
     """Each case: the first seed (counting up from its base) whose configuration
-    meets the case's boundary-coverage requirement."""
+    meets the case's boundary-coverage requirement, has >= 4 contacts, and has
+    |Pxy| >= max(Pxx, Pyy)/10 (so a double-precision sum for Pxy does not cancel;
+    the other scalars are sums of non-negative terms)."""
     for name, pot, L, D, clusters, radii, seed, need in CASES:
         while True:
             case = build(name, pot, L, D, clusters, radii, seed)
-            res = compute(case)
-            if res["contacts"] >= 4 and need(case, res["cover"]):
+            res = case and compute(case)
+            if case and res["contacts"] >= 4 and need(case, res["cover"]) \
+                    and 10 * abs(res["pxy"]) >= max(res["pxx"], res["pyy"]):
                 yield case, res, seed
                 break
             seed += 1

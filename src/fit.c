@@ -1,0 +1,153 @@
+/* Power law with a threshold by weighted nonlinear least squares. */
+#include "softdisk/fit.h"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_matrix.h>
+#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_vector.h>
+#include <math.h>
+
+struct data {
+    const double *x, *y, *sigma;
+    size_t n;
+    double xmin;
+};
+
+/* Parameters p = (ln A, u, beta) with xc = xmin - exp(u). */
+static int residual(const gsl_vector *p, void *vd, gsl_vector *r)
+{
+    const struct data *d = vd;
+    const double lnA = gsl_vector_get(p, 0);
+    const double xc = d->xmin - exp(gsl_vector_get(p, 1));
+    const double beta = gsl_vector_get(p, 2);
+    size_t i;
+    for (i = 0; i < d->n; i++) {
+        double s = d->sigma[i] / d->y[i];
+        double model = lnA + beta * log(d->x[i] - xc);
+        gsl_vector_set(r, i, (log(d->y[i]) - model) / s);
+    }
+    return GSL_SUCCESS;
+}
+
+static int jacobian(const gsl_vector *p, void *vd, gsl_matrix *J)
+{
+    const struct data *d = vd;
+    const double eu = exp(gsl_vector_get(p, 1));
+    const double xc = d->xmin - eu;
+    const double beta = gsl_vector_get(p, 2);
+    size_t i;
+    for (i = 0; i < d->n; i++) {
+        double s = d->sigma[i] / d->y[i];
+        double dx = d->x[i] - xc;
+        gsl_matrix_set(J, i, 0, -1.0 / s);
+        /* d/du of -beta ln(x - xc) with dxc/du = -exp(u). */
+        gsl_matrix_set(J, i, 1, -beta * eu / dx / s);
+        gsl_matrix_set(J, i, 2, -log(dx) / s);
+    }
+    return GSL_SUCCESS;
+}
+
+enum sd_status sd_fit_power_threshold(const double *x, const double *y,
+                                      const double *sigma, size_t n,
+                                      double xc0, double beta0,
+                                      struct sd_fit_power *out,
+                                      struct sd_error *err)
+{
+    const gsl_multifit_nlinear_type *T = gsl_multifit_nlinear_trust;
+    gsl_multifit_nlinear_parameters fpar =
+        gsl_multifit_nlinear_default_parameters();
+    gsl_multifit_nlinear_workspace *w = NULL;
+    gsl_multifit_nlinear_fdf fdf;
+    gsl_matrix *cov = NULL;
+    gsl_vector *p0 = NULL;
+    struct data d;
+    double ymax = 0.0, chi2, c, eu;
+    int info = 0, gst;
+    size_t i;
+    enum sd_status st = SD_OK;
+    if (n < 4)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "a 3-parameter fit needs at least 4 points, got %zu",
+                        n);
+    d.x = x;
+    d.y = y;
+    d.sigma = sigma;
+    d.n = n;
+    d.xmin = x[0];
+    for (i = 0; i < n; i++) {
+        if (!(y[i] > 0.0 && sigma[i] > 0.0 && isfinite(x[i]) &&
+              isfinite(y[i]) && isfinite(sigma[i])))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "point %zu: (x, y, sigma) = (%g, %g, %g) needs "
+                            "y > 0 and sigma > 0",
+                            i, x[i], y[i], sigma[i]);
+        if (x[i] < d.xmin)
+            d.xmin = x[i];
+        if (y[i] > ymax)
+            ymax = y[i];
+    }
+    if (!(xc0 < d.xmin))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "starting threshold %g must lie below the smallest "
+                        "x = %g",
+                        xc0, d.xmin);
+    fdf.f = residual;
+    fdf.df = jacobian;
+    fdf.fvv = NULL;
+    fdf.n = n;
+    fdf.p = 3;
+    fdf.params = &d;
+    w = gsl_multifit_nlinear_alloc(T, &fpar, n, 3);
+    cov = gsl_matrix_alloc(3, 3);
+    p0 = gsl_vector_alloc(3);
+    if (w == NULL || cov == NULL || p0 == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for the fit");
+        goto out;
+    }
+    gsl_vector_set(p0, 1, log(d.xmin - xc0));
+    gsl_vector_set(p0, 2, beta0);
+    /* ln A from the largest point under the starting guesses. */
+    {
+        size_t imax = 0;
+        for (i = 0; i < n; i++)
+            if (y[i] == ymax)
+                imax = i;
+        gsl_vector_set(p0, 0, log(ymax) - beta0 * log(x[imax] - xc0));
+    }
+    gsl_multifit_nlinear_init(p0, &fdf, w);
+    gst = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, NULL, NULL,
+                                      &info, w);
+    if (gst != GSL_SUCCESS) {
+        st = sd_error_set(err, SD_EMAXITER, __FILE__, __LINE__,
+                          "power-law fit did not converge: %s",
+                          gsl_strerror(gst));
+        goto out;
+    }
+    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
+    {
+        gsl_vector *f = gsl_multifit_nlinear_residual(w);
+        gsl_blas_ddot(f, f, &chi2);
+    }
+    out->dof = n - 3;
+    /* Scale the covariance by the reduced chi^2 when it exceeds 1, so
+     * errors are not underestimated when the sigmas are. */
+    c = (out->dof > 0 && chi2 / (double)out->dof > 1.0)
+            ? sqrt(chi2 / (double)out->dof)
+            : 1.0;
+    eu = exp(gsl_vector_get(w->x, 1));
+    out->A = exp(gsl_vector_get(w->x, 0));
+    out->A_err = out->A * c * sqrt(gsl_matrix_get(cov, 0, 0));
+    out->xc = d.xmin - eu;
+    out->xc_err = eu * c * sqrt(gsl_matrix_get(cov, 1, 1));
+    out->beta = gsl_vector_get(w->x, 2);
+    out->beta_err = c * sqrt(gsl_matrix_get(cov, 2, 2));
+    out->chi2 = chi2;
+    out->iterations = gsl_multifit_nlinear_niter(w);
+out:
+    gsl_multifit_nlinear_free(w);
+    gsl_matrix_free(cov);
+    gsl_vector_free(p0);
+    return st;
+}
