@@ -36,7 +36,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all deps crosscheck check check-names check-libm check-asan check-valgrind \
+.PHONY: all deps crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -140,6 +140,16 @@ crosscheck: $(BIN)
 	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/h.xyz --bin $(BIN)
 	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/h.xyz --bin $(BIN) \
 	    --potential harmonic --offset 61.3
+
+# ASE (Debian's python3-ase) reads our state files as we mean them.
+check-ase: $(BIN)
+	@scripts/ensure-deps.sh python3-ase
+	@mkdir -p $(BUILD)/ase
+	$(BIN) init --n 256 --phi 0.9137 --potential harmonic --seed 11 --quiet \
+	    -o $(BUILD)/ase/p.xyz >/dev/null
+	/usr/bin/python3 tests/ase_read.py $(BUILD)/ase/p.xyz
+	/usr/bin/python3 tests/ase_read.py golden/force/hertzian_le.xyz
+	/usr/bin/python3 tests/ase_read.py golden/force/harmonic_corner_le.xyz
 
 format:
 	clang-format -i src/*.c include/softdisk/*.h tests/*.c tests/*.h

@@ -74,12 +74,15 @@ void sd_io_atomic_abort(struct sd_io_atomic *a)
     remove(a->tmp);
 }
 
+/* Species labels must be chemical symbols for ASE, which maps every label
+ * to an element: Sm ("small") and La ("large") are mnemonic, X is ASE's
+ * dummy atom. The radius column is what softdisk reads back. */
 static const char *species_of(double a)
 {
     if (a == SD_RADIUS_SMALL)
-        return "S";
+        return "Sm";
     if (a == SD_RADIUS_LARGE)
-        return "L";
+        return "La";
     return "X";
 }
 

@@ -9,7 +9,8 @@
  *   [p0=P]
  * where the second lattice vector (D, L, 0) is the Lees–Edwards image
  * (D = 0 for a periodic box); then one line per disk:
- *   species x y 0 radius [nx ny].
+ *   species x y 0 radius [nx ny],
+ * with species Sm (radius 1), La (radius 1.4) or X (any other radius).
  * Doubles are written with %.17g, so every value reads back bit for bit.
  */
 #ifndef SOFTDISK_IO_H
