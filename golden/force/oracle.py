@@ -195,7 +195,8 @@ def check(case):
 
 
 def species(a):
-    return {1.0: "S", 1.4: "L"}.get(a, "X")
+    # Element symbols, as ASE requires: Sm small, La large, X other radii.
+    return {1.0: "Sm", 1.4: "La"}.get(a, "X")
 
 
 def write(case, res):
@@ -236,20 +237,21 @@ L3, L4 = 11.83619405726183, 11.40275913608452
 # name, potential, L, D, clusters (unwrapped centre, size), radii, seed, requirement
 CASES = [
     ("harmonic_periodic", "harmonic", 12.18374620193741, 0.0,
-     [((3.91827461, 11.97364519), 6), ((8.81736401, 5.1630928), 4)], MIX, 101,
+     [((3.91827461, 11.97364519), 6), ((8.81736401, 5.1630928), 4)], MIX, 102,
      lambda c, v: v["y"] >= 2),
     ("hertzian_le", "hertzian", 12.52917364018253, 3.712984036127519,
-     [((5.29384716, 0.0), 7), ((9.3817264, 6.2039174), 5)], MIX, 202,
+     [((5.29384716, 0.0), 7), ((9.3817264, 6.2039174), 5)], MIX, 289,
      lambda c, v: v["y"] >= 4),
     ("harmonic_corner_le", "harmonic", L3, 0.3701937 * L3,
-     [((0.0, 0.0), 6), ((0.0, L3), 5)], MIX, 303,
+     [((0.0, 0.0), 6), ((0.0, L3), 5)], MIX, 1680,
      lambda c, v: corners(c) and v["xy"] >= 2 and v["x"] - v["xy"] >= 2),
     ("hertzian_corner", "hertzian", L4, 0.0,
-     [((0.0, 0.0), 7), ((5.7291836, 6.0183746), 3)], MIX, 404,
+     [((0.93, 0.87), 2), ((L4 - 0.91, 0.89), 2), ((0.88, L4 - 0.92), 2),
+      ((L4 - 0.86, L4 - 0.9), 2), ((5.7291836, 6.0183746), 2)], MIX, 519,
      lambda c, v: corners(c) and v["xy"] >= 2),
     ("harmonic_anyradii", "harmonic", 11.07361928471036, 0.0,
      [((2.61839471, 7.9182736), 5), ((8.0192837, 2.7361928), 3)],
-     [0.7, 1.15, 1.9, 0.85, 1.3, 0.95, 1.6, 1.05], 505,
+     [0.7, 1.15, 1.9, 0.85, 1.3, 0.95, 1.6, 1.05], 507,
      lambda c, v: v["x"] >= 1),
 ]
 
