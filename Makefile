@@ -18,7 +18,7 @@ LDLIBS := -lgsl -lgslcblas -lm
 DEB_PACKAGES := libgsl-dev libcmocka-dev
 
 MODULES := error accum box potential state rng cells force observe fire \
-           packing io fit
+           packing io fit integrate stability stats params checkpoint run
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk
@@ -31,7 +31,7 @@ TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm
 # function (SPEC §6), only + - * / and sqrt.
-LIBM_CLEAN := box cells potential force
+LIBM_CLEAN := box cells potential force integrate
 LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma

@@ -103,10 +103,16 @@ static struct grid grid_make(double L, double rc)
     return g;
 }
 
-static uint32_t cell_of(const struct grid *g, double x, double y)
+static uint32_t cell_of(const struct grid *g, const struct sd_box *box,
+                        double x, double y)
 {
-    size_t cx = (size_t)(x / g->w);
-    size_t cy = (size_t)(y / g->h);
+    size_t cx, cy;
+    /* Stage positions of an integrator step may lie just outside the box;
+     * the cell of their image in the box is the one to use. */
+    if (!(x >= 0.0 && x < box->L && y >= 0.0 && y < box->L))
+        sd_box_wrap(box, &x, &y);
+    cx = (size_t)(x / g->w);
+    cy = (size_t)(y / g->h);
     if (cx >= g->nx)
         cx = g->nx - 1;
     if (cy >= g->ny)
@@ -172,7 +178,7 @@ static void sort_cells(const struct sd_state *s, const struct grid *g,
     size_t i, k;
     memset(start, 0, (ncell + 1) * sizeof *start);
     for (i = 0; i < s->N; i++) {
-        cell[i] = cell_of(g, s->x[i], s->y[i]);
+        cell[i] = cell_of(g, &s->box, s->x[i], s->y[i]);
         start[cell[i] + 1]++;
     }
     for (k = 0; k < ncell; k++)

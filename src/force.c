@@ -72,7 +72,8 @@ static inline enum sd_status pair_loop(const struct sd_state *s,
     uint64_t *qx = (uint64_t *)f->qx;
     uint64_t *qy = (uint64_t *)f->qy;
     struct sd_accum_wide eu, vxx, vyy, vxy, vyx;
-    size_t k, contacts = 0;
+    size_t k, contacts = 0, xi = 0, xj = 0;
+    double xmax = 0.0;
     const int want_e = (flags & SD_FORCE_ENERGY) != 0;
     const int want_v = (flags & SD_FORCE_VIRIAL) != 0;
     sd_accum_wide_zero(&eu);
@@ -100,6 +101,11 @@ static inline enum sd_status pair_loop(const struct sd_state *s,
         inv_d = 1.0 / d;
         /* x = 1 - r/d_ij, the overlap (SPEC §2). */
         x = 1.0 - r * inv_d;
+        if (x > xmax) {
+            xmax = x;
+            xi = i;
+            xj = j;
+        }
         if (pot == SD_POTENTIAL_HARMONIC)
             fmag = sd_potential_harmonic(x, inv_d, &u);
         else
@@ -127,6 +133,9 @@ static inline enum sd_status pair_loop(const struct sd_state *s,
         }
     }
     f->contacts = contacts;
+    f->xmax = xmax;
+    f->xmax_i = xi;
+    f->xmax_j = xj;
     if (want_e)
         f->energy = sd_accum_wide_value(&eu, SD_ACCUM_GLOBAL_SHIFT);
     if (want_v) {

@@ -6,10 +6,13 @@
 #include "softdisk/io.h"
 #include "softdisk/observe.h"
 #include "softdisk/packing.h"
+#include "softdisk/params.h"
+#include "softdisk/run.h"
 
 #include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -26,6 +29,8 @@ static const char *usage_main =
     "commands:\n"
     "  init   make a jammed packing with FIRE and write it as extended XYZ\n"
     "  eval   energy, contact pressure tensor and forces of a state file\n"
+    "  run    run a scene from a parameter file into a run folder\n"
+    "  params list the parameter keys (--markdown: docs/params.md)\n"
     "\n"
     "'softdisk COMMAND --help' describes each command.\n";
 
@@ -64,6 +69,36 @@ static const char *usage_eval =
     "--potential overrides the file's potential= key; --offset sets a\n"
     "Lees-Edwards offset DELTA in [0, L) (r0); --forces writes i,fx,fy per\n"
     "disk in file order (eps/r0), atomically.\n";
+
+static const char *usage_run =
+    "usage: softdisk run SCENE.ini [key=value ...] [--force] [--quiet]\n"
+    "       softdisk run --resume DIR [--quiet]\n"
+    "\n"
+    "Runs the scene of a parameter file ('softdisk params' lists the keys;\n"
+    "key=value words override the file) into the run folder out = DIR:\n"
+    "  params.ini      every key, resolved: 'softdisk run DIR/params.ini\n"
+    "                  out=OTHER' reproduces the run bit for bit\n"
+    "  initial.xyz     the starting state\n"
+    "  series.csv      one row every sample_every steps, units in the header\n"
+    "  checkpoint.bin  every checkpoint_every steps and at the end\n"
+    "  final.xyz       the last state\n"
+    "  summary.txt     time averages after the transient, with block-\n"
+    "                  averaging standard errors\n"
+    "An existing folder is refused unless --force (replace) or --resume\n"
+    "(continue from its checkpoint, bit for bit as if never stopped).\n"
+    "SIGINT or SIGTERM write a checkpoint and stop; resume with --resume.\n"
+    "Progress goes to stderr when it is a terminal (--quiet: never).\n"
+    "Exit status: 0 done, 1 failure, 2 bad parameters, 3 stopped by a\n"
+    "signal (resumable).\n";
+
+static volatile sig_atomic_t stop_flag;
+static volatile sig_atomic_t stop_signal;
+
+static void on_signal(int sig)
+{
+    stop_flag = 1;
+    stop_signal = sig;
+}
 
 /* Parse helpers: each names the flag and the bad text. */
 static int parse_size(const char *cmd, const char *flag, const char *v,
@@ -369,6 +404,151 @@ out:
     return rc;
 }
 
+static int cmd_params(int argc, char **argv)
+{
+    struct sd_params p;
+    struct sd_error err;
+    if (argc > 1 && strcmp(argv[1], "--markdown") == 0) {
+        sd_params_markdown(stdout);
+        return EXIT_SUCCESS;
+    }
+    if (argc > 1) {
+        fprintf(stderr, "usage: softdisk params [--markdown]\n");
+        return strcmp(argv[1], "--help") == 0 ? EXIT_SUCCESS : EXIT_USAGE;
+    }
+    if (sd_params_init(&p, &err) != SD_OK)
+        return fail("params", &err);
+    sd_params_print(&p, stdout);
+    sd_params_free(&p);
+    return EXIT_SUCCESS;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    struct sd_params p;
+    struct sd_error err;
+    struct sd_run_control ctl;
+    struct sd_run_result res;
+    const char *file = NULL, *resume = NULL;
+    int k, quiet = 0, force = 0, rc;
+    enum sd_status st;
+    sd_error_clear(&err);
+    for (k = 1; k < argc; k++) {
+        if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
+            fputs(usage_run, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(argv[k], "--quiet") == 0)
+            quiet = 1;
+        else if (strcmp(argv[k], "--force") == 0)
+            force = 1;
+        else if (strcmp(argv[k], "--resume") == 0) {
+            if (k + 1 >= argc) {
+                fprintf(stderr, "softdisk run: --resume needs a run folder\n");
+                return EXIT_USAGE;
+            }
+            resume = argv[++k];
+        } else if (argv[k][0] == '-') {
+            fprintf(stderr, "softdisk run: unknown option '%s' (see softdisk "
+                            "run --help)\n",
+                    argv[k]);
+            return EXIT_USAGE;
+        }
+    }
+    if (sd_params_init(&p, &err) != SD_OK)
+        return fail("run", &err);
+    if (resume == NULL) {
+        for (k = 1; k < argc; k++) {
+            const char *a = argv[k];
+            if (a[0] == '-')
+                continue;
+            if (strchr(a, '=') != NULL) {
+                if (file == NULL) {
+                    fprintf(stderr, "softdisk run: the parameter file comes "
+                                    "before key=value words\n");
+                    sd_params_free(&p);
+                    return EXIT_USAGE;
+                }
+                continue;
+            }
+            if (file != NULL) {
+                fprintf(stderr, "softdisk run: one parameter file only ('%s' "
+                                "and '%s')\n",
+                        file, a);
+                sd_params_free(&p);
+                return EXIT_USAGE;
+            }
+            file = a;
+            st = sd_params_read_file(&p, file, &err);
+            if (st != SD_OK) {
+                fprintf(stderr, "softdisk run: %s\n", err.msg);
+                sd_params_free(&p);
+                return st == SD_EIO ? EXIT_FAILURE : EXIT_USAGE;
+            }
+        }
+        if (file == NULL) {
+            fprintf(stderr, "softdisk run: missing SCENE.ini (see softdisk "
+                            "run --help)\n");
+            sd_params_free(&p);
+            return EXIT_USAGE;
+        }
+        for (k = 1; k < argc; k++)
+            if (argv[k][0] != '-' && strchr(argv[k], '=') != NULL &&
+                sd_params_set_arg(&p, argv[k], &err) != SD_OK) {
+                fprintf(stderr, "softdisk run: %s\n", err.msg);
+                sd_params_free(&p);
+                return EXIT_USAGE;
+            }
+        if (sd_params_validate(&p, file, &err) != SD_OK) {
+            fprintf(stderr, "softdisk run: %s\n", err.msg);
+            sd_params_free(&p);
+            return EXIT_USAGE;
+        }
+    } else {
+        for (k = 1; k < argc; k++)
+            if (argv[k][0] != '-' && argv[k] != resume) {
+                fprintf(stderr, "softdisk run: --resume takes no parameter "
+                                "file or key=value ('%s')\n",
+                        argv[k]);
+                sd_params_free(&p);
+                return EXIT_USAGE;
+            }
+    }
+    memset(&ctl, 0, sizeof ctl);
+    ctl.force = force;
+    ctl.verbose = !quiet;
+    ctl.progress = !quiet && isatty(fileno(stderr));
+    ctl.log = stderr;
+    ctl.stop = &stop_flag;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    st = resume ? sd_run_resume(resume, &ctl, &res, &err)
+                : sd_run_start(&p, &ctl, &res, &err);
+    sd_params_free(&p);
+    if (st == SD_CONTINUE) {
+        fprintf(stderr,
+                "\nsoftdisk run: stopped by signal %d at step %llu of %llu; "
+                "checkpoint written. Resume with: softdisk run --resume %s\n",
+                (int)stop_signal, (unsigned long long)res.step,
+                (unsigned long long)res.steps, res.dir);
+        return 3;
+    }
+    if (st != SD_OK) {
+        fprintf(stderr, "softdisk run: %s\n", err.msg);
+        return (st == SD_EINVAL && !resume) ? EXIT_USAGE : EXIT_FAILURE;
+    }
+    rc = EXIT_SUCCESS;
+    printf("sigma %.10g +- %.3g eps/r0^2\n", res.sigma, res.sigma_err);
+    printf("pressure %.10g +- %.3g eps/r0^2\n", res.pressure,
+           res.pressure_err);
+    printf("samples %zu\n", res.samples);
+    printf("stability_margin %.4f\n", res.margin);
+    printf("files %s/{params.ini,series.csv,final.xyz,checkpoint.bin,"
+           "summary.txt}\n",
+           res.dir);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -385,7 +565,12 @@ int main(int argc, char **argv)
         return cmd_init(argc - 1, argv + 1);
     if (strcmp(argv[1], "eval") == 0)
         return cmd_eval(argc - 1, argv + 1);
-    fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval)\n",
+    if (strcmp(argv[1], "run") == 0)
+        return cmd_run(argc - 1, argv + 1);
+    if (strcmp(argv[1], "params") == 0)
+        return cmd_params(argc - 1, argv + 1);
+    fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval, "
+                    "run, params)\n",
             argv[1]);
     return EXIT_USAGE;
 }

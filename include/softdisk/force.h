@@ -47,6 +47,9 @@ struct sd_forces {
     double pxy;          /**< contact P_xy, eps/r0^2 */
     double pyx;          /**< contact P_yx (equals pxy for central forces) */
     size_t contacts;     /**< number of pairs with x > 0 */
+    double xmax;         /**< largest overlap x = 1 - r/d_ij (0 if none) */
+    size_t xmax_i;       /**< first disk of that pair */
+    size_t xmax_j;       /**< second disk of that pair */
 };
 
 /**

@@ -1,0 +1,112 @@
+/**
+ * @file params.h
+ * Parameter files: one table defines every key with its type, default,
+ * unit, allowed range and one-line doc; files are parsed, validated,
+ * printed fully resolved, and documented (docs/params.md) from it.
+ *
+ * File syntax: `key = value` lines, `#` starts a comment, blank lines are
+ * ignored. Command-line `key=value` words override file values.
+ */
+#ifndef SOFTDISK_PARAMS_H
+#define SOFTDISK_PARAMS_H
+
+#include "softdisk/error.h"
+
+#include <stdint.h>
+#include <stdio.h>
+
+/* X(name, kind, default, unit, lo, hi, lo_open, hi_open, choices, required,
+ *   doc). Kinds: INT (uint64), REAL (double), STR (string), CHOICE (one of
+ * the '|'-separated choices). For REAL and INT, [lo, hi] bounds the value;
+ * lo_open/hi_open make an end open. */
+#define SD_PARAMS_TABLE(X)                                                   \
+    X(scene, CHOICE, "", "-", 0, 0, 0, 0, "ss", 1,                           \
+      "the driving: ss = simple shear with Lees-Edwards boundaries (SPEC 3)") \
+    X(potential, CHOICE, "harmonic", "-", 0, 0, 0, 0, "harmonic|hertzian", 0, \
+      "pair potential (SPEC 2)")                                             \
+    X(n, INT, "1024", "disks", 2, 1073741824, 0, 0, "", 0,                   \
+      "number of disks, even (a fresh packing; ignored with init)")          \
+    X(phi, REAL, "0.9", "-", 0, 1, 1, 1, "", 0,                              \
+      "packing fraction of a fresh packing (ignored with init)")             \
+    X(seed, INT, "1", "-", 0, 1.8446744073709552e19, 0, 0, "", 0,            \
+      "seed of the fresh packing's positions (docs/rng.md)")                 \
+    X(init, STR, "", "path", 0, 0, 0, 0, "", 0,                              \
+      "state file to start from; empty: a fresh FIRE packing")               \
+    X(ftol, REAL, "1e-13", "eps/r0", 0, 1, 1, 0, "", 0,                      \
+      "FIRE tolerance on max |F_i| of a fresh packing")                      \
+    X(gdot, REAL, "1e-3", "1/t0", -1, 1, 0, 0, "", 0,                        \
+      "shear rate (either sign)")                                            \
+    X(dt, REAL, "0.1", "t0", 0, 10, 1, 0, "", 0, "time step")                \
+    X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,          \
+      "overdamped integrator (SPEC 3)")                                      \
+    X(steps, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,                        \
+      "run length in steps (give exactly one of steps, strain, time)")       \
+    X(strain, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                           \
+      "run length in strain |gdot| t")                                       \
+    X(time, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0, "run length in time")     \
+    X(transient, REAL, "0", "run length unit", 0, 1e15, 0, 0, "", 0,         \
+      "initial part left out of time averages, in the unit of the run "     \
+      "length key")                                                          \
+    X(sample_every, INT, "10", "steps", 1, 1e15, 0, 0, "", 0,                \
+      "steps between rows of series.csv")                                    \
+    X(checkpoint_every, INT, "10000", "steps", 0, 1e15, 0, 0, "", 0,         \
+      "steps between checkpoints (0: only at the end)")                      \
+    X(skin, REAL, "0.4", "r0", 0, 10, 0, 0, "", 0, "Verlet-list skin")       \
+    X(max_overlap, REAL, "0.5", "-", 0, 1, 1, 0, "", 0,                      \
+      "blow-up bound: a pair overlap x = 1 - r/d beyond it stops the run")   \
+    X(out, STR, "", "path", 0, 0, 0, 0, "", 1, "run folder")
+
+/* Member types of the kinds. */
+#define SD_PARAMS_CTYPE_INT uint64_t
+#define SD_PARAMS_CTYPE_REAL double
+#define SD_PARAMS_CTYPE_STR char *
+#define SD_PARAMS_CTYPE_CHOICE char *
+#define SD_PARAMS_MEMBER(name, kind, ...) SD_PARAMS_CTYPE_##kind name;
+#define SD_PARAMS_ENUM(name, ...) SD_PARAM_##name,
+
+/** Index of each key in the table. */
+enum sd_param_key { SD_PARAMS_TABLE(SD_PARAMS_ENUM) SD_PARAM_COUNT };
+
+/** The validated parameters; strings are owned (sd_params_free). */
+struct sd_params {
+    SD_PARAMS_TABLE(SD_PARAMS_MEMBER)
+    unsigned char set[SD_PARAM_COUNT]; /**< 1 where a file or argv set it */
+    int set_line[SD_PARAM_COUNT];      /**< line that set it (0: argv) */
+};
+
+/** Fill @p p with the defaults of the table. */
+enum sd_status sd_params_init(struct sd_params *p, struct sd_error *err);
+
+/** Free the strings of @p p. */
+void sd_params_free(struct sd_params *p);
+
+/**
+ * Read a parameter file into @p p (on top of its current values).
+ * Errors name file:line, the key and the allowed values: unknown key,
+ * duplicate key, bad number, value out of range, malformed line.
+ * @return SD_EINVAL (usage) or SD_EIO (cannot open)
+ */
+enum sd_status sd_params_read_file(struct sd_params *p, const char *path,
+                                   struct sd_error *err);
+
+/** Apply one command-line `key=value` word (errors name "command line"). */
+enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
+                                 struct sd_error *err);
+
+/**
+ * Check what no single key can: required keys present, exactly one run
+ * length, n even. @p source names the file for messages.
+ */
+enum sd_status sd_params_validate(const struct sd_params *p,
+                                  const char *source, struct sd_error *err);
+
+/** Write every key fully resolved, with its unit and doc as a comment. */
+void sd_params_print(const struct sd_params *p, FILE *fp);
+
+/** The table as a Markdown document (docs/params.md). */
+void sd_params_markdown(FILE *fp);
+
+/** FNV-1a 64 hash of the resolved parameters without `out`. */
+uint64_t sd_params_hash(const struct sd_params *p);
+
+#endif

@@ -1,0 +1,62 @@
+/**
+ * @file run.h
+ * `softdisk run`: a scene from a parameter file into a run folder
+ * (docs/run.md): params.ini, initial.xyz, series.csv, checkpoint.bin,
+ * final.xyz, summary.txt. Restart from the checkpoint reproduces the
+ * uninterrupted run bit for bit.
+ */
+#ifndef SOFTDISK_RUN_H
+#define SOFTDISK_RUN_H
+
+#include "softdisk/error.h"
+#include "softdisk/params.h"
+
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+
+/** How a run is driven from outside. */
+struct sd_run_control {
+    int force;                  /**< replace an existing run folder */
+    int verbose;                /**< information lines on log */
+    int progress;               /**< a progress line on log (a terminal) */
+    FILE *log;                  /**< where messages go (stderr) or NULL */
+    volatile sig_atomic_t *stop; /**< set by a signal handler: checkpoint
+                                     and return SD_CONTINUE; may be NULL */
+    uint64_t stop_at;           /**< stop at this step as if signalled
+                                     (tests); 0: never */
+};
+
+/** What a run produced. */
+struct sd_run_result {
+    uint64_t step;       /**< last step reached */
+    uint64_t steps;      /**< steps the run asks for */
+    double lambda_max;   /**< Hessian estimate at the start, eps/r0^2 */
+    double margin;       /**< dt lambda_max / 2 */
+    double sigma, sigma_err;       /**< mean shear stress and error */
+    double pressure, pressure_err; /**< mean pressure and error */
+    size_t samples;      /**< rows in the averages */
+    char dir[4096];      /**< the run folder */
+};
+
+/**
+ * Start a run from validated parameters.
+ * @return SD_OK when finished; SD_CONTINUE when stopped (checkpoint
+ *         written, resumable); SD_EINVAL if the folder exists without
+ *         force; other errors
+ */
+enum sd_status sd_run_start(const struct sd_params *p,
+                            const struct sd_run_control *ctl,
+                            struct sd_run_result *res, struct sd_error *err);
+
+/** Continue the run in folder @p dir from its checkpoint. */
+enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
+                             struct sd_run_result *res, struct sd_error *err);
+
+/** The number of steps a run length asks for (ceil, to 1e-9 relative). */
+uint64_t sd_run_steps(const struct sd_params *p);
+
+/** The first step inside the averaging window (after the transient). */
+uint64_t sd_run_transient_steps(const struct sd_params *p);
+
+#endif
