@@ -26,7 +26,8 @@ OBJS := $(MODULES:%=$(BUILD)/%.o)
 TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error accum box potential state rng cells force observe \
-         fire packing io fit golden cli
+         fire packing io fit stats integrate stability checkpoint params \
+         run golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm
@@ -36,7 +37,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all deps crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: all deps demo docs docs-check crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -78,7 +79,9 @@ $(BUILD)/test/test_%: tests/test_%.c $(BUILD)/test/testlib.o $(TLIB) \
 check: $(BIN) $(TESTBINS)
 	@SOFTDISK_BIN=$(BIN) BUILD=$(BUILD) sh tests/run.sh $(TESTBINS) \
 	    -- "check-names:$(MAKE) -s --no-print-directory check-names" \
-	       "check-libm:$(MAKE) -s --no-print-directory check-libm"
+	       "check-libm:$(MAKE) -s --no-print-directory check-libm" \
+	       "docs-check:$(MAKE) -s --no-print-directory docs-check" \
+	       "kill-resume:sh tests/kill_resume.sh $(BIN)"
 
 # Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule).
 check-names: $(OBJS)
@@ -111,8 +114,11 @@ check-valgrind: $(BIN)
 
 # Regenerate the regression goldens into $(BUILD)/golden-new and show the
 # difference; never overwrites golden/.
-golden: $(BIN)
-	sh golden/make-golden.sh $(BIN) $(BUILD)/golden-new
+$(BUILD)/golden_ss: tools/golden_ss.c $(LIB)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
+
+golden: $(BIN) $(BUILD)/golden_ss
+	sh golden/make-golden.sh $(BIN) $(BUILD)/golden-new $(BUILD)/golden_ss
 
 # p0 and z against phi, fit of phi_J (docs/validation.md); not in check.
 $(BUILD)/validate_jamming: tools/validate_jamming.c $(LIB)
@@ -150,6 +156,23 @@ check-ase: $(BIN)
 	/usr/bin/python3 tests/ase_read.py $(BUILD)/ase/p.xyz
 	/usr/bin/python3 tests/ase_read.py golden/force/hertzian_le.xyz
 	/usr/bin/python3 tests/ase_read.py golden/force/harmonic_corner_le.xyz
+
+# docs/params.md is generated from the parameter table.
+docs: $(BIN)
+	$(BIN) params --markdown >docs/params.md
+
+docs-check: $(BIN)
+	@$(BIN) params --markdown | cmp -s - docs/params.md || \
+	    { echo "docs-check: docs/params.md is stale: run make docs"; exit 1; }
+	@echo "docs-check: docs/params.md matches the parameter table"
+
+# The main job: the built-in simple-shear scene, then a plot of it.
+demo: $(BIN)
+	@mkdir -p $(BUILD)
+	$(BIN) demo out=$(BUILD)/demo
+	@scripts/ensure-deps.sh gnuplot-nox && \
+	    gnuplot -e "dir='$(BUILD)/demo'" scripts/plot_series.gp && \
+	    echo "plot: $(BUILD)/demo/series.png"
 
 format:
 	clang-format -i src/*.c include/softdisk/*.h tests/*.c tests/*.h

@@ -31,6 +31,7 @@ static const char *usage_main =
     "  eval   energy, contact pressure tensor and forces of a state file\n"
     "  run    run a scene from a parameter file into a run folder\n"
     "  params list the parameter keys (--markdown: docs/params.md)\n"
+    "  demo   the default simple-shear scene (N = 1024, phi = 0.9)\n"
     "\n"
     "'softdisk COMMAND --help' describes each command.\n";
 
@@ -90,6 +91,14 @@ static const char *usage_run =
     "Progress goes to stderr when it is a terminal (--quiet: never).\n"
     "Exit status: 0 done, 1 failure, 2 bad parameters, 3 stopped by a\n"
     "signal (resumable).\n";
+
+/* The main job: the default simple-shear scene of `softdisk demo`. */
+static const char *const demo_scene[] = {
+    "scene=ss",          "potential=harmonic", "n=1024",
+    "phi=0.9",           "seed=1",             "gdot=1e-3",
+    "dt=0.1",            "integrator=heun",    "strain=2",
+    "transient=0.5",     "sample_every=10",    "checkpoint_every=5000",
+    "out=build/demo"};
 
 static volatile sig_atomic_t stop_flag;
 static volatile sig_atomic_t stop_signal;
@@ -423,14 +432,56 @@ static int cmd_params(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
+static int run_with(struct sd_params *pp, const char *resume, int force,
+                    int quiet);
+
+static int cmd_demo(int argc, char **argv)
+{
+    struct sd_params p;
+    struct sd_error err;
+    size_t k;
+    int a, quiet = 0;
+    if (sd_params_init(&p, &err) != SD_OK)
+        return fail("demo", &err);
+    for (k = 0; k < sizeof demo_scene / sizeof demo_scene[0]; k++)
+        if (sd_params_set_arg(&p, demo_scene[k], &err) != SD_OK)
+            return fail("demo", &err);
+    /* The scene plays the part of a file: command-line words override it
+     * once each. */
+    for (k = 0; k < SD_PARAM_COUNT; k++)
+        if (p.set[k])
+            p.set_line[k] = -1;
+    for (a = 1; a < argc; a++) {
+        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "--print") == 0) {
+            printf("# softdisk demo: the default scene (softdisk run "
+                   "accepts this file)\n");
+            for (k = 0; k < sizeof demo_scene / sizeof demo_scene[0]; k++)
+                printf("%s\n", demo_scene[k]);
+            sd_params_free(&p);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(argv[a], "--quiet") == 0) {
+            quiet = 1;
+            continue;
+        }
+        /* key=value words override the scene, e.g. out=elsewhere. */
+        if (sd_params_set_arg(&p, argv[a], &err) != SD_OK) {
+            fprintf(stderr, "softdisk demo: %s\n", err.msg);
+            sd_params_free(&p);
+            return EXIT_USAGE;
+        }
+    }
+    if (sd_params_validate(&p, "demo scene", &err) != SD_OK)
+        return fail("demo", &err);
+    return run_with(&p, NULL, 1, quiet);
+}
+
 static int cmd_run(int argc, char **argv)
 {
     struct sd_params p;
     struct sd_error err;
-    struct sd_run_control ctl;
-    struct sd_run_result res;
     const char *file = NULL, *resume = NULL;
-    int k, quiet = 0, force = 0, rc;
+    int k, quiet = 0, force = 0;
     enum sd_status st;
     sd_error_clear(&err);
     for (k = 1; k < argc; k++) {
@@ -514,6 +565,20 @@ static int cmd_run(int argc, char **argv)
                 return EXIT_USAGE;
             }
     }
+    return run_with(&p, resume, force, quiet);
+}
+
+/* Run validated parameters (or resume a folder) and report. */
+static int run_with(struct sd_params *pp, const char *resume, int force,
+                    int quiet)
+{
+    struct sd_params p = *pp;
+    struct sd_error err;
+    struct sd_run_control ctl;
+    struct sd_run_result res;
+    enum sd_status st;
+    int rc;
+    sd_error_clear(&err);
     memset(&ctl, 0, sizeof ctl);
     ctl.force = force;
     ctl.verbose = !quiet;
@@ -524,7 +589,7 @@ static int cmd_run(int argc, char **argv)
     signal(SIGTERM, on_signal);
     st = resume ? sd_run_resume(resume, &ctl, &res, &err)
                 : sd_run_start(&p, &ctl, &res, &err);
-    sd_params_free(&p);
+    sd_params_free(pp);
     if (st == SD_CONTINUE) {
         fprintf(stderr,
                 "\nsoftdisk run: stopped by signal %d at step %llu of %llu; "
@@ -569,8 +634,10 @@ int main(int argc, char **argv)
         return cmd_run(argc - 1, argv + 1);
     if (strcmp(argv[1], "params") == 0)
         return cmd_params(argc - 1, argv + 1);
+    if (strcmp(argv[1], "demo") == 0)
+        return cmd_demo(argc - 1, argv + 1);
     fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval, "
-                    "run, params)\n",
+                    "run, params, demo)\n",
             argv[1]);
     return EXIT_USAGE;
 }

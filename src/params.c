@@ -135,6 +135,9 @@ static enum sd_status set_value(struct sd_params *p, int k, const char *v,
         return store_string(slot, v, e->name, err);
     }
     case KIND_STR:
+        if (e->required && v[0] == '\0')
+            SD_RETURN_ERROR(err, SD_EINVAL, "%s: %s must not be empty (%s)",
+                            where, e->name, e->doc);
         return store_string(slot, v, e->name, err);
     }
     return SD_OK;
@@ -342,10 +345,16 @@ void sd_params_markdown(FILE *fp)
     for (k = 0; k < SD_PARAM_COUNT; k++) {
         char range[128];
         static const char *kinds[] = {"integer", "real", "string", "choice"};
+        char *c;
         range_text(&table[k], range, sizeof range);
-        fprintf(fp, "| `%s` | %s | `%s` | %s | %s | %s | %s |\n",
-                table[k].name, kinds[table[k].kind], table[k].def,
-                table[k].unit, range, table[k].required ? "yes" : "no",
+        fprintf(fp, "| `%s` | %s | %s%s%s | %s | ", table[k].name,
+                kinds[table[k].kind], table[k].def[0] ? "`" : "",
+                table[k].def[0] ? table[k].def : "(none)",
+                table[k].def[0] ? "`" : "", table[k].unit);
+        /* A '|' inside a cell must be escaped in Markdown. */
+        for (c = range; *c; c++)
+            fputs(*c == '|' ? "\\|" : (char[]){*c, '\0'}, fp);
+        fprintf(fp, " | %s | %s |\n", table[k].required ? "yes" : "no",
                 table[k].doc);
     }
 }

@@ -269,6 +269,19 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                 "stability margin dt*lambda_max/2 = %.3f\n",
                 p->scene, s->N, p->integrator, p->dt, stab.lambda_max,
                 stab.margin);
+    /* Linear stability of the starting state (SPEC §8): refuse before a
+     * single row is written, since beyond it the run produces garbage that
+     * need not blow up (contacts opening bound the growing mode). */
+    if (stab.margin >= 1.0) {
+        st = sd_error_set(err, SD_EBOUND, __FILE__, __LINE__,
+                          "step %llu: dt = %g is above the stability limit "
+                          "2/lambda_max = %.4g (margin dt*lambda_max/2 = %.3f "
+                          ">= 1): the integration would be unstable; use a "
+                          "smaller dt",
+                          (unsigned long long)s->step, p->dt,
+                          2.0 / stab.lambda_max, stab.margin);
+        goto out;
+    }
     if (ctl->log != NULL && stab.margin > 0.9)
         fprintf(ctl->log,
                 "softdisk run: warning: stability margin %.3f > 0.9: dt = %g "
@@ -293,6 +306,26 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
             st = sd_checkpoint_write(ckpt, s, &meta, err);
             if (st != SD_OK)
                 goto out;
+            /* The Hessian changes under shear: check again at every
+             * checkpoint (a cold, deterministic estimate, so a resumed run
+             * makes the same decision). */
+            {
+                struct sd_stability now;
+                st = sd_stability_estimate(s, &in->cells->pairs, p->dt, 300,
+                                           &now, err);
+                if (st != SD_OK)
+                    goto out;
+                if (now.margin >= 1.0) {
+                    st = sd_error_set(
+                        err, SD_EBOUND, __FILE__, __LINE__,
+                        "step %llu: the stability margin dt*lambda_max/2 "
+                        "rose to %.3f >= 1 (lambda_max = %.4g): use a smaller "
+                        "dt (below %.4g)",
+                        (unsigned long long)n, now.margin, now.lambda_max,
+                        2.0 / now.lambda_max);
+                    goto out;
+                }
+            }
             if ((ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at) {
                 res->step = n;
                 st = SD_CONTINUE;

@@ -40,25 +40,31 @@ enum sd_status sd_stats_block(const double *x, size_t n,
     out->mean = mean;
     out->err_naive = level_error(b, n, mean);
     best = out->err_naive;
-    for (m = n; m >= 2 * SD_STATS_MIN_BLOCKS; ) {
-        double e;
+    out->plateau = 0;
+    for (m = n; m >= 2 * SD_STATS_MIN_BLOCKS;) {
+        double e, bm = 0.0, ratio, B;
         /* Pair neighbours; an odd last sample is dropped. */
         m /= 2;
         k++;
         for (i = 0; i < m; i++)
             b[i] = 0.5 * (b[2 * i] + b[2 * i + 1]);
-        {
-            double bm = 0.0;
-            for (i = 0; i < m; i++)
-                bm += b[i];
-            bm /= (double)m;
-            e = level_error(b, m, bm);
+        for (i = 0; i < m; i++)
+            bm += b[i];
+        bm /= (double)m;
+        e = level_error(b, m, bm);
+        best = e;
+        level = k;
+        blocks = m;
+        ratio = out->err_naive > 0.0 ? e / out->err_naive : 0.0;
+        B = ldexp(1.0, (int)k);
+        if (B * B * B > 2.0 * (double)n * ratio * ratio * ratio * ratio) {
+            out->plateau = 1;
+            break;
         }
-        if (e > best) {
-            best = e;
-            level = k;
-            blocks = m;
-        }
+    }
+    if (out->err_naive == 0.0) {
+        best = 0.0;
+        out->plateau = 1;
     }
     free(b);
     out->err = best;

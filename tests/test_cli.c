@@ -223,6 +223,44 @@ static void test_cli_init_then_eval_round_trip(void **state)
     assert_non_null(strstr(out_text, "commands:"));
 }
 
+static void test_cli_run_errors_and_folder_rules(void **state)
+{
+    (void)state;
+    assert_int_equal(run("run missing.ini"), 1);
+    assert_non_null(strstr(err_text, "cannot open missing.ini"));
+    assert_int_equal(run("run"), 2);
+    assert_non_null(strstr(err_text, "missing SCENE.ini"));
+    write_file("s.ini", "scene = ss\ngdott = 1\n");
+    assert_int_equal(run("run s.ini"), 2);
+    assert_non_null(strstr(err_text, "s.ini:2: unknown key 'gdott'"));
+    write_file("s.ini", "scene = ss\nn = 64\nsteps = 20\nout = o\n");
+    assert_int_equal(run("run s.ini phi=1.5"), 2);
+    assert_non_null(strstr(err_text, "phi = 1.5 is outside the allowed "
+                                     "range (0, 1)"));
+    assert_int_equal(run("run s.ini out="), 2);
+    assert_non_null(strstr(err_text, "out must not be empty"));
+    write_file("t.ini", "scene = ss\nn = 64\nsteps = 20\n");
+    assert_int_equal(run("run t.ini"), 2);
+    assert_non_null(strstr(err_text, "t.ini: missing required key 'out'"));
+    assert_int_equal(run("run s.ini --quiet"), 0);
+    assert_non_null(strstr(out_text, "sigma "));
+    assert_non_null(strstr(out_text, "pressure "));
+    assert_int_equal(run("run s.ini --quiet"), 2);
+    assert_non_null(strstr(err_text, "exists: use --force"));
+    assert_int_equal(run("run s.ini --quiet --force"), 0);
+    assert_int_equal(run("run --resume o --quiet"), 0);
+    assert_int_equal(run("run --resume nowhere --quiet"), 1);
+    assert_non_null(strstr(err_text, "nowhere/params.ini"));
+    assert_int_equal(run("run s.ini dt=5 out=u --quiet"), 1);
+    assert_non_null(strstr(err_text, "above the stability limit"));
+    assert_int_equal(run("run --help"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk run"));
+    assert_int_equal(run("demo --print"), 0);
+    assert_non_null(strstr(out_text, "scene=ss"));
+    assert_int_equal(run("params --markdown"), 0);
+    assert_non_null(strstr(out_text, "| `gdot` |"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -231,6 +269,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(
             test_cli_bad_files_exit_1_naming_file_and_line, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cli_init_then_eval_round_trip,
+                                        setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cli_run_errors_and_folder_rules,
                                         setup, teardown),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);

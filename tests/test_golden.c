@@ -7,6 +7,7 @@
  *     prove correctness). */
 #include "testlib.h"
 
+#include "softdisk/integrate.h"
 #include "softdisk/io.h"
 #include "softdisk/observe.h"
 #include "softdisk/packing.h"
@@ -187,6 +188,56 @@ static void test_golden_regression_packing_hertzian(void **state)
     check_packing_golden(SD_POTENTIAL_HERTZIAN, "n256_phi0.9137_hertzian_seed20261212");
 }
 
+static void test_golden_regression_ss_heun_200_steps(void **state)
+{
+    /* Parameters of tools/golden_ss.c; every bit of every position. */
+    struct sd_packing_params par;
+    struct sd_packing_report rep;
+    struct sd_state *s = NULL;
+    struct sd_error err;
+    struct sd_integrate *in;
+    struct sd_drive d = {3.7e-3};
+    FILE *fp;
+    char line[256];
+    size_t n = 0;
+    int k;
+    (void)state;
+    sd_packing_defaults(&par);
+    par.N = 64;
+    par.phi = 0.9137;
+    par.seed = 20261212;
+    assert_int_equal(sd_packing_make(&par, &s, &rep, NULL, &err), SD_OK);
+    s->box.lees_edwards = 1;
+    in = sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);
+    for (k = 0; k < 200; k++) {
+        assert_int_equal(sd_integrate_forces(in, s, &d, 0, &err), SD_OK);
+        assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
+    }
+    fp = fopen("golden/integrate/ss_heun_n64_200.txt", "r");
+    assert_non_null(fp);
+    while (fgets(line, sizeof line, fp) != NULL) {
+        char a[64], b[64];
+        unsigned long i;
+        if (line[0] == '#')
+            continue;
+        if (sscanf(line, "gamma %63s", a) == 1)
+            sd_assert_bits_equal(s->box.gamma, strtod(a, NULL));
+        else if (sscanf(line, "offset %63s", a) == 1)
+            sd_assert_bits_equal(s->box.offset, strtod(a, NULL));
+        else {
+            assert_int_equal(sscanf(line, "disk %lu %63s %63s", &i, a, b), 3);
+            assert_true(i < s->N);
+            sd_assert_bits_equal(s->x[i], strtod(a, NULL));
+            sd_assert_bits_equal(s->y[i], strtod(b, NULL));
+            n++;
+        }
+    }
+    fclose(fp);
+    assert_int_equal(n, 64);
+    sd_integrate_free(in);
+    sd_state_free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -197,6 +248,7 @@ int main(void)
         cmocka_unit_test(test_golden_oracle_harmonic_any_radii),
         cmocka_unit_test(test_golden_regression_packing_harmonic),
         cmocka_unit_test(test_golden_regression_packing_hertzian),
+        cmocka_unit_test(test_golden_regression_ss_heun_200_steps),
     };
     return cmocka_run_group_tests_name("golden", tests, NULL, NULL);
 }

@@ -71,7 +71,8 @@ enum sd_param_key { SD_PARAMS_TABLE(SD_PARAMS_ENUM) SD_PARAM_COUNT };
 struct sd_params {
     SD_PARAMS_TABLE(SD_PARAMS_MEMBER)
     unsigned char set[SD_PARAM_COUNT]; /**< 1 where a file or argv set it */
-    int set_line[SD_PARAM_COUNT];      /**< line that set it (0: argv) */
+    int set_line[SD_PARAM_COUNT];      /**< line that set it (0: argv,
+                                            -1: a built-in scene) */
 };
 
 /** Fill @p p with the defaults of the table. */

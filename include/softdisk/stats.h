@@ -7,9 +7,11 @@
  * estimate of the mean is e_k = sqrt(var_k / (n_k - 1)), var_k the variance
  * of the block means. e_k grows with k until the blocks are longer than the
  * correlation time, then stays flat within its own error
- * e_k / sqrt(2 (n_k - 1)). The reported error is the largest e_k over the
- * levels with at least SD_STATS_MIN_BLOCKS blocks: conservative, and equal
- * to the plateau when one is reached.
+ * e_k / sqrt(2 (n_k - 1)). The plateau is taken at the first level whose
+ * block length B = 2^k satisfies B^3 > 2 n (e_k / e_0)^4 (the optimal
+ * block criterion used by the pyblock package), among levels with at least
+ * SD_STATS_MIN_BLOCKS blocks; if none does, the series is too short for its
+ * correlation time, the last such level is used and `plateau` is 0.
  */
 #ifndef SOFTDISK_STATS_H
 #define SOFTDISK_STATS_H
@@ -31,6 +33,7 @@ struct sd_stats_block {
     size_t blocks;     /**< blocks at that level */
     double tau_int;    /**< integrated correlation time in samples,
                             (err / err_naive)^2 / 2 */
+    int plateau;       /**< 1 if the optimal-block criterion was met */
 };
 
 /**

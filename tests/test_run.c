@@ -1,0 +1,236 @@
+/* softdisk run: folders, restart bit for bit, refusals. */
+#include "testlib.h"
+
+#include "softdisk/integrate.h"
+#include "softdisk/io.h"
+#include "softdisk/packing.h"
+#include "softdisk/run.h"
+
+#include <sys/stat.h>
+
+static char base[256], init_path[512];
+
+/* A packing on disk, shared by the tests of this file. */
+static int setup(void **state)
+{
+    struct sd_packing_params par;
+    struct sd_packing_report rep;
+    struct sd_state *s = NULL;
+    struct sd_error err;
+    (void)state;
+    snprintf(base, sizeof base, "%s", sd_test_tmpdir());
+    snprintf(init_path, sizeof init_path, "%s/init.xyz", base);
+    sd_packing_defaults(&par);
+    par.N = 128;
+    par.phi = 0.9137;
+    par.seed = 99;
+    if (sd_packing_make(&par, &s, &rep, NULL, &err) != SD_OK ||
+        sd_io_write_xyz(init_path, s, &err) != SD_OK)
+        return -1;
+    sd_state_free(s);
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    char cmd[600];
+    (void)state;
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", base);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static void params_for(struct sd_params *p, const char *out)
+{
+    struct sd_error err;
+    char arg[700];
+    assert_int_equal(sd_params_init(p, &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(p, "scene=ss", &err), SD_OK);
+    snprintf(arg, sizeof arg, "init=%s", init_path);
+    assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(p, "gdot=3.7e-3", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(p, "steps=600", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(p, "transient=100", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(p, "sample_every=7", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(p, "checkpoint_every=100", &err),
+                     SD_OK);
+    snprintf(arg, sizeof arg, "out=%s/%s", base, out);
+    assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
+    assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
+}
+
+static void assert_same_file(const char *a_dir, const char *b_dir,
+                             const char *name)
+{
+    char pa[600], pb[600];
+    char *a, *b;
+    size_t na, nb;
+    snprintf(pa, sizeof pa, "%s/%s/%s", base, a_dir, name);
+    snprintf(pb, sizeof pb, "%s/%s/%s", base, b_dir, name);
+    a = sd_test_slurp(pa, &na);
+    b = sd_test_slurp(pb, &nb);
+    assert_non_null(a);
+    assert_non_null(b);
+    if (na != nb || memcmp(a, b, na) != 0)
+        fail_msg("%s differs between %s and %s", name, a_dir, b_dir);
+    free(a);
+    free(b);
+}
+
+static void run_full(const char *out)
+{
+    struct sd_params p;
+    struct sd_run_control ctl;
+    struct sd_run_result res;
+    struct sd_error err;
+    memset(&ctl, 0, sizeof ctl);
+    params_for(&p, out);
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_OK);
+    assert_true(res.step == 600);
+    assert_true(res.samples > 50);
+    sd_params_free(&p);
+}
+
+static int have_baseline;
+
+/* The uninterrupted run "a" that the other runs are compared with. */
+static void ensure_baseline(void)
+{
+    if (!have_baseline)
+        run_full("a");
+    have_baseline = 1;
+}
+
+static void test_run_two_runs_give_identical_bytes(void **state)
+{
+    (void)state;
+    ensure_baseline();
+    run_full("b");
+    assert_same_file("a", "b", "series.csv");
+    assert_same_file("a", "b", "final.xyz");
+    assert_same_file("a", "b", "summary.txt");
+    assert_same_file("a", "b", "checkpoint.bin");
+}
+
+static void stop_and_resume(uint64_t k, const char *out)
+{
+    struct sd_params p;
+    struct sd_run_control ctl;
+    struct sd_run_result res;
+    struct sd_error err;
+    char dir[600];
+    memset(&ctl, 0, sizeof ctl);
+    ctl.stop_at = k;
+    params_for(&p, out);
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_CONTINUE);
+    assert_true(res.step == k);
+    sd_params_free(&p);
+    ctl.stop_at = 0;
+    snprintf(dir, sizeof dir, "%s/%s", base, out);
+    assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
+    assert_true(res.step == 600);
+    assert_same_file("a", out, "series.csv");
+    assert_same_file("a", out, "final.xyz");
+    assert_same_file("a", out, "summary.txt");
+    assert_same_file("a", out, "checkpoint.bin");
+}
+
+static void test_run_restart_at_any_step_is_bitwise(void **state)
+{
+    /* Steps 1, 99 (just before a checkpoint), 333 (between samples of
+     * sample_every 7) and 599 (the last step); and the step right after
+     * the Verlet list was first rebuilt. */
+    const uint64_t ks[] = {1, 99, 333, 599};
+    char name[32];
+    size_t k;
+    uint64_t rebuild_step = 0;
+    (void)state;
+    ensure_baseline();
+    for (k = 0; k < sizeof ks / sizeof ks[0]; k++) {
+        snprintf(name, sizeof name, "stop%llu", (unsigned long long)ks[k]);
+        stop_and_resume(ks[k], name);
+    }
+    {
+        /* Find the first rebuild with the same integrator settings. */
+        struct sd_state *s = NULL;
+        struct sd_error err;
+        struct sd_integrate *in;
+        struct sd_drive d = {3.7e-3};
+        assert_int_equal(sd_io_read_xyz(init_path, 0, &s, &err), SD_OK);
+        s->box.lees_edwards = 1;
+        in = sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);
+        while (in->cells->rebuilds == 1 && s->step < 600) {
+            assert_int_equal(sd_integrate_forces(in, s, &d, 0, &err), SD_OK);
+            assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
+        }
+        rebuild_step = s->step;
+        sd_integrate_free(in);
+        sd_state_free(s);
+    }
+    print_message("first list rebuild before step %llu\n",
+                  (unsigned long long)rebuild_step);
+    assert_true(rebuild_step > 1 && rebuild_step < 600);
+    stop_and_resume(rebuild_step, "stop_rebuild");
+}
+
+static void test_run_resolved_params_reproduce_the_run(void **state)
+{
+    struct sd_params p;
+    struct sd_run_control ctl;
+    struct sd_run_result res;
+    struct sd_error err;
+    char path[600], arg[700];
+    (void)state;
+    ensure_baseline();
+    memset(&ctl, 0, sizeof ctl);
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    snprintf(path, sizeof path, "%s/a/params.ini", base);
+    assert_int_equal(sd_params_read_file(&p, path, &err), SD_OK);
+    snprintf(arg, sizeof arg, "out=%s/again", base);
+    assert_int_equal(sd_params_set_arg(&p, arg, &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, path, &err), SD_OK);
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_OK);
+    assert_same_file("a", "again", "series.csv");
+    assert_same_file("a", "again", "final.xyz");
+    sd_params_free(&p);
+}
+
+static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
+{
+    struct sd_params p;
+    struct sd_run_control ctl;
+    struct sd_run_result res;
+    struct sd_error err;
+    char path[600];
+    char *series;
+    (void)state;
+    memset(&ctl, 0, sizeof ctl);
+    params_for(&p, "exists");
+    snprintf(path, sizeof path, "%s/exists", base);
+    mkdir(path, 0777);
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "exists: use --force"));
+    sd_params_free(&p);
+    /* dt above 2/lambda_max: refused before the first row. */
+    params_for(&p, "unstable");
+    assert_int_equal(sd_params_set_arg(&p, "dt=2.5", &err), SD_OK);
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_EBOUND);
+    assert_non_null(strstr(err.msg, "above the stability limit"));
+    assert_non_null(strstr(err.msg, "use a smaller dt"));
+    snprintf(path, sizeof path, "%s/unstable/series.csv", base);
+    series = sd_test_slurp(path, NULL);
+    assert_non_null(series);
+    assert_null(strchr(strchr(series, '\n') + 1, '\n'));
+    free(series);
+    sd_params_free(&p);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_run_two_runs_give_identical_bytes),
+        cmocka_unit_test(test_run_restart_at_any_step_is_bitwise),
+        cmocka_unit_test(test_run_resolved_params_reproduce_the_run),
+        cmocka_unit_test(test_run_refuses_existing_folder_and_unstable_dt),
+    };
+    return cmocka_run_group_tests_name("run", tests, setup, teardown);
+}
