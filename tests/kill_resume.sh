@@ -20,7 +20,14 @@ INI
 "$bin" run "$dir/s.ini" out="$dir/full" --quiet >/dev/null || exit 1
 "$bin" run "$dir/s.ini" out="$dir/killed" --quiet >/dev/null 2>&1 &
 pid=$!
-sleep 0.3
+# Kill once the first checkpoint exists (before it there is nothing to
+# resume from), a little later so some rows follow it.
+i=0
+while [ ! -f "$dir/killed/checkpoint.bin" ] && [ $i -lt 200 ]; do
+    sleep 0.05
+    i=$((i + 1))
+done
+sleep 0.1
 kill -KILL "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 rows=$(wc -l <"$dir/killed/series.csv" 2>/dev/null || echo 0)

@@ -13,4 +13,7 @@ if $vg "$bin" eval "$dir/missing.xyz" >/dev/null 2>&1; then
     echo "valgrind.sh: eval of a missing file succeeded" >&2
     exit 1
 fi
-echo "valgrind: init and eval clean (no errors, no leaks)"
+printf "scene = ss\nn = 64\nsteps = 50\ncheckpoint_every = 20\nout = %s/run\n" "$dir" >"$dir/s.ini"
+$vg "$bin" run "$dir/s.ini" --quiet >/dev/null
+$vg "$bin" run --resume "$dir/run" --quiet >/dev/null
+echo "valgrind: init, eval, run and resume clean (no errors, no leaks)"
