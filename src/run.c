@@ -219,6 +219,19 @@ out:
     return st;
 }
 
+/* Flush series.csv to disk and report its length in bytes. */
+static enum sd_status series_sync(FILE *series, const char *dir,
+                                  uint64_t *bytes, struct sd_error *err)
+{
+    long pos;
+    if (fflush(series) != 0 || fsync(fileno(series)) != 0 ||
+        (pos = ftell(series)) < 0)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot write %s/series.csv: %s", dir,
+                        strerror(errno));
+    *bytes = (uint64_t)pos;
+    return SD_OK;
+}
+
 /* The loop from the state's step to the end; s is the state at that step.
  * `fresh` is 1 when nothing was written yet at this step. */
 static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
@@ -295,15 +308,9 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
              (ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at)) {
             /* The checkpoint records how much of series.csv belongs to the
              * steps before n, so a resume can cut what came after. */
-            long pos;
-            if (fflush(series) != 0 || fsync(fileno(series)) != 0 ||
-                (pos = ftell(series)) < 0) {
-                st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                                  "cannot write %s/series.csv", dir);
-                goto out;
-            }
-            meta.series_bytes = (uint64_t)pos;
-            st = sd_checkpoint_write(ckpt, s, &meta, err);
+            st = series_sync(series, dir, &meta.series_bytes, err);
+            if (st == SD_OK)
+                st = sd_checkpoint_write(ckpt, s, &meta, err);
             if (st != SD_OK)
                 goto out;
             /* The Hessian changes under shear: check again at every
@@ -366,17 +373,9 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         fprintf(ctl->log, "\r%5.1f%%  step %llu/%llu  done in %.1f s%20s\n",
                 100.0, (unsigned long long)nsteps,
                 (unsigned long long)nsteps, now_seconds() - t0, "");
-    {
-        long pos;
-        if (fflush(series) != 0 || fsync(fileno(series)) != 0 ||
-            (pos = ftell(series)) < 0) {
-            st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                              "cannot write %s/series.csv", dir);
-            goto out;
-        }
-        meta.series_bytes = (uint64_t)pos;
-    }
-    st = sd_io_write_xyz(final, s, err);
+    st = series_sync(series, dir, &meta.series_bytes, err);
+    if (st == SD_OK)
+        st = sd_io_write_xyz(final, s, err);
     if (st == SD_OK)
         st = sd_checkpoint_write(ckpt, s, &meta, err);
     res->step = nsteps;

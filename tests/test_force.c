@@ -64,23 +64,6 @@ static void test_force_is_minus_energy_gradient_hertzian(void **state)
     check_gradient(SD_POTENTIAL_HERTZIAN);
 }
 
-/* U after an affine strain dg: x += dg y, offset += dg L. */
-static double strained_energy(const struct sd_state *s0, double dg)
-{
-    struct sd_state *s = sd_state_alloc(s0->N);
-    struct sd_error err;
-    double u;
-    size_t i;
-    assert_int_equal(sd_state_copy(s, s0, &err), SD_OK);
-    sd_box_shear(&s->box, dg);
-    for (i = 0; i < s->N; i++) {
-        s->x[i] += dg * s->y[i];
-        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
-    }
-    u = energy_of(s);
-    sd_state_free(s);
-    return u;
-}
 
 static void check_stress(enum sd_potential pot)
 {
@@ -90,7 +73,7 @@ static void check_stress(enum sd_potential pot)
     double dUdg, L2 = s->box.L * s->box.L;
     s->box.offset = 0.123 * s->box.L;
     f = sd_test_forces_brute(s, SD_FORCE_ALL);
-    dUdg = (strained_energy(s, dg) - strained_energy(s, -dg)) / (2.0 * dg);
+    dUdg = (sd_test_strained_energy(s, dg) - sd_test_strained_energy(s, -dg)) / (2.0 * dg);
     /* sigma = -P_xy = (1/L^2) dU/dgamma (SPEC §5). */
     sd_assert_close(-f->pxy, dUdg / L2, 1e-7, 0);
     /* Central forces: P_xy = P_yx to rounding. */

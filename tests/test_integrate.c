@@ -271,26 +271,6 @@ static void test_integrate_pairs_and_forces_equal_brute_over_20000_steps(
     sd_state_free(s);
 }
 
-/* U after an affine strain dg of a copy of s (x += dg y, offset += dg L). */
-static double strained_energy(const struct sd_state *s0, double dg)
-{
-    struct sd_state *s = sd_state_alloc(s0->N);
-    struct sd_error err;
-    struct sd_forces *f;
-    double u;
-    size_t i;
-    assert_int_equal(sd_state_copy(s, s0, &err), SD_OK);
-    sd_box_shear(&s->box, dg);
-    for (i = 0; i < s->N; i++) {
-        s->x[i] += dg * s->y[i];
-        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
-    }
-    f = sd_test_forces_brute(s, SD_FORCE_ENERGY);
-    u = f->energy;
-    sd_force_free(f);
-    sd_state_free(s);
-    return u;
-}
 
 static void test_integrate_mean_stress_is_mean_strain_derivative(void **state)
 {
@@ -314,7 +294,7 @@ static void test_integrate_mean_stress_is_mean_strain_derivative(void **state)
                          SD_OK);
         if (sample) {
             sig += -in->f1->pxy;
-            dud += (strained_energy(s, h) - strained_energy(s, -h)) /
+            dud += (sd_test_strained_energy(s, h) - sd_test_strained_energy(s, -h)) /
                    (2.0 * h) / L2;
             n++;
         }

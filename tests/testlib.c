@@ -119,6 +119,26 @@ struct sd_forces *sd_test_forces_brute(const struct sd_state *s,
     return f;
 }
 
+double sd_test_strained_energy(const struct sd_state *s0, double dg)
+{
+    struct sd_state *s = sd_state_alloc(s0->N);
+    struct sd_error err;
+    struct sd_forces *f;
+    double u;
+    size_t i;
+    assert_int_equal(sd_state_copy(s, s0, &err), SD_OK);
+    sd_box_shear(&s->box, dg);
+    for (i = 0; i < s->N; i++) {
+        s->x[i] += dg * s->y[i];
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+    }
+    f = sd_test_forces_brute(s, SD_FORCE_ENERGY);
+    u = f->energy;
+    sd_force_free(f);
+    sd_state_free(s);
+    return u;
+}
+
 static int cmp_u64(const void *a, const void *b)
 {
     uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;

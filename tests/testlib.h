@@ -61,6 +61,10 @@ struct sd_state *sd_test_random_state(size_t N, double phi,
 struct sd_forces *sd_test_forces_brute(const struct sd_state *s,
                                        unsigned flags);
 
+/** U of a copy of @p s after an affine strain dg: x += dg y, offset +=
+ * dg L (brute-force pairs). */
+double sd_test_strained_energy(const struct sd_state *s, double dg);
+
 /** Pair list as a sorted array of i * N + j keys (for set comparison). */
 size_t sd_test_pair_keys(const struct sd_pairs *p, size_t N, uint64_t **keys);
 
