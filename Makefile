@@ -27,7 +27,7 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
-         run golden cli
+         run srf golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm

@@ -25,6 +25,58 @@ enum sd_status sd_integrate_parse(const char *s, enum sd_integrator *m,
                     "integrator '%s' is not one of: euler, heun", s);
 }
 
+enum sd_status sd_integrate_scene_parse(const char *s, enum sd_scene *scene,
+                                        struct sd_error *err)
+{
+    if (strcmp(s, "ss") == 0)
+        *scene = SD_SCENE_SS;
+    else if (strcmp(s, "srf-csf") == 0)
+        *scene = SD_SCENE_SRF_CSF;
+    else if (strcmp(s, "srf-cpv") == 0)
+        *scene = SD_SCENE_SRF_CPV;
+    else
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "scene '%s' is not one of: ss, srf-csf, srf-cpv", s);
+    return SD_OK;
+}
+
+void sd_integrate_velocities(const struct sd_drive *drive,
+                             const struct sd_state *s,
+                             const struct sd_forces *f, double *kx,
+                             double *ky, double *f_used)
+{
+    const size_t N = s->N;
+    size_t i;
+    double fs = 0.0;
+    if (drive->scene == SD_SCENE_SS) {
+        for (i = 0; i < N; i++) {
+            kx[i] = f->fx[i] + drive->gdot * s->y[i];
+            ky[i] = f->fy[i];
+        }
+        *f_used = 0.0;
+        return;
+    }
+    SD_ASSERT(drive->nx != NULL && drive->ny != NULL);
+    if (drive->scene == SD_SCENE_SRF_CSF) {
+        fs = drive->f;
+    } else {
+        /* f = (vpar - (D/N) sum F.n) / (D (1/N) sum |n|^2), D = 1. The
+         * denominator is 1 to rounding; keeping it makes the identity
+         * v_par = vpar hold to the rounding of these sums. */
+        double fn = 0.0, nn = 0.0;
+        for (i = 0; i < N; i++) {
+            fn += f->fx[i] * drive->nx[i] + f->fy[i] * drive->ny[i];
+            nn += drive->nx[i] * drive->nx[i] + drive->ny[i] * drive->ny[i];
+        }
+        fs = (drive->vpar - fn / (double)N) / (nn / (double)N);
+    }
+    for (i = 0; i < N; i++) {
+        kx[i] = f->fx[i] + fs * drive->nx[i];
+        ky[i] = f->fy[i] + fs * drive->ny[i];
+    }
+    *f_used = fs;
+}
+
 struct sd_integrate *sd_integrate_alloc(const struct sd_state *s,
                                         enum sd_integrator method, double dt,
                                         double skin, struct sd_error *err)
@@ -54,8 +106,10 @@ struct sd_integrate *sd_integrate_alloc(const struct sd_state *s,
     in->k1y = malloc(n * sizeof *in->k1y);
     in->x0 = malloc(n * sizeof *in->x0);
     in->y0 = malloc(n * sizeof *in->y0);
+    in->k2x = malloc(n * sizeof *in->k2x);
+    in->k2y = malloc(n * sizeof *in->k2y);
     if (in->k1x == NULL || in->k1y == NULL || in->x0 == NULL ||
-        in->y0 == NULL)
+        in->y0 == NULL || in->k2x == NULL || in->k2y == NULL)
         goto nomem;
     if (sd_cells_rebuild(in->cells, s, err) != SD_OK)
         goto fail;
@@ -79,6 +133,8 @@ void sd_integrate_free(struct sd_integrate *in)
     free(in->k1y);
     free(in->x0);
     free(in->y0);
+    free(in->k2x);
+    free(in->k2y);
     free(in);
 }
 
@@ -123,16 +179,12 @@ enum sd_status sd_integrate_forces(struct sd_integrate *in,
                                    unsigned flags, struct sd_error *err)
 {
     enum sd_status st;
-    size_t i;
     SD_ASSERT(in->N == s->N);
     st = eval(in, s, flags, in->f1, err);
     if (st != SD_OK)
         return st;
     /* k1 = v(r^n, t^n) = D F_i + c_i with D = 1 (SPEC §3). */
-    for (i = 0; i < s->N; i++) {
-        in->k1x[i] = in->f1->fx[i] + sd_integrate_affine(drive, s->y[i]);
-        in->k1y[i] = in->f1->fy[i];
-    }
+    sd_integrate_velocities(drive, s, in->f1, in->k1x, in->k1y, &in->fself1);
     in->have_k1 = 1;
     return SD_OK;
 }
@@ -148,7 +200,7 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
     SD_ASSERT(in->have_k1);
     in->have_k1 = 0;
     /* The offset at t^{n+1}, used by stage 2 and by the final wrap. */
-    if (s->box.lees_edwards)
+    if (drive->scene == SD_SCENE_SS && s->box.lees_edwards)
         sd_box_shear(&s->box, drive->gdot * dt);
     if (in->method == SD_INTEGRATOR_EULER) {
         for (i = 0; i < N; i++) {
@@ -173,12 +225,11 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
             return st;
         }
         /* r^{n+1} = r^n + dt (k1 + k2)/2, k2 = v(r*, t^{n+1}). */
+        sd_integrate_velocities(drive, s, in->f2, in->k2x, in->k2y,
+                                &in->fself2);
         for (i = 0; i < N; i++) {
-            const double k2x =
-                in->f2->fx[i] + sd_integrate_affine(drive, s->y[i]);
-            const double k2y = in->f2->fy[i];
-            s->x[i] = in->x0[i] + 0.5 * dt * (in->k1x[i] + k2x);
-            s->y[i] = in->y0[i] + 0.5 * dt * (in->k1y[i] + k2y);
+            s->x[i] = in->x0[i] + 0.5 * dt * (in->k1x[i] + in->k2x[i]);
+            s->y[i] = in->y0[i] + 0.5 * dt * (in->k1y[i] + in->k2y[i]);
         }
     }
     for (i = 0; i < N; i++)

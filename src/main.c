@@ -577,7 +577,7 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
     struct sd_run_control ctl;
     struct sd_run_result res;
     enum sd_status st;
-    int rc;
+    int rc, k;
     sd_error_clear(&err);
     memset(&ctl, 0, sizeof ctl);
     ctl.force = force;
@@ -603,9 +603,11 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
         return (st == SD_EINVAL && !resume) ? EXIT_USAGE : EXIT_FAILURE;
     }
     rc = EXIT_SUCCESS;
-    printf("sigma %.10g +- %.3g eps/r0^2\n", res.sigma, res.sigma_err);
-    printf("pressure %.10g +- %.3g eps/r0^2\n", res.pressure,
-           res.pressure_err);
+    for (k = 0; k < res.navg; k++)
+        printf("%s %.10g +- %.3g\n", res.avg_name[k], res.avg_mean[k],
+               res.avg_err[k]);
+    if (res.stagnated)
+        printf("stagnated_at_time %.10g t0\n", res.stagnation_time);
     printf("samples %zu\n", res.samples);
     printf("stability_margin %.4f\n", res.margin);
     printf("files %s/{params.ini,series.csv,final.xyz,checkpoint.bin,"

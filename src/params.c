@@ -289,9 +289,18 @@ enum sd_status sd_params_validate(const struct sd_params *p,
                         "%s: give exactly one run length, steps, strain or "
                         "time, > 0 (%d given)",
                         source, lengths);
+    if (p->strain > 0.0 && strcmp(p->scene, "ss") != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: a run length in strain is for scene = ss; give "
+                        "steps or time for %s",
+                        source, p->scene);
     if (p->strain > 0.0 && p->gdot == 0.0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: a run length in strain needs gdot != 0", source);
+    if (p->stop_speed > 0.0 && strcmp(p->scene, "srf-csf") != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: stop_speed (stagnation) is for scene = srf-csf",
+                        source);
     if (p->n % 2 != 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: n = %llu must be even (N/2 small and N/2 large "

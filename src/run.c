@@ -5,6 +5,7 @@
 #include "softdisk/integrate.h"
 #include "softdisk/io.h"
 #include "softdisk/packing.h"
+#include "softdisk/rng.h"
 #include "softdisk/stability.h"
 #include "softdisk/stats.h"
 
@@ -20,14 +21,6 @@
 static const char *const run_files[] = {"params.ini",     "initial.xyz",
                                         "series.csv",     "checkpoint.bin",
                                         "final.xyz",      "summary.txt"};
-
-#define NCOL 17
-static const char *const columns[NCOL] = {
-    "step", "t[t0]", "strain", "sigma[eps/r0^2]", "pressure[eps/r0^2]",
-    "pxx_c[eps/r0^2]", "pyy_c[eps/r0^2]", "pxy_c[eps/r0^2]",
-    "pxx_v[eps/r0^2]", "pyy_v[eps/r0^2]", "pxy_v[eps/r0^2]",
-    "energy_per_disk[eps]", "z", "mean_speed[r0/t0]",
-    "rms_nonaffine_speed[r0/t0]", "mean_vx[r0/t0]", "mean_y[r0]"};
 
 static void path_in(char *buf, size_t len, const char *dir, const char *name)
 {
@@ -72,22 +65,49 @@ static double now_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* One row of series.csv from the forces and k1 of step n (SPEC §5):
- * delta v_i = v_i - gdot y_i x = D F_i exactly. Returns 0 if a value is not
- * finite (nothing is written then). */
-static int write_row(FILE *fp, const struct sd_state *s,
-                     const struct sd_integrate *in, double gdot)
+/* The columns of series.csv: names with units, and the values of one
+ * sample (SPEC §5). Which columns a run has depends on its scene and on
+ * whether p0 is known; the header is written from the same function. */
+#define MAXCOL 24
+struct row {
+    int n;
+    const char *name[MAXCOL];
+    double v[MAXCOL];
+    double mean_speed;
+};
+
+static void col(struct row *r, const char *name, double v)
+{
+    SD_ASSERT(r->n < MAXCOL);
+    if (r->n >= MAXCOL)
+        return;
+    r->name[r->n] = name;
+    r->v[r->n] = v;
+    r->n++;
+}
+
+/* Row of step n from its forces and k1: in SS delta v_i = v_i - gdot y_i x
+ * = D F_i exactly; in SRF delta v_i = v_i - v_par n_i. */
+static void measure(const struct sd_state *s, const struct sd_integrate *in,
+                    const struct sd_drive *d, struct row *r)
 {
     const struct sd_forces *f = in->f1;
     const size_t N = s->N;
-    const double inv_area = 1.0 / (s->box.L * s->box.L);
+    const double dN = (double)N, inv_area = 1.0 / (s->box.L * s->box.L);
+    const int srf = d->scene != SD_SCENE_SS;
     double vxx = 0.0, vyy = 0.0, vxy = 0.0, speed = 0.0, dv2 = 0.0;
-    double mvx = 0.0, my = 0.0, v[NCOL];
-    size_t i, k;
-    (void)gdot;
+    double mvx = 0.0, my = 0.0, vpar = 0.0, fn = 0.0, pxxv, pyyv, pxyv;
+    size_t i;
+    if (srf)
+        for (i = 0; i < N; i++) {
+            vpar += in->k1x[i] * d->nx[i] + in->k1y[i] * d->ny[i];
+            fn += f->fx[i] * d->nx[i] + f->fy[i] * d->ny[i];
+        }
+    vpar /= dN;
     for (i = 0; i < N; i++) {
-        const double dvx = f->fx[i], dvy = f->fy[i];
         const double vx = in->k1x[i], vy = in->k1y[i];
+        const double dvx = srf ? vx - vpar * d->nx[i] : f->fx[i];
+        const double dvy = srf ? vy - vpar * d->ny[i] : f->fy[i];
         vxx += dvx * dvx;
         vyy += dvy * dvy;
         vxy += dvx * dvy;
@@ -96,46 +116,86 @@ static int write_row(FILE *fp, const struct sd_state *s,
         mvx += vx;
         my += s->y[i];
     }
-    v[0] = (double)s->step;
-    v[1] = (double)s->step * s->dt;
-    v[2] = s->box.gamma;
-    v[5] = f->pxx;
-    v[6] = f->pyy;
-    v[7] = f->pxy;
-    v[8] = vxx * inv_area;
-    v[9] = vyy * inv_area;
-    v[10] = vxy * inv_area;
-    v[3] = -(v[7] + v[10]);
-    v[4] = 0.5 * ((v[5] + v[8]) + (v[6] + v[9]));
-    v[11] = f->energy / (double)N;
-    v[12] = 2.0 * (double)f->contacts / (double)N;
-    v[13] = speed / (double)N;
-    v[14] = sqrt(dv2 / (double)N);
-    v[15] = mvx / (double)N;
-    v[16] = my / (double)N;
-    for (k = 0; k < NCOL; k++)
-        if (!isfinite(v[k]))
+    pxxv = vxx * inv_area;
+    pyyv = vyy * inv_area;
+    pxyv = vxy * inv_area;
+    r->n = 0;
+    r->mean_speed = speed / dN;
+    col(r, "step", (double)s->step);
+    col(r, "t[t0]", (double)s->step * s->dt);
+    if (!srf) {
+        col(r, "strain", s->box.gamma);
+    } else {
+        /* gdot_R = 2 sqrt(N) v_par / L; sigma_R = -(1/(2 L sqrt(N)))
+         * sum F_i.n_i (SPEC §5). */
+        const double sq = sqrt(dN);
+        col(r, "f[eps/r0]", in->fself1);
+        col(r, "vpar[r0/t0]", vpar);
+        col(r, "gdot_R[1/t0]", 2.0 * sq * vpar / s->box.L);
+        col(r, "sigma_R[eps/r0^2]", -fn / (2.0 * s->box.L * sq));
+    }
+    col(r, "sigma[eps/r0^2]", -(f->pxy + pxyv));
+    col(r, "pressure[eps/r0^2]", 0.5 * ((f->pxx + pxxv) + (f->pyy + pyyv)));
+    col(r, "pxx_c[eps/r0^2]", f->pxx);
+    col(r, "pyy_c[eps/r0^2]", f->pyy);
+    col(r, "pxy_c[eps/r0^2]", f->pxy);
+    col(r, "pxx_v[eps/r0^2]", pxxv);
+    col(r, "pyy_v[eps/r0^2]", pyyv);
+    col(r, "pxy_v[eps/r0^2]", pxyv);
+    col(r, "energy_per_disk[eps]", f->energy / dN);
+    col(r, "z", 2.0 * (double)f->contacts / dN);
+    col(r, "mean_speed[r0/t0]", speed / dN);
+    col(r, "rms_nonaffine_speed[r0/t0]", sqrt(dv2 / dN));
+    if (!srf) {
+        col(r, "mean_vx[r0/t0]", mvx / dN);
+        col(r, "mean_y[r0]", my / dN);
+    } else if (isfinite(s->p0) && s->p0 > 0.0) {
+        col(r, "p_over_p0", 0.5 * ((f->pxx + pxxv) + (f->pyy + pyyv)) /
+                                s->p0);
+        col(r, "f_over_p0", in->fself1 / s->p0);
+    }
+}
+
+/* Write a row; 0 (and nothing written) if a value is not finite. */
+static int write_row(FILE *fp, const struct row *r)
+{
+    int k;
+    for (k = 0; k < r->n; k++)
+        if (!isfinite(r->v[k]))
             return 0;
-    fprintf(fp, "%llu", (unsigned long long)s->step);
-    for (k = 1; k < NCOL; k++)
-        fprintf(fp, ",%.17g", v[k]);
+    fprintf(fp, "%llu", (unsigned long long)r->v[0]);
+    for (k = 1; k < r->n; k++)
+        fprintf(fp, ",%.17g", r->v[k]);
     fputc('\n', fp);
     return 1;
 }
 
-/* Time averages of series.csv rows with step >= t0 into summary.txt. */
+static void write_header(FILE *fp, const struct row *r)
+{
+    int k;
+    fputs(r->name[0], fp);
+    for (k = 1; k < r->n; k++)
+        fprintf(fp, ",%s", r->name[k]);
+    fputc('\n', fp);
+}
+
+/* Time averages of series.csv rows with step >= first into summary.txt;
+ * the averaged columns are found by name in the header. */
+static const char *const averaged[] = {
+    "f[eps/r0]",         "vpar[r0/t0]",       "gdot_R[1/t0]",
+    "sigma_R[eps/r0^2]", "sigma[eps/r0^2]",   "pressure[eps/r0^2]",
+    "energy_per_disk[eps]", "z",              "mean_speed[r0/t0]",
+    "rms_nonaffine_speed[r0/t0]", "p_over_p0", "f_over_p0"};
+#define NAVG (sizeof averaged / sizeof averaged[0])
+
 static enum sd_status summarize(const char *dir, uint64_t first,
-                                const struct sd_run_result *res0,
                                 struct sd_run_result *res,
                                 struct sd_error *err)
 {
-    static const int want[] = {3, 4, 11, 12, 13, 14};
-    static const char *units[] = {"eps/r0^2", "eps/r0^2", "eps", "-",
-                                  "r0/t0",    "r0/t0"};
-    enum { NW = 6 };
     char path[4200], *line = NULL;
     size_t cap = 0, n = 0, alloc = 0, q;
-    double *col[NW] = {NULL};
+    int where[NAVG], ncol = 0, k;
+    double *colv[NAVG] = {NULL};
     FILE *fp;
     struct sd_io_atomic a;
     enum sd_status st = SD_OK;
@@ -144,13 +204,23 @@ static enum sd_status summarize(const char *dir, uint64_t first,
     if (fp == NULL)
         SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
                         strerror(errno));
+    for (q = 0; q < NAVG; q++)
+        where[q] = -1;
+    if (getline(&line, &cap, fp) > 0) {
+        char *tok, *save = NULL;
+        line[strcspn(line, "\r\n")] = '\0';
+        for (tok = strtok_r(line, ",", &save); tok != NULL;
+             tok = strtok_r(NULL, ",", &save), ncol++)
+            for (q = 0; q < NAVG; q++)
+                if (strcmp(tok, averaged[q]) == 0)
+                    where[q] = ncol;
+    }
     while (getline(&line, &cap, fp) >= 0) {
-        double v[NCOL];
+        double v[MAXCOL];
         char *p = line, *end;
-        int k;
         if (line[0] < '0' || line[0] > '9')
             continue;
-        for (k = 0; k < NCOL; k++) {
+        for (k = 0; k < ncol && k < MAXCOL; k++) {
             v[k] = strtod(p, &end);
             p = end + (*end == ',');
         }
@@ -158,26 +228,24 @@ static enum sd_status summarize(const char *dir, uint64_t first,
             continue;
         if (n == alloc) {
             alloc = alloc ? 2 * alloc : 1024;
-            for (q = 0; q < NW; q++) {
-                double *c = realloc(col[q], alloc * sizeof *c);
+            for (q = 0; q < NAVG; q++) {
+                double *c = realloc(colv[q], alloc * sizeof *c);
                 if (c == NULL) {
                     st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                                       "no memory for the summary");
                     goto out;
                 }
-                col[q] = c;
+                colv[q] = c;
             }
         }
-        for (q = 0; q < NW; q++)
-            col[q][n] = v[want[q]];
+        for (q = 0; q < NAVG; q++)
+            colv[q][n] = where[q] >= 0 ? v[where[q]] : 0.0;
         n++;
     }
-    *res = *res0;
     res->samples = n;
-    st = sd_io_atomic_open(&a, (path_in(path, sizeof path, dir,
-                                        "summary.txt"),
-                                path),
-                           err);
+    res->navg = 0;
+    path_in(path, sizeof path, dir, "summary.txt");
+    st = sd_io_atomic_open(&a, path, err);
     if (st != SD_OK)
         goto out;
     fprintf(a.fp,
@@ -185,24 +253,23 @@ static enum sd_status summarize(const char *dir, uint64_t first,
             "step >= %llu (after the transient), %zu samples;\n"
             "# errors: block-averaging standard errors of the mean "
             "(Flyvbjerg-Petersen); tau_int in samples\n"
-            "# quantity mean stderr samples tau_int unit\n",
+            "# quantity[unit] mean stderr samples tau_int\n",
             (unsigned long long)first, n);
-    for (q = 0; q < NW && n >= 2; q++) {
+    for (q = 0; q < NAVG && n >= 2; q++) {
         struct sd_stats_block b;
-        st = sd_stats_block(col[q], n, &b, err);
+        if (where[q] < 0)
+            continue;
+        st = sd_stats_block(colv[q], n, &b, err);
         if (st != SD_OK) {
             sd_io_atomic_abort(&a);
             goto out;
         }
-        fprintf(a.fp, "%s %.10g %.3g %zu %.3g %s\n", columns[want[q]], b.mean,
-                b.err, b.n, b.tau_int, units[q]);
-        if (q == 0) {
-            res->sigma = b.mean;
-            res->sigma_err = b.err;
-        } else if (q == 1) {
-            res->pressure = b.mean;
-            res->pressure_err = b.err;
-        }
+        fprintf(a.fp, "%s %.10g %.3g %zu %.3g\n", averaged[q], b.mean, b.err,
+                b.n, b.tau_int);
+        res->avg_name[res->navg] = averaged[q];
+        res->avg_mean[res->navg] = b.mean;
+        res->avg_err[res->navg] = b.err;
+        res->navg++;
     }
     if (n < 2)
         fprintf(a.fp, "# fewer than 2 samples after the transient: no "
@@ -210,12 +277,16 @@ static enum sd_status summarize(const char *dir, uint64_t first,
     fprintf(a.fp, "steps %llu\nlambda_max %.6g eps/r0^2\n"
                   "stability_margin %.4f (dt lambda_max / 2; stable below 1)\n",
             (unsigned long long)res->steps, res->lambda_max, res->margin);
+    if (res->stagnated)
+        fprintf(a.fp, "stagnated_at_step %llu (mean speed below stop_speed)"
+                      "\nstagnated_at_time %.17g t0\n",
+                (unsigned long long)res->step, res->stagnation_time);
     st = sd_io_atomic_commit(&a, err);
 out:
     fclose(fp);
     free(line);
-    for (q = 0; q < NW; q++)
-        free(col[q]);
+    for (q = 0; q < NAVG; q++)
+        free(colv[q]);
     return st;
 }
 
@@ -248,13 +319,25 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     const uint64_t start = s->step;
     char ckpt[4200], final[4200];
     double t0 = now_seconds(), last = t0;
+    long stagnation_row = 0;
     enum sd_status st;
     uint64_t n;
     path_in(ckpt, sizeof ckpt, dir, "checkpoint.bin");
     path_in(final, sizeof final, dir, "final.xyz");
     meta.params_hash = sd_params_hash(p);
     res->steps = nsteps;
+    memset(&drive, 0, sizeof drive);
+    st = sd_integrate_scene_parse(p->scene, &drive.scene, err);
+    if (st != SD_OK)
+        return st;
     drive.gdot = p->gdot;
+    drive.f = p->f;
+    drive.vpar = p->vpar;
+    drive.nx = s->nx;
+    drive.ny = s->ny;
+    if (drive.scene != SD_SCENE_SS && s->nx == NULL)
+        SD_RETURN_ERROR(err, SD_EINVAL, "scene %s needs directions n_i",
+                        p->scene);
     st = sd_integrate_parse(p->integrator, &method, err);
     if (st != SD_OK)
         return st;
@@ -343,12 +426,30 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                                  sample ? (unsigned)SD_FORCE_ALL : 0u, err);
         if (st != SD_OK)
             goto out;
-        if (sample && !write_row(series, s, in, p->gdot)) {
-            st = sd_error_set(err, SD_ENONFINITE, __FILE__, __LINE__,
-                              "step %llu: a measured value is not finite; "
-                              "nothing written (use a smaller dt)",
-                              (unsigned long long)n);
-            goto out;
+        if (sample) {
+            struct row r;
+            long row_start = ftell(series);
+            measure(s, in, &drive, &r);
+            if (n == start && ftell(series) == 0)
+                write_header(series, &r), row_start = ftell(series);
+            if (!write_row(series, &r)) {
+                st = sd_error_set(err, SD_ENONFINITE, __FILE__, __LINE__,
+                                  "step %llu: a measured value is not "
+                                  "finite; nothing written (use a smaller "
+                                  "dt)",
+                                  (unsigned long long)n);
+                goto out;
+            }
+            /* Stagnation (CSF): the system found mechanical equilibrium.
+             * The final checkpoint then records series.csv without this
+             * row, so a resume makes it and stops here again. */
+            if (drive.scene == SD_SCENE_SRF_CSF && p->stop_speed > 0.0 &&
+                r.mean_speed < p->stop_speed) {
+                res->stagnated = 1;
+                res->stagnation_time = (double)n * p->dt;
+                stagnation_row = row_start;
+                break;
+            }
         }
         if (n == nsteps)
             break;
@@ -374,11 +475,13 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                 100.0, (unsigned long long)nsteps,
                 (unsigned long long)nsteps, now_seconds() - t0, "");
     st = series_sync(series, dir, &meta.series_bytes, err);
+    if (res->stagnated)
+        meta.series_bytes = (uint64_t)stagnation_row;
     if (st == SD_OK)
         st = sd_io_write_xyz(final, s, err);
     if (st == SD_OK)
         st = sd_checkpoint_write(ckpt, s, &meta, err);
-    res->step = nsteps;
+    res->step = s->step;
 out:
     sd_integrate_free(in);
     return st;
@@ -458,10 +561,35 @@ static enum sd_status initial_state(const struct sd_params *p,
                     pp.N, pp.phi, rep.p0, rep.z_no_rattlers,
                     (unsigned long long)rep.iterations);
     }
-    /* A simple-shear run starts at zero strain in a Lees–Edwards box. */
-    (*out)->box.lees_edwards = 1;
     (*out)->step = 0;
     (*out)->dt = p->dt;
+    if (strcmp(p->scene, "ss") == 0) {
+        /* A simple-shear run starts at zero strain in a Lees–Edwards box. */
+        (*out)->box.lees_edwards = 1;
+        return SD_OK;
+    }
+    /* SRF: a periodic box, and quenched directions: those of the state
+     * file, else drawn from the seed (stream SD_RNG_DIRECTIONS). */
+    if ((*out)->box.offset != 0.0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "init: scene %s needs a periodic box, the state has "
+                        "a Lees-Edwards offset %.17g",
+                        p->scene, (*out)->box.offset);
+    (*out)->box.lees_edwards = 0;
+    (*out)->box.gamma = 0.0;
+    if ((*out)->nx == NULL) {
+        gsl_rng *r = sd_rng_alloc(p->seed, SD_RNG_DIRECTIONS, err);
+        (*out)->nx = malloc((*out)->N * sizeof *(*out)->nx);
+        (*out)->ny = malloc((*out)->N * sizeof *(*out)->ny);
+        if (r == NULL || (*out)->nx == NULL || (*out)->ny == NULL) {
+            gsl_rng_free(r);
+            SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for directions");
+        }
+        st = sd_rng_directions(r, (*out)->N, (*out)->nx, (*out)->ny, err);
+        gsl_rng_free(r);
+        if (st != SD_OK)
+            return st;
+    }
     return SD_OK;
 }
 
@@ -473,7 +601,6 @@ enum sd_status sd_run_start(const struct sd_params *p,
     FILE *series = NULL;
     char path[4200];
     enum sd_status st;
-    size_t k;
     memset(res, 0, sizeof *res);
     snprintf(res->dir, sizeof res->dir, "%s", p->out);
     st = prepare_dir(p->out, ctl->force, err);
@@ -496,17 +623,13 @@ enum sd_status sd_run_start(const struct sd_params *p,
                           "cannot create %s: %s", path, strerror(errno));
         goto out;
     }
-    fprintf(series, "%s", columns[0]);
-    for (k = 1; k < NCOL; k++)
-        fprintf(series, ",%s", columns[k]);
-    fputc('\n', series);
     st = loop(p, s, p->out, series, (double)NAN, ctl, res, err);
     if (fclose(series) != 0 && st == SD_OK)
         st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
                           "cannot write %s", path);
     series = NULL;
     if (st == SD_OK)
-        st = summarize(p->out, sd_run_transient_steps(p), res, res, err);
+        st = summarize(p->out, sd_run_transient_steps(p), res, err);
 out:
     if (series != NULL)
         fclose(series);
@@ -586,7 +709,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
                           "cannot write %s", path);
     series = NULL;
     if (st == SD_OK)
-        st = summarize(dir, sd_run_transient_steps(&p), res, res, err);
+        st = summarize(dir, sd_run_transient_steps(&p), res, err);
 out:
     if (series != NULL)
         fclose(series);

@@ -243,8 +243,8 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_int_equal(run("run t.ini"), 2);
     assert_non_null(strstr(err_text, "t.ini: missing required key 'out'"));
     assert_int_equal(run("run s.ini --quiet"), 0);
-    assert_non_null(strstr(out_text, "sigma "));
-    assert_non_null(strstr(out_text, "pressure "));
+    assert_non_null(strstr(out_text, "sigma[eps/r0^2] "));
+    assert_non_null(strstr(out_text, "pressure[eps/r0^2] "));
     assert_int_equal(run("run s.ini --quiet"), 2);
     assert_non_null(strstr(err_text, "exists: use --force"));
     assert_int_equal(run("run s.ini --quiet --force"), 0);

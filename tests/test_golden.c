@@ -196,7 +196,7 @@ static void test_golden_regression_ss_heun_200_steps(void **state)
     struct sd_state *s = NULL;
     struct sd_error err;
     struct sd_integrate *in;
-    struct sd_drive d = {3.7e-3};
+    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-3};
     FILE *fp;
     char line[256];
     size_t n = 0;

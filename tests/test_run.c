@@ -154,7 +154,7 @@ static void test_run_restart_at_any_step_is_bitwise(void **state)
         struct sd_state *s = NULL;
         struct sd_error err;
         struct sd_integrate *in;
-        struct sd_drive d = {3.7e-3};
+        struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-3};
         assert_int_equal(sd_io_read_xyz(init_path, 0, &s, &err), SD_OK);
         s->box.lees_edwards = 1;
         in = sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);
@@ -219,7 +219,14 @@ static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
     snprintf(path, sizeof path, "%s/unstable/series.csv", base);
     series = sd_test_slurp(path, NULL);
     assert_non_null(series);
-    assert_null(strchr(strchr(series, '\n') + 1, '\n'));
+    /* No data row: the file is empty or holds the header alone. */
+    {
+        size_t lines = 0;
+        const char *c;
+        for (c = series; *c; c++)
+            lines += *c == '\n';
+        assert_true(lines <= 1);
+    }
     free(series);
     sd_params_free(&p);
 }

@@ -13,7 +13,7 @@ int main(void)
     struct sd_state *s = NULL;
     struct sd_error err;
     struct sd_integrate *in;
-    struct sd_drive d = {3.7e-3};
+    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-3};
     size_t i;
     int k;
     sd_packing_defaults(&par);

@@ -30,9 +30,22 @@ enum sd_integrator {
     SD_INTEGRATOR_HEUN = 1   /**< second order, the paper's */
 };
 
-/** The driving of a scene (only simple shear so far). */
+/** Which driving. */
+enum sd_scene {
+    SD_SCENE_SS = 0,      /**< simple shear, c_i = gdot y_i x-hat */
+    SD_SCENE_SRF_CSF = 1, /**< self random force, c_i = D f n_i, f fixed */
+    SD_SCENE_SRF_CPV = 2  /**< the same with f solved at every force
+                               evaluation so (1/N) sum v_i.n_i = vpar */
+};
+
+/** The driving of a scene. */
 struct sd_drive {
-    double gdot; /**< shear rate, 1/t0; c_i = gdot y_i x-hat (SS) */
+    enum sd_scene scene; /**< which driving */
+    double gdot;         /**< shear rate, 1/t0 (SS) */
+    double f;            /**< self-force, eps/r0 (CSF) */
+    double vpar;         /**< target parallel velocity, r0/t0 (CPV) */
+    const double *nx;    /**< directions n_i (SRF), N each */
+    const double *ny;
 };
 
 /** Integrator workspace. */
@@ -46,6 +59,9 @@ struct sd_integrate {
     struct sd_forces *f2;      /**< forces at r* (stage 2), owned */
     double *k1x, *k1y;         /**< v(r^n, t^n), r0/t0 */
     double *x0, *y0;           /**< r^n kept during a Heun step */
+    double fself1;             /**< self-force of stage 1 (SRF), eps/r0 */
+    double fself2;             /**< self-force of stage 2 (Heun, SRF) */
+    double *k2x, *k2y;         /**< v(r*, t^{n+1}) (Heun), r0/t0 */
     int have_k1;               /**< 1 after sd_integrate_forces */
     uint64_t evaluations;      /**< force evaluations so far */
 };
@@ -89,11 +105,20 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
                                     const struct sd_drive *drive,
                                     struct sd_error *err);
 
-/** The driving velocity c_i of disk i at position y (SS: gdot y). */
-static inline double sd_integrate_affine(const struct sd_drive *drive,
-                                         double y)
-{
-    return drive->gdot * y;
-}
+/**
+ * Velocities k_i = D F_i + c_i of one force evaluation (SPEC §3), D = 1.
+ * In CPV the self-force is solved first:
+ *   f = (vpar - (1/N) sum F_i.n_i) / ((1/N) sum |n_i|^2),
+ * so that (1/N) sum k_i.n_i = vpar to rounding.
+ * @param[out] f_used the self-force applied (SRF), else 0
+ */
+void sd_integrate_velocities(const struct sd_drive *drive,
+                             const struct sd_state *s,
+                             const struct sd_forces *f, double *kx,
+                             double *ky, double *f_used);
+
+/** The scene's name in parameter files and its parse. */
+enum sd_status sd_integrate_scene_parse(const char *s, enum sd_scene *scene,
+                                        struct sd_error *err);
 
 #endif

@@ -20,8 +20,10 @@
  * the '|'-separated choices). For REAL and INT, [lo, hi] bounds the value;
  * lo_open/hi_open make an end open. */
 #define SD_PARAMS_TABLE(X)                                                   \
-    X(scene, CHOICE, "", "-", 0, 0, 0, 0, "ss", 1,                           \
-      "the driving: ss = simple shear with Lees-Edwards boundaries (SPEC 3)") \
+    X(scene, CHOICE, "", "-", 0, 0, 0, 0, "ss|srf-csf|srf-cpv", 1,           \
+      "the driving: ss = simple shear (Lees-Edwards); srf-csf = self random " \
+      "force at constant f; srf-cpv = at constant parallel velocity "        \
+      "(SPEC 3)")                                                            \
     X(potential, CHOICE, "harmonic", "-", 0, 0, 0, 0, "harmonic|hertzian", 0, \
       "pair potential (SPEC 2)")                                             \
     X(n, INT, "1024", "disks", 2, 1073741824, 0, 0, "", 0,                   \
@@ -29,13 +31,21 @@
     X(phi, REAL, "0.9", "-", 0, 1, 1, 1, "", 0,                              \
       "packing fraction of a fresh packing (ignored with init)")             \
     X(seed, INT, "1", "-", 0, 1.8446744073709552e19, 0, 0, "", 0,            \
-      "seed of the fresh packing's positions (docs/rng.md)")                 \
+      "seed of the fresh packing's positions and of the SRF directions "     \
+      "(docs/rng.md)")                                                       \
     X(init, STR, "", "path", 0, 0, 0, 0, "", 0,                              \
       "state file to start from; empty: a fresh FIRE packing")               \
     X(ftol, REAL, "1e-13", "eps/r0", 0, 1, 1, 0, "", 0,                      \
       "FIRE tolerance on max |F_i| of a fresh packing")                      \
     X(gdot, REAL, "1e-3", "1/t0", -1, 1, 0, 0, "", 0,                        \
-      "shear rate (either sign)")                                            \
+      "shear rate (either sign; ss)")                                        \
+    X(f, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                            \
+      "self-force magnitude (srf-csf)")                                      \
+    X(vpar, REAL, "0", "r0/t0", 0, 10, 0, 0, "", 0,                          \
+      "target parallel velocity (1/N) sum v_i.n_i (srf-cpv)")                \
+    X(stop_speed, REAL, "0", "r0/t0", 0, 10, 0, 0, "", 0,                    \
+      "srf-csf: stop when the mean speed (1/N) sum |v_i| of a sample falls " \
+      "below it (stagnation); 0: never")                                     \
     X(dt, REAL, "0.1", "t0", 0, 10, 1, 0, "", 0, "time step")                \
     X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,          \
       "overdamped integrator (SPEC 3)")                                      \

@@ -42,4 +42,23 @@ gsl_rng *sd_rng_alloc(uint64_t seed, enum sd_rng_stream stream,
  */
 void sd_rng_positions(gsl_rng *r, struct sd_state *s);
 
+/**
+ * Quenched directions n_i for SRF scenes (SPEC §3, §6), uniform in angle,
+ * with sum_i n_i = 0 exactly and |n_i| = 1 to a few ulps:
+ * 1. Marsaglia: (u, v) = 2 U - 1 from gsl_rng_uniform until
+ *    0 < s = u^2 + v^2 < 1, then n = (u, v)/sqrt(s) (no cos or sin);
+ * 2. damped Newton on the sum S = sum n: every n is shifted by t a and
+ *    renormalised, with (N I - M) a = S, M = sum n n^T, which cancels S to
+ *    first order; t = 1, 1/2, ... until |S| decreases; S falls
+ *    quadratically to rounding level (N = 2: the second direction is
+ *    minus the first);
+ * 3. round every component to a multiple of 2^-52, and take the integer
+ *    sum (a few units) off the disks one unit each, so the sum is zero in
+ *    integers, then checked (an assert).
+ * @param[out] nx, ny N components each
+ * @return SD_EINVAL for N < 2; SD_EMAXITER if the sum does not converge
+ */
+enum sd_status sd_rng_directions(gsl_rng *r, size_t N, double *nx, double *ny,
+                                 struct sd_error *err);
+
 #endif

@@ -33,9 +33,13 @@ struct sd_run_result {
     uint64_t steps;      /**< steps the run asks for */
     double lambda_max;   /**< Hessian estimate at the start, eps/r0^2 */
     double margin;       /**< dt lambda_max / 2 */
-    double sigma, sigma_err;       /**< mean shear stress and error */
-    double pressure, pressure_err; /**< mean pressure and error */
+    int navg;                    /**< averaged quantities */
+    const char *avg_name[16];    /**< their series.csv names, with units */
+    double avg_mean[16];         /**< means after the transient */
+    double avg_err[16];          /**< block-averaging standard errors */
     size_t samples;      /**< rows in the averages */
+    int stagnated;       /**< 1 if a CSF run stagnated (stop_speed) */
+    double stagnation_time; /**< when, t0 */
     char dir[4096];      /**< the run folder */
 };
 
