@@ -9,6 +9,7 @@ out=$2
 ss=$3
 mkdir -p "$out/packing" "$out/integrate"
 "$ss" >"$out/integrate/ss_heun_n64_200.txt"
+"$ss" srf >"$out/integrate/cpv_heun_n64_200.txt"
 for pot in harmonic hertzian; do
     name=n256_phi0.9137_${pot}_seed20261212
     "$bin" init --n 256 --phi 0.9137 --potential "$pot" --seed 20261212 \

@@ -11,6 +11,7 @@
 #include "softdisk/io.h"
 #include "softdisk/observe.h"
 #include "softdisk/packing.h"
+#include "softdisk/rng.h"
 
 #define MAXN 64
 
@@ -188,9 +189,11 @@ static void test_golden_regression_packing_hertzian(void **state)
     check_packing_golden(SD_POTENTIAL_HERTZIAN, "n256_phi0.9137_hertzian_seed20261212");
 }
 
-static void test_golden_regression_ss_heun_200_steps(void **state)
+/* 200 Heun steps of SS or SRF-CPV with the parameters of
+ * tools/golden_ss.c; every bit of every position (and of f or the strain
+ * and offset) against the hex floats of the golden file. */
+static void check_dynamics_golden(int srf, const char *path)
 {
-    /* Parameters of tools/golden_ss.c; every bit of every position. */
     struct sd_packing_params par;
     struct sd_packing_report rep;
     struct sd_state *s = NULL;
@@ -201,19 +204,30 @@ static void test_golden_regression_ss_heun_200_steps(void **state)
     char line[256];
     size_t n = 0;
     int k;
-    (void)state;
     sd_packing_defaults(&par);
     par.N = 64;
     par.phi = 0.9137;
     par.seed = 20261212;
     assert_int_equal(sd_packing_make(&par, &s, &rep, NULL, &err), SD_OK);
-    s->box.lees_edwards = 1;
+    if (srf) {
+        gsl_rng *r = sd_rng_alloc(20261212, SD_RNG_DIRECTIONS, &err);
+        s->nx = malloc(64 * sizeof *s->nx);
+        s->ny = malloc(64 * sizeof *s->ny);
+        assert_int_equal(sd_rng_directions(r, 64, s->nx, s->ny, &err), SD_OK);
+        gsl_rng_free(r);
+        d.scene = SD_SCENE_SRF_CPV;
+        d.vpar = 1.3e-3;
+        d.nx = s->nx;
+        d.ny = s->ny;
+    } else {
+        s->box.lees_edwards = 1;
+    }
     in = sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);
     for (k = 0; k < 200; k++) {
         assert_int_equal(sd_integrate_forces(in, s, &d, 0, &err), SD_OK);
         assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
     }
-    fp = fopen("golden/integrate/ss_heun_n64_200.txt", "r");
+    fp = fopen(path, "r");
     assert_non_null(fp);
     while (fgets(line, sizeof line, fp) != NULL) {
         char a[64], b[64];
@@ -224,6 +238,8 @@ static void test_golden_regression_ss_heun_200_steps(void **state)
             sd_assert_bits_equal(s->box.gamma, strtod(a, NULL));
         else if (sscanf(line, "offset %63s", a) == 1)
             sd_assert_bits_equal(s->box.offset, strtod(a, NULL));
+        else if (sscanf(line, "f %63s", a) == 1)
+            sd_assert_bits_equal(in->fself1, strtod(a, NULL));
         else {
             assert_int_equal(sscanf(line, "disk %lu %63s %63s", &i, a, b), 3);
             assert_true(i < s->N);
@@ -238,6 +254,18 @@ static void test_golden_regression_ss_heun_200_steps(void **state)
     sd_state_free(s);
 }
 
+static void test_golden_regression_ss_heun_200_steps(void **state)
+{
+    (void)state;
+    check_dynamics_golden(0, "golden/integrate/ss_heun_n64_200.txt");
+}
+
+static void test_golden_regression_cpv_heun_200_steps(void **state)
+{
+    (void)state;
+    check_dynamics_golden(1, "golden/integrate/cpv_heun_n64_200.txt");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -249,6 +277,7 @@ int main(void)
         cmocka_unit_test(test_golden_regression_packing_harmonic),
         cmocka_unit_test(test_golden_regression_packing_hertzian),
         cmocka_unit_test(test_golden_regression_ss_heun_200_steps),
+        cmocka_unit_test(test_golden_regression_cpv_heun_200_steps),
     };
     return cmocka_run_group_tests_name("golden", tests, NULL, NULL);
 }

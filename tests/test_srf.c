@@ -336,6 +336,55 @@ static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
     assert_same("csf_full", "csf_stop", "final.xyz");
 }
 
+static double average(const struct sd_run_result *res, const char *name,
+                      double *err)
+{
+    int k;
+    for (k = 0; k < res->navg; k++)
+        if (strcmp(res->avg_name[k], name) == 0) {
+            *err = res->avg_err[k];
+            return res->avg_mean[k];
+        }
+    fail_msg("no average of %s", name);
+    return 0.0;
+}
+
+static void test_srf_csf_at_the_mean_force_of_cpv_gives_its_vpar(void **state)
+{
+    /* Away from f_c both controls agree (the paper's appendix): a CPV run
+     * at vpar gives a mean force fbar +- e_f; CSF runs at fbar - 2 e_f and
+     * fbar + 2 e_f must bracket vpar, each widened by 2 of its own errors
+     * (v_par grows with f). Measured: at vpar = 1e-2 CSF at fbar gives
+     * 1.015e-2 +- 1.7e-4; nearer f_c, at vpar = 3e-3, N = 256 CSF is 14%
+     * (5 sigma) low, a finite-size effect of small CSF systems near f_c. */
+    const char *cpv[] = {"scene=srf-cpv", "n=256", "phi=0.925", "vpar=1e-2",
+                         "time=3000", "transient=500", "seed=105"};
+    char fword[64];
+    const char *csf[] = {"scene=srf-csf", "n=256", "phi=0.925", fword,
+                         "time=3000", "transient=500", "seed=105"};
+    struct sd_run_result res;
+    double fbar, ef, v_lo, e_lo, v_hi, e_hi, v_mid, e_mid;
+    (void)state;
+    assert_int_equal(run_scene(cpv, 7, "agree_cpv", 0, &res), SD_OK);
+    fbar = average(&res, "f[eps/r0]", &ef);
+    snprintf(fword, sizeof fword, "f=%.17g", fbar - 2.0 * ef);
+    assert_int_equal(run_scene(csf, 7, "agree_lo", 0, &res), SD_OK);
+    v_lo = average(&res, "vpar[r0/t0]", &e_lo);
+    snprintf(fword, sizeof fword, "f=%.17g", fbar + 2.0 * ef);
+    assert_int_equal(run_scene(csf, 7, "agree_hi", 0, &res), SD_OK);
+    v_hi = average(&res, "vpar[r0/t0]", &e_hi);
+    snprintf(fword, sizeof fword, "f=%.17g", fbar);
+    assert_int_equal(run_scene(csf, 7, "agree_mid", 0, &res), SD_OK);
+    v_mid = average(&res, "vpar[r0/t0]", &e_mid);
+    print_message("CPV vpar 1e-2: f = %.6g +- %.2g; CSF vpar at f - 2e, f, "
+                  "f + 2e: %.5g +- %.2g, %.5g +- %.2g, %.5g +- %.2g\n",
+                  fbar, ef, v_lo, e_lo, v_mid, e_mid, v_hi, e_hi);
+    assert_false(res.stagnated);
+    assert_true(v_lo - 2.0 * e_lo <= 1e-2);
+    assert_true(v_hi + 2.0 * e_hi >= 1e-2);
+    sd_assert_close(v_mid, 1e-2, 0, 3.0 * e_mid + 0.1 * (v_hi - v_lo));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -345,6 +394,7 @@ int main(void)
         cmocka_unit_test(test_srf_random_stress_identity_in_every_row),
         cmocka_unit_test(test_srf_csf_stagnates_below_yield_and_flows_above),
         cmocka_unit_test(test_srf_restart_is_bitwise_cpv_and_stagnating_csf),
+        cmocka_unit_test(test_srf_csf_at_the_mean_force_of_cpv_gives_its_vpar),
     };
     return cmocka_run_group_tests_name("srf", tests, setup, teardown);
 }
