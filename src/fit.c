@@ -151,3 +151,117 @@ out:
     gsl_vector_free(p0);
     return st;
 }
+
+/* y = c + a x^-b, parameters p = (c, a, b). */
+static int op_residual(const gsl_vector *p, void *vd, gsl_vector *r)
+{
+    const struct data *d = vd;
+    const double c = gsl_vector_get(p, 0), a = gsl_vector_get(p, 1);
+    const double b = gsl_vector_get(p, 2);
+    size_t i;
+    for (i = 0; i < d->n; i++)
+        gsl_vector_set(r, i,
+                       (d->y[i] - (c + a * pow(d->x[i], -b))) / d->sigma[i]);
+    return GSL_SUCCESS;
+}
+
+static int op_jacobian(const gsl_vector *p, void *vd, gsl_matrix *J)
+{
+    const struct data *d = vd;
+    const double a = gsl_vector_get(p, 1), b = gsl_vector_get(p, 2);
+    size_t i;
+    for (i = 0; i < d->n; i++) {
+        const double xb = pow(d->x[i], -b), s = d->sigma[i];
+        gsl_matrix_set(J, i, 0, -1.0 / s);
+        gsl_matrix_set(J, i, 1, -xb / s);
+        gsl_matrix_set(J, i, 2, a * xb * log(d->x[i]) / s);
+    }
+    return GSL_SUCCESS;
+}
+
+enum sd_status sd_fit_offset_power(const double *x, const double *y,
+                                   const double *sigma, size_t n, double b0,
+                                   struct sd_fit_power *out,
+                                   struct sd_error *err)
+{
+    gsl_multifit_nlinear_parameters fpar =
+        gsl_multifit_nlinear_default_parameters();
+    gsl_multifit_nlinear_workspace *w = NULL;
+    gsl_multifit_nlinear_fdf fdf;
+    gsl_matrix *cov = NULL;
+    gsl_vector *p0 = NULL;
+    struct data d;
+    size_t i, imin = 0, imax = 0;
+    int info = 0, gst;
+    double chi2, c;
+    enum sd_status st = SD_OK;
+    if (n < 4)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "a 3-parameter fit needs at least 4 points, got %zu",
+                        n);
+    for (i = 0; i < n; i++) {
+        if (!(x[i] > 0.0 && sigma[i] > 0.0 && isfinite(y[i])))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "point %zu: (x, y, sigma) = (%g, %g, %g) needs "
+                            "x > 0 and sigma > 0",
+                            i, x[i], y[i], sigma[i]);
+        if (x[i] < x[imin])
+            imin = i;
+        if (x[i] > x[imax])
+            imax = i;
+    }
+    d.x = x;
+    d.y = y;
+    d.sigma = sigma;
+    d.n = n;
+    d.xmin = x[imin];
+    fdf.f = op_residual;
+    fdf.df = op_jacobian;
+    fdf.fvv = NULL;
+    fdf.n = n;
+    fdf.p = 3;
+    fdf.params = &d;
+    w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fpar, n, 3);
+    cov = gsl_matrix_alloc(3, 3);
+    p0 = gsl_vector_alloc(3);
+    if (w == NULL || cov == NULL || p0 == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for the fit");
+        goto out;
+    }
+    /* Start: c from the largest x, a from the smallest. */
+    gsl_vector_set(p0, 0, y[imax]);
+    gsl_vector_set(p0, 1, (y[imin] - y[imax]) * pow(x[imin], b0));
+    gsl_vector_set(p0, 2, b0);
+    gsl_multifit_nlinear_init(p0, &fdf, w);
+    gst = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, NULL, NULL,
+                                      &info, w);
+    if (gst != GSL_SUCCESS) {
+        st = sd_error_set(err, SD_EMAXITER, __FILE__, __LINE__,
+                          "finite-size fit did not converge: %s",
+                          gsl_strerror(gst));
+        goto out;
+    }
+    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
+    {
+        gsl_vector *f = gsl_multifit_nlinear_residual(w);
+        gsl_blas_ddot(f, f, &chi2);
+    }
+    out->dof = n - 3;
+    c = (out->dof > 0 && chi2 / (double)out->dof > 1.0)
+            ? sqrt(chi2 / (double)out->dof)
+            : 1.0;
+    out->xc = gsl_vector_get(w->x, 0);
+    out->xc_err = c * sqrt(gsl_matrix_get(cov, 0, 0));
+    out->A = gsl_vector_get(w->x, 1);
+    out->A_err = c * sqrt(gsl_matrix_get(cov, 1, 1));
+    out->beta = gsl_vector_get(w->x, 2);
+    out->beta_err = c * sqrt(gsl_matrix_get(cov, 2, 2));
+    out->chi2 = chi2;
+    out->iterations = gsl_multifit_nlinear_niter(w);
+out:
+    gsl_multifit_nlinear_free(w);
+    gsl_matrix_free(cov);
+    gsl_vector_free(p0);
+    return st;
+}

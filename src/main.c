@@ -8,6 +8,7 @@
 #include "softdisk/packing.h"
 #include "softdisk/params.h"
 #include "softdisk/run.h"
+#include "softdisk/sweep.h"
 
 #include <errno.h>
 #include <gsl/gsl_errno.h>
@@ -32,6 +33,7 @@ static const char *usage_main =
     "  run    run a scene from a parameter file into a run folder\n"
     "  params list the parameter keys (--markdown: docs/params.md)\n"
     "  demo   the default simple-shear scene (N = 1024, phi = 0.9)\n"
+    "  fc-sweep  the yield force f_c of SRF-CSF by a sweep in f\n"
     "\n"
     "'softdisk COMMAND --help' describes each command.\n";
 
@@ -616,6 +618,97 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
     return rc;
 }
 
+static const char *usage_sweep =
+    "usage: softdisk fc-sweep SCENE.ini [key=value ...] [--force] [--quiet]\n"
+    "\n"
+    "The yield force f_c of SRF-CSF (scene = srf-csf; the keys of 'softdisk\n"
+    "run', see docs/params.md). From a packing, f is raised quasi-\n"
+    "statically, each f from the state that stagnated at the previous one:\n"
+    "with bracket = 1 doubled from f_start until the flow persists, then by\n"
+    "df from the last stagnating f. A run stagnates when a sample's mean\n"
+    "speed falls below stop_speed within time. f_c is the largest f that\n"
+    "stagnates. ns = and seeds = take comma-separated lists; with 4 sizes or\n"
+    "more f_c(N) = f_inf + a N^-b is fitted. Writes out/sweep.csv (every\n"
+    "relaxation) and out/summary.txt, and prints f_c and f_c/p0.\n";
+
+static int cmd_sweep(int argc, char **argv)
+{
+    struct sd_params p;
+    struct sd_error err;
+    struct sd_run_control ctl;
+    struct sd_sweep_result res;
+    const char *file = NULL;
+    int k, force = 0, quiet = 0;
+    size_t i;
+    sd_error_clear(&err);
+    if (sd_params_init(&p, &err) != SD_OK)
+        return fail("fc-sweep", &err);
+    for (k = 1; k < argc; k++) {
+        const char *a = argv[k];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(usage_sweep, stdout);
+            sd_params_free(&p);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(a, "--force") == 0) {
+            force = 1;
+        } else if (strcmp(a, "--quiet") == 0) {
+            quiet = 1;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "softdisk fc-sweep: unknown option '%s'\n", a);
+            sd_params_free(&p);
+            return EXIT_USAGE;
+        } else if (strchr(a, '=') == NULL && file == NULL) {
+            file = a;
+            if (sd_params_read_file(&p, file, &err) != SD_OK) {
+                fprintf(stderr, "softdisk fc-sweep: %s\n", err.msg);
+                sd_params_free(&p);
+                return err.code == SD_EIO ? EXIT_FAILURE : EXIT_USAGE;
+            }
+        } else if (file == NULL || strchr(a, '=') == NULL ||
+                   sd_params_set_arg(&p, a, &err) != SD_OK) {
+            fprintf(stderr, "softdisk fc-sweep: %s\n",
+                    file == NULL ? "the parameter file comes first"
+                                 : err.msg);
+            sd_params_free(&p);
+            return EXIT_USAGE;
+        }
+    }
+    if (file == NULL) {
+        fprintf(stderr, "softdisk fc-sweep: missing SCENE.ini (see softdisk "
+                        "fc-sweep --help)\n");
+        sd_params_free(&p);
+        return EXIT_USAGE;
+    }
+    if (sd_params_validate(&p, file, &err) != SD_OK) {
+        fprintf(stderr, "softdisk fc-sweep: %s\n", err.msg);
+        sd_params_free(&p);
+        return EXIT_USAGE;
+    }
+    memset(&ctl, 0, sizeof ctl);
+    ctl.force = force;
+    ctl.verbose = !quiet;
+    ctl.log = stderr;
+    if (sd_sweep_run(&p, &ctl, &res, &err) != SD_OK) {
+        fprintf(stderr, "softdisk fc-sweep: %s\n", err.msg);
+        sd_params_free(&p);
+        return err.code == SD_EINVAL ? EXIT_USAGE : EXIT_FAILURE;
+    }
+    for (i = 0; i < res.n; i++)
+        printf("f_c N=%zu seed=%llu %.10g eps/r0  f_c/p0 %.6g  (first "
+               "flowing f %.10g)\n",
+               res.N[i], (unsigned long long)res.seed[i], res.fc[i],
+               res.fc[i] / res.p0[i], res.f_flow[i]);
+    if (res.fit_ok)
+        printf("f_c_inf %.6g +- %.2g eps/r0  (f_c(N) = f_inf + a N^-b, b = "
+               "%.3g +- %.2g)\n",
+               res.fit.xc, res.fit.xc_err, res.fit.beta, res.fit.beta_err);
+    printf("relaxations %zu\nfiles %s/{sweep.csv,summary.txt}\n", res.runs,
+           p.out);
+    sd_params_free(&p);
+    return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -638,8 +731,10 @@ int main(int argc, char **argv)
         return cmd_params(argc - 1, argv + 1);
     if (strcmp(argv[1], "demo") == 0)
         return cmd_demo(argc - 1, argv + 1);
+    if (strcmp(argv[1], "fc-sweep") == 0)
+        return cmd_sweep(argc - 1, argv + 1);
     fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval, "
-                    "run, params, demo)\n",
+                    "run, params, demo, fc-sweep)\n",
             argv[1]);
     return EXIT_USAGE;
 }

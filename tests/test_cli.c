@@ -257,6 +257,10 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "usage: softdisk run"));
     assert_int_equal(run("demo --print"), 0);
     assert_non_null(strstr(out_text, "scene=ss"));
+    assert_int_equal(run("fc-sweep --help"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk fc-sweep"));
+    assert_int_equal(run("fc-sweep s.ini"), 2);
+    assert_non_null(strstr(err_text, "needs scene = srf-csf"));
     assert_int_equal(run("params --markdown"), 0);
     assert_non_null(strstr(out_text, "| `gdot` |"));
 }

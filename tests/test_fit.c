@@ -73,12 +73,40 @@ static void test_fit_rejects_bad_input(void **state)
     assert_non_null(strstr(err.msg, "below the smallest"));
 }
 
+static void test_fit_offset_power_recovers_finite_size_law(void **state)
+{
+    /* f_c(N) = 0.0123 + 0.8 N^-0.6 at N = 64 .. 16384 with 0.5% noise:
+     * the fit recovers f_c^inf within 3 of its errors. */
+    double x[7], y[7], s[7];
+    struct sd_fit_power r;
+    struct sd_error err;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t i;
+    (void)state;
+    gsl_rng_set(rng, 77);
+    for (i = 0; i < 7; i++) {
+        x[i] = 64.0 * pow(2.0, (double)i * 4.0 / 3.0);
+        y[i] = 0.0123 + 0.8 * pow(x[i], -0.6);
+        s[i] = 0.005 * y[i];
+        y[i] += gsl_ran_gaussian(rng, s[i]);
+    }
+    assert_int_equal(sd_fit_offset_power(x, y, s, 7, 1.0, &r, &err), SD_OK);
+    print_message("f_inf %.5g +- %.2g, a %.3g, b %.3g +- %.2g\n", r.xc,
+                  r.xc_err, r.A, r.beta, r.beta_err);
+    sd_assert_close(r.xc, 0.0123, 0, 3.0 * r.xc_err);
+    sd_assert_close(r.beta, 0.6, 0, 3.0 * r.beta_err);
+    assert_int_equal(sd_fit_offset_power(x, y, s, 3, 1.0, &r, &err),
+                     SD_EINVAL);
+    gsl_rng_free(rng);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fit_recovers_exact_power_law),
         cmocka_unit_test(test_fit_errors_cover_truth_on_noisy_data),
         cmocka_unit_test(test_fit_rejects_bad_input),
+        cmocka_unit_test(test_fit_offset_power_recovers_finite_size_law),
     };
     return cmocka_run_group_tests_name("fit", tests, NULL, NULL);
 }

@@ -40,4 +40,17 @@ enum sd_status sd_fit_power_threshold(const double *x, const double *y,
                                       struct sd_fit_power *out,
                                       struct sd_error *err);
 
+/**
+ * Fit y = c + a x^(-b) (finite-size scaling, e.g. f_c(N) = f_c^inf +
+ * a N^-b) by weighted least squares with GSL multifit_nlinear. The result
+ * uses the fields of struct sd_fit_power: xc = c, A = a, beta = b.
+ * @param[in] b0 starting exponent
+ * @return SD_EINVAL for fewer than 4 points, x <= 0 or sigma <= 0;
+ *         SD_EMAXITER if GSL does not converge
+ */
+enum sd_status sd_fit_offset_power(const double *x, const double *y,
+                                   const double *sigma, size_t n, double b0,
+                                   struct sd_fit_power *out,
+                                   struct sd_error *err);
+
 #endif

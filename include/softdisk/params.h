@@ -61,6 +61,17 @@
       "steps between rows of series.csv")                                    \
     X(checkpoint_every, INT, "10000", "steps", 0, 1e15, 0, 0, "", 0,         \
       "steps between checkpoints (0: only at the end)")                      \
+    X(df, REAL, "5e-5", "eps/r0", 0, 1, 1, 0, "", 0,                         \
+      "fc-sweep: step in f (the paper's 5e-5)")                              \
+    X(f_start, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                      \
+      "fc-sweep: first f (0: df)")                                           \
+    X(bracket, INT, "1", "-", 0, 1, 0, 0, "", 0,                             \
+      "fc-sweep: 1 = double f until the flow persists, then step by df "     \
+      "from the last stagnating f; 0 = step by df from f_start")             \
+    X(seeds, STR, "", "-", 0, 0, 0, 0, "", 0,                                \
+      "fc-sweep: comma-separated seeds (empty: seed)")                       \
+    X(ns, STR, "", "disks", 0, 0, 0, 0, "", 0,                               \
+      "fc-sweep: comma-separated sizes N (empty: n)")                        \
     X(skin, REAL, "0.4", "r0", 0, 10, 0, 0, "", 0, "Verlet-list skin")       \
     X(max_overlap, REAL, "0.5", "-", 0, 1, 1, 0, "", 0,                      \
       "blow-up bound: a pair overlap x = 1 - r/d beyond it stops the run")   \
