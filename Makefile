@@ -19,7 +19,7 @@ DEB_PACKAGES := libgsl-dev libcmocka-dev
 
 MODULES := error accum box potential state rng cells force observe fire \
            packing io fit integrate stability stats params checkpoint run \
-           sweep
+           sweep mips
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk
@@ -28,7 +28,7 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
-         run srf sweep golden cli
+         run srf sweep mips golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm

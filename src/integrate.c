@@ -166,8 +166,10 @@ static enum sd_status eval(struct sd_integrate *in, const struct sd_state *s,
     if (f->xmax > in->max_overlap)
         SD_RETURN_ERROR(err, SD_EBOUND,
                         "step %llu: disks %zu and %zu overlap by x = %.3g of "
-                        "their contact distance (limit %.3g): the integration "
-                        "is unstable; use a smaller dt (now %.3g)",
+                        "their contact distance, beyond max_overlap = %.3g: "
+                        "either the integration is unstable (use a smaller "
+                        "dt, now %.3g) or the driving compresses the disks "
+                        "this much (raise max_overlap)",
                         (unsigned long long)s->step, f->xmax_i, f->xmax_j,
                         f->xmax, in->max_overlap, in->dt);
     return SD_OK;

@@ -9,6 +9,7 @@
 #include "softdisk/params.h"
 #include "softdisk/run.h"
 #include "softdisk/sweep.h"
+#include "softdisk/mips.h"
 
 #include <errno.h>
 #include <gsl/gsl_errno.h>
@@ -34,6 +35,7 @@ static const char *usage_main =
     "  params list the parameter keys (--markdown: docs/params.md)\n"
     "  demo   the default simple-shear scene (N = 1024, phi = 0.9)\n"
     "  fc-sweep  the yield force f_c of SRF-CSF by a sweep in f\n"
+    "  mips   phase-separation measures of SRF run folders\n"
     "\n"
     "'softdisk COMMAND --help' describes each command.\n";
 
@@ -709,6 +711,78 @@ static int cmd_sweep(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
+static const char *usage_mips =
+    "usage: softdisk mips RUNDIR... [--area-error E]\n"
+    "\n"
+    "Phase separation of SRF run folders (docs/mips.md), after each run's\n"
+    "transient: the mean speed's distribution P(|v|) (Sarle's bimodality\n"
+    "coefficient; > 5/9 hints at two modes), the weight of the fast mode\n"
+    "above Otsu's threshold of all runs' speeds pooled, f* where that\n"
+    "weight crosses 1/2 across the runs, the pressure test (separated if\n"
+    "p/p0 > 1.05 at any sample) and the liquid area A_eff of final.xyz\n"
+    "(gas: disks with < 3 contacts; power-cell area on pixels, error at\n"
+    "most E of A_eff, default 0.015).\n";
+
+static int cmd_mips(int argc, char **argv)
+{
+    const char *dirs[64];
+    struct sd_mips_run runs[64];
+    struct sd_error err;
+    double rel = 0.015, thr, fstar;
+    size_t n = 0, r;
+    int k;
+    sd_error_clear(&err);
+    for (k = 1; k < argc; k++) {
+        if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
+            fputs(usage_mips, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(argv[k], "--area-error") == 0) {
+            const char *v = flag_value("mips", argc, argv, &k);
+            if (v == NULL || !parse_real("mips", "--area-error", v, &rel))
+                return EXIT_USAGE;
+            if (!(rel > 0.0 && rel < 1.0)) {
+                fprintf(stderr, "softdisk mips: --area-error: %s is outside "
+                                "(0, 1)\n",
+                        v);
+                return EXIT_USAGE;
+            }
+        } else if (argv[k][0] == '-') {
+            fprintf(stderr, "softdisk mips: unknown option '%s'\n", argv[k]);
+            return EXIT_USAGE;
+        } else if (n < 64) {
+            dirs[n++] = argv[k];
+        } else {
+            fprintf(stderr, "softdisk mips: at most 64 run folders\n");
+            return EXIT_USAGE;
+        }
+    }
+    if (n == 0) {
+        fprintf(stderr, "softdisk mips: missing RUNDIR (see softdisk mips "
+                        "--help)\n");
+        return EXIT_USAGE;
+    }
+    if (sd_mips_runs(dirs, n, rel, runs, &thr, &fstar, &err) != SD_OK)
+        return fail("mips", &err);
+    printf("# run f[eps/r0] f_over_p0 samples mean_speed[r0/t0] bimodality "
+           "fast_weight max_p_over_p0 separated_by_pressure A_eff_fraction "
+           "A_eff_error_bound[r0^2] gas_disks\n");
+    for (r = 0; r < n; r++)
+        printf("%s %.6g %.4g %zu %.4g %.3f %.3f %.4f %d %.4f %.3g %zu\n",
+               dirs[r], runs[r].f, runs[r].f_over_p0, runs[r].samples,
+               runs[r].mean_speed, runs[r].bimodality, runs[r].fast_weight,
+               runs[r].max_p_over_p0, runs[r].separated,
+               runs[r].area.fraction, runs[r].area.bound,
+               runs[r].area.gas_disks);
+    printf("speed_threshold %.4g r0/t0\n", thr);
+    if (isnan(fstar))
+        printf("f_star none (the fast-mode weight does not cross 1/2 across "
+               "these runs)\n");
+    else
+        printf("f_star %.6g eps/r0\n", fstar);
+    return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -733,8 +807,10 @@ int main(int argc, char **argv)
         return cmd_demo(argc - 1, argv + 1);
     if (strcmp(argv[1], "fc-sweep") == 0)
         return cmd_sweep(argc - 1, argv + 1);
+    if (strcmp(argv[1], "mips") == 0)
+        return cmd_mips(argc - 1, argv + 1);
     fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval, "
-                    "run, params, demo, fc-sweep)\n",
+                    "run, params, demo, fc-sweep, mips)\n",
             argv[1]);
     return EXIT_USAGE;
 }

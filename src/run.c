@@ -188,31 +188,33 @@ static const char *const averaged[] = {
     "rms_nonaffine_speed[r0/t0]", "p_over_p0", "f_over_p0"};
 #define NAVG (sizeof averaged / sizeof averaged[0])
 
-static enum sd_status summarize(const char *dir, uint64_t first,
-                                struct sd_run_result *res,
-                                struct sd_error *err)
+enum sd_status sd_run_read_columns(const char *dir, const char *const *names,
+                                   size_t k, uint64_t first, double **cols,
+                                   size_t *n, struct sd_error *err)
 {
     char path[4200], *line = NULL;
-    size_t cap = 0, n = 0, alloc = 0, q;
-    int where[NAVG], ncol = 0, k;
-    double *colv[NAVG] = {NULL};
+    size_t cap = 0, alloc = 0, q;
+    int where[MAXCOL], ncol = 0, c;
     FILE *fp;
-    struct sd_io_atomic a;
     enum sd_status st = SD_OK;
+    *n = 0;
+    SD_ASSERT(k <= MAXCOL);
+    for (q = 0; q < k; q++) {
+        cols[q] = NULL;
+        where[q] = -1;
+    }
     path_in(path, sizeof path, dir, "series.csv");
     fp = fopen(path, "r");
     if (fp == NULL)
         SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
                         strerror(errno));
-    for (q = 0; q < NAVG; q++)
-        where[q] = -1;
     if (getline(&line, &cap, fp) > 0) {
         char *tok, *save = NULL;
         line[strcspn(line, "\r\n")] = '\0';
         for (tok = strtok_r(line, ",", &save); tok != NULL;
              tok = strtok_r(NULL, ",", &save), ncol++)
-            for (q = 0; q < NAVG; q++)
-                if (strcmp(tok, averaged[q]) == 0)
+            for (q = 0; q < k; q++)
+                if (strcmp(tok, names[q]) == 0)
                     where[q] = ncol;
     }
     while (getline(&line, &cap, fp) >= 0) {
@@ -220,28 +222,55 @@ static enum sd_status summarize(const char *dir, uint64_t first,
         char *p = line, *end;
         if (line[0] < '0' || line[0] > '9')
             continue;
-        for (k = 0; k < ncol && k < MAXCOL; k++) {
-            v[k] = strtod(p, &end);
+        for (c = 0; c < ncol && c < MAXCOL; c++) {
+            v[c] = strtod(p, &end);
             p = end + (*end == ',');
         }
         if ((uint64_t)v[0] < first)
             continue;
-        if (n == alloc) {
+        if (*n == alloc) {
             alloc = alloc ? 2 * alloc : 1024;
-            for (q = 0; q < NAVG; q++) {
-                double *c = realloc(colv[q], alloc * sizeof *c);
-                if (c == NULL) {
+            for (q = 0; q < k; q++) {
+                double *m;
+                if (where[q] < 0)
+                    continue;
+                m = realloc(cols[q], alloc * sizeof *m);
+                if (m == NULL) {
                     st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                                      "no memory for the summary");
+                                      "no memory for %s", path);
                     goto out;
                 }
-                colv[q] = c;
+                cols[q] = m;
             }
         }
-        for (q = 0; q < NAVG; q++)
-            colv[q][n] = where[q] >= 0 ? v[where[q]] : 0.0;
-        n++;
+        for (q = 0; q < k; q++)
+            if (where[q] >= 0)
+                cols[q][*n] = v[where[q]];
+        (*n)++;
     }
+out:
+    fclose(fp);
+    free(line);
+    if (st != SD_OK)
+        for (q = 0; q < k; q++) {
+            free(cols[q]);
+            cols[q] = NULL;
+        }
+    return st;
+}
+
+static enum sd_status summarize(const char *dir, uint64_t first,
+                                struct sd_run_result *res,
+                                struct sd_error *err)
+{
+    char path[4200];
+    size_t n = 0, q;
+    double *colv[NAVG];
+    struct sd_io_atomic a;
+    enum sd_status st;
+    st = sd_run_read_columns(dir, averaged, NAVG, first, colv, &n, err);
+    if (st != SD_OK)
+        return st;
     res->samples = n;
     res->navg = 0;
     path_in(path, sizeof path, dir, "summary.txt");
@@ -257,7 +286,7 @@ static enum sd_status summarize(const char *dir, uint64_t first,
             (unsigned long long)first, n);
     for (q = 0; q < NAVG && n >= 2; q++) {
         struct sd_stats_block b;
-        if (where[q] < 0)
+        if (colv[q] == NULL)
             continue;
         st = sd_stats_block(colv[q], n, &b, err);
         if (st != SD_OK) {
@@ -283,8 +312,6 @@ static enum sd_status summarize(const char *dir, uint64_t first,
                 (unsigned long long)res->step, res->stagnation_time);
     st = sd_io_atomic_commit(&a, err);
 out:
-    fclose(fp);
-    free(line);
     for (q = 0; q < NAVG; q++)
         free(colv[q]);
     return st;

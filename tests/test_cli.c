@@ -261,6 +261,19 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "usage: softdisk fc-sweep"));
     assert_int_equal(run("fc-sweep s.ini"), 2);
     assert_non_null(strstr(err_text, "needs scene = srf-csf"));
+    /* mips on SRF runs: a table and f*; on an SS run: refused. */
+    write_file("a.ini", "scene = srf-csf\nn = 128\nphi = 0.925\ntime = 300\n"
+                        "transient = 50\nsample_every = 5\n");
+    assert_int_equal(run("run a.ini f=0.002 out=ma --quiet"), 0);
+    assert_int_equal(run("run a.ini f=0.03 out=mb --quiet"), 0);
+    assert_int_equal(run("mips ma mb"), 0);
+    assert_non_null(strstr(out_text, "# run f[eps/r0] f_over_p0"));
+    assert_non_null(strstr(out_text, "\nma 0.002 "));
+    assert_non_null(strstr(out_text, "\nspeed_threshold "));
+    assert_non_null(strstr(out_text, "\nf_star "));
+    assert_int_equal(run("mips o"), 1);
+    assert_non_null(strstr(err_text, "is not an SRF scene"));
+    assert_int_equal(run("mips ma --area-error 2"), 2);
     assert_int_equal(run("params --markdown"), 0);
     assert_non_null(strstr(out_text, "| `gdot` |"));
 }

@@ -57,6 +57,16 @@ enum sd_status sd_run_start(const struct sd_params *p,
 enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
                              struct sd_run_result *res, struct sd_error *err);
 
+/**
+ * Read columns of DIR/series.csv by header name, rows with step >= first.
+ * @param[out] cols k arrays (caller frees each); a column missing from the
+ *             header gives NULL
+ * @param[out] n rows read
+ */
+enum sd_status sd_run_read_columns(const char *dir, const char *const *names,
+                                   size_t k, uint64_t first, double **cols,
+                                   size_t *n, struct sd_error *err);
+
 /** The number of steps a run length asks for (ceil, to 1e-9 relative). */
 uint64_t sd_run_steps(const struct sd_params *p);
 
