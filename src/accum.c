@@ -28,8 +28,10 @@ void sd_accum_wide_zero(struct sd_accum_wide *a)
 double sd_accum_wide_value(const struct sd_accum_wide *a, int shift)
 {
     /* hi * 2^64 is exact in double for |hi| < 2^53 (always true here); the
-     * low limb is split in two 32-bit halves so each converts exactly, and
-     * the three exact parts are summed from the largest, once rounded. */
+     * low limb is split in two 32-bit halves so each converts exactly; the
+     * three exact parts are summed from the largest (two roundings, the
+     * first exact while the value is below about 2^23 after scaling), the
+     * same operations every time. */
     double hi = ldexp((double)a->hi, 64 - shift);
     double mid = ldexp((double)(a->lo >> 32), 32 - shift);
     double low = ldexp((double)(a->lo & 0xffffffffu), -shift);

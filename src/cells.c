@@ -90,10 +90,15 @@ struct grid {
     double w, h;
 };
 
-static struct grid grid_make(double L, double rc)
+static struct grid grid_make(double L, double rc, size_t N)
 {
     struct grid g;
     double n = floor(L / (rc * (1.0 + CELL_MARGIN)));
+    /* Cells may be wider than rc (correct, only slower); at most about 2
+     * sqrt(N) a side keeps memory O(N) for a dilute or huge box. */
+    const double cap = 2.0 * ceil(sqrt((double)N)) + 2.0;
+    if (n > cap)
+        n = cap;
     if (n < 1.0)
         n = 1.0;
     g.nx = (size_t)n;
@@ -233,7 +238,7 @@ struct sd_cells *sd_cells_alloc(const struct sd_state *s, double skin,
     size_t N = s->N;
     if (check_box(s, skin, &rc, err) != SD_OK)
         return NULL;
-    g = grid_make(s->box.L, rc);
+    g = grid_make(s->box.L, rc, N);
     c = calloc(1, sizeof *c);
     if (c == NULL)
         goto nomem;
@@ -284,7 +289,7 @@ enum sd_status sd_cells_rebuild(struct sd_cells *c, const struct sd_state *s,
                         "box side changed from %.17g to %.17g since the cell "
                         "list was made",
                         c->L, s->box.L);
-    g = grid_make(c->L, c->rc);
+    g = grid_make(c->L, c->rc, c->N);
     sort_cells(s, &g, c->start, c->order, c->cell);
     st = search(s, c->skin, &g, c->start, c->order, c->cell, &c->pairs, err);
     if (st != SD_OK)
@@ -319,6 +324,9 @@ int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
         dD -= L;
     else if (dD < -0.5 * L)
         dD += L;
+    /* The factor 3 on |dD| is a safety margin: the estimate above is exact
+     * for disks that crossed y = 0 or L (their wrapped x follows the true
+     * one shifted by the current offset), so u1 + u2 + |dD| would do. */
     return sqrt(u1) + sqrt(u2) + 3.0 * fabs(dD) >= c->skin;
 }
 

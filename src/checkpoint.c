@@ -79,8 +79,8 @@ enum sd_status sd_checkpoint_write(const char *path, const struct sd_state *s,
     struct sd_io_atomic a;
     uint64_t u, h;
     double d;
-    /* 6 integers, 6 doubles, 3 arrays, and 2 direction arrays if any. */
-    uint32_t nfields = 15 + (s->nx != NULL ? 2 : 0);
+    /* 7 integers, 6 doubles, 3 arrays, and 2 direction arrays if any. */
+    uint32_t nfields = 16 + (s->nx != NULL ? 2 : 0);
     enum sd_status st;
     size_t i;
     for (i = 0; i < s->N; i++)
@@ -101,6 +101,7 @@ enum sd_status sd_checkpoint_write(const char *path, const struct sd_state *s,
     U64("potential", s->potential);
     U64("params_hash", meta->params_hash);
     U64("series_bytes", meta->series_bytes);
+    U64("finished", meta->finished);
     F64("L", s->box.L);
     F64("gamma", s->box.gamma);
     F64("offset", s->box.offset);
@@ -225,15 +226,17 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
     if (pos != n - 8)
         BAD("%s: %zu unexplained bytes after the fields", path, n - 8 - pos);
     {
-        static const char *u64s[] = {"N", "step", "lees_edwards", "potential",
-                                     "params_hash", "series_bytes"};
+        static const char *u64s[] = {"N",           "step",
+                                     "lees_edwards", "potential",
+                                     "params_hash", "series_bytes",
+                                     "finished"};
         static const char *f64s[] = {"L", "gamma", "offset", "dt", "p0",
                                      "lambda_max"};
         static const char *arrays[] = {"a", "x", "y"};
-        uint64_t uv[6];
+        uint64_t uv[7];
         double fv[6];
         size_t q;
-        for (q = 0; q < 6; q++) {
+        for (q = 0; q < 7; q++) {
             const struct field *f = get(fields, nf, u64s[q], T_U64);
             if (f == NULL || f->count != 1)
                 BAD("%s: missing field '%s'", path, u64s[q]);
@@ -278,14 +281,23 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
         }
         s->step = uv[1];
         s->potential = (enum sd_potential)uv[3];
-        s->box.L = fv[0];
-        s->box.lees_edwards = uv[2] != 0;
-        s->box.gamma = fv[1];
-        s->box.offset = fv[2];
+        /* The box through its own checks: L > 0, offset in [0, L), none
+         * on a periodic box, all finite. */
+        if (sd_box_init(&s->box, fv[0], uv[2] != 0, err) != SD_OK ||
+            sd_box_set_shear(&s->box, fv[1], fv[2], err) != SD_OK) {
+            sd_error_prefix(err, "%s", path);
+            if (err != NULL)
+                err->code = SD_EFORMAT;
+            st = SD_EFORMAT;
+            goto out;
+        }
+        if (!(fv[3] >= 0.0 && isfinite(fv[3])))
+            BAD("%s: dt = %g is not finite and >= 0", path, fv[3]);
         s->dt = fv[3];
         s->p0 = fv[4];
         meta->params_hash = uv[4];
         meta->series_bytes = uv[5];
+        meta->finished = uv[6] != 0;
         meta->lambda_max = fv[5];
         if (sd_state_validate(s, err) != SD_OK) {
             st = sd_error_prefix(err, "%s", path);

@@ -199,6 +199,7 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
     const double dt = in->dt;
     const size_t N = s->N;
     size_t i;
+    const struct sd_box box_n = s->box;
     SD_ASSERT(in->have_k1);
     in->have_k1 = 0;
     /* The offset at t^{n+1}, used by stage 2 and by the final wrap. */
@@ -220,10 +221,12 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
         }
         st = eval(in, s, 0u, in->f2, err);
         if (st != SD_OK) {
-            /* The run stops here; positions go back to r^n so nothing
-             * from the failed stage is ever written. */
+            /* The run stops here; the state goes back to step n exactly
+             * (positions and box), so nothing of the failed stage is ever
+             * written. */
             memcpy(s->x, in->x0, N * sizeof *s->x);
             memcpy(s->y, in->y0, N * sizeof *s->y);
+            s->box = box_n;
             return st;
         }
         /* r^{n+1} = r^n + dt (k1 + k2)/2, k2 = v(r*, t^{n+1}). */

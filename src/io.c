@@ -9,9 +9,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-/* The shortest disk line, "S 0 0 0 1\n", bounds N by the file size, so a
- * file that claims a huge N cannot make us allocate for it. */
-#define MIN_DISK_LINE 10
+/* A disk line has at least 2 bytes per column (a digit and a separator or
+ * the newline), which bounds N by the file size, so a file that claims a
+ * huge N cannot make us allocate for it. */
 
 enum sd_status sd_io_atomic_open(struct sd_io_atomic *a, const char *path,
                                  struct sd_error *err)
@@ -339,14 +339,6 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
             goto out;
         }
     }
-    if (fstat(fileno(r.fp), &sb) == 0 && S_ISREG(sb.st_mode) &&
-        N > (unsigned long long)sb.st_size / MIN_DISK_LINE) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:1: N = %llu disks cannot fit in a file of %lld "
-                          "bytes (truncated file or wrong N)",
-                          path, N, (long long)sb.st_size);
-        goto out;
-    }
     if (!next_line(&r)) {
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
                           "%s:2: file ended before the header line", path);
@@ -400,6 +392,14 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
                           "%s:2: Properties must list pos:R:3 and "
                           "radius:R:1 (optionally species:S:1, dir:R:2)",
                           path);
+        goto out;
+    }
+    if (fstat(fileno(r.fp), &sb) == 0 && S_ISREG(sb.st_mode) &&
+        N > (unsigned long long)sb.st_size / (2u * (unsigned)col.total)) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:1: N = %llu disks of %d columns cannot fit in a "
+                          "file of %lld bytes (truncated file or wrong N)",
+                          path, N, col.total, (long long)sb.st_size);
         goto out;
     }
     v = kv_get(&kv, "potential");

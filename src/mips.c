@@ -23,6 +23,9 @@ static int grid_make(const struct sd_state *s, struct grid *g)
     size_t i, k, c, n = s->N;
     size_t *cell = malloc((n ? n : 1) * sizeof *cell);
     double m = floor(s->box.L / 2.5);
+    /* At most about 2 sqrt(N) cells a side: memory O(N) in any box. */
+    if (m > 2.0 * ceil(sqrt((double)n)) + 2.0)
+        m = 2.0 * ceil(sqrt((double)n)) + 2.0;
     if (m < 1.0)
         m = 1.0;
     g->m = (size_t)m;

@@ -27,9 +27,14 @@ static void path_in(char *buf, size_t len, const char *dir, const char *name)
     snprintf(buf, len, "%s/%s", dir, name);
 }
 
+/* Runs longer than this many steps are refused (check_length). */
+#define MAX_STEPS 1e15
+
 static uint64_t count_steps(double length, double per_step)
 {
     double q = length / per_step;
+    if (!(q <= MAX_STEPS))
+        return UINT64_MAX;
     double r = floor(q + 0.5);
     /* A length that is a whole number of steps up to rounding is that
      * number; otherwise the run covers at least the length. */
@@ -56,6 +61,21 @@ uint64_t sd_run_transient_steps(const struct sd_params *p)
     if (p->strain > 0.0)
         return count_steps(p->transient, fabs(p->gdot) * p->dt);
     return count_steps(p->transient, p->dt);
+}
+
+/* The run length in steps must fit: a tiny dt or gdot could ask for more
+ * steps than any run can make (and than a uint64 holds). */
+static enum sd_status check_length(const struct sd_params *p,
+                                   struct sd_error *err)
+{
+    if (sd_run_steps(p) == UINT64_MAX || sd_run_transient_steps(p) ==
+                                             UINT64_MAX)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "the run length (steps %llu, strain %g, time %g with "
+                        "dt %g, gdot %g) needs more than %g steps",
+                        (unsigned long long)p->steps, p->strain, p->time,
+                        p->dt, p->gdot, MAX_STEPS);
+    return SD_OK;
 }
 
 static double now_seconds(void)
@@ -317,6 +337,22 @@ out:
     return st;
 }
 
+/* lambda_max on a fresh cell-list pair list: the same bits for the same
+ * positions, whatever the history of the Verlet list. */
+static enum sd_status stability_now(const struct sd_state *s, double dt,
+                                    size_t iters, struct sd_stability *out,
+                                    struct sd_error *err)
+{
+    struct sd_pairs pairs;
+    enum sd_status st;
+    sd_cells_pairs_init(&pairs);
+    st = sd_cells_pairs_cell(s, 0.0, &pairs, err);
+    if (st == SD_OK)
+        st = sd_stability_estimate(s, &pairs, dt, iters, out, err);
+    sd_cells_pairs_free(&pairs);
+    return st;
+}
+
 /* Flush series.csv to disk and report its length in bytes. */
 static enum sd_status series_sync(FILE *series, const char *dir,
                                   uint64_t *bytes, struct sd_error *err)
@@ -375,8 +411,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     /* The estimate belongs to the run's starting state: a resumed run
      * carries it in the checkpoint and reports the same numbers. */
     if (isnan(lambda0)) {
-        st = sd_stability_estimate(s, &in->cells->pairs, p->dt, 1000, &stab,
-                                   err);
+        st = stability_now(s, p->dt, 1000, &stab, err);
         if (st != SD_OK)
             goto out;
     } else {
@@ -413,36 +448,38 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     for (n = start;; n++) {
         const int sample = n % p->sample_every == 0;
         SD_ASSERT(s->step == n);
+        if (n != start && p->checkpoint_every > 0 &&
+            n % p->checkpoint_every == 0) {
+            /* The Hessian changes under flow: check the margin at every
+             * scheduled checkpoint, before writing it, on a fresh pair
+             * list (a function of the positions alone), so a resumed run
+             * makes the same decisions at the same steps. */
+            struct sd_stability now;
+            st = stability_now(s, p->dt, 300, &now, err);
+            if (st != SD_OK)
+                goto out;
+            if (now.margin >= 1.0) {
+                st = sd_error_set(err, SD_EBOUND, __FILE__, __LINE__,
+                                  "step %llu: the stability margin "
+                                  "dt*lambda_max/2 rose to %.3f >= 1 "
+                                  "(lambda_max = %.4g): use a smaller dt "
+                                  "(below %.4g)",
+                                  (unsigned long long)n, now.margin,
+                                  now.lambda_max, 2.0 / now.lambda_max);
+                goto out;
+            }
+        }
         if (n != start &&
             ((p->checkpoint_every > 0 && n % p->checkpoint_every == 0) ||
              (ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at)) {
             /* The checkpoint records how much of series.csv belongs to the
              * steps before n, so a resume can cut what came after. */
+            meta.finished = 0;
             st = series_sync(series, dir, &meta.series_bytes, err);
             if (st == SD_OK)
                 st = sd_checkpoint_write(ckpt, s, &meta, err);
             if (st != SD_OK)
                 goto out;
-            /* The Hessian changes under shear: check again at every
-             * checkpoint (a cold, deterministic estimate, so a resumed run
-             * makes the same decision). */
-            {
-                struct sd_stability now;
-                st = sd_stability_estimate(s, &in->cells->pairs, p->dt, 300,
-                                           &now, err);
-                if (st != SD_OK)
-                    goto out;
-                if (now.margin >= 1.0) {
-                    st = sd_error_set(
-                        err, SD_EBOUND, __FILE__, __LINE__,
-                        "step %llu: the stability margin dt*lambda_max/2 "
-                        "rose to %.3f >= 1 (lambda_max = %.4g): use a smaller "
-                        "dt (below %.4g)",
-                        (unsigned long long)n, now.margin, now.lambda_max,
-                        2.0 / now.lambda_max);
-                    goto out;
-                }
-            }
             if ((ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at) {
                 res->step = n;
                 st = SD_CONTINUE;
@@ -502,6 +539,9 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                 100.0, (unsigned long long)nsteps,
                 (unsigned long long)nsteps, now_seconds() - t0, "");
     st = series_sync(series, dir, &meta.series_bytes, err);
+    /* A stagnated run's checkpoint leaves its last row out (a resume makes
+     * it again and stops there); a finished one is final. */
+    meta.finished = !res->stagnated;
     if (res->stagnated)
         meta.series_bytes = (uint64_t)stagnation_row;
     if (st == SD_OK)
@@ -514,21 +554,32 @@ out:
     return st;
 }
 
-static enum sd_status prepare_dir(const char *dir, int force,
-                                  struct sd_error *err)
+/* Refuse an existing folder without force (before anything is read). */
+static enum sd_status check_dir(const char *dir, int force,
+                                struct sd_error *err)
+{
+    struct stat sb;
+    if (stat(dir, &sb) != 0)
+        return SD_OK;
+    if (!S_ISDIR(sb.st_mode))
+        SD_RETURN_ERROR(err, SD_EINVAL, "out = %s exists and is not a "
+                        "folder", dir);
+    if (!force)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "run folder %s exists: use --force to replace it or "
+                        "--resume to continue it",
+                        dir);
+    return SD_OK;
+}
+
+/* Make the folder, or remove the run files of an old run in it (after the
+ * starting state was read, which may come from that folder). */
+static enum sd_status prepare_dir(const char *dir, struct sd_error *err)
 {
     struct stat sb;
     size_t k;
     char path[4200];
     if (stat(dir, &sb) == 0) {
-        if (!S_ISDIR(sb.st_mode))
-            SD_RETURN_ERROR(err, SD_EINVAL, "out = %s exists and is not a "
-                            "folder", dir);
-        if (!force)
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "run folder %s exists: use --force to replace "
-                            "it or --resume to continue it",
-                            dir);
         for (k = 0; k < sizeof run_files / sizeof run_files[0]; k++) {
             path_in(path, sizeof path, dir, run_files[k]);
             remove(path);
@@ -555,8 +606,27 @@ static enum sd_status write_params(const char *dir, const struct sd_params *p,
     return sd_io_atomic_commit(&a, err);
 }
 
-/* The starting state: a file, or a fresh FIRE packing. */
+static enum sd_status initial_state_(const struct sd_params *p,
+                                     struct sd_state **out, FILE *log,
+                                     struct sd_error *err);
+
+/* The starting state: a file, or a fresh FIRE packing; nothing is left
+ * allocated on failure. */
 static enum sd_status initial_state(const struct sd_params *p,
+                                    struct sd_state **out, FILE *log,
+                                    struct sd_error *err)
+{
+    enum sd_status st;
+    *out = NULL;
+    st = initial_state_(p, out, log, err);
+    if (st != SD_OK) {
+        sd_state_free(*out);
+        *out = NULL;
+    }
+    return st;
+}
+
+static enum sd_status initial_state_(const struct sd_params *p,
                                     struct sd_state **out, FILE *log,
                                     struct sd_error *err)
 {
@@ -591,7 +661,8 @@ static enum sd_status initial_state(const struct sd_params *p,
     (*out)->step = 0;
     (*out)->dt = p->dt;
     if (strcmp(p->scene, "ss") == 0) {
-        /* A simple-shear run starts at zero strain in a Lees–Edwards box. */
+        /* Simple shear in a Lees–Edwards box; the strain and offset of an
+         * init file are kept (a fresh packing has zero). */
         (*out)->box.lees_edwards = 1;
         return SD_OK;
     }
@@ -630,15 +701,18 @@ enum sd_status sd_run_start(const struct sd_params *p,
     enum sd_status st;
     memset(res, 0, sizeof *res);
     snprintf(res->dir, sizeof res->dir, "%s", p->out);
-    st = prepare_dir(p->out, ctl->force, err);
-    if (st != SD_OK)
-        return st;
-    st = write_params(p->out, p, err);
+    st = check_length(p, err);
+    if (st == SD_OK)
+        st = check_dir(p->out, ctl->force, err);
     if (st != SD_OK)
         return st;
     st = initial_state(p, &s, ctl->verbose ? ctl->log : NULL, err);
+    if (st == SD_OK)
+        st = prepare_dir(p->out, err);
+    if (st == SD_OK)
+        st = write_params(p->out, p, err);
     if (st != SD_OK)
-        return st;
+        goto out;
     path_in(path, sizeof path, p->out, "initial.xyz");
     st = sd_io_write_xyz(path, s, err);
     if (st != SD_OK)
@@ -682,6 +756,8 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
     st = sd_params_read_file(&p, path, err);
     if (st == SD_OK)
         st = sd_params_validate(&p, path, err);
+    if (st == SD_OK)
+        st = check_length(&p, err);
     if (st != SD_OK)
         goto out;
     /* The folder given now is the run folder, wherever it was made. */
@@ -722,7 +798,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
         fprintf(ctl->log, "softdisk run: resuming %s at step %llu of %llu\n",
                 dir, (unsigned long long)s->step,
                 (unsigned long long)sd_run_steps(&p));
-    if (s->step >= sd_run_steps(&p)) {
+    if (meta.finished) {
         /* Finished already: nothing to integrate; redo the summary. */
         res->lambda_max = meta.lambda_max;
         res->margin = 0.5 * p.dt * meta.lambda_max;

@@ -9,7 +9,7 @@ static char *write_sample(const char *dir, struct sd_state **sp,
     static char path[512];
     struct sd_state *s = sd_test_random_state(100, 0.9137,
                                               SD_POTENTIAL_HERTZIAN, 1, 97);
-    struct sd_checkpoint_meta m = {0x0123456789abcdefu, 4242u, 1.2521606};
+    struct sd_checkpoint_meta m = {0x0123456789abcdefu, 4242u, 1.2521606, 1};
     struct sd_error err;
     s->box.gamma = 3.1415926535897931;
     s->box.offset = 0.1234567890123 * s->box.L;
@@ -118,7 +118,7 @@ static void test_checkpoint_refuses_nonfinite_state(void **state)
     char path[512];
     struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
                                               1, 98);
-    struct sd_checkpoint_meta m = {1, 2, 3.0};
+    struct sd_checkpoint_meta m = {1, 2, 3.0, 0};
     struct sd_error err;
     FILE *fp;
     (void)state;
@@ -131,12 +131,40 @@ static void test_checkpoint_refuses_nonfinite_state(void **state)
     sd_test_rmdir(dir);
 }
 
+static void test_checkpoint_refuses_a_box_out_of_range(void **state)
+{
+    /* A valid checksum over an offset outside [0, L): the box checks of
+     * the reader refuse it (a NaN offset would silently drop pairs). */
+    const char *dir = sd_test_tmpdir();
+    char path[512];
+    struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
+                                              1, 99);
+    struct sd_state *t = NULL;
+    struct sd_checkpoint_meta m = {1, 2, 3.0, 0};
+    struct sd_error err;
+    (void)state;
+    snprintf(path, sizeof path, "%s/c.bin", dir);
+    s->box.offset = s->box.L;
+    assert_int_equal(sd_checkpoint_write(path, s, &m, &err), SD_OK);
+    assert_int_equal(sd_checkpoint_read(path, &t, &m, &err), SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "outside [0, L)"));
+    s->box.offset = 1.0;
+    s->box.lees_edwards = 0;
+    assert_int_equal(sd_checkpoint_write(path, s, &m, &err), SD_OK);
+    assert_int_equal(sd_checkpoint_read(path, &t, &m, &err), SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "periodic"));
+    assert_null(t);
+    sd_state_free(s);
+    sd_test_rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_checkpoint_round_trip_is_bit_exact),
         cmocka_unit_test(test_checkpoint_refuses_damaged_files),
         cmocka_unit_test(test_checkpoint_refuses_nonfinite_state),
+        cmocka_unit_test(test_checkpoint_refuses_a_box_out_of_range),
     };
     return cmocka_run_group_tests_name("checkpoint", tests, NULL, NULL);
 }

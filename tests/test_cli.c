@@ -249,6 +249,16 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(err_text, "exists: use --force"));
     assert_int_equal(run("run s.ini --quiet --force"), 0);
     assert_int_equal(run("run --resume o --quiet"), 0);
+    /* --force may start from a state in the folder it replaces. */
+    assert_int_equal(run("run s.ini init=o/final.xyz --force --quiet"), 0);
+    /* Dilute and huge boxes: memory stays O(N). */
+    assert_int_equal(run("init --n 4 --phi 1e-40 --potential harmonic "
+                         "--seed 1 --quiet -o dilute.xyz"),
+                     0);
+    write_file("huge.xyz", "2\nLattice=\"1e30 0 0 0 1e30 0 0 0 1\" "
+                           "Properties=species:S:1:pos:R:3:radius:R:1 "
+                           "potential=harmonic\nSm 1 1 0 1\nSm 5 5 0 1\n");
+    assert_int_equal(run("eval huge.xyz"), 0);
     assert_int_equal(run("run --resume nowhere --quiet"), 1);
     assert_non_null(strstr(err_text, "nowhere/params.ini"));
     assert_int_equal(run("run s.ini dt=5 out=u --quiet"), 1);

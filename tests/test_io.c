@@ -107,6 +107,27 @@ static void test_io_write_refuses_nonfinite_and_bad_folder(void **state)
     sd_test_rmdir(dir);
 }
 
+static void test_io_reads_the_shortest_lines(void **state)
+{
+    /* pos:R:2 and radius only: 6-byte lines are valid. */
+    const char *dir = sd_test_tmpdir();
+    char path[512], text[4096];
+    struct sd_state *t = NULL;
+    struct sd_error err;
+    int k, n = 0;
+    (void)state;
+    n += sprintf(text, "40\nLattice=\"9 0 0 0 9 0 0 0 1\" "
+                       "Properties=pos:R:2:radius:R:1 potential=harmonic\n");
+    for (k = 0; k < 40; k++)
+        n += sprintf(text + n, "%d %d 1\n", k % 9, (k / 9) % 9);
+    snprintf(path, sizeof path, "%s/short.xyz", dir);
+    write_text(path, text);
+    assert_int_equal(sd_io_read_xyz(path, -1, &t, &err), SD_OK);
+    assert_int_equal(t->N, 40);
+    sd_state_free(t);
+    sd_test_rmdir(dir);
+}
+
 static void test_io_reads_minimal_files_of_other_codes(void **state)
 {
     const char *dir = sd_test_tmpdir();
@@ -148,8 +169,8 @@ static const struct bad_case bad_cases[] = {
     {"0\n" HDR, SD_EFORMAT, ":1: '0' is not a positive number"},
     {"-3\n" HDR, SD_EFORMAT, ":1: '-3' is not a positive number"},
     {"1000000000000\n" HDR "S 1 1 0 1\n", SD_EFORMAT,
-     "N = 1000000000000 disks cannot fit"},
-    {"1\n", SD_EFORMAT, ":1: N = 1 disks cannot fit in a file of 2 bytes"},
+     "N = 1000000000000 disks of 5 columns cannot fit"},
+    {"1\n", SD_EFORMAT, ":2: file ended before the header line"},
     {"2\n" HDR "S 1 1 0 1\n", SD_EFORMAT, ":4: file ended after 1 of 2"},
     {"1\nProperties=species:S:1:pos:R:3:radius:R:1\nS 1 1 0 1\n", SD_EFORMAT,
      ":2: no Lattice"},
@@ -231,6 +252,7 @@ int main(void)
         cmocka_unit_test(test_io_xyz_round_trip_is_bit_exact),
         cmocka_unit_test(test_io_write_refuses_nonfinite_and_bad_folder),
         cmocka_unit_test(test_io_reads_minimal_files_of_other_codes),
+        cmocka_unit_test(test_io_reads_the_shortest_lines),
         cmocka_unit_test(test_io_malformed_files_name_file_and_line),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);

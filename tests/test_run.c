@@ -137,9 +137,9 @@ static void stop_and_resume(uint64_t k, const char *out)
 static void test_run_restart_at_any_step_is_bitwise(void **state)
 {
     /* Steps 1, 99 (just before a checkpoint), 333 (between samples of
-     * sample_every 7) and 599 (the last step); and the step right after
-     * the Verlet list was first rebuilt. */
-    const uint64_t ks[] = {1, 99, 333, 599};
+     * sample_every 7), 599 and 600 (a stop during the last step); and the
+     * step right after the Verlet list was first rebuilt. */
+    const uint64_t ks[] = {1, 99, 333, 599, 600};
     char name[32];
     size_t k;
     uint64_t rebuild_step = 0;
@@ -228,6 +228,16 @@ static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
         assert_true(lines <= 1);
     }
     free(series);
+    sd_params_free(&p);
+    /* More steps than a run can make: refused, not wrapped around. */
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "time=1e15", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "dt=1e-10", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "out=long", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, "test", &err), SD_OK);
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "needs more than 1e+15 steps"));
     sd_params_free(&p);
 }
 

@@ -16,4 +16,14 @@ fi
 printf "scene = ss\nn = 64\nsteps = 50\ncheckpoint_every = 20\nout = %s/run\n" "$dir" >"$dir/s.ini"
 $vg "$bin" run "$dir/s.ini" --quiet >/dev/null
 $vg "$bin" run --resume "$dir/run" --quiet >/dev/null
-echo "valgrind: init, eval, run and resume clean (no errors, no leaks)"
+# A failing start (an SRF scene from a sheared state) must not leak.
+printf "scene = srf-csf\nf = 0.01\nsteps = 5\ninit = %s/run/final.xyz\nout = %s/bad\n" "$dir" "$dir" >"$dir/b.ini"
+if $vg "$bin" run "$dir/b.ini" --quiet >/dev/null 2>"$dir/b.err"; then
+    echo "valgrind.sh: an SRF run from a sheared state succeeded" >&2
+    exit 1
+fi
+if grep -q "definitely lost\|ERROR SUMMARY: [1-9]" "$dir/b.err"; then
+    cat "$dir/b.err" >&2
+    exit 1
+fi
+echo "valgrind: init, eval, run, resume and a failing run clean (no errors, no leaks)"

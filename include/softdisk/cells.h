@@ -73,10 +73,10 @@ enum sd_status sd_cells_rebuild(struct sd_cells *c, const struct sd_state *s,
  * Whether the Verlet list may have missed a contact. With u1 >= u2 the two
  * largest minimum-image displacements since the rebuild and dD the change of
  * the reduced offset (periodic in L), a pair image comes closer by at most
- * u1 + u2 + |dD|; a disk that crossed y = 0 or L was shifted by the offset at
- * its crossing, which the displacement estimate can be off by at most |dD|
- * per disk when the strain moved one way since the rebuild. The list is kept
- * while u1 + u2 + 3|dD| < skin.
+ * u1 + u2 + |dD|. The displacement of a disk that crossed y = 0 or L is
+ * exact too: its wrapped x follows the true one shifted by the current
+ * offset, which the minimum image undoes. The list is kept while
+ * u1 + u2 + 3|dD| < skin (the factor 3 is a margin, not needed).
  * @return 1 if a rebuild is needed
  */
 int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s);

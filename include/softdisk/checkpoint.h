@@ -30,6 +30,8 @@ struct sd_checkpoint_meta {
     uint64_t series_bytes; /**< length of series.csv at this step, bytes */
     double lambda_max;     /**< Hessian estimate at the run's start, so a
                                 resumed run reports the same, eps/r0^2 */
+    int finished;          /**< 1: written after the run's last row and
+                                final.xyz, nothing is left to do */
 };
 
 /**
