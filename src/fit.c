@@ -48,24 +48,69 @@ static int jacobian(const gsl_vector *p, void *vd, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
+/* Solve a 3-parameter weighted least-squares problem from `start` with
+ * trust-region Levenberg–Marquardt: the parameters, their 1-sigma errors
+ * from the covariance (scaled by sqrt(chi^2/dof) when that exceeds 1, so
+ * errors are not underestimated when the sigmas are), chi^2, iterations. */
+static enum sd_status solve3(gsl_multifit_nlinear_fdf *fdf,
+                             const double start[3], double par[3],
+                             double perr[3], double *chi2, size_t *iters,
+                             const char *what, struct sd_error *err)
+{
+    gsl_multifit_nlinear_parameters fpar =
+        gsl_multifit_nlinear_default_parameters();
+    gsl_multifit_nlinear_workspace *w = NULL;
+    gsl_matrix *cov = gsl_matrix_alloc(3, 3);
+    gsl_vector *p0 = gsl_vector_alloc(3);
+    enum sd_status st = SD_OK;
+    const size_t dof = fdf->n - 3;
+    int info = 0, gst, k;
+    double c;
+    w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fpar, fdf->n,
+                                   3);
+    if (w == NULL || cov == NULL || p0 == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for the %s", what);
+        goto out;
+    }
+    for (k = 0; k < 3; k++)
+        gsl_vector_set(p0, (size_t)k, start[k]);
+    gsl_multifit_nlinear_init(p0, fdf, w);
+    gst = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, NULL, NULL,
+                                      &info, w);
+    if (gst != GSL_SUCCESS) {
+        st = sd_error_set(err, SD_EMAXITER, __FILE__, __LINE__,
+                          "%s did not converge: %s", what, gsl_strerror(gst));
+        goto out;
+    }
+    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
+    gsl_blas_ddot(gsl_multifit_nlinear_residual(w),
+                  gsl_multifit_nlinear_residual(w), chi2);
+    c = (dof > 0 && *chi2 / (double)dof > 1.0) ? sqrt(*chi2 / (double)dof)
+                                               : 1.0;
+    for (k = 0; k < 3; k++) {
+        par[k] = gsl_vector_get(w->x, (size_t)k);
+        perr[k] = c * sqrt(gsl_matrix_get(cov, (size_t)k, (size_t)k));
+    }
+    *iters = gsl_multifit_nlinear_niter(w);
+out:
+    gsl_multifit_nlinear_free(w);
+    gsl_matrix_free(cov);
+    gsl_vector_free(p0);
+    return st;
+}
+
 enum sd_status sd_fit_power_threshold(const double *x, const double *y,
                                       const double *sigma, size_t n,
                                       double xc0, double beta0,
                                       struct sd_fit_power *out,
                                       struct sd_error *err)
 {
-    const gsl_multifit_nlinear_type *T = gsl_multifit_nlinear_trust;
-    gsl_multifit_nlinear_parameters fpar =
-        gsl_multifit_nlinear_default_parameters();
-    gsl_multifit_nlinear_workspace *w = NULL;
     gsl_multifit_nlinear_fdf fdf;
-    gsl_matrix *cov = NULL;
-    gsl_vector *p0 = NULL;
     struct data d;
-    double ymax = 0.0, chi2, c, eu;
-    int info = 0, gst;
-    size_t i;
-    enum sd_status st = SD_OK;
+    double ymax = 0.0, start[3], par[3], perr[3];
+    size_t i, imax = 0;
+    enum sd_status st;
     if (n < 4)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "a 3-parameter fit needs at least 4 points, got %zu",
@@ -98,58 +143,26 @@ enum sd_status sd_fit_power_threshold(const double *x, const double *y,
     fdf.n = n;
     fdf.p = 3;
     fdf.params = &d;
-    w = gsl_multifit_nlinear_alloc(T, &fpar, n, 3);
-    cov = gsl_matrix_alloc(3, 3);
-    p0 = gsl_vector_alloc(3);
-    if (w == NULL || cov == NULL || p0 == NULL) {
-        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                          "no memory for the fit");
-        goto out;
-    }
-    gsl_vector_set(p0, 1, log(d.xmin - xc0));
-    gsl_vector_set(p0, 2, beta0);
+    start[1] = log(d.xmin - xc0);
+    start[2] = beta0;
     /* ln A from the largest point under the starting guesses. */
-    {
-        size_t imax = 0;
-        for (i = 0; i < n; i++)
-            if (y[i] == ymax)
-                imax = i;
-        gsl_vector_set(p0, 0, log(ymax) - beta0 * log(x[imax] - xc0));
-    }
-    gsl_multifit_nlinear_init(p0, &fdf, w);
-    gst = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, NULL, NULL,
-                                      &info, w);
-    if (gst != GSL_SUCCESS) {
-        st = sd_error_set(err, SD_EMAXITER, __FILE__, __LINE__,
-                          "power-law fit did not converge: %s",
-                          gsl_strerror(gst));
-        goto out;
-    }
-    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
-    {
-        gsl_vector *f = gsl_multifit_nlinear_residual(w);
-        gsl_blas_ddot(f, f, &chi2);
-    }
+    for (i = 0; i < n; i++)
+        if (y[i] == ymax)
+            imax = i;
+    start[0] = log(ymax) - beta0 * log(x[imax] - xc0);
+    st = solve3(&fdf, start, par, perr, &out->chi2, &out->iterations,
+                "power-law fit", err);
+    if (st != SD_OK)
+        return st;
     out->dof = n - 3;
-    /* Scale the covariance by the reduced chi^2 when it exceeds 1, so
-     * errors are not underestimated when the sigmas are. */
-    c = (out->dof > 0 && chi2 / (double)out->dof > 1.0)
-            ? sqrt(chi2 / (double)out->dof)
-            : 1.0;
-    eu = exp(gsl_vector_get(w->x, 1));
-    out->A = exp(gsl_vector_get(w->x, 0));
-    out->A_err = out->A * c * sqrt(gsl_matrix_get(cov, 0, 0));
-    out->xc = d.xmin - eu;
-    out->xc_err = eu * c * sqrt(gsl_matrix_get(cov, 1, 1));
-    out->beta = gsl_vector_get(w->x, 2);
-    out->beta_err = c * sqrt(gsl_matrix_get(cov, 2, 2));
-    out->chi2 = chi2;
-    out->iterations = gsl_multifit_nlinear_niter(w);
-out:
-    gsl_multifit_nlinear_free(w);
-    gsl_matrix_free(cov);
-    gsl_vector_free(p0);
-    return st;
+    /* Back from (ln A, u, beta) to A and xc = xmin - exp(u). */
+    out->A = exp(par[0]);
+    out->A_err = out->A * perr[0];
+    out->xc = d.xmin - exp(par[1]);
+    out->xc_err = exp(par[1]) * perr[1];
+    out->beta = par[2];
+    out->beta_err = perr[2];
+    return SD_OK;
 }
 
 /* y = c + a x^-b, parameters p = (c, a, b). */
@@ -184,17 +197,11 @@ enum sd_status sd_fit_offset_power(const double *x, const double *y,
                                    struct sd_fit_power *out,
                                    struct sd_error *err)
 {
-    gsl_multifit_nlinear_parameters fpar =
-        gsl_multifit_nlinear_default_parameters();
-    gsl_multifit_nlinear_workspace *w = NULL;
     gsl_multifit_nlinear_fdf fdf;
-    gsl_matrix *cov = NULL;
-    gsl_vector *p0 = NULL;
     struct data d;
     size_t i, imin = 0, imax = 0;
-    int info = 0, gst;
-    double chi2, c;
-    enum sd_status st = SD_OK;
+    double start[3], par[3], perr[3];
+    enum sd_status st;
     if (n < 4)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "a 3-parameter fit needs at least 4 points, got %zu",
@@ -221,47 +228,20 @@ enum sd_status sd_fit_offset_power(const double *x, const double *y,
     fdf.n = n;
     fdf.p = 3;
     fdf.params = &d;
-    w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fpar, n, 3);
-    cov = gsl_matrix_alloc(3, 3);
-    p0 = gsl_vector_alloc(3);
-    if (w == NULL || cov == NULL || p0 == NULL) {
-        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                          "no memory for the fit");
-        goto out;
-    }
     /* Start: c from the largest x, a from the smallest. */
-    gsl_vector_set(p0, 0, y[imax]);
-    gsl_vector_set(p0, 1, (y[imin] - y[imax]) * pow(x[imin], b0));
-    gsl_vector_set(p0, 2, b0);
-    gsl_multifit_nlinear_init(p0, &fdf, w);
-    gst = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, NULL, NULL,
-                                      &info, w);
-    if (gst != GSL_SUCCESS) {
-        st = sd_error_set(err, SD_EMAXITER, __FILE__, __LINE__,
-                          "finite-size fit did not converge: %s",
-                          gsl_strerror(gst));
-        goto out;
-    }
-    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
-    {
-        gsl_vector *f = gsl_multifit_nlinear_residual(w);
-        gsl_blas_ddot(f, f, &chi2);
-    }
+    start[0] = y[imax];
+    start[1] = (y[imin] - y[imax]) * pow(x[imin], b0);
+    start[2] = b0;
+    st = solve3(&fdf, start, par, perr, &out->chi2, &out->iterations,
+                "finite-size fit", err);
+    if (st != SD_OK)
+        return st;
     out->dof = n - 3;
-    c = (out->dof > 0 && chi2 / (double)out->dof > 1.0)
-            ? sqrt(chi2 / (double)out->dof)
-            : 1.0;
-    out->xc = gsl_vector_get(w->x, 0);
-    out->xc_err = c * sqrt(gsl_matrix_get(cov, 0, 0));
-    out->A = gsl_vector_get(w->x, 1);
-    out->A_err = c * sqrt(gsl_matrix_get(cov, 1, 1));
-    out->beta = gsl_vector_get(w->x, 2);
-    out->beta_err = c * sqrt(gsl_matrix_get(cov, 2, 2));
-    out->chi2 = chi2;
-    out->iterations = gsl_multifit_nlinear_niter(w);
-out:
-    gsl_multifit_nlinear_free(w);
-    gsl_matrix_free(cov);
-    gsl_vector_free(p0);
-    return st;
+    out->xc = par[0];
+    out->xc_err = perr[0];
+    out->A = par[1];
+    out->A_err = perr[1];
+    out->beta = par[2];
+    out->beta_err = perr[2];
+    return SD_OK;
 }

@@ -8,7 +8,7 @@
 
 #include <sys/stat.h>
 
-static char base[256], init_path[512];
+static char init_path[512];
 
 /* A packing on disk, shared by the tests of this file. */
 static int setup(void **state)
@@ -17,9 +17,9 @@ static int setup(void **state)
     struct sd_packing_report rep;
     struct sd_state *s = NULL;
     struct sd_error err;
-    (void)state;
-    snprintf(base, sizeof base, "%s", sd_test_tmpdir());
-    snprintf(init_path, sizeof init_path, "%s/init.xyz", base);
+    if (sd_test_base_setup(state) != 0)
+        return -1;
+    snprintf(init_path, sizeof init_path, "%s/init.xyz", sd_test_base);
     sd_packing_defaults(&par);
     par.N = 128;
     par.phi = 0.9137;
@@ -31,13 +31,6 @@ static int setup(void **state)
     return 0;
 }
 
-static int teardown(void **state)
-{
-    char cmd[600];
-    (void)state;
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", base);
-    return system(cmd) == 0 ? 0 : -1;
-}
 
 static void params_for(struct sd_params *p, const char *out)
 {
@@ -53,7 +46,7 @@ static void params_for(struct sd_params *p, const char *out)
     assert_int_equal(sd_params_set_arg(p, "sample_every=7", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(p, "checkpoint_every=100", &err),
                      SD_OK);
-    snprintf(arg, sizeof arg, "out=%s/%s", base, out);
+    snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
     assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
 }
@@ -64,8 +57,8 @@ static void assert_same_file(const char *a_dir, const char *b_dir,
     char pa[600], pb[600];
     char *a, *b;
     size_t na, nb;
-    snprintf(pa, sizeof pa, "%s/%s/%s", base, a_dir, name);
-    snprintf(pb, sizeof pb, "%s/%s/%s", base, b_dir, name);
+    snprintf(pa, sizeof pa, "%s/%s/%s", sd_test_base, a_dir, name);
+    snprintf(pb, sizeof pb, "%s/%s/%s", sd_test_base, b_dir, name);
     a = sd_test_slurp(pa, &na);
     b = sd_test_slurp(pb, &nb);
     assert_non_null(a);
@@ -125,7 +118,7 @@ static void stop_and_resume(uint64_t k, const char *out)
     assert_true(res.step == k);
     sd_params_free(&p);
     ctl.stop_at = 0;
-    snprintf(dir, sizeof dir, "%s/%s", base, out);
+    snprintf(dir, sizeof dir, "%s/%s", sd_test_base, out);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
     assert_true(res.step == 600);
     assert_same_file("a", out, "series.csv");
@@ -183,9 +176,9 @@ static void test_run_resolved_params_reproduce_the_run(void **state)
     ensure_baseline();
     memset(&ctl, 0, sizeof ctl);
     assert_int_equal(sd_params_init(&p, &err), SD_OK);
-    snprintf(path, sizeof path, "%s/a/params.ini", base);
+    snprintf(path, sizeof path, "%s/a/params.ini", sd_test_base);
     assert_int_equal(sd_params_read_file(&p, path, &err), SD_OK);
-    snprintf(arg, sizeof arg, "out=%s/again", base);
+    snprintf(arg, sizeof arg, "out=%s/again", sd_test_base);
     assert_int_equal(sd_params_set_arg(&p, arg, &err), SD_OK);
     assert_int_equal(sd_params_validate(&p, path, &err), SD_OK);
     assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_OK);
@@ -205,7 +198,7 @@ static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
     (void)state;
     memset(&ctl, 0, sizeof ctl);
     params_for(&p, "exists");
-    snprintf(path, sizeof path, "%s/exists", base);
+    snprintf(path, sizeof path, "%s/exists", sd_test_base);
     mkdir(path, 0777);
     assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "exists: use --force"));
@@ -216,7 +209,7 @@ static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
     assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_EBOUND);
     assert_non_null(strstr(err.msg, "above the stability limit"));
     assert_non_null(strstr(err.msg, "use a smaller dt"));
-    snprintf(path, sizeof path, "%s/unstable/series.csv", base);
+    snprintf(path, sizeof path, "%s/unstable/series.csv", sd_test_base);
     series = sd_test_slurp(path, NULL);
     assert_non_null(series);
     /* No data row: the file is empty or holds the header alone. */
@@ -249,5 +242,5 @@ int main(void)
         cmocka_unit_test(test_run_resolved_params_reproduce_the_run),
         cmocka_unit_test(test_run_refuses_existing_folder_and_unstable_dt),
     };
-    return cmocka_run_group_tests_name("run", tests, setup, teardown);
+    return cmocka_run_group_tests_name("run", tests, setup, sd_test_base_teardown);
 }

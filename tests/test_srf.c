@@ -151,22 +151,6 @@ static void test_srf_cpv_holds_vpar_at_every_stage(void **state)
     sd_state_free(s);
 }
 
-static char base[256];
-
-static int setup(void **state)
-{
-    (void)state;
-    snprintf(base, sizeof base, "%s", sd_test_tmpdir());
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    char cmd[600];
-    (void)state;
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", base);
-    return system(cmd) == 0 ? 0 : -1;
-}
 
 /* Run a scene given as key=value words; returns the result. */
 static enum sd_status run_scene(const char *const *words, size_t n,
@@ -184,7 +168,7 @@ static enum sd_status run_scene(const char *const *words, size_t n,
     assert_int_equal(sd_params_init(&p, &err), SD_OK);
     for (k = 0; k < n; k++)
         assert_int_equal(sd_params_set_arg(&p, words[k], &err), SD_OK);
-    snprintf(arg, sizeof arg, "out=%s/%s", base, out);
+    snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(&p, arg, &err), SD_OK);
     assert_int_equal(sd_params_validate(&p, "test", &err), SD_OK);
     st = sd_run_start(&p, &ctl, res, &err);
@@ -201,7 +185,7 @@ static size_t read_column(const char *out, const char *name, double *v,
     char path[600], *text, *line, *save = NULL;
     int col = -1, k = 0;
     size_t n = 0;
-    snprintf(path, sizeof path, "%s/%s/series.csv", base, out);
+    snprintf(path, sizeof path, "%s/%s/series.csv", sd_test_base, out);
     text = sd_test_slurp(path, NULL);
     assert_non_null(text);
     line = strtok_r(text, "\n", &save);
@@ -253,7 +237,7 @@ static void test_srf_random_stress_identity_in_every_row(void **state)
     (void)state;
     assert_int_equal(run_scene(cpv, 7, "cpv", 0, &res), SD_OK);
     assert_int_equal(run_scene(csf, 7, "csf", 0, &res), SD_OK);
-    snprintf(path, sizeof path, "%s/cpv/final.xyz", base);
+    snprintf(path, sizeof path, "%s/cpv/final.xyz", sd_test_base);
     assert_int_equal(sd_io_read_xyz(path, -1, &s, &err), SD_OK);
     assert_non_null(s->nx);
     check_identity("cpv", s->box.L, s->N);
@@ -288,8 +272,8 @@ static void assert_same(const char *a, const char *b, const char *name)
     char pa[600], pb[600];
     char *x, *y;
     size_t nx, ny;
-    snprintf(pa, sizeof pa, "%s/%s/%s", base, a, name);
-    snprintf(pb, sizeof pb, "%s/%s/%s", base, b, name);
+    snprintf(pa, sizeof pa, "%s/%s/%s", sd_test_base, a, name);
+    snprintf(pb, sizeof pb, "%s/%s/%s", sd_test_base, b, name);
     x = sd_test_slurp(pa, &nx);
     y = sd_test_slurp(pb, &ny);
     assert_non_null(x);
@@ -316,7 +300,7 @@ static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
     memset(&ctl, 0, sizeof ctl);
     assert_int_equal(run_scene(cpv, 9, "cpv_full", 0, &res), SD_OK);
     assert_int_equal(run_scene(cpv, 9, "cpv_stop", 401, &res), SD_CONTINUE);
-    snprintf(dir, sizeof dir, "%s/cpv_stop", base);
+    snprintf(dir, sizeof dir, "%s/cpv_stop", sd_test_base);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
     assert_same("cpv_full", "cpv_stop", "series.csv");
     assert_same("cpv_full", "cpv_stop", "final.xyz");
@@ -326,7 +310,7 @@ static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
     assert_int_equal(run_scene(csf, 9, "csf_full", 0, &res), SD_OK);
     assert_true(res.stagnated);
     assert_int_equal(run_scene(csf, 9, "csf_stop", 1001, &res), SD_CONTINUE);
-    snprintf(dir, sizeof dir, "%s/csf_stop", base);
+    snprintf(dir, sizeof dir, "%s/csf_stop", sd_test_base);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
     assert_true(res.stagnated);
     assert_same("csf_full", "csf_stop", "series.csv");
@@ -396,5 +380,5 @@ int main(void)
         cmocka_unit_test(test_srf_restart_is_bitwise_cpv_and_stagnating_csf),
         cmocka_unit_test(test_srf_csf_at_the_mean_force_of_cpv_gives_its_vpar),
     };
-    return cmocka_run_group_tests_name("srf", tests, setup, teardown);
+    return cmocka_run_group_tests_name("srf", tests, sd_test_base_setup, sd_test_base_teardown);
 }

@@ -3,22 +3,6 @@
 
 #include "softdisk/sweep.h"
 
-static char base[256];
-
-static int setup(void **state)
-{
-    (void)state;
-    snprintf(base, sizeof base, "%s", sd_test_tmpdir());
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    char cmd[600];
-    (void)state;
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", base);
-    return system(cmd) == 0 ? 0 : -1;
-}
 
 static void params(struct sd_params *p, const char *const *w, size_t n,
                    const char *out)
@@ -29,7 +13,7 @@ static void params(struct sd_params *p, const char *const *w, size_t n,
     assert_int_equal(sd_params_init(p, &err), SD_OK);
     for (k = 0; k < n; k++)
         assert_int_equal(sd_params_set_arg(p, w[k], &err), SD_OK);
-    snprintf(arg, sizeof arg, "out=%s/%s", base, out);
+    snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
     assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
 }
@@ -58,7 +42,7 @@ static void test_sweep_finds_the_largest_stagnating_force(void **state)
         assert_true(res.fc[k] > 0.0);
         sd_assert_close(res.f_flow[k], res.fc[k] + 1e-3, 1e-12, 0);
     }
-    snprintf(path, sizeof path, "%s/sweep/sweep.csv", base);
+    snprintf(path, sizeof path, "%s/sweep/sweep.csv", sd_test_base);
     csv = sd_test_slurp(path, NULL);
     assert_non_null(csv);
     for (line = strtok_r(csv, "\n", &save); line != NULL;
@@ -106,5 +90,5 @@ int main(void)
         cmocka_unit_test(test_sweep_finds_the_largest_stagnating_force),
         cmocka_unit_test(test_sweep_refuses_other_scenes),
     };
-    return cmocka_run_group_tests_name("sweep", tests, setup, teardown);
+    return cmocka_run_group_tests_name("sweep", tests, sd_test_base_setup, sd_test_base_teardown);
 }

@@ -77,6 +77,23 @@ void sd_test_rmdir(const char *dir)
     rmdir(dir);
 }
 
+char sd_test_base[256];
+
+int sd_test_base_setup(void **state)
+{
+    (void)state;
+    snprintf(sd_test_base, sizeof sd_test_base, "%s", sd_test_tmpdir());
+    return 0;
+}
+
+int sd_test_base_teardown(void **state)
+{
+    char cmd[600];
+    (void)state;
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", sd_test_base);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
 uint64_t sd_test_seed(uint64_t fixed)
 {
     const char *v = getenv("SD_TEST_SEED");

@@ -48,6 +48,12 @@ const char *sd_test_tmpdir(void);
 /** Remove a temporary folder and the files in it (not recursive). */
 void sd_test_rmdir(const char *dir);
 
+/** A temporary folder for a whole test group, and its cmocka setup and
+ * teardown (the folder is removed recursively). */
+extern char sd_test_base[256];
+int sd_test_base_setup(void **state);
+int sd_test_base_teardown(void **state);
+
 /** The seed of a randomised test: SD_TEST_SEED if set, else @p fixed;
  * printed either way. */
 uint64_t sd_test_seed(uint64_t fixed);
