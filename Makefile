@@ -38,7 +38,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all deps demo docs docs-check crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: all deps demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -147,6 +147,17 @@ crosscheck: $(BIN)
 	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/h.xyz --bin $(BIN)
 	python3 golden/force/crosscheck.py $(BUILD)/crosscheck/h.xyz --bin $(BIN) \
 	    --potential harmonic --offset 61.3
+
+# The active-scene acceptance runs: SRF-CPV at N = 1024, phi = 0.925 with
+# every row checked independently, and the f_c sweep at N = 256.
+acceptance-srf: $(BIN)
+	@scripts/ensure-deps.sh python3
+	@mkdir -p $(BUILD)/acceptance
+	cd $(BUILD)/acceptance && ../softdisk run ../../docs/examples/srf-cpv.ini \
+	    --force --quiet
+	python3 tests/check_srf_rows.py $(BUILD)/acceptance/srf-cpv-run
+	cd $(BUILD)/acceptance && ../softdisk fc-sweep \
+	    ../../docs/examples/fc-sweep.ini --force --quiet
 
 # ASE (Debian's python3-ase) reads our state files as we mean them.
 check-ase: $(BIN)
