@@ -28,7 +28,7 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
-         run srf sweep mips golden cli
+         run srf sweep mips hard golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm
@@ -38,7 +38,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all deps demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: all deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -108,6 +108,10 @@ check-asan:
 	$(MAKE) check BUILD=$(BUILD)/asan EXTRA_CFLAGS="$(EXTRA_CFLAGS) $(SAN)" \
 	    EXTRA_LDFLAGS="$(SAN)"
 
+# Crash safety in full: 20 SIGKILLs at random moments, each resumed.
+check-kill: $(BIN)
+	sh tests/kill_resume.sh $(BIN) 20
+
 # A short run of each command under valgrind memcheck.
 check-valgrind: $(BIN)
 	@scripts/ensure-deps.sh valgrind
@@ -158,6 +162,34 @@ acceptance-srf: $(BIN)
 	python3 tests/check_srf_rows.py $(BUILD)/acceptance/srf-cpv-run
 	cd $(BUILD)/acceptance && ../softdisk fc-sweep \
 	    ../../docs/examples/fc-sweep.ini --force --quiet
+
+# libFuzzer harnesses (clang) for the parameter file, the state file and
+# the checkpoint reader, under ASan and UBSan. make fuzz FUZZ_SECONDS=600
+# fuzzes each for that long, starting from tests/fuzz/corpus; inputs that
+# crash are left as $(BUILD)/fuzz/crash-*.
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS := params xyz checkpoint
+FUZZ_CFLAGS := -std=c99 -ffp-contract=off -O1 -g $(WARNINGS) \
+    -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h \
+                      $(MODULES:%=src/%.c) $(wildcard include/softdisk/*.h)
+	@scripts/ensure-deps.sh clang libclang-rt-14-dev
+	@mkdir -p $(@D)
+	clang $(CPPFLAGS) -Itests/fuzz $(FUZZ_CFLAGS) $< $(MODULES:%=src/%.c) \
+	    -o $@ $(LDLIBS)
+
+fuzz: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
+	@for t in $(FUZZ_TARGETS); do \
+	    mkdir -p $(BUILD)/fuzz/corpus-$$t && \
+	    echo "fuzz: $$t for $(FUZZ_SECONDS) s" && \
+	    $(BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
+	        -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+	        -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-$$t \
+	        tests/fuzz/corpus/$$t 2>$(BUILD)/fuzz/$$t.log || \
+	        { tail -n 40 $(BUILD)/fuzz/$$t.log; exit 1; }; \
+	    grep -E "stat::number_of_executed_units|stat::peak_rss_mb" \
+	        $(BUILD)/fuzz/$$t.log; \
+	done
 
 # ASE (Debian's python3-ase) reads our state files as we mean them.
 check-ase: $(BIN)

@@ -26,6 +26,19 @@ enum sd_status sd_io_atomic_open(struct sd_io_atomic *a, const char *path,
     if (fd < 0)
         SD_RETURN_ERROR(err, SD_EIO, "cannot create %s: %s", a->tmp,
                         strerror(errno));
+    /* mkstemp makes the file private (0600); give it the mode any new file
+     * gets, 0666 less the umask. */
+    {
+        mode_t mask = umask(0);
+        umask(mask);
+        if (fchmod(fd, 0666 & ~mask) != 0) {
+            int e = errno;
+            close(fd);
+            remove(a->tmp);
+            SD_RETURN_ERROR(err, SD_EIO, "cannot set the mode of %s: %s",
+                            a->tmp, strerror(e));
+        }
+    }
     a->fp = fdopen(fd, "w");
     if (a->fp == NULL) {
         int e = errno;

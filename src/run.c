@@ -9,6 +9,7 @@
 #include "softdisk/stability.h"
 #include "softdisk/stats.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -18,9 +19,9 @@
 #include <unistd.h>
 
 /* The files of a run folder. */
-static const char *const run_files[] = {"params.ini",     "initial.xyz",
-                                        "series.csv",     "checkpoint.bin",
-                                        "final.xyz",      "summary.txt"};
+static const char *const run_files[] = {
+    "params.ini", "initial.xyz", "series.csv",         "checkpoint.bin",
+    "final.xyz",  "summary.txt", "checkpoint.prev.bin"};
 
 static void path_in(char *buf, size_t len, const char *dir, const char *name)
 {
@@ -337,6 +338,23 @@ out:
     return st;
 }
 
+/* Write the checkpoint, keeping the one before it as checkpoint.prev.bin:
+ * if the new one is ever damaged, a resume can fall back to the previous
+ * good one (both are complete files, each renamed into place). */
+static enum sd_status write_checkpoint(const char *dir, const char *ckpt,
+                                       const struct sd_state *s,
+                                       const struct sd_checkpoint_meta *meta,
+                                       struct sd_error *err)
+{
+    char prev[4200];
+    struct stat sb;
+    path_in(prev, sizeof prev, dir, "checkpoint.prev.bin");
+    if (stat(ckpt, &sb) == 0 && rename(ckpt, prev) != 0)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot keep %s as %s: %s", ckpt, prev,
+                        strerror(errno));
+    return sd_checkpoint_write(ckpt, s, meta, err);
+}
+
 /* lambda_max on a fresh cell-list pair list: the same bits for the same
  * positions, whatever the history of the Verlet list. */
 static enum sd_status stability_now(const struct sd_state *s, double dt,
@@ -477,7 +495,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
             meta.finished = 0;
             st = series_sync(series, dir, &meta.series_bytes, err);
             if (st == SD_OK)
-                st = sd_checkpoint_write(ckpt, s, &meta, err);
+                st = write_checkpoint(dir, ckpt, s, &meta, err);
             if (st != SD_OK)
                 goto out;
             if ((ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at) {
@@ -547,7 +565,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     if (st == SD_OK)
         st = sd_io_write_xyz(final, s, err);
     if (st == SD_OK)
-        st = sd_checkpoint_write(ckpt, s, &meta, err);
+        st = write_checkpoint(dir, ckpt, s, &meta, err);
     res->step = s->step;
 out:
     sd_integrate_free(in);
@@ -590,6 +608,23 @@ static enum sd_status prepare_dir(const char *dir, struct sd_error *err)
         SD_RETURN_ERROR(err, SD_EIO, "cannot create run folder %s: %s", dir,
                         strerror(errno));
     return SD_OK;
+}
+
+/* Remove temporary files a killed run left behind (NAME.tmp.XXXXXX): they
+ * were never renamed into place, so they hold nothing a resume needs. */
+static void clean_temporaries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    char path[4200];
+    if (d == NULL)
+        return;
+    while ((e = readdir(d)) != NULL)
+        if (strstr(e->d_name, ".tmp.") != NULL) {
+            path_in(path, sizeof path, dir, e->d_name);
+            remove(path);
+        }
+    closedir(d);
 }
 
 static enum sd_status write_params(const char *dir, const struct sd_params *p,
@@ -768,8 +803,29 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
         goto out;
     }
     strcpy(p.out, dir);
+    clean_temporaries(dir);
     path_in(path, sizeof path, dir, "checkpoint.bin");
     st = sd_checkpoint_read(path, &s, &meta, err);
+    if (st != SD_OK) {
+        /* A damaged checkpoint is refused, and the previous good one used;
+         * so is a missing one (a kill between the two renames). */
+        char prev[4200];
+        struct sd_error e2;
+        path_in(prev, sizeof prev, dir, "checkpoint.prev.bin");
+        if (sd_checkpoint_read(prev, &s, &meta, &e2) == SD_OK) {
+            if (ctl->log != NULL)
+                fprintf(ctl->log,
+                        "softdisk run: %s; resuming from the previous "
+                        "checkpoint %s (step %llu)\n",
+                        err->msg, prev, (unsigned long long)s->step);
+            sd_error_clear(err);
+            st = SD_OK;
+        } else if (st == SD_EIO) {
+            sd_error_prefix(err, "no checkpoint to resume from (the run "
+                                 "stopped before its first one; start it "
+                                 "again with --force)");
+        }
+    }
     if (st != SD_OK)
         goto out;
     if (meta.params_hash != sd_params_hash(&p)) {

@@ -1,9 +1,14 @@
 #!/bin/sh
-# A run killed with SIGKILL part way and resumed gives series.csv, final.xyz
-# and summary.txt byte-identical to the uninterrupted run. Short form for
-# make check: one kill at about 0.3 s into a run of about 1 s.
+# Crash safety: a run killed with SIGKILL at K random moments (resumed after
+# each) gives series.csv, final.xyz and summary.txt byte-identical to the
+# uninterrupted run; after every kill, every file under its final name is
+# whole (the state files parse, the checkpoint passes its checksum). Then
+# SIGINT: a checkpoint, exit status 3 and a resume hint; and a damaged
+# checkpoint is refused and the previous one used.
+#   kill_resume.sh BIN [KILLS]     (make check: 3 kills; make check-kill: 20)
 set -u
 bin=$1
+kills=${2:-3}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cat >"$dir/s.ini" <<INI
@@ -15,34 +20,78 @@ dt = 0.1
 strain = 1.2
 transient = 0.3
 sample_every = 7
-checkpoint_every = 300
+checkpoint_every = 150
 INI
 "$bin" run "$dir/s.ini" out="$dir/full" --quiet >/dev/null || exit 1
+full_rows=$(wc -l <"$dir/full/series.csv")
+
+# Every file under a final name must be whole: xyz files read back with
+# eval, the checkpoint with a resume of a copy (which refuses a bad one).
+check_whole() {
+    for f in initial.xyz final.xyz; do
+        if [ -f "$1/$f" ] && ! "$bin" eval "$1/$f" >/dev/null 2>&1; then
+            echo "kill-resume: $1/$f is not a whole state file"
+            exit 1
+        fi
+    done
+    if [ -f "$1/checkpoint.bin" ]; then
+        rm -rf "$dir/probe"
+        cp -r "$1" "$dir/probe"
+        rm -f "$dir/probe/checkpoint.prev.bin"
+        if ! "$bin" run --resume "$dir/probe" --quiet >/dev/null 2>"$dir/probe.err"; then
+            echo "kill-resume: the checkpoint left by a kill is refused:"
+            cat "$dir/probe.err"
+            exit 1
+        fi
+    fi
+}
+
 "$bin" run "$dir/s.ini" out="$dir/killed" --quiet >/dev/null 2>&1 &
 pid=$!
-# Kill once the first checkpoint exists (before it there is nothing to
-# resume from), a little later so some rows follow it.
-i=0
-while [ ! -f "$dir/killed/checkpoint.bin" ] && [ $i -lt 200 ]; do
-    sleep 0.05
-    i=$((i + 1))
+k=0
+seed=$$
+while [ "$k" -lt "$kills" ]; do
+    # A pseudo-random delay of 20..200 ms (an LCG on the shell's pid).
+    seed=$(( (seed * 1103515245 + 12345) % 2147483648 ))
+    ms=$(( 20 + seed % 181 ))
+    sleep "$(printf '0.%03d' "$ms")"
+    if ! kill -KILL "$pid" 2>/dev/null; then
+        wait "$pid"
+        break # it finished first
+    fi
+    wait "$pid" 2>/dev/null
+    k=$((k + 1))
+    check_whole "$dir/killed"
+    if [ -f "$dir/killed/checkpoint.bin" ] || [ -f "$dir/killed/checkpoint.prev.bin" ]; then
+        "$bin" run --resume "$dir/killed" --quiet >/dev/null 2>&1 &
+    else
+        "$bin" run "$dir/s.ini" out="$dir/killed" --force --quiet >/dev/null 2>&1 &
+    fi
+    pid=$!
 done
-sleep 0.1
-kill -KILL "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
-rows=$(wc -l <"$dir/killed/series.csv" 2>/dev/null || echo 0)
+# Finish if the last process was itself a kill victim's restart.
 "$bin" run --resume "$dir/killed" --quiet >/dev/null || exit 1
 for f in series.csv final.xyz summary.txt; do
     cmp -s "$dir/full/$f" "$dir/killed/$f" || {
-        echo "kill-resume: $f differs after SIGKILL (at $rows rows) and resume"
+        echo "kill-resume: $f differs after $k kills and resumes"
         exit 1
     }
 done
-echo "kill-resume: SIGKILL at $rows of $(wc -l <"$dir/full/series.csv") rows, resumed: series.csv, final.xyz, summary.txt byte-identical"
+ls "$dir/killed" | grep -q '\.tmp\.' && {
+    echo "kill-resume: temporary files left after the final resume"
+    exit 1
+}
+echo "kill-resume: $k SIGKILLs at random moments (run of $full_rows rows), each resumed: series.csv, final.xyz, summary.txt byte-identical; every visible file whole"
+
 # SIGINT: a checkpoint, exit status 3, a message saying how to resume.
 "$bin" run "$dir/s.ini" out="$dir/int" --quiet >/dev/null 2>"$dir/int.err" &
 pid=$!
-sleep 0.3
+i=0
+while [ ! -f "$dir/int/checkpoint.bin" ] && [ $i -lt 200 ]; do
+    sleep 0.05
+    i=$((i + 1))
+done
 kill -INT "$pid" 2>/dev/null
 wait "$pid"
 status=$?
@@ -52,11 +101,22 @@ grep -q "Resume with: softdisk run --resume" "$dir/int.err" || {
     exit 1
 }
 [ "$status" -eq 3 ] || { echo "kill-resume: SIGINT gave exit status $status, not 3"; exit 1; }
-"$bin" run --resume "$dir/int" --quiet >/dev/null || exit 1
+# Damage the newest checkpoint: refused, and the previous one is used.
+if [ -f "$dir/int/checkpoint.prev.bin" ]; then
+    printf 'XXXX' | dd of="$dir/int/checkpoint.bin" bs=1 seek=100 conv=notrunc 2>/dev/null
+    "$bin" run --resume "$dir/int" >/dev/null 2>"$dir/int2.err" || exit 1
+    grep -q "checksum mismatch.*resuming from the previous checkpoint" "$dir/int2.err" || {
+        echo "kill-resume: a damaged checkpoint was not refused with a message"
+        cat "$dir/int2.err"
+        exit 1
+    }
+else
+    "$bin" run --resume "$dir/int" --quiet >/dev/null || exit 1
+fi
 for f in series.csv final.xyz summary.txt; do
     cmp -s "$dir/full/$f" "$dir/int/$f" || {
-        echo "kill-resume: $f differs after SIGINT and resume"
+        echo "kill-resume: $f differs after SIGINT, a damaged checkpoint and resume"
         exit 1
     }
 done
-echo "kill-resume: SIGINT gave status 3 and a resume hint; resumed run byte-identical"
+echo "kill-resume: SIGINT gave status 3 and a resume hint; a damaged checkpoint was refused, the previous one used; byte-identical"

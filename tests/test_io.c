@@ -215,6 +215,49 @@ static const struct bad_case bad_cases[] = {
     {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
      "radius:R:1 potential=harmonic step=-4\nS 1 1 0 1\n",
      SD_EFORMAT, "step=-4 is not a whole number"},
+    /* More hostile inputs: odd numbers, odd lattices, odd columns. */
+    {"1\nLattice=\"nan 0 0 0 nan 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1\nS 1 1 0 1\n",
+     SD_EFORMAT, "is not 9 finite numbers"},
+    {"1\nLattice=\"-10 0 0 0 -10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1\nS 1 1 0 1\n",
+     SD_EFORMAT, "Lattice must be a square box"},
+    {"1\nLattice=\"10 1 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1\nS 1 1 0 1\n",
+     SD_EFORMAT, "Lattice must be a square box"},
+    {"1\nLattice=\"1e400 0 0 0 1e400 0 0 0 1\" Properties=species:S:1:"
+     "pos:R:3:radius:R:1\nS 1 1 0 1\n",
+     SD_EFORMAT, "is not 9 finite numbers"},
+    {"1\n" HDR "S 1e400 1 0 1\n", SD_EFORMAT, ":3: disk 0: position or"},
+    {"1\n" HDR "S 1 1 0 -inf\n", SD_EFORMAT, ":3: disk 0: position or"},
+    {"1\n" HDR "S 0x1p2 1 0 1e\n", SD_EFORMAT, ":3: disk 0: position or"},
+    {"1\n" HDR "S 1 1 0 1,5\n", SD_EFORMAT, ":3: disk 0: position or"},
+    {"1\n" HDR "S 1 1\n", SD_EFORMAT, ":3: disk 0 has 3 columns"},
+    {"1\n" HDR "\n", SD_EFORMAT, ":3: disk 0 has 0 columns"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:1:"
+     "radius:R:1\nS 1 1\n",
+     SD_EFORMAT, ":2: Properties must list"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius\nS 1 1 0 1\n",
+     SD_EFORMAT, ":2: Properties must list"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1:dir:R:2 potential=harmonic\nS 1 1 0 1 nan 0\n",
+     SD_EFORMAT, ":3: disk 0: direction is not two finite numbers"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic p0=inf\nS 1 1 0 1\n",
+     SD_EFORMAT, ":2: p0=inf is not a finite number"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic dt=-0.1\nS 1 1 0 1\n",
+     SD_EINVAL, ":2: dt=-0.10000000000000001 must be >= 0"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic step=99999999999999999999999\n"
+     "S 1 1 0 1\n",
+     SD_EFORMAT, "is not a whole number"},
+    {"3 disks\n" HDR "S 1 1 0 1\n", SD_EFORMAT, ":1: '3 disks' is not"},
+    {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
+     "radius:R:1 potential=harmonic offset=nan boundary=lees-edwards\n"
+     "S 1 1 0 1\n",
+     SD_EFORMAT, "offset=nan is not a finite number"},
 };
 
 static void test_io_malformed_files_name_file_and_line(void **state)
