@@ -59,16 +59,7 @@ static void test_hard_offset_after_a_million_strain_units(void **state)
 
 static struct sd_state *packing(size_t N, double phi, uint64_t seed)
 {
-    struct sd_packing_params par;
-    struct sd_packing_report rep;
-    struct sd_state *s = NULL;
-    struct sd_error err;
-    sd_packing_defaults(&par);
-    par.N = N;
-    par.phi = phi;
-    par.seed = seed;
-    assert_int_equal(sd_packing_make(&par, &s, &rep, NULL, &err), SD_OK);
-    return s;
+    return sd_test_packing(N, phi, SD_POTENTIAL_HARMONIC, seed, 0);
 }
 
 static void test_hard_shear_rate_changing_sign_mid_run(void **state)
@@ -138,18 +129,13 @@ static void test_hard_cpv_at_zero_parallel_velocity(void **state)
 {
     /* vpar = 0: f keeps v_par at zero at every stage; no non-finite value;
      * f settles near the value that balances the contacts. */
-    struct sd_state *s = packing(128, 0.925, 124);
+    struct sd_state *s =
+        sd_test_packing(128, 0.925, SD_POTENTIAL_HARMONIC, 124, 1);
     struct sd_drive d = {.scene = SD_SCENE_SRF_CPV, .vpar = 0.0};
     struct sd_error err;
     struct sd_integrate *in;
-    gsl_rng *r;
     int step;
     (void)state;
-    s->nx = malloc(128 * sizeof *s->nx);
-    s->ny = malloc(128 * sizeof *s->ny);
-    r = sd_rng_alloc(124, SD_RNG_DIRECTIONS, &err);
-    assert_int_equal(sd_rng_directions(r, 128, s->nx, s->ny, &err), SD_OK);
-    gsl_rng_free(r);
     d.nx = s->nx;
     d.ny = s->ny;
     in = sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);

@@ -8,16 +8,7 @@
 static struct sd_state *packing(size_t N, double phi, enum sd_potential pot,
                                 uint64_t seed)
 {
-    struct sd_packing_params par;
-    struct sd_packing_report rep;
-    struct sd_state *s = NULL;
-    struct sd_error err;
-    sd_packing_defaults(&par);
-    par.N = N;
-    par.phi = phi;
-    par.potential = pot;
-    par.seed = seed;
-    assert_int_equal(sd_packing_make(&par, &s, &rep, NULL, &err), SD_OK);
+    struct sd_state *s = sd_test_packing(N, phi, pot, seed, 0);
     s->box.lees_edwards = 1;
     return s;
 }

@@ -93,22 +93,7 @@ static void test_srf_direction_angles_pass_kolmogorov_smirnov(void **state)
 /* A packing with directions from the same seed, periodic box. */
 static struct sd_state *srf_packing(size_t N, double phi, uint64_t seed)
 {
-    struct sd_packing_params par;
-    struct sd_packing_report rep;
-    struct sd_state *s = NULL;
-    struct sd_error err;
-    gsl_rng *r;
-    sd_packing_defaults(&par);
-    par.N = N;
-    par.phi = phi;
-    par.seed = seed;
-    assert_int_equal(sd_packing_make(&par, &s, &rep, NULL, &err), SD_OK);
-    s->nx = malloc(N * sizeof *s->nx);
-    s->ny = malloc(N * sizeof *s->ny);
-    r = sd_rng_alloc(seed, SD_RNG_DIRECTIONS, &err);
-    assert_int_equal(sd_rng_directions(r, N, s->nx, s->ny, &err), SD_OK);
-    gsl_rng_free(r);
-    return s;
+    return sd_test_packing(N, phi, SD_POTENTIAL_HARMONIC, seed, 1);
 }
 
 static void test_srf_cpv_holds_vpar_at_every_stage(void **state)

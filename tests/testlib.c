@@ -1,6 +1,7 @@
 /* Shared test helpers. */
 #include "testlib.h"
 
+#include "softdisk/packing.h"
 #include "softdisk/rng.h"
 
 #include <dirent.h>
@@ -119,6 +120,30 @@ struct sd_state *sd_test_random_state(size_t N, double phi,
     assert_non_null(r);
     sd_rng_positions(r, s);
     gsl_rng_free(r);
+    return s;
+}
+
+struct sd_state *sd_test_packing(size_t N, double phi, enum sd_potential pot,
+                                 uint64_t seed, int directions)
+{
+    struct sd_packing_params par;
+    struct sd_packing_report rep;
+    struct sd_state *s = NULL;
+    struct sd_error err;
+    sd_packing_defaults(&par);
+    par.N = N;
+    par.phi = phi;
+    par.potential = pot;
+    par.seed = seed;
+    assert_int_equal(sd_packing_make(&par, &s, &rep, NULL, &err), SD_OK);
+    if (directions) {
+        gsl_rng *r = sd_rng_alloc(seed, SD_RNG_DIRECTIONS, &err);
+        s->nx = malloc(N * sizeof *s->nx);
+        s->ny = malloc(N * sizeof *s->ny);
+        assert_non_null(r);
+        assert_int_equal(sd_rng_directions(r, N, s->nx, s->ny, &err), SD_OK);
+        gsl_rng_free(r);
+    }
     return s;
 }
 

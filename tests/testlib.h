@@ -63,6 +63,11 @@ struct sd_state *sd_test_random_state(size_t N, double phi,
                                       enum sd_potential pot, int lees_edwards,
                                       uint64_t seed);
 
+/** A FIRE packing of the standard mixture (periodic box); with
+ * @p directions, SRF directions from the same seed as well. */
+struct sd_state *sd_test_packing(size_t N, double phi, enum sd_potential pot,
+                                 uint64_t seed, int directions);
+
 /** Forces from a brute-force pair list with skin 0. */
 struct sd_forces *sd_test_forces_brute(const struct sd_state *s,
                                        unsigned flags);
