@@ -51,23 +51,6 @@ static void params_for(struct sd_params *p, const char *out)
     assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
 }
 
-static void assert_same_file(const char *a_dir, const char *b_dir,
-                             const char *name)
-{
-    char pa[600], pb[600];
-    char *a, *b;
-    size_t na, nb;
-    snprintf(pa, sizeof pa, "%s/%s/%s", sd_test_base, a_dir, name);
-    snprintf(pb, sizeof pb, "%s/%s/%s", sd_test_base, b_dir, name);
-    a = sd_test_slurp(pa, &na);
-    b = sd_test_slurp(pb, &nb);
-    assert_non_null(a);
-    assert_non_null(b);
-    if (na != nb || memcmp(a, b, na) != 0)
-        fail_msg("%s differs between %s and %s", name, a_dir, b_dir);
-    free(a);
-    free(b);
-}
 
 static void run_full(const char *out)
 {
@@ -98,10 +81,10 @@ static void test_run_two_runs_give_identical_bytes(void **state)
     (void)state;
     ensure_baseline();
     run_full("b");
-    assert_same_file("a", "b", "series.csv");
-    assert_same_file("a", "b", "final.xyz");
-    assert_same_file("a", "b", "summary.txt");
-    assert_same_file("a", "b", "checkpoint.bin");
+    sd_test_assert_same_file("a", "b", "series.csv");
+    sd_test_assert_same_file("a", "b", "final.xyz");
+    sd_test_assert_same_file("a", "b", "summary.txt");
+    sd_test_assert_same_file("a", "b", "checkpoint.bin");
 }
 
 static void stop_and_resume(uint64_t k, const char *out)
@@ -121,10 +104,10 @@ static void stop_and_resume(uint64_t k, const char *out)
     snprintf(dir, sizeof dir, "%s/%s", sd_test_base, out);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
     assert_true(res.step == 600);
-    assert_same_file("a", out, "series.csv");
-    assert_same_file("a", out, "final.xyz");
-    assert_same_file("a", out, "summary.txt");
-    assert_same_file("a", out, "checkpoint.bin");
+    sd_test_assert_same_file("a", out, "series.csv");
+    sd_test_assert_same_file("a", out, "final.xyz");
+    sd_test_assert_same_file("a", out, "summary.txt");
+    sd_test_assert_same_file("a", out, "checkpoint.bin");
 }
 
 static void test_run_restart_at_any_step_is_bitwise(void **state)
@@ -182,8 +165,8 @@ static void test_run_resolved_params_reproduce_the_run(void **state)
     assert_int_equal(sd_params_set_arg(&p, arg, &err), SD_OK);
     assert_int_equal(sd_params_validate(&p, path, &err), SD_OK);
     assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_OK);
-    assert_same_file("a", "again", "series.csv");
-    assert_same_file("a", "again", "final.xyz");
+    sd_test_assert_same_file("a", "again", "series.csv");
+    sd_test_assert_same_file("a", "again", "final.xyz");
     sd_params_free(&p);
 }
 

@@ -252,22 +252,6 @@ static void test_srf_csf_stagnates_below_yield_and_flows_above(void **state)
     assert_true(res.step == 3000);
 }
 
-static void assert_same(const char *a, const char *b, const char *name)
-{
-    char pa[600], pb[600];
-    char *x, *y;
-    size_t nx, ny;
-    snprintf(pa, sizeof pa, "%s/%s/%s", sd_test_base, a, name);
-    snprintf(pb, sizeof pb, "%s/%s/%s", sd_test_base, b, name);
-    x = sd_test_slurp(pa, &nx);
-    y = sd_test_slurp(pb, &ny);
-    assert_non_null(x);
-    assert_non_null(y);
-    if (nx != ny || memcmp(x, y, nx) != 0)
-        fail_msg("%s differs between %s and %s", name, a, b);
-    free(x);
-    free(y);
-}
 
 static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
 {
@@ -287,9 +271,9 @@ static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
     assert_int_equal(run_scene(cpv, 9, "cpv_stop", 401, &res), SD_CONTINUE);
     snprintf(dir, sizeof dir, "%s/cpv_stop", sd_test_base);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
-    assert_same("cpv_full", "cpv_stop", "series.csv");
-    assert_same("cpv_full", "cpv_stop", "final.xyz");
-    assert_same("cpv_full", "cpv_stop", "summary.txt");
+    sd_test_assert_same_file("cpv_full", "cpv_stop", "series.csv");
+    sd_test_assert_same_file("cpv_full", "cpv_stop", "final.xyz");
+    sd_test_assert_same_file("cpv_full", "cpv_stop", "summary.txt");
     /* A stagnating run: stopped before stagnation, and resumed after it
      * has stagnated (nothing more is written). */
     assert_int_equal(run_scene(csf, 9, "csf_full", 0, &res), SD_OK);
@@ -298,11 +282,11 @@ static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
     snprintf(dir, sizeof dir, "%s/csf_stop", sd_test_base);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
     assert_true(res.stagnated);
-    assert_same("csf_full", "csf_stop", "series.csv");
-    assert_same("csf_full", "csf_stop", "summary.txt");
+    sd_test_assert_same_file("csf_full", "csf_stop", "series.csv");
+    sd_test_assert_same_file("csf_full", "csf_stop", "summary.txt");
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
-    assert_same("csf_full", "csf_stop", "series.csv");
-    assert_same("csf_full", "csf_stop", "final.xyz");
+    sd_test_assert_same_file("csf_full", "csf_stop", "series.csv");
+    sd_test_assert_same_file("csf_full", "csf_stop", "final.xyz");
 }
 
 static double average(const struct sd_run_result *res, const char *name,

@@ -95,6 +95,23 @@ int sd_test_base_teardown(void **state)
     return system(cmd) == 0 ? 0 : -1;
 }
 
+void sd_test_assert_same_file(const char *a, const char *b, const char *name)
+{
+    char pa[600], pb[600];
+    char *x, *y;
+    size_t nx, ny;
+    snprintf(pa, sizeof pa, "%s/%s/%s", sd_test_base, a, name);
+    snprintf(pb, sizeof pb, "%s/%s/%s", sd_test_base, b, name);
+    x = sd_test_slurp(pa, &nx);
+    y = sd_test_slurp(pb, &ny);
+    assert_non_null(x);
+    assert_non_null(y);
+    if (nx != ny || memcmp(x, y, nx) != 0)
+        fail_msg("%s differs between %s and %s", name, a, b);
+    free(x);
+    free(y);
+}
+
 uint64_t sd_test_seed(uint64_t fixed)
 {
     const char *v = getenv("SD_TEST_SEED");

@@ -54,6 +54,10 @@ extern char sd_test_base[256];
 int sd_test_base_setup(void **state);
 int sd_test_base_teardown(void **state);
 
+/** Fail unless sd_test_base/A/NAME and sd_test_base/B/NAME have the same
+ * bytes. */
+void sd_test_assert_same_file(const char *a, const char *b, const char *name);
+
 /** The seed of a randomised test: SD_TEST_SEED if set, else @p fixed;
  * printed either way. */
 uint64_t sd_test_seed(uint64_t fixed);
