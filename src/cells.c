@@ -1,6 +1,7 @@
 /* Neighbour search: cell list, Verlet list, brute-force oracle (SPEC §4). */
 #include "softdisk/cells.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -297,17 +298,31 @@ enum sd_status sd_cells_rebuild(struct sd_cells *c, const struct sd_state *s,
     memcpy(c->x0, s->x, s->N * sizeof *s->x);
     memcpy(c->y0, s->y, s->N * sizeof *s->y);
     c->offset0 = s->box.offset;
+    c->gamma0 = s->box.gamma;
     c->rebuilds++;
     return SD_OK;
 }
 
+/* 1 - sigma_min of the shear map A = [[1, g], [0, 1]]: its smallest
+ * singular value is (sqrt(4 + g^2) - |g|)/2 = 1 - |g|/2 + O(g^2). */
+static double shear_shrink(double g)
+{
+    const double ag = fabs(g);
+    return 1.0 - 0.5 * (sqrt(4.0 + ag * ag) - ag);
+}
+
 int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
 {
-    double u1 = 0.0, u2 = 0.0, dD, L = s->box.L;
+    double u1 = 0.0, u2 = 0.0, dD, mismatch, L = s->box.L;
+    const double dg = s->box.gamma - c->gamma0;
     size_t i;
     SD_ASSERT(c->N == s->N && c->L == L);
+    /* The displacement relative to the affine flow since the rebuild,
+     * delta u_i = r_i - A r0_i, as the minimum image of
+     * (x - x0 - dg y0, y - y0): the wrapped coordinates differ from the
+     * unwrapped ones by a vector of the current Lees-Edwards lattice. */
     for (i = 0; i < s->N; i++) {
-        double dx = s->x[i] - c->x0[i];
+        double dx = s->x[i] - c->x0[i] - dg * c->y0[i];
         double dy = s->y[i] - c->y0[i];
         double u2i;
         sd_box_min_image(&s->box, &dx, &dy);
@@ -319,15 +334,17 @@ int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
             u2 = u2i;
         }
     }
-    dD = s->box.offset - c->offset0;
-    if (dD > 0.5 * L)
-        dD -= L;
-    else if (dD < -0.5 * L)
-        dD += L;
-    /* The factor 3 on |dD| is a safety margin: the estimate above is exact
-     * for disks that crossed y = 0 or L (their wrapped x follows the true
-     * one shifted by the current offset), so u1 + u2 + |dD| would do. */
-    return sqrt(u1) + sqrt(u2) + 3.0 * fabs(dD) >= c->skin;
+    /* The lattice argument needs the offset to have moved by dg L (mod L);
+     * the incremental reduction of the offset rounds, so the difference
+     * counts against the skin too, with a few ulps of L. */
+    dD = s->box.offset - c->offset0 - dg * L;
+    dD = dD - L * floor(dD / L + 0.5);
+    mismatch = 2.0 * fabs(dD) + 8.0 * DBL_EPSILON * L;
+    /* r_ij = A r0_ij + delta u_i - delta u_j, |A r0| >= sigma_min |r0|, and
+     * a pair left out had |r0_ij| >= d_ij + skin: it may have come into
+     * contact only once u1 + u2 + (1 - sigma_min)(d_max + skin) >= skin. */
+    return sqrt(u1) + sqrt(u2) + shear_shrink(dg) * c->rc + mismatch >=
+           c->skin;
 }
 
 enum sd_status sd_cells_pairs_cell(const struct sd_state *s, double skin,

@@ -185,9 +185,57 @@ static void test_cells_stale_after_moving_half_the_skin(void **state)
     assert_true(sd_cells_stale(c, s));
     s->y[7] = c->y0[7];
     s->y[9] = c->y0[9];
-    /* A change of offset counts three times. */
-    sd_box_shear(&s->box, 0.14 / s->box.L);
+    /* The offset moving 0.3 under disks that stay put is a displacement
+     * from the affine flow of up to 0.3 near y = L. */
+    sd_box_shear(&s->box, 0.3 / s->box.L);
     assert_true(sd_cells_stale(c, s));
+    sd_cells_free(c);
+    sd_state_free(s);
+}
+
+static void test_cells_affine_flow_keeps_the_list(void **state)
+{
+    /* Every disk carried exactly by the flow x += dg y through a strain
+     * of 0.02 (the top of the box moves by 0.02 L, far beyond the skin):
+     * the list stays valid, since only (1 - sigma_min) rc ~ 0.03 counts,
+     * and it covers every contact (checked by brute force). */
+    struct sd_state *s = sd_test_random_state(2000, 0.9,
+                                              SD_POTENTIAL_HARMONIC, 1, 8);
+    struct sd_error err;
+    struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
+    struct sd_pairs b;
+    uint64_t *kv, *kb;
+    size_t i, k, nv, nb, m = 0;
+    const double dg = 0.02;
+    (void)state;
+    sd_cells_pairs_init(&b);
+    assert_int_equal(sd_cells_rebuild(c, s, &err), SD_OK);
+    assert_true(dg * s->box.L > 1.0);
+    for (i = 0; i < s->N; i++) {
+        s->x[i] += dg * s->y[i];
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+    }
+    sd_box_shear(&s->box, dg);
+    assert_false(sd_cells_stale(c, s));
+    assert_int_equal(sd_cells_pairs_brute(s, 0.0, &b, &err), SD_OK);
+    nv = sd_test_pair_keys(&c->pairs, s->N, &kv);
+    nb = sd_test_pair_keys(&b, s->N, &kb);
+    assert_true(nb > s->N);
+    for (k = 0; k < nb; k++) {
+        while (m < nv && kv[m] < kb[k])
+            m++;
+        assert_true(m < nv && kv[m] == kb[k]);
+    }
+    free(kv);
+    free(kb);
+    /* A strain of 0.3 shrinks some far pairs by (1 - sigma_min) rc > 0.4. */
+    for (i = 0; i < s->N; i++) {
+        s->x[i] += 0.28 * s->y[i];
+        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+    }
+    sd_box_shear(&s->box, 0.28);
+    assert_true(sd_cells_stale(c, s));
+    sd_cells_pairs_free(&b);
     sd_cells_free(c);
     sd_state_free(s);
 }
@@ -242,6 +290,7 @@ int main(void)
         cmocka_unit_test(test_cells_pairs_equal_brute_in_smallest_boxes),
         cmocka_unit_test(test_cells_verlet_list_covers_contacts_until_stale),
         cmocka_unit_test(test_cells_stale_after_moving_half_the_skin),
+        cmocka_unit_test(test_cells_affine_flow_keeps_the_list),
         cmocka_unit_test(test_cells_narrow_box_is_an_error),
         cmocka_unit_test(test_cells_memory_and_pairs_linear_in_n),
     };

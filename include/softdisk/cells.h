@@ -40,6 +40,7 @@ struct sd_cells {
     double *x0;        /**< x at the last rebuild, r0 */
     double *y0;        /**< y at the last rebuild, r0 */
     double offset0;    /**< Lees–Edwards offset at the last rebuild, r0 */
+    double gamma0;     /**< strain at the last rebuild */
     uint64_t rebuilds; /**< number of rebuilds so far */
 };
 
@@ -70,13 +71,17 @@ enum sd_status sd_cells_rebuild(struct sd_cells *c, const struct sd_state *s,
                                 struct sd_error *err);
 
 /**
- * Whether the Verlet list may have missed a contact. With u1 >= u2 the two
- * largest minimum-image displacements since the rebuild and dD the change of
- * the reduced offset (periodic in L), a pair image comes closer by at most
- * u1 + u2 + |dD|. The displacement of a disk that crossed y = 0 or L is
- * exact too: its wrapped x follows the true one shifted by the current
- * offset, which the minimum image undoes. The list is kept while
- * u1 + u2 + 3|dD| < skin (the factor 3 is a margin, not needed).
+ * Whether the Verlet list may have missed a contact. Displacements are
+ * measured from the affine flow: with dg the strain since the rebuild,
+ * A = [[1, dg], [0, 1]] and delta u_i = r_i - A r0_i (its minimum image, so
+ * a disk that crossed y = 0 or L is handled exactly), a pair separation is
+ * r_ij = A r0_ij + delta u_i - delta u_j. Its length shrinks by at most
+ * u1 + u2 + (1 - sigma_min(A)) (d_max + skin), u1 >= u2 the two largest
+ * |delta u|, sigma_min = (sqrt(4 + dg^2) - |dg|)/2, so the list is kept
+ * while that is below the skin (less a few ulps of L for the rounding of
+ * the offset). The cost of a step therefore does not grow with L: the
+ * affine displacement gdot y dt, which reaches gdot L dt at the top of the
+ * box, does not count.
  * @return 1 if a rebuild is needed
  */
 int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s);
