@@ -8,16 +8,21 @@ WERROR ?=
 EXTRA_CFLAGS ?=
 EXTRA_LDFLAGS ?=
 
+# OpenMP threads (on by default; OPENMP= builds without). Results are the
+# same bits for any number of threads (docs/performance.md).
+OPENMP ?= -fopenmp
+
 DETERMINISM := -std=c99 -ffp-contract=off
 WARNINGS := -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
             -Wmissing-prototypes -Wdouble-promotion
-override CFLAGS := $(DETERMINISM) -O2 -g $(WARNINGS) $(WERROR) $(EXTRA_CFLAGS)
+override CFLAGS := $(DETERMINISM) -O2 -g $(WARNINGS) $(WERROR) $(OPENMP) \
+                   $(if $(OPENMP),,-Wno-unknown-pragmas) $(EXTRA_CFLAGS)
 override CPPFLAGS := -Iinclude -D_POSIX_C_SOURCE=200809L
 LDLIBS := -lgsl -lgslcblas -lm
 
 DEB_PACKAGES := libgsl-dev libcmocka-dev
 
-MODULES := error accum box potential state rng cells force observe fire \
+MODULES := error par accum box potential state rng cells force observe fire \
            packing io fit integrate stability stats params checkpoint run \
            sweep mips
 LIB := $(BUILD)/libsoftdisk.a
@@ -26,7 +31,7 @@ BIN := $(BUILD)/softdisk
 OBJS := $(MODULES:%=$(BUILD)/%.o)
 TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
-TESTS := testlib error accum box potential state rng cells force observe \
+TESTS := testlib error par accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
          run srf sweep mips hard golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)

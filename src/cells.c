@@ -1,6 +1,8 @@
 /* Neighbour search: cell list, Verlet list, brute-force oracle (SPEC §4). */
 #include "softdisk/cells.h"
 
+#include "softdisk/par.h"
+
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
@@ -311,28 +313,51 @@ static double shear_shrink(double g)
     return 1.0 - 0.5 * (sqrt(4.0 + ag * ag) - ag);
 }
 
+/* Keep the two largest of a stream of values: *u1 >= *u2. */
+static void top2(double v, double *u1, double *u2)
+{
+    if (v > *u1) {
+        *u2 = *u1;
+        *u1 = v;
+    } else if (v > *u2) {
+        *u2 = v;
+    }
+}
+
 int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
 {
+    double t1[SD_PAR_MAX_THREADS], t2[SD_PAR_MAX_THREADS];
     double u1 = 0.0, u2 = 0.0, dD, mismatch, L = s->box.L;
     const double dg = s->box.gamma - c->gamma0;
-    size_t i;
+    int T = sd_par_threads_for(s->N), used = 1, t;
+    (void)T;
     SD_ASSERT(c->N == s->N && c->L == L);
     /* The displacement relative to the affine flow since the rebuild,
      * delta u_i = r_i - A r0_i, as the minimum image of
      * (x - x0 - dg y0, y - y0): the wrapped coordinates differ from the
-     * unwrapped ones by a vector of the current Lees-Edwards lattice. */
-    for (i = 0; i < s->N; i++) {
-        double dx = s->x[i] - c->x0[i] - dg * c->y0[i];
-        double dy = s->y[i] - c->y0[i];
-        double u2i;
-        sd_box_min_image(&s->box, &dx, &dy);
-        u2i = dx * dx + dy * dy;
-        if (u2i > u1) {
-            u2 = u1;
-            u1 = u2i;
-        } else if (u2i > u2) {
-            u2 = u2i;
+     * unwrapped ones by a vector of the current Lees-Edwards lattice. The
+     * two largest per thread, then overall: a maximum does not depend on
+     * how the disks were split. */
+#pragma omp parallel num_threads(T)
+    {
+        const int me = sd_par_thread();
+        double a1 = 0.0, a2 = 0.0;
+        size_t lo, hi, i;
+        if (me == 0)
+            used = sd_par_team();
+        sd_par_chunk(s->N, me, sd_par_team(), &lo, &hi);
+        for (i = lo; i < hi; i++) {
+            double dx = s->x[i] - c->x0[i] - dg * c->y0[i];
+            double dy = s->y[i] - c->y0[i];
+            sd_box_min_image(&s->box, &dx, &dy);
+            top2(dx * dx + dy * dy, &a1, &a2);
         }
+        t1[me] = a1;
+        t2[me] = a2;
+    }
+    for (t = 0; t < used; t++) {
+        top2(t1[t], &u1, &u2);
+        top2(t2[t], &u1, &u2);
     }
     /* The lattice argument needs the offset to have moved by dg L (mod L);
      * the incremental reduction of the offset rounds, so the difference

@@ -71,9 +71,11 @@ static void put_field(struct buf *b, const char *name, uint32_t type,
     put(b, data, (size_t)count * 8u);
 }
 
-enum sd_status sd_checkpoint_write(const char *path, const struct sd_state *s,
-                                   const struct sd_checkpoint_meta *meta,
-                                   struct sd_error *err)
+/* The writer proper; s is in label order. */
+static enum sd_status write_checkpoint(const char *path,
+                                       const struct sd_state *s,
+                                       const struct sd_checkpoint_meta *meta,
+                                       struct sd_error *err)
 {
     struct buf b = {NULL, 0, 0, 0};
     struct sd_io_atomic a;
@@ -134,6 +136,20 @@ enum sd_status sd_checkpoint_write(const char *path, const struct sd_state *s,
         }
     }
     free(b.p);
+    return st;
+}
+
+enum sd_status sd_checkpoint_write(const char *path, const struct sd_state *s,
+                                   const struct sd_checkpoint_meta *meta,
+                                   struct sd_error *err)
+{
+    struct sd_state *copy;
+    const struct sd_state *w = sd_state_in_label_order(s, &copy, err);
+    enum sd_status st;
+    if (w == NULL)
+        return SD_ENOMEM;
+    st = write_checkpoint(path, w, meta, err);
+    sd_state_free(copy);
     return st;
 }
 

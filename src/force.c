@@ -1,6 +1,7 @@
 /* Forces, energy, contact virial in fixed point (SPEC §2, §5, §6). */
 #include "softdisk/force.h"
 
+#include "softdisk/par.h"
 #include "softdisk/potential.h"
 
 #include <math.h>
@@ -24,6 +25,7 @@ struct sd_forces *sd_force_alloc(const struct sd_state *s,
         return NULL;
     }
     f->N = N;
+    f->threads = 1;
     /* The largest pair force is eps/d_ij at x = 1, i.e. 1/(2 a_min). */
     f->shift = sd_accum_force_shift(1.0 / (2.0 * amin));
     f->scale = ldexp(1.0, f->shift);
@@ -53,35 +55,41 @@ void sd_force_free(struct sd_forces *f)
     free(f->fx);
     free(f->fy);
     free(f->nc);
+    free(f->tqx);
+    free(f->tqy);
+    free(f->tnc);
     free(f);
 }
 
-/* The pair loop, specialised per potential by inlining with a constant
- * argument. The int64 sums are kept in uint64 (wrap-around is defined) and
- * the contact bound checked afterwards guarantees that the true sums fit, so
- * the wrapped values are the true ones. */
-static inline enum sd_status pair_loop(const struct sd_state *s,
-                                       const struct sd_pairs *pairs,
-                                       unsigned flags,
-                                       enum sd_potential pot,
-                                       struct sd_forces *f,
-                                       struct sd_error *err)
-{
-    const double scale = f->scale;
-    const double gscale = ldexp(1.0, SD_ACCUM_GLOBAL_SHIFT);
-    uint64_t *qx = (uint64_t *)f->qx;
-    uint64_t *qy = (uint64_t *)f->qy;
+/* What one thread's chunk of pairs adds up besides the per-disk sums. */
+struct part {
     struct sd_accum_wide eu, vxx, vyy, vxy, vyx;
-    size_t k, contacts = 0, xi = 0, xj = 0;
-    double xmax = 0.0;
+    size_t contacts;
+    double xmax;
+    size_t xi, xj;       /* slots of the most overlapping pair */
+    int coincident;      /* a pair with r = 0 was met: (ci, cj) */
+    size_t ci, cj;
+    size_t crowded;      /* first slot with too many contacts, or N */
+    uint64_t sx, sy;     /* the chunk's share of sum_i Q_i */
+    uint64_t qmax;       /* largest |Q_x| + |Q_y| of the chunk's disks */
+};
+
+/* The pair loop over pairs [lo, hi), specialised per potential by inlining
+ * with a constant argument. The int64 sums are kept in uint64 (wrap-around
+ * is defined) and the contact bound checked afterwards guarantees that the
+ * true sums fit, so the wrapped values are the true ones. */
+static inline void pair_loop(const struct sd_state *s,
+                             const struct sd_pairs *pairs, size_t lo,
+                             size_t hi, unsigned flags,
+                             enum sd_potential pot, double scale,
+                             uint64_t *qx, uint64_t *qy, uint32_t *nc,
+                             struct part *pt)
+{
+    const double gscale = ldexp(1.0, SD_ACCUM_GLOBAL_SHIFT);
     const int want_e = (flags & SD_FORCE_ENERGY) != 0;
     const int want_v = (flags & SD_FORCE_VIRIAL) != 0;
-    sd_accum_wide_zero(&eu);
-    sd_accum_wide_zero(&vxx);
-    sd_accum_wide_zero(&vyy);
-    sd_accum_wide_zero(&vxy);
-    sd_accum_wide_zero(&vyx);
-    for (k = 0; k < pairs->n; k++) {
+    size_t k;
+    for (k = lo; k < hi; k++) {
         const size_t i = pairs->i[k], j = pairs->j[k];
         double dx = s->x[i] - s->x[j];
         double dy = s->y[i] - s->y[j];
@@ -92,19 +100,20 @@ static inline enum sd_status pair_loop(const struct sd_state *s,
         r2 = dx * dx + dy * dy;
         if (!(r2 < d * d))
             continue;
-        if (r2 == 0.0)
-            SD_RETURN_ERROR(err, SD_ECOINCIDENT,
-                            "disks %zu and %zu coincide (r_ij = 0 at "
-                            "(%.17g, %.17g)): the force has no direction",
-                            i, j, s->x[i], s->y[i]);
+        if (r2 == 0.0) {
+            pt->coincident = 1;
+            pt->ci = i;
+            pt->cj = j;
+            return;
+        }
         r = sqrt(r2);
         inv_d = 1.0 / d;
         /* x = 1 - r/d_ij, the overlap (SPEC §2). */
         x = 1.0 - r * inv_d;
-        if (x > xmax) {
-            xmax = x;
-            xi = i;
-            xj = j;
+        if (x > pt->xmax) {
+            pt->xmax = x;
+            pt->xi = i;
+            pt->xj = j;
         }
         if (pot == SD_POTENTIAL_HARMONIC)
             fmag = sd_potential_harmonic(x, inv_d, &u);
@@ -119,68 +128,194 @@ static inline enum sd_status pair_loop(const struct sd_state *s,
         qx[j] -= (uint64_t)q1;
         qy[i] += (uint64_t)q2;
         qy[j] -= (uint64_t)q2;
-        f->nc[i]++;
-        f->nc[j]++;
-        contacts++;
+        nc[i]++;
+        nc[j]++;
+        pt->contacts++;
         if (want_e)
-            sd_accum_wide_add(&eu, sd_accum_round(u, gscale));
+            sd_accum_wide_add(&pt->eu, sd_accum_round(u, gscale));
         if (want_v) {
             /* Virial terms r_ij,a f_ij,b, each below 1 in magnitude. */
-            sd_accum_wide_add(&vxx, sd_accum_round(dx * fxp, gscale));
-            sd_accum_wide_add(&vyy, sd_accum_round(dy * fyp, gscale));
-            sd_accum_wide_add(&vxy, sd_accum_round(dx * fyp, gscale));
-            sd_accum_wide_add(&vyx, sd_accum_round(dy * fxp, gscale));
+            sd_accum_wide_add(&pt->vxx, sd_accum_round(dx * fxp, gscale));
+            sd_accum_wide_add(&pt->vyy, sd_accum_round(dy * fyp, gscale));
+            sd_accum_wide_add(&pt->vxy, sd_accum_round(dx * fyp, gscale));
+            sd_accum_wide_add(&pt->vyx, sd_accum_round(dy * fxp, gscale));
         }
     }
-    f->contacts = contacts;
-    f->xmax = xmax;
-    f->xmax_i = xi;
-    f->xmax_j = xj;
-    if (want_e)
-        f->energy = sd_accum_wide_value(&eu, SD_ACCUM_GLOBAL_SHIFT);
-    if (want_v) {
-        const double inv_area = 1.0 / (s->box.L * s->box.L);
-        f->pxx = sd_accum_wide_value(&vxx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
-        f->pyy = sd_accum_wide_value(&vyy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
-        f->pxy = sd_accum_wide_value(&vxy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
-        f->pyx = sd_accum_wide_value(&vyx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
-    }
+}
+
+/* Room for the per-thread sums of threads 1..T-1 (thread 0 uses qx, qy,
+ * nc themselves). */
+static enum sd_status scratch(struct sd_forces *f, int T,
+                              struct sd_error *err)
+{
+    size_t n = (size_t)(T - 1) * (f->N ? f->N : 1);
+    int64_t *a, *b;
+    uint32_t *c;
+    if (T <= f->threads)
+        return SD_OK;
+    a = realloc(f->tqx, n * sizeof *a);
+    if (a != NULL)
+        f->tqx = a;
+    b = realloc(f->tqy, n * sizeof *b);
+    if (b != NULL)
+        f->tqy = b;
+    c = realloc(f->tnc, n * sizeof *c);
+    if (c != NULL)
+        f->tnc = c;
+    if (a == NULL || b == NULL || c == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for the force sums of %d "
+                        "threads", T);
+    f->threads = T;
     return SD_OK;
+}
+
+/* Whether pair (i, j) sorts before (k, l) by labels, so the reported pair
+ * does not depend on the memory order or the split into threads. */
+static int labels_before(const struct sd_state *s, size_t i, size_t j,
+                         size_t k, size_t l)
+{
+    size_t a = sd_state_label(s, i), b = sd_state_label(s, j);
+    size_t c = sd_state_label(s, k), d = sd_state_label(s, l);
+    size_t ab0 = a < b ? a : b, ab1 = a < b ? b : a;
+    size_t cd0 = c < d ? c : d, cd1 = c < d ? d : c;
+    return ab0 < cd0 || (ab0 == cd0 && ab1 < cd1);
 }
 
 enum sd_status sd_force_compute(const struct sd_state *s,
                                 const struct sd_pairs *pairs, unsigned flags,
                                 struct sd_forces *f, struct sd_error *err)
 {
+    struct part parts[SD_PAR_MAX_THREADS];
+    struct part *all;
+    const size_t N = s->N;
+    int T = sd_par_threads_for(pairs->n), used = 1, t;
     enum sd_status st;
-    size_t i;
-    uint64_t sx = 0, sy = 0;
     SD_ASSERT(f->N == s->N);
-    memset(f->qx, 0, s->N * sizeof *f->qx);
-    memset(f->qy, 0, s->N * sizeof *f->qy);
-    memset(f->nc, 0, s->N * sizeof *f->nc);
-    if (s->potential == SD_POTENTIAL_HARMONIC)
-        st = pair_loop(s, pairs, flags, SD_POTENTIAL_HARMONIC, f, err);
-    else
-        st = pair_loop(s, pairs, flags, SD_POTENTIAL_HERTZIAN, f, err);
+    st = scratch(f, T, err);
     if (st != SD_OK)
         return st;
-    for (i = 0; i < s->N; i++) {
-        /* Each pair term is at most 2^52 in magnitude, so with at most
-         * 2^10 contacts the true int64 sum cannot have overflowed. */
-        if (f->nc[i] > SD_ACCUM_MAX_CONTACTS)
-            SD_RETURN_ERROR(err, SD_EBOUND,
-                            "disk %zu has %u contacts, more than the %u that "
-                            "keep its fixed-point force sum exact",
-                            i, (unsigned)f->nc[i], SD_ACCUM_MAX_CONTACTS);
-        sx += (uint64_t)f->qx[i];
-        sy += (uint64_t)f->qy[i];
-        /* Scaling by a power of two is exact (no subnormals here). */
-        f->fx[i] = (double)f->qx[i] * f->inv_scale;
-        f->fy[i] = (double)f->qy[i] * f->inv_scale;
+    memset(parts, 0, sizeof parts);
+    for (t = 0; t < T; t++)
+        parts[t].crowded = N;
+#pragma omp parallel num_threads(T)
+    {
+        const int me = sd_par_thread(), team = sd_par_team();
+        uint64_t *qx = me == 0 ? (uint64_t *)f->qx
+                               : (uint64_t *)f->tqx + (size_t)(me - 1) * N;
+        uint64_t *qy = me == 0 ? (uint64_t *)f->qy
+                               : (uint64_t *)f->tqy + (size_t)(me - 1) * N;
+        uint32_t *nc = me == 0 ? f->nc : f->tnc + (size_t)(me - 1) * N;
+        struct part *pt = &parts[me];
+        size_t lo, hi, i;
+        int u;
+        if (me == 0)
+            used = team;
+        memset(qx, 0, N * sizeof *qx);
+        memset(qy, 0, N * sizeof *qy);
+        memset(nc, 0, N * sizeof *nc);
+        sd_par_chunk(pairs->n, me, team, &lo, &hi);
+        if (s->potential == SD_POTENTIAL_HARMONIC)
+            pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HARMONIC,
+                      f->scale, qx, qy, nc, pt);
+        else
+            pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HERTZIAN,
+                      f->scale, qx, qy, nc, pt);
+#pragma omp barrier
+        /* Per disk: the threads' integer sums (in any order: integers),
+         * the contact bound, and the exact conversion. */
+        sd_par_chunk(N, me, team, &lo, &hi);
+        for (i = lo; i < hi; i++) {
+            uint64_t sx = (uint64_t)f->qx[i], sy = (uint64_t)f->qy[i];
+            uint32_t c = f->nc[i];
+            for (u = 1; u < team; u++) {
+                sx += (uint64_t)f->tqx[(size_t)(u - 1) * N + i];
+                sy += (uint64_t)f->tqy[(size_t)(u - 1) * N + i];
+                c += f->tnc[(size_t)(u - 1) * N + i];
+            }
+            /* Each pair term is at most 2^52 in magnitude, so with at most
+             * 2^10 contacts the true int64 sum cannot have overflowed. */
+            if (c > SD_ACCUM_MAX_CONTACTS && pt->crowded == N)
+                pt->crowded = i;
+            f->qx[i] = (int64_t)sx;
+            f->qy[i] = (int64_t)sy;
+            f->nc[i] = c;
+            pt->sx += sx;
+            pt->sy += sy;
+            {
+                const int64_t ax = (int64_t)sx, ay = (int64_t)sy;
+                const uint64_t m = (uint64_t)(ax < 0 ? -ax : ax) +
+                                   (uint64_t)(ay < 0 ? -ay : ay);
+                if (m > pt->qmax)
+                    pt->qmax = m;
+            }
+            /* Scaling by a power of two is exact (no subnormals here). */
+            f->fx[i] = (double)(int64_t)sx * f->inv_scale;
+            f->fy[i] = (double)(int64_t)sy * f->inv_scale;
+        }
     }
+    /* Combine the chunks: integer sums and a maximum, in thread order. */
+    all = &parts[0];
+    for (t = 1; t < used; t++) {
+        struct part *pt = &parts[t];
+        sd_accum_wide_merge(&all->eu, &pt->eu);
+        sd_accum_wide_merge(&all->vxx, &pt->vxx);
+        sd_accum_wide_merge(&all->vyy, &pt->vyy);
+        sd_accum_wide_merge(&all->vxy, &pt->vxy);
+        sd_accum_wide_merge(&all->vyx, &pt->vyx);
+        all->contacts += pt->contacts;
+        if (pt->xmax > all->xmax ||
+            (pt->xmax == all->xmax && pt->xmax > 0.0 &&
+             labels_before(s, pt->xi, pt->xj, all->xi, all->xj))) {
+            all->xmax = pt->xmax;
+            all->xi = pt->xi;
+            all->xj = pt->xj;
+        }
+        if (pt->coincident &&
+            (!all->coincident ||
+             labels_before(s, pt->ci, pt->cj, all->ci, all->cj))) {
+            all->coincident = 1;
+            all->ci = pt->ci;
+            all->cj = pt->cj;
+        }
+        if (pt->crowded < all->crowded)
+            all->crowded = pt->crowded;
+        all->sx += pt->sx;
+        all->sy += pt->sy;
+        if (pt->qmax > all->qmax)
+            all->qmax = pt->qmax;
+    }
+    if (all->coincident)
+        SD_RETURN_ERROR(err, SD_ECOINCIDENT,
+                        "disks %zu and %zu coincide (r_ij = 0 at "
+                        "(%.17g, %.17g)): the force has no direction",
+                        sd_state_label(s, all->ci), sd_state_label(s, all->cj),
+                        s->x[all->ci], s->y[all->ci]);
+    if (all->crowded < N)
+        SD_RETURN_ERROR(err, SD_EBOUND,
+                        "disk %zu has %u contacts, more than the %u that "
+                        "keep its fixed-point force sum exact",
+                        sd_state_label(s, all->crowded),
+                        (unsigned)f->nc[all->crowded], SD_ACCUM_MAX_CONTACTS);
     /* Newton's third law, exactly, in the accumulator (an invariant). */
-    SD_ASSERT(sx == 0 && sy == 0);
+    SD_ASSERT(all->sx == 0 && all->sy == 0);
+    f->contacts = all->contacts;
+    f->qmax = all->qmax;
+    f->xmax = all->xmax;
+    f->xmax_i = sd_state_label(s, all->xi);
+    f->xmax_j = sd_state_label(s, all->xj);
+    if (flags & SD_FORCE_ENERGY)
+        f->energy = sd_accum_wide_value(&all->eu, SD_ACCUM_GLOBAL_SHIFT);
+    if (flags & SD_FORCE_VIRIAL) {
+        const double inv_area = 1.0 / (s->box.L * s->box.L);
+        f->pxx = sd_accum_wide_value(&all->vxx, SD_ACCUM_GLOBAL_SHIFT) *
+                 inv_area;
+        f->pyy = sd_accum_wide_value(&all->vyy, SD_ACCUM_GLOBAL_SHIFT) *
+                 inv_area;
+        f->pxy = sd_accum_wide_value(&all->vxy, SD_ACCUM_GLOBAL_SHIFT) *
+                 inv_area;
+        f->pyx = sd_accum_wide_value(&all->vyx, SD_ACCUM_GLOBAL_SHIFT) *
+                 inv_area;
+    }
     return SD_OK;
 }
 

@@ -1,6 +1,8 @@
 /* Euler and Heun steps (SPEC §3). */
 #include "softdisk/integrate.h"
 
+#include "softdisk/par.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,17 +42,74 @@ enum sd_status sd_integrate_scene_parse(const char *s, enum sd_scene *scene,
     return SD_OK;
 }
 
+/* (1/N) sum F_i.n_i and (1/N) sum |n_i|^2 in fixed point, so CPV's f is
+ * the same bits for any memory order and number of threads. F_i = Q_i 2^-k
+ * and |F_i.n_i| <= (|Q_x| + |Q_y|) 2^-k (1 + eps) with |n_i| = 1 to
+ * rounding; with 2^e > qmax = max (|Q_x| + |Q_y|) each term is below 2^61
+ * after scaling by 2^(k + 61 - e): a resolution of 2^-61 of the largest
+ * force, whatever its size. |n|^2 is scaled by 2^61. */
+/* Number of bits of q: the e with 2^(e-1) <= q < 2^e, 0 for q = 0. */
+static int bit_length(uint64_t q)
+{
+    int e = 0;
+    for (; q != 0; q >>= 1)
+        e++;
+    return e;
+}
+
+static void cpv_means(const struct sd_drive *drive, const struct sd_state *s,
+                      const struct sd_forces *f, double *fn, double *nn)
+{
+    const size_t N = s->N;
+    const int tshift = f->shift + 61 - bit_length(f->qmax);
+    const double tscale = ldexp(1.0, tshift);
+    const double nscale = ldexp(1.0, 61);
+    struct sd_accum_wide afn[SD_PAR_MAX_THREADS], ann[SD_PAR_MAX_THREADS];
+    int T = sd_par_threads_for(N), used = 1, t;
+    (void)T;
+#pragma omp parallel num_threads(T)
+    {
+        const int me = sd_par_thread(), team = sd_par_team();
+        struct sd_accum_wide a, b;
+        size_t lo, hi, i;
+        if (me == 0)
+            used = team;
+        sd_accum_wide_zero(&a);
+        sd_accum_wide_zero(&b);
+        sd_par_chunk(N, me, team, &lo, &hi);
+        for (i = lo; i < hi; i++) {
+            const double nx = drive->nx[i], ny = drive->ny[i];
+            sd_accum_wide_add(&a, sd_accum_round(f->fx[i] * nx +
+                                                     f->fy[i] * ny,
+                                                 tscale));
+            sd_accum_wide_add(&b, sd_accum_round(nx * nx + ny * ny, nscale));
+        }
+        afn[me] = a;
+        ann[me] = b;
+    }
+    for (t = 1; t < used; t++) {
+        sd_accum_wide_merge(&afn[0], &afn[t]);
+        sd_accum_wide_merge(&ann[0], &ann[t]);
+    }
+    *fn = sd_accum_wide_value(&afn[0], tshift) / (double)N;
+    *nn = sd_accum_wide_value(&ann[0], 61) / (double)N;
+}
+
 void sd_integrate_velocities(const struct sd_drive *drive,
                              const struct sd_state *s,
                              const struct sd_forces *f, double *kx,
                              double *ky, double *f_used)
 {
-    const size_t N = s->N;
-    size_t i;
+    const long N = (long)s->N;
+    const int T = sd_par_threads_for(s->N);
+    long i;
     double fs = 0.0;
+    (void)T;
     if (drive->scene == SD_SCENE_SS) {
+        const double gdot = drive->gdot;
+#pragma omp parallel for schedule(static) num_threads(T)
         for (i = 0; i < N; i++) {
-            kx[i] = f->fx[i] + drive->gdot * s->y[i];
+            kx[i] = f->fx[i] + gdot * s->y[i];
             ky[i] = f->fy[i];
         }
         *f_used = 0.0;
@@ -63,13 +122,11 @@ void sd_integrate_velocities(const struct sd_drive *drive,
         /* f = (vpar - (D/N) sum F.n) / (D (1/N) sum |n|^2), D = 1. The
          * denominator is 1 to rounding; keeping it makes the identity
          * v_par = vpar hold to the rounding of these sums. */
-        double fn = 0.0, nn = 0.0;
-        for (i = 0; i < N; i++) {
-            fn += f->fx[i] * drive->nx[i] + f->fy[i] * drive->ny[i];
-            nn += drive->nx[i] * drive->nx[i] + drive->ny[i] * drive->ny[i];
-        }
-        fs = (drive->vpar - fn / (double)N) / (nn / (double)N);
+        double fn, nn;
+        cpv_means(drive, s, f, &fn, &nn);
+        fs = (drive->vpar - fn) / nn;
     }
+#pragma omp parallel for schedule(static) num_threads(T)
     for (i = 0; i < N; i++) {
         kx[i] = f->fx[i] + fs * drive->nx[i];
         ky[i] = f->fy[i] + fs * drive->ny[i];
@@ -138,24 +195,72 @@ void sd_integrate_free(struct sd_integrate *in)
     free(in);
 }
 
-/* Forces at the positions in s, with the blow-up checks. */
-static enum sd_status eval(struct sd_integrate *in, const struct sd_state *s,
+/* Sort the disks in memory along the cell order (locality of the pair
+ * loop), then rebuild for the new slots. Nothing computed changes: the
+ * forces are integer sums and every other sum is in fixed point. The
+ * directions move with the disks, so the drive must use the state's. */
+static enum sd_status reorder(struct sd_integrate *in, struct sd_state *s,
+                              const struct sd_drive *drive,
+                              struct sd_error *err)
+{
+    enum sd_status st;
+    if (drive->scene != SD_SCENE_SS &&
+        (drive->nx != s->nx || drive->ny != s->ny))
+        return SD_OK;
+    st = sd_state_permute(s, in->cells->order, err);
+    if (st != SD_OK)
+        return st;
+    in->reorders++;
+    return sd_cells_rebuild(in->cells, s, err);
+}
+
+/* Forces at the positions in s, with the blow-up checks. Only stage 1
+ * (may_reorder) may reorder: stage 2 holds r^n and k1 by slot. */
+static enum sd_status eval(struct sd_integrate *in, struct sd_state *s,
+                           const struct sd_drive *drive, int may_reorder,
                            unsigned flags, struct sd_forces *f,
                            struct sd_error *err)
 {
     enum sd_status st;
-    size_t i;
-    for (i = 0; i < s->N; i++)
-        if (!(isfinite(s->x[i]) && isfinite(s->y[i])))
-            SD_RETURN_ERROR(err, SD_ENONFINITE,
-                            "step %llu: disk %zu has a non-finite position: "
-                            "the integration blew up; use a smaller dt "
-                            "(now %.3g)",
-                            (unsigned long long)s->step, i, in->dt);
+    const size_t N = s->N;
+    size_t firstbad[SD_PAR_MAX_THREADS], bad = N;
+    int T = sd_par_threads_for(N), used = 1, t;
+    (void)T;
+    /* The first non-finite slot of each chunk, then the first of all. */
+#pragma omp parallel num_threads(T)
+    {
+        const int me = sd_par_thread();
+        size_t lo, hi, i;
+        if (me == 0)
+            used = sd_par_team();
+        sd_par_chunk(N, me, sd_par_team(), &lo, &hi);
+        for (i = lo; i < hi; i++)
+            if (!(isfinite(s->x[i]) && isfinite(s->y[i])))
+                break;
+        firstbad[me] = i < hi ? i : N;
+    }
+    for (t = 0; t < used; t++)
+        if (firstbad[t] < bad)
+            bad = firstbad[t];
+    if (bad < N)
+        SD_RETURN_ERROR(err, SD_ENONFINITE,
+                        "step %llu: disk %zu has a non-finite position: "
+                        "the integration blew up; use a smaller dt "
+                        "(now %.3g)",
+                        (unsigned long long)s->step,
+                        sd_state_label(s, bad), in->dt);
     if (sd_cells_stale(in->cells, s)) {
         st = sd_cells_rebuild(in->cells, s, err);
         if (st != SD_OK)
             return st;
+    }
+    /* Heun's rebuilds mostly fall in stage 2, so count them here. */
+    if (may_reorder && in->reorder_every > 0 &&
+        in->cells->rebuilds - in->rebuilds_sorted >= in->reorder_every) {
+        st = reorder(in, s, drive, err);
+        if (st != SD_OK)
+            return st;
+        in->rebuilds_sorted = in->cells->rebuilds;
     }
     st = sd_force_compute(s, &in->cells->pairs, flags, f, err);
     if (st != SD_OK) {
@@ -176,13 +281,13 @@ static enum sd_status eval(struct sd_integrate *in, const struct sd_state *s,
 }
 
 enum sd_status sd_integrate_forces(struct sd_integrate *in,
-                                   const struct sd_state *s,
+                                   struct sd_state *s,
                                    const struct sd_drive *drive,
                                    unsigned flags, struct sd_error *err)
 {
     enum sd_status st;
     SD_ASSERT(in->N == s->N);
-    st = eval(in, s, flags, in->f1, err);
+    st = eval(in, s, drive, 1, flags, in->f1, err);
     if (st != SD_OK)
         return st;
     /* k1 = v(r^n, t^n) = D F_i + c_i with D = 1 (SPEC §3). */
@@ -197,48 +302,61 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
                                     struct sd_error *err)
 {
     const double dt = in->dt;
-    const size_t N = s->N;
-    size_t i;
+    const long N = (long)s->N;
+    const int T = sd_par_threads_for(s->N);
+    long i;
     const struct sd_box box_n = s->box;
+    double *x = s->x, *y = s->y;
+    const double *k1x = in->k1x, *k1y = in->k1y;
+    (void)T;
     SD_ASSERT(in->have_k1);
     in->have_k1 = 0;
     /* The offset at t^{n+1}, used by stage 2 and by the final wrap. */
     if (drive->scene == SD_SCENE_SS && s->box.lees_edwards)
         sd_box_shear(&s->box, drive->gdot * dt);
     if (in->method == SD_INTEGRATOR_EULER) {
+#pragma omp parallel for schedule(static) num_threads(T)
         for (i = 0; i < N; i++) {
-            s->x[i] += dt * in->k1x[i];
-            s->y[i] += dt * in->k1y[i];
+            x[i] += dt * k1x[i];
+            y[i] += dt * k1y[i];
         }
     } else {
         enum sd_status st;
-        memcpy(in->x0, s->x, N * sizeof *s->x);
-        memcpy(in->y0, s->y, N * sizeof *s->y);
-        /* r* = r^n + dt k1, not wrapped. */
+        double *x0 = in->x0, *y0 = in->y0;
+        const double *k2x = in->k2x, *k2y = in->k2y;
+        /* r* = r^n + dt k1, not wrapped; r^n kept in x0, y0. */
+#pragma omp parallel for schedule(static) num_threads(T)
         for (i = 0; i < N; i++) {
-            s->x[i] = in->x0[i] + dt * in->k1x[i];
-            s->y[i] = in->y0[i] + dt * in->k1y[i];
+            x0[i] = x[i];
+            y0[i] = y[i];
+            x[i] = x0[i] + dt * k1x[i];
+            y[i] = y0[i] + dt * k1y[i];
         }
-        st = eval(in, s, 0u, in->f2, err);
+        st = eval(in, s, drive, 0, 0u, in->f2, err);
         if (st != SD_OK) {
             /* The run stops here; the state goes back to step n exactly
              * (positions and box), so nothing of the failed stage is ever
              * written. */
-            memcpy(s->x, in->x0, N * sizeof *s->x);
-            memcpy(s->y, in->y0, N * sizeof *s->y);
+            memcpy(s->x, in->x0, (size_t)N * sizeof *s->x);
+            memcpy(s->y, in->y0, (size_t)N * sizeof *s->y);
             s->box = box_n;
             return st;
         }
         /* r^{n+1} = r^n + dt (k1 + k2)/2, k2 = v(r*, t^{n+1}). */
         sd_integrate_velocities(drive, s, in->f2, in->k2x, in->k2y,
                                 &in->fself2);
+#pragma omp parallel for schedule(static) num_threads(T)
         for (i = 0; i < N; i++) {
-            s->x[i] = in->x0[i] + 0.5 * dt * (in->k1x[i] + in->k2x[i]);
-            s->y[i] = in->y0[i] + 0.5 * dt * (in->k1y[i] + in->k2y[i]);
+            x[i] = x0[i] + 0.5 * dt * (k1x[i] + k2x[i]);
+            y[i] = y0[i] + 0.5 * dt * (k1y[i] + k2y[i]);
         }
     }
-    for (i = 0; i < N; i++)
-        sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+    {
+        const struct sd_box *box = &s->box;
+#pragma omp parallel for schedule(static) num_threads(T)
+        for (i = 0; i < N; i++)
+            sd_box_wrap(box, &x[i], &y[i]);
+    }
     s->step++;
     return SD_OK;
 }

@@ -99,8 +99,9 @@ static const char *species_of(double a)
     return "X";
 }
 
-enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
-                               struct sd_error *err)
+/* The writer proper; s is in label order. */
+static enum sd_status write_xyz(const char *path, const struct sd_state *s,
+                                struct sd_error *err)
 {
     struct sd_io_atomic a;
     const double L = s->box.L, D = s->box.offset;
@@ -153,6 +154,19 @@ enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
         SD_RETURN_ERROR(err, SD_EIO, "cannot write %s", path);
     }
     return sd_io_atomic_commit(&a, err);
+}
+
+enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
+                               struct sd_error *err)
+{
+    struct sd_state *copy;
+    const struct sd_state *w = sd_state_in_label_order(s, &copy, err);
+    enum sd_status st;
+    if (w == NULL)
+        return SD_ENOMEM;
+    st = write_xyz(path, w, err);
+    sd_state_free(copy);
+    return st;
 }
 
 /* ---- reading ---------------------------------------------------------- */

@@ -376,7 +376,9 @@ uint64_t sd_params_hash(const struct sd_params *p)
     for (k = 0; k < SD_PARAM_COUNT; k++) {
         const char *slot = (const char *)p + table[k].offset;
         const char *s = buf;
-        if (k == SD_PARAM_out)
+        /* Where the output goes, and how the disks sit in memory, change
+         * no result: a run may resume with other values. */
+        if (k == SD_PARAM_out || k == SD_PARAM_reorder_every)
             continue;
         if (table[k].kind == KIND_INT)
             snprintf(buf, sizeof buf, "%llu",

@@ -110,7 +110,8 @@ static void col(struct row *r, const char *name, double v)
 /* Row of step n from its forces and k1: in SS delta v_i = v_i - gdot y_i x
  * = D F_i exactly; in SRF delta v_i = v_i - v_par n_i. */
 static void measure(const struct sd_state *s, const struct sd_integrate *in,
-                    const struct sd_drive *d, struct row *r)
+                    const struct sd_drive *d, const uint32_t *slot,
+                    struct row *r)
 {
     const struct sd_forces *f = in->f1;
     const size_t N = s->N;
@@ -118,14 +119,18 @@ static void measure(const struct sd_state *s, const struct sd_integrate *in,
     const int srf = d->scene != SD_SCENE_SS;
     double vxx = 0.0, vyy = 0.0, vxy = 0.0, speed = 0.0, dv2 = 0.0;
     double mvx = 0.0, my = 0.0, vpar = 0.0, fn = 0.0, pxxv, pyyv, pxyv;
-    size_t i;
+    size_t k;
+    /* Sums in label order (slot[k] holds disk k), so the row does not
+     * depend on how the disks sit in memory. */
     if (srf)
-        for (i = 0; i < N; i++) {
+        for (k = 0; k < N; k++) {
+            const size_t i = slot != NULL ? slot[k] : k;
             vpar += in->k1x[i] * d->nx[i] + in->k1y[i] * d->ny[i];
             fn += f->fx[i] * d->nx[i] + f->fy[i] * d->ny[i];
         }
     vpar /= dN;
-    for (i = 0; i < N; i++) {
+    for (k = 0; k < N; k++) {
+        const size_t i = slot != NULL ? slot[k] : k;
         const double vx = in->k1x[i], vy = in->k1y[i];
         const double dvx = srf ? vx - vpar * d->nx[i] : f->fx[i];
         const double dvy = srf ? vy - vpar * d->ny[i] : f->fy[i];
@@ -362,12 +367,18 @@ static enum sd_status stability_now(const struct sd_state *s, double dt,
                                     struct sd_error *err)
 {
     struct sd_pairs pairs;
+    struct sd_state *copy;
+    /* In label order: the power iteration's sums are plain doubles. */
+    const struct sd_state *ls = sd_state_in_label_order(s, &copy, err);
     enum sd_status st;
+    if (ls == NULL)
+        return SD_ENOMEM;
     sd_cells_pairs_init(&pairs);
-    st = sd_cells_pairs_cell(s, 0.0, &pairs, err);
+    st = sd_cells_pairs_cell(ls, 0.0, &pairs, err);
     if (st == SD_OK)
-        st = sd_stability_estimate(s, &pairs, dt, iters, out, err);
+        st = sd_stability_estimate(ls, &pairs, dt, iters, out, err);
     sd_cells_pairs_free(&pairs);
+    sd_state_free(copy);
     return st;
 }
 
@@ -401,6 +412,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     char ckpt[4200], final[4200];
     double t0 = now_seconds(), last = t0;
     long stagnation_row = 0;
+    uint32_t *slot = NULL;
     enum sd_status st;
     uint64_t n;
     path_in(ckpt, sizeof ckpt, dir, "checkpoint.bin");
@@ -426,6 +438,13 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     if (in == NULL)
         return err ? err->code : SD_ENOMEM;
     in->max_overlap = p->max_overlap;
+    in->reorder_every = (unsigned)p->reorder_every;
+    slot = malloc((s->N ? s->N : 1) * sizeof *slot);
+    if (slot == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for the labels of %zu disks", s->N);
+        goto out;
+    }
     /* The estimate belongs to the run's starting state: a resumed run
      * carries it in the checkpoint and reports the same numbers. */
     if (isnan(lambda0)) {
@@ -511,7 +530,12 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         if (sample) {
             struct row r;
             long row_start = ftell(series);
-            measure(s, in, &drive, &r);
+            if (s->id != NULL) {
+                size_t q;
+                for (q = 0; q < s->N; q++)
+                    slot[s->id[q]] = (uint32_t)q;
+            }
+            measure(s, in, &drive, s->id != NULL ? slot : NULL, &r);
             if (n == start && ftell(series) == 0)
                 write_header(series, &r), row_start = ftell(series);
             if (!write_row(series, &r)) {
@@ -568,6 +592,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         st = write_checkpoint(dir, ckpt, s, &meta, err);
     res->step = s->step;
 out:
+    free(slot);
     sd_integrate_free(in);
     return st;
 }

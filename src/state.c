@@ -32,7 +32,80 @@ void sd_state_free(struct sd_state *s)
     free(s->y);
     free(s->nx);
     free(s->ny);
+    free(s->id);
     free(s);
+}
+
+/* v[q] = v_old[order[q]] through the scratch buffer t. */
+static void permute_doubles(double *v, const uint32_t *order, double *t,
+                            size_t N)
+{
+    size_t q;
+    for (q = 0; q < N; q++)
+        t[q] = v[order[q]];
+    memcpy(v, t, N * sizeof *v);
+}
+
+enum sd_status sd_state_permute(struct sd_state *s, const uint32_t *order,
+                                struct sd_error *err)
+{
+    const size_t N = s->N;
+    double *t = malloc((N ? N : 1) * sizeof *t);
+    uint32_t *id = malloc((N ? N : 1) * sizeof *id);
+    size_t q;
+    if (t == NULL || id == NULL) {
+        free(t);
+        free(id);
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory to reorder %zu disks", N);
+    }
+    for (q = 0; q < N; q++) {
+        SD_ASSERT(order[q] < N);
+        id[q] = (uint32_t)sd_state_label(s, order[q]);
+    }
+    permute_doubles(s->a, order, t, N);
+    permute_doubles(s->x, order, t, N);
+    permute_doubles(s->y, order, t, N);
+    if (s->nx != NULL) {
+        permute_doubles(s->nx, order, t, N);
+        permute_doubles(s->ny, order, t, N);
+    }
+    free(t);
+    free(s->id);
+    s->id = id;
+    return SD_OK;
+}
+
+const struct sd_state *sd_state_in_label_order(const struct sd_state *s,
+                                               struct sd_state **copy,
+                                               struct sd_error *err)
+{
+    struct sd_state *c;
+    size_t p;
+    *copy = NULL;
+    if (s->id == NULL)
+        return s;
+    c = sd_state_alloc(s->N);
+    if (c == NULL || sd_state_copy(c, s, err) != SD_OK) {
+        sd_state_free(c);
+        sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                     "no memory for a copy of %zu disks", s->N);
+        return NULL;
+    }
+    free(c->id);
+    c->id = NULL;
+    for (p = 0; p < s->N; p++) {
+        const size_t k = s->id[p];
+        SD_ASSERT(k < s->N);
+        c->a[k] = s->a[p];
+        c->x[k] = s->x[p];
+        c->y[k] = s->y[p];
+        if (s->nx != NULL) {
+            c->nx[k] = s->nx[p];
+            c->ny[k] = s->ny[p];
+        }
+    }
+    *copy = c;
+    return c;
 }
 
 enum sd_status sd_state_init_mixture(struct sd_state *s, double phi,
@@ -100,17 +173,17 @@ enum sd_status sd_state_validate(const struct sd_state *s,
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "disk %zu: radius %.17g must be finite and "
                             "positive",
-                            i, s->a[i]);
+                            sd_state_label(s, i), s->a[i]);
         if (!(isfinite(s->x[i]) && isfinite(s->y[i])))
             SD_RETURN_ERROR(err, SD_ENONFINITE,
                             "disk %zu: position (%.17g, %.17g) is not finite",
-                            i, s->x[i], s->y[i]);
+                            sd_state_label(s, i), s->x[i], s->y[i]);
         if (!(s->x[i] >= 0.0 && s->x[i] < L && s->y[i] >= 0.0 &&
               s->y[i] < L))
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "disk %zu: position (%.17g, %.17g) outside the "
                             "box [0, %.17g)",
-                            i, s->x[i], s->y[i], L);
+                            sd_state_label(s, i), s->x[i], s->y[i], L);
     }
     return SD_OK;
 }
@@ -136,6 +209,15 @@ enum sd_status sd_state_copy(struct sd_state *dst, const struct sd_state *src,
                             src->N);
         memcpy(dst->nx, src->nx, src->N * sizeof *src->nx);
         memcpy(dst->ny, src->ny, src->N * sizeof *src->ny);
+    }
+    free(dst->id);
+    dst->id = NULL;
+    if (src->id != NULL) {
+        dst->id = malloc(src->N * sizeof *dst->id);
+        if (dst->id == NULL)
+            SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu labels",
+                            src->N);
+        memcpy(dst->id, src->id, src->N * sizeof *src->id);
     }
     dst->box = src->box;
     dst->potential = src->potential;

@@ -2,6 +2,7 @@
 #include "testlib.h"
 
 #include "softdisk/packing.h"
+#include "softdisk/params.h"
 #include "softdisk/rng.h"
 
 #include <dirent.h>
@@ -238,4 +239,29 @@ char *sd_test_slurp(const char *path, size_t *len)
     if (len)
         *len = (size_t)n;
     return buf;
+}
+
+enum sd_status sd_test_run_words(const char *const *words, size_t n,
+                                const char *out, uint64_t stop_at,
+                                struct sd_run_result *res)
+{
+    struct sd_params p;
+    struct sd_run_control ctl;
+    struct sd_error err;
+    enum sd_status st;
+    char arg[600];
+    size_t k;
+    memset(&ctl, 0, sizeof ctl);
+    ctl.stop_at = stop_at;
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    for (k = 0; k < n; k++)
+        assert_int_equal(sd_params_set_arg(&p, words[k], &err), SD_OK);
+    snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
+    assert_int_equal(sd_params_set_arg(&p, arg, &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, "test", &err), SD_OK);
+    st = sd_run_start(&p, &ctl, res, &err);
+    if (st != SD_OK && st != SD_CONTINUE)
+        fail_msg("run %s: %s", out, err.msg);
+    sd_params_free(&p);
+    return st;
 }

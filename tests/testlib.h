@@ -5,6 +5,7 @@
 
 #include "softdisk/cells.h"
 #include "softdisk/force.h"
+#include "softdisk/run.h"
 #include "softdisk/state.h"
 
 #include <gsl/gsl_rng.h>
@@ -71,6 +72,13 @@ struct sd_state *sd_test_random_state(size_t N, double phi,
  * @p directions, SRF directions from the same seed as well. */
 struct sd_state *sd_test_packing(size_t N, double phi, enum sd_potential pot,
                                  uint64_t seed, int directions);
+
+/** Start a run from parameter words ("key=value") into sd_test_base/out,
+ * stopping at step @p stop_at if not 0; fails the test on an error other
+ * than SD_CONTINUE. */
+enum sd_status sd_test_run_words(const char *const *words, size_t n,
+                                 const char *out, uint64_t stop_at,
+                                 struct sd_run_result *res);
 
 /** Forces from a brute-force pair list with skin 0. */
 struct sd_forces *sd_test_forces_brute(const struct sd_state *s,

@@ -63,6 +63,15 @@ static inline void sd_accum_wide_add(struct sd_accum_wide *a, int64_t q)
     a->lo = lo;
 }
 
+/** Add the 128-bit accumulator @p b to @p a, exactly (partial sums). */
+static inline void sd_accum_wide_merge(struct sd_accum_wide *a,
+                                       const struct sd_accum_wide *b)
+{
+    uint64_t lo = a->lo + b->lo;
+    a->hi += b->hi + ((lo < a->lo) ? 1 : 0);
+    a->lo = lo;
+}
+
 /**
  * The value hi * 2^64 + lo times 2^-shift, as a double. Deterministic: the
  * same accumulator always gives the same double.

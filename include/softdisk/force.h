@@ -10,6 +10,12 @@
  * int64; so sum_i F_i = 0 exactly in the accumulator, and f_ij = -f_ji bit
  * for bit. The energy and the virial sum_{i<j} r_ij,a f_ij,b are rounded per
  * pair to 2^-62 and added in 128-bit integers.
+ *
+ * With OpenMP the pair list is split into one chunk per thread, each with
+ * its own integer sums, added afterwards: integer addition does not care
+ * about order, so the result is the same bits for any number of threads and
+ * any memory order of the disks (xmax_i, xmax_j name labels, ties broken by
+ * label).
  */
 #ifndef SOFTDISK_FORCE_H
 #define SOFTDISK_FORCE_H
@@ -48,8 +54,13 @@ struct sd_forces {
     double pyx;          /**< contact P_yx (equals pxy for central forces) */
     size_t contacts;     /**< number of pairs with x > 0 */
     double xmax;         /**< largest overlap x = 1 - r/d_ij (0 if none) */
-    size_t xmax_i;       /**< first disk of that pair */
+    size_t xmax_i;       /**< first disk of that pair (its label) */
     size_t xmax_j;       /**< second disk of that pair */
+    uint64_t qmax;       /**< largest |Q_x| + |Q_y| over the disks */
+    int threads;         /**< threads the scratch sums below have room for */
+    int64_t *tqx;        /**< per-thread sums of threads 1.., (threads-1) N */
+    int64_t *tqy;
+    uint32_t *tnc;
 };
 
 /**

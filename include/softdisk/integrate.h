@@ -64,6 +64,12 @@ struct sd_integrate {
     double *k2x, *k2y;         /**< v(r*, t^{n+1}) (Heun), r0/t0 */
     int have_k1;               /**< 1 after sd_integrate_forces */
     uint64_t evaluations;      /**< force evaluations so far */
+    unsigned reorder_every;    /**< sort the disks in memory along the cells
+                                    once this many list rebuilds happened
+                                    since the last sort (at stage 1, with
+                                    one more rebuild); 0 (default): never */
+    uint64_t reorders;         /**< reorderings so far */
+    uint64_t rebuilds_sorted;  /**< list rebuilds at the last reordering */
 };
 
 /** The name used in parameter files: "euler" or "heun". */
@@ -87,12 +93,15 @@ void sd_integrate_free(struct sd_integrate *in);
 /**
  * Stage 1 of step n: F(r^n) with the extra quantities of @p flags
  * (SD_FORCE_*), and k1 = v(r^n, t^n). Blow-up checks: every position
- * finite, no pair overlap x beyond max_overlap.
+ * finite, no pair overlap x beyond max_overlap. When the Verlet list is
+ * rebuilt and reorder_every says so, the disks of @p s are first sorted in
+ * memory along the cells (sd_state_permute; the drive's directions must
+ * then be the state's): the results are the same bits either way.
  * @return SD_ENONFINITE naming step and disk; SD_EBOUND for the overlap
  *         naming step, disks and a smaller dt; force errors
  */
 enum sd_status sd_integrate_forces(struct sd_integrate *in,
-                                   const struct sd_state *s,
+                                   struct sd_state *s,
                                    const struct sd_drive *drive,
                                    unsigned flags, struct sd_error *err);
 

@@ -37,7 +37,42 @@ struct sd_state {
     uint64_t step;             /**< step index; time = step * dt */
     double dt;                 /**< step size used for time, t0; 0 if none */
     double p0;                 /**< pressure of the jammed packing, or NaN */
+    uint32_t *id;              /**< label of the disk in each memory slot,
+                                    or NULL: slot i holds disk i */
 };
+
+/*
+ * Memory order. For locality the disks may be stored in an order other than
+ * their labels (sd_state_permute, e.g. along the cell order); every output
+ * (state files, checkpoints, messages naming a disk) uses the labels, and
+ * every computation is independent of the memory order (integer sums), so
+ * results do not change by a bit.
+ */
+
+/** The label of the disk in memory slot @p p. */
+static inline size_t sd_state_label(const struct sd_state *s, size_t p)
+{
+    return s->id != NULL ? (size_t)s->id[p] : p;
+}
+
+/**
+ * Store the disks in a new memory order: new slot q gets the disk of old
+ * slot order[q] (radius, position, direction, label). @p order must be a
+ * permutation of 0..N-1.
+ * @return SD_ENOMEM
+ */
+enum sd_status sd_state_permute(struct sd_state *s, const uint32_t *order,
+                                struct sd_error *err);
+
+/**
+ * A state in label order: @p s itself if it is stored so (then *copy is
+ * NULL), else a new copy in label order, returned in *copy for the caller
+ * to free. For writers and order-sensitive diagnostics.
+ * @return NULL with err set (SD_ENOMEM)
+ */
+const struct sd_state *sd_state_in_label_order(const struct sd_state *s,
+                                               struct sd_state **copy,
+                                               struct sd_error *err);
 
 /**
  * Allocate a state for N disks, radii, positions zero, no directions.
