@@ -43,7 +43,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: all bench check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -109,9 +109,16 @@ check-libm: $(OBJS)
 
 # The suite under AddressSanitizer and UndefinedBehaviorSanitizer.
 SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+# intercept_tls_get_addr=0: clang 14's LeakSanitizer can crash at exit
+# ("Tracer caught signal 11") while OpenMP worker threads exist, an LLVM
+# runtime bug fixed later (google/sanitizers#1267, reviews.llvm.org/D147459).
 check-asan:
-	$(MAKE) check BUILD=$(BUILD)/asan EXTRA_CFLAGS="$(EXTRA_CFLAGS) $(SAN)" \
+	ASAN_OPTIONS=intercept_tls_get_addr=0 $(MAKE) check BUILD=$(BUILD)/asan EXTRA_CFLAGS="$(EXTRA_CFLAGS) $(SAN)" \
 	    EXTRA_LDFLAGS="$(SAN)"
+
+# Threads and memory order change no byte of a run (docs/performance.md).
+check-threads: $(BIN)
+	sh tests/threads.sh $(BIN)
 
 # Crash safety in full: 20 SIGKILLs at random moments, each resumed.
 check-kill: $(BIN)
@@ -187,6 +194,7 @@ fuzz: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
 	@for t in $(FUZZ_TARGETS); do \
 	    mkdir -p $(BUILD)/fuzz/corpus-$$t && \
 	    echo "fuzz: $$t for $(FUZZ_SECONDS) s" && \
+	    ASAN_OPTIONS=intercept_tls_get_addr=0 \
 	    $(BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
 	        -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
 	        -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-$$t \
@@ -235,3 +243,11 @@ lint:
 
 clean:
 	rm -rf $(BUILD)
+
+# Throughput (docs/performance.md); never part of check.
+$(BUILD)/tools/bench: tools/bench.c $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
+
+bench: $(BUILD)/tools/bench
+	tools/bench.sh $(BUILD)/tools/bench
