@@ -43,7 +43,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all bench check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: all bench bench-callgrind bench-accuracy bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -251,3 +251,32 @@ $(BUILD)/tools/bench: tools/bench.c $(LIB)
 
 bench: $(BUILD)/tools/bench
 	tools/bench.sh $(BUILD)/tools/bench
+
+# Instructions per particle-step under callgrind for one fixed scene (SS,
+# harmonic, N = 16384, 100 steps of each integrator, one thread): a figure
+# that noise on a shared machine does not move (docs/performance.md).
+bench-callgrind: $(BUILD)/tools/bench
+	@scripts/ensure-deps.sh valgrind
+	@mkdir -p $(BUILD)/bench
+	@for m in euler heun; do \
+	    OMP_NUM_THREADS=1 valgrind --tool=callgrind --collect-atstart=no \
+	        --toggle-collect=timed_steps \
+	        --callgrind-out-file=$(BUILD)/bench/callgrind-$$m.out \
+	        $(BUILD)/tools/bench --n 16384 --scene ss --potential harmonic \
+	        --integrator $$m --steps 100 --base $(BUILD)/bench \
+	        >/dev/null 2>$(BUILD)/bench/callgrind-$$m.log || \
+	        { cat $(BUILD)/bench/callgrind-$$m.log; exit 1; }; \
+	    ir=$$(sed -n 's/^summary: //p' $(BUILD)/bench/callgrind-$$m.out); \
+	    echo "bench-callgrind: ss harmonic $$m N = 16384: $$ir instructions" \
+	        "in 100 steps = $$(awk -v i=$$ir 'BEGIN{printf "%.1f", i / (16384 * 100)}')" \
+	        "per particle-step"; \
+	done
+
+# Side by side with Debian's LAMMPS on the same SS scene (installs lammps).
+bench-lammps: $(BIN)
+	tools/bench_lammps.sh
+
+# Speed against error: Euler and Heun over dt (docs/performance.md).
+bench-accuracy: $(BIN)
+	@scripts/ensure-deps.sh gnuplot-nox
+	BIN=$(BIN) OUT=$(BUILD)/bench tools/bench_accuracy.sh

@@ -254,9 +254,11 @@ static enum sd_status eval(struct sd_integrate *in, struct sd_state *s,
         if (st != SD_OK)
             return st;
     }
-    /* Heun's rebuilds mostly fall in stage 2, so count them here. */
+    /* At the first step, then once reorder_every rebuilds have happened
+     * (Heun's mostly fall in stage 2, so they are counted here). */
     if (may_reorder && in->reorder_every > 0 &&
-        in->cells->rebuilds - in->rebuilds_sorted >= in->reorder_every) {
+        (in->reorders == 0 ||
+         in->cells->rebuilds - in->rebuilds_sorted >= in->reorder_every)) {
         st = reorder(in, s, drive, err);
         if (st != SD_OK)
             return st;
@@ -315,12 +317,16 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
     if (drive->scene == SD_SCENE_SS && s->box.lees_edwards)
         sd_box_shear(&s->box, drive->gdot * dt);
     if (in->method == SD_INTEGRATOR_EULER) {
+        const struct sd_box *box = &s->box;
+        /* r^{n+1} = r^n + dt k1, wrapped in the same pass. */
 #pragma omp parallel for schedule(static) num_threads(T)
         for (i = 0; i < N; i++) {
             x[i] += dt * k1x[i];
             y[i] += dt * k1y[i];
+            sd_box_wrap(box, &x[i], &y[i]);
         }
     } else {
+        const struct sd_box *box = &s->box;
         enum sd_status st;
         double *x0 = in->x0, *y0 = in->y0;
         const double *k2x = in->k2x, *k2y = in->k2y;
@@ -349,13 +355,8 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
         for (i = 0; i < N; i++) {
             x[i] = x0[i] + 0.5 * dt * (k1x[i] + k2x[i]);
             y[i] = y0[i] + 0.5 * dt * (k1y[i] + k2y[i]);
-        }
-    }
-    {
-        const struct sd_box *box = &s->box;
-#pragma omp parallel for schedule(static) num_threads(T)
-        for (i = 0; i < N; i++)
             sd_box_wrap(box, &x[i], &y[i]);
+        }
     }
     s->step++;
     return SD_OK;

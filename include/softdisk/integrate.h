@@ -65,9 +65,10 @@ struct sd_integrate {
     int have_k1;               /**< 1 after sd_integrate_forces */
     uint64_t evaluations;      /**< force evaluations so far */
     unsigned reorder_every;    /**< sort the disks in memory along the cells
-                                    once this many list rebuilds happened
-                                    since the last sort (at stage 1, with
-                                    one more rebuild); 0 (default): never */
+                                    at the first step and then once this
+                                    many list rebuilds happened since the
+                                    last sort (at stage 1, with one more
+                                    rebuild); 0 (default): never */
     uint64_t reorders;         /**< reorderings so far */
     uint64_t rebuilds_sorted;  /**< list rebuilds at the last reordering */
 };

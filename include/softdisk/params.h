@@ -74,8 +74,9 @@
       "fc-sweep: comma-separated sizes N (empty: n)")                        \
     X(skin, REAL, "0.4", "r0", 0, 10, 0, 0, "", 0, "Verlet-list skin")       \
     X(reorder_every, INT, "8", "rebuilds", 0, 1e9, 0, 0, "", 0,              \
-      "sort the disks in memory along the cell list at every this many "    \
-      "Verlet rebuilds, for speed (0: never); changes no result bit")        \
+      "sort the disks in memory along the cell list at the first step and " \
+      "then every this many Verlet rebuilds, for speed (0: never); changes " \
+      "no result bit")                                                       \
     X(max_overlap, REAL, "0.5", "-", 0, 1, 1, 0, "", 0,                      \
       "blow-up bound: a pair overlap x = 1 - r/d beyond it stops the run")   \
     X(out, STR, "", "path", 0, 0, 0, 0, "", 1, "run folder")
