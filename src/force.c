@@ -83,8 +83,11 @@ static inline void pair_loop(const struct sd_state *s,
                              size_t hi, unsigned flags,
                              enum sd_potential pot, double scale,
                              uint64_t *qx, uint64_t *qy, uint32_t *nc,
-                             struct part *pt)
+                             struct part *out)
 {
+    /* A local copy: the threads' parts sit side by side in memory, and
+     * updating them in the loop would share cache lines between cores. */
+    struct part local = *out, *pt = &local;
     const double gscale = ldexp(1.0, SD_ACCUM_GLOBAL_SHIFT);
     const int want_e = (flags & SD_FORCE_ENERGY) != 0;
     const int want_v = (flags & SD_FORCE_VIRIAL) != 0;
@@ -104,7 +107,7 @@ static inline void pair_loop(const struct sd_state *s,
             pt->coincident = 1;
             pt->ci = i;
             pt->cj = j;
-            return;
+            break;
         }
         r = sqrt(r2);
         inv_d = 1.0 / d;
@@ -141,6 +144,7 @@ static inline void pair_loop(const struct sd_state *s,
             sd_accum_wide_add(&pt->vyx, sd_accum_round(dy * fxp, gscale));
         }
     }
+    *out = local;
 }
 
 /* Room for the per-thread sums of threads 1..T-1 (thread 0 uses qx, qy,
