@@ -48,33 +48,42 @@ static int jacobian(const gsl_vector *p, void *vd, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
-/* Solve a 3-parameter weighted least-squares problem from `start` with
- * trust-region Levenberg–Marquardt: the parameters, their 1-sigma errors
- * from the covariance (scaled by sqrt(chi^2/dof) when that exceeds 1, so
- * errors are not underestimated when the sigmas are), chi^2, iterations. */
-static enum sd_status solve3(gsl_multifit_nlinear_fdf *fdf,
-                             const double start[3], double par[3],
-                             double perr[3], double *chi2, size_t *iters,
-                             const char *what, struct sd_error *err)
+/* The largest number of free parameters of any fit here. */
+#define FIT_PMAX 3
+
+/* Solve a weighted least-squares problem of fdf->p <= FIT_PMAX parameters
+ * from `start` with trust-region Levenberg–Marquardt (GSL
+ * multifit_nlinear). Returns the parameters, their covariance
+ * (J^T J)^-1 unscaled, row-major p x p in `cov`, chi^2 = |r|^2 and the
+ * number of iterations. SD_EMAXITER when GSL reports no convergence or the
+ * parameters are not finite. */
+static enum sd_status solve(gsl_multifit_nlinear_fdf *fdf, const double *start,
+                            double *par, double *cov, double *chi2,
+                            size_t *iters, const char *what,
+                            struct sd_error *err)
 {
     gsl_multifit_nlinear_parameters fpar =
         gsl_multifit_nlinear_default_parameters();
     gsl_multifit_nlinear_workspace *w = NULL;
-    gsl_matrix *cov = gsl_matrix_alloc(3, 3);
-    gsl_vector *p0 = gsl_vector_alloc(3);
+    gsl_matrix *c = NULL;
+    gsl_vector *p0 = NULL;
     enum sd_status st = SD_OK;
-    const size_t dof = fdf->n - 3;
-    int info = 0, gst, k;
-    double c;
+    const size_t p = fdf->p;
+    int info = 0, gst;
+    size_t j, k;
+    SD_ASSERT(p >= 1 && p <= FIT_PMAX && fdf->n > p);
+    SD_ASSERT(start != NULL && par != NULL && cov != NULL && chi2 != NULL);
     w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fpar, fdf->n,
-                                   3);
-    if (w == NULL || cov == NULL || p0 == NULL) {
+                                   p);
+    c = gsl_matrix_alloc(p, p);
+    p0 = gsl_vector_alloc(p);
+    if (w == NULL || c == NULL || p0 == NULL) {
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                           "no memory for the %s", what);
         goto out;
     }
-    for (k = 0; k < 3; k++)
-        gsl_vector_set(p0, (size_t)k, start[k]);
+    for (k = 0; k < p; k++)
+        gsl_vector_set(p0, k, start[k]);
     gsl_multifit_nlinear_init(p0, fdf, w);
     gst = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, NULL, NULL,
                                       &info, w);
@@ -83,21 +92,51 @@ static enum sd_status solve3(gsl_multifit_nlinear_fdf *fdf,
                           "%s did not converge: %s", what, gsl_strerror(gst));
         goto out;
     }
-    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, cov);
+    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(w), 0.0, c);
     gsl_blas_ddot(gsl_multifit_nlinear_residual(w),
                   gsl_multifit_nlinear_residual(w), chi2);
-    c = (dof > 0 && *chi2 / (double)dof > 1.0) ? sqrt(*chi2 / (double)dof)
-                                               : 1.0;
-    for (k = 0; k < 3; k++) {
-        par[k] = gsl_vector_get(w->x, (size_t)k);
-        perr[k] = c * sqrt(gsl_matrix_get(cov, (size_t)k, (size_t)k));
+    for (k = 0; k < p; k++) {
+        par[k] = gsl_vector_get(w->x, k);
+        for (j = 0; j < p; j++)
+            cov[k * p + j] = gsl_matrix_get(c, k, j);
+        if (!isfinite(par[k]) || !isfinite(cov[k * p + k])) {
+            st = sd_error_set(err, SD_EMAXITER, __FILE__, __LINE__,
+                              "%s did not converge: parameter %zu is %g "
+                              "with variance %g",
+                              what, k, par[k], cov[k * p + k]);
+            goto out;
+        }
     }
-    *iters = gsl_multifit_nlinear_niter(w);
+    if (iters != NULL)
+        *iters = gsl_multifit_nlinear_niter(w);
 out:
     gsl_multifit_nlinear_free(w);
-    gsl_matrix_free(cov);
+    gsl_matrix_free(c);
     gsl_vector_free(p0);
     return st;
+}
+
+/* A 3-parameter fit by solve(), with 1-sigma errors from the covariance
+ * scaled by sqrt(chi^2/dof) when that exceeds 1, so errors are not
+ * underestimated when the sigmas are. */
+static enum sd_status solve3(gsl_multifit_nlinear_fdf *fdf,
+                             const double start[3], double par[3],
+                             double perr[3], double *chi2, size_t *iters,
+                             const char *what, struct sd_error *err)
+{
+    double cov[9], c;
+    const size_t dof = fdf->n - 3;
+    enum sd_status st;
+    size_t k;
+    SD_ASSERT(fdf->p == 3);
+    st = solve(fdf, start, par, cov, chi2, iters, what, err);
+    if (st != SD_OK)
+        return st;
+    c = (dof > 0 && *chi2 / (double)dof > 1.0) ? sqrt(*chi2 / (double)dof)
+                                               : 1.0;
+    for (k = 0; k < 3; k++)
+        perr[k] = c * sqrt(cov[k * 3 + k]);
+    return SD_OK;
 }
 
 enum sd_status sd_fit_power_threshold(const double *x, const double *y,
