@@ -20,7 +20,8 @@
 /** Streams derived from one seed; their numbers are fixed forever. */
 enum sd_rng_stream {
     SD_RNG_POSITIONS = 0,  /**< initial positions */
-    SD_RNG_DIRECTIONS = 1  /**< SRF directions n_i */
+    SD_RNG_DIRECTIONS = 1, /**< SRF directions n_i */
+    SD_RNG_BOOTSTRAP = 2   /**< bootstrap resampling in fits (sd_fit_hb) */
 };
 
 /** The splitmix64 finaliser (Steele, Lea, Flood 2014), a bijection. */
