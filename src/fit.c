@@ -1,12 +1,21 @@
-/* Power law with a threshold by weighted nonlinear least squares. */
+/* Power laws with and without a threshold, and Herschel–Bulkley flow
+ * curves, by weighted nonlinear least squares (docs/fit.md). */
 #include "softdisk/fit.h"
+
+#include "softdisk/rng.h"
 
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_matrix.h>
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
+#include <gsl/gsl_rng.h>
+#include <gsl/gsl_sort.h>
+#include <gsl/gsl_statistics.h>
+#include <limits.h>
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 struct data {
     const double *x, *y, *sigma;
@@ -282,5 +291,455 @@ enum sd_status sd_fit_offset_power(const double *x, const double *y,
     out->A_err = perr[1];
     out->beta = par[2];
     out->beta_err = perr[2];
+    return SD_OK;
+}
+
+/* Weighted straight line y = a + b x through the points with w_i > 0
+ * (normal equations on sums; the points are few and well spread). Returns
+ * 0 if fewer than two such points or all their x equal. */
+static int line_fit(const double *x, const double *y, const double *w,
+                    size_t n, double *a, double *b)
+{
+    double S = 0.0, Sx = 0.0, Sy = 0.0, Sxx = 0.0, Sxy = 0.0, det;
+    size_t i, m = 0;
+    for (i = 0; i < n; i++) {
+        if (!(w[i] > 0.0))
+            continue;
+        S += w[i];
+        Sx += w[i] * x[i];
+        Sy += w[i] * y[i];
+        m++;
+    }
+    if (m < 2)
+        return 0;
+    /* Centred sums, so det does not cancel. */
+    for (i = 0; i < n; i++) {
+        double dx;
+        if (!(w[i] > 0.0))
+            continue;
+        dx = x[i] - Sx / S;
+        Sxx += w[i] * dx * dx;
+        Sxy += w[i] * dx * (y[i] - Sy / S);
+    }
+    det = Sxx;
+    if (!(det > 0.0))
+        return 0;
+    *b = Sxy / det;
+    *a = Sy / S - *b * Sx / S;
+    return 1;
+}
+
+/* Herschel–Bulkley data. Point k of the fit is point idx[k] of the arrays
+ * (a bootstrap resample), or point k when idx is NULL. */
+struct hb_data {
+    const double *rate, *s, *s_err;
+    const size_t *idx;
+    size_t n;
+    double lnrref; /* ln of the geometric mean rate */
+    int fix_sc;
+    double sc_fixed;
+};
+
+/* Free parameters p = (ln D, beta[, sc]); the model of s is
+ *   s_i = sc + e_i,  e_i = exp(ln D + q_i / beta),  q_i = ln rate_i - ln r_ref,
+ * i.e. s = sc + (rate/A)^(1/beta) with ln A = ln r_ref - beta ln D. */
+static double hb_sc(const struct hb_data *d, const gsl_vector *p)
+{
+    return d->fix_sc ? d->sc_fixed : gsl_vector_get(p, 2);
+}
+
+static int hb_residual(const gsl_vector *p, void *vd, gsl_vector *r)
+{
+    const struct hb_data *d = vd;
+    const double lnD = gsl_vector_get(p, 0), beta = gsl_vector_get(p, 1);
+    const double sc = hb_sc(d, p);
+    size_t k;
+    for (k = 0; k < d->n; k++) {
+        const size_t i = d->idx != NULL ? d->idx[k] : k;
+        const double q = log(d->rate[i]) - d->lnrref;
+        /* r_i = (sc + (rate_i/A)^(1/beta) - s_i) / s_err_i */
+        const double e = exp(lnD + q / beta);
+        gsl_vector_set(r, k, (sc + e - d->s[i]) / d->s_err[i]);
+    }
+    return GSL_SUCCESS;
+}
+
+static int hb_jacobian(const gsl_vector *p, void *vd, gsl_matrix *J)
+{
+    const struct hb_data *d = vd;
+    const double lnD = gsl_vector_get(p, 0), beta = gsl_vector_get(p, 1);
+    size_t k;
+    for (k = 0; k < d->n; k++) {
+        const size_t i = d->idx != NULL ? d->idx[k] : k;
+        const double q = log(d->rate[i]) - d->lnrref;
+        const double e = exp(lnD + q / beta), se = d->s_err[i];
+        gsl_matrix_set(J, k, 0, e / se);
+        /* d e / d beta = -e q / beta^2 */
+        gsl_matrix_set(J, k, 1, -e * q / (beta * beta) / se);
+        if (!d->fix_sc)
+            gsl_matrix_set(J, k, 2, 1.0 / se);
+    }
+    return GSL_SUCCESS;
+}
+
+/* chi^2 of the HB residual at parameters (ln D, beta, sc). */
+static double hb_chi2(const struct hb_data *d, double lnD, double beta,
+                      double sc)
+{
+    double c = 0.0;
+    size_t k;
+    for (k = 0; k < d->n; k++) {
+        const size_t i = d->idx != NULL ? d->idx[k] : k;
+        const double q = log(d->rate[i]) - d->lnrref;
+        const double r = (sc + exp(lnD + q / beta) - d->s[i]) / d->s_err[i];
+        c += r * r;
+    }
+    return c;
+}
+
+/* Starting (ln D, beta, sc) for the full data: for each trial threshold
+ * sc0, the weighted line ln(s_i - sc0) = ln D + q_i / beta over the
+ * points above sc0 (weights ((s_i - sc0)/s_err_i)^2, the error of
+ * ln(s - sc0) being s_err/(s - sc0)); the start of least chi^2 wins. The
+ * trial thresholds lie below min s by these fractions of the spread; with
+ * fix_sc only sc_fixed is tried. Falls back to beta = 1 through the mean. */
+static const double hb_start_fractions[] = {0.02, 0.05, 0.1, 0.2,
+                                            0.5,  1.0,  2.0};
+
+static void hb_start(const struct hb_data *d, double smin, double smax,
+                     double *work, double start[3])
+{
+    const size_t nfrac =
+        sizeof hb_start_fractions / sizeof hb_start_fractions[0];
+    double *qx = work, *ly = work + d->n, *w = work + 2 * d->n;
+    double best = HUGE_VAL, mean = 0.0;
+    size_t f, i;
+    for (i = 0; i < d->n; i++)
+        mean += d->s[i] / (double)d->n;
+    /* Fallback: s = sc0 + (mean - sc0) (rate/r_ref), beta = 1. */
+    start[2] = d->fix_sc ? d->sc_fixed : smin - 0.1 * (smax - smin);
+    start[1] = 1.0;
+    start[0] = log(fabs(mean - start[2]) + (smax - smin));
+    for (f = 0; f < (d->fix_sc ? 1 : nfrac); f++) {
+        const double sc0 =
+            d->fix_sc ? d->sc_fixed
+                      : smin - hb_start_fractions[f] * (smax - smin);
+        double a, b, c;
+        for (i = 0; i < d->n; i++) {
+            const double ds = d->s[i] - sc0;
+            qx[i] = log(d->rate[i]) - d->lnrref;
+            ly[i] = ds > 0.0 ? log(ds) : 0.0;
+            w[i] = ds > 0.0 ? (ds / d->s_err[i]) * (ds / d->s_err[i]) : 0.0;
+        }
+        if (!line_fit(qx, ly, w, d->n, &a, &b) || !(b > 0.0))
+            continue;
+        c = hb_chi2(d, a, 1.0 / b, sc0);
+        if (isfinite(c) && c < best) {
+            best = c;
+            start[0] = a;
+            start[1] = 1.0 / b;
+            start[2] = sc0;
+        }
+    }
+}
+
+/* (A, sc, beta) from the free parameters (ln D, beta[, sc]). */
+static void hb_physical(const struct hb_data *d, const double *par,
+                        double phys[3])
+{
+    phys[0] = exp(d->lnrref - par[1] * par[0]);
+    phys[1] = d->fix_sc ? d->sc_fixed : par[2];
+    phys[2] = par[1];
+}
+
+/* Bootstrap over points: nboot resamples of n indices with replacement
+ * from stream SD_RNG_BOOTSTRAP of `seed`, each refitted from the best fit
+ * `par`. The standard error of each of (A, sc, beta) is half the central
+ * 68.27 % interval of its refits, (q(0.8413) - q(0.1587)) / 2, which is
+ * the standard deviation for a Gaussian spread. The plain standard
+ * deviation is not used: with few points some resamples are nearly
+ * degenerate (4 or 5 distinct points for 3 parameters) and give a heavy
+ * tail, and on 8-point curves it came out 1 to 10 times the covariance
+ * error, dominated by a few refits (docs/fit.md). */
+static enum sd_status hb_bootstrap(const struct hb_data *full,
+                                   const double *par, size_t nboot,
+                                   uint64_t seed, struct sd_fit_hb *out,
+                                   struct sd_error *err)
+{
+    const size_t n = full->n, p = full->fix_sc ? 2 : 3;
+    gsl_rng *rng = NULL;
+    size_t *idx = NULL;
+    unsigned char *seen = NULL;
+    double *vals = NULL, se[3];
+    struct hb_data d = *full;
+    gsl_multifit_nlinear_fdf fdf;
+    enum sd_status st = SD_OK;
+    size_t b, j, k, ok = 0;
+    rng = sd_rng_alloc(seed, SD_RNG_BOOTSTRAP, err);
+    idx = malloc(n * sizeof *idx);
+    seen = malloc(n);
+    vals = malloc(3 * nboot * sizeof *vals);
+    if (rng == NULL || idx == NULL || seen == NULL || vals == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for a bootstrap of %zu resamples of "
+                          "%zu points",
+                          nboot, n);
+        goto out;
+    }
+    d.idx = idx;
+    fdf.f = hb_residual;
+    fdf.df = hb_jacobian;
+    fdf.fvv = NULL;
+    fdf.n = n;
+    fdf.p = p;
+    fdf.params = &d;
+    for (b = 0; b < nboot; b++) {
+        double bpar[FIT_PMAX], bcov[FIT_PMAX * FIT_PMAX], chi2, phys[3];
+        size_t distinct = 0;
+        struct sd_error berr;
+        memset(seen, 0, n);
+        for (k = 0; k < n; k++) {
+            idx[k] = (size_t)gsl_rng_uniform_int(rng, (unsigned long)n);
+            SD_ASSERT(idx[k] < n);
+            distinct += !seen[idx[k]];
+            seen[idx[k]] = 1;
+        }
+        /* Fewer distinct points than p + 1 cannot constrain the fit. */
+        if (distinct < p + 1)
+            continue;
+        if (solve(&fdf, par, bpar, bcov, &chi2, NULL, "bootstrap refit",
+                  &berr) != SD_OK)
+            continue;
+        hb_physical(&d, bpar, phys);
+        if (!(isfinite(phys[0]) && isfinite(phys[1]) && isfinite(phys[2])))
+            continue;
+        for (j = 0; j < 3; j++)
+            vals[j * nboot + ok] = phys[j];
+        ok++;
+    }
+    SD_ASSERT(ok <= nboot);
+    for (j = 0; j < 3; j++) {
+        double *v = vals + j * nboot;
+        se[j] = (double)NAN;
+        if (ok < 2)
+            continue;
+        gsl_sort(v, 1, ok);
+        se[j] = 0.5 * (gsl_stats_quantile_from_sorted_data(v, 1, ok, 0.8413) -
+                       gsl_stats_quantile_from_sorted_data(v, 1, ok, 0.1587));
+    }
+    out->nboot_ok = ok;
+    out->A_boot = se[0];
+    out->sc_boot = full->fix_sc && ok >= 2 ? 0.0 : se[1];
+    out->beta_boot = se[2];
+out:
+    gsl_rng_free(rng);
+    free(idx);
+    free(seen);
+    free(vals);
+    return st;
+}
+
+enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_err, size_t n,
+                         int fix_sc, double sc_fixed, size_t nboot, uint64_t seed,
+                         struct sd_fit_hb *out, struct sd_error *err)
+{
+    const size_t p = fix_sc ? 2 : 3;
+    gsl_multifit_nlinear_fdf fdf;
+    struct hb_data d;
+    struct sd_fit_hb res;
+    double smin, smax, lnsum = 0.0, start[3], par[FIT_PMAX];
+    double cov[FIT_PMAX * FIT_PMAX], phys[3], *work = NULL;
+    double vA;
+    enum sd_status st;
+    size_t i;
+    SD_ASSERT(rate != NULL && s != NULL && s_err != NULL && out != NULL);
+    if (n < p + 1)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "a Herschel-Bulkley fit with %zu free parameters "
+                        "needs at least %zu points, got %zu",
+                        p, p + 1, n);
+    SD_ASSERT(n < (size_t)INT_MAX);
+    if (fix_sc && !isfinite(sc_fixed))
+        SD_RETURN_ERROR(err, SD_EINVAL, "the fixed threshold sc = %g is not "
+                        "finite", sc_fixed);
+    for (i = 0; i < n; i++) {
+        if (!(rate[i] > 0.0 && isfinite(rate[i])))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "point %zu: rate = %g must be positive and "
+                            "finite",
+                            i, rate[i]);
+        if (!isfinite(s[i]))
+            SD_RETURN_ERROR(err, SD_EINVAL, "point %zu: s = %g is not finite",
+                            i, s[i]);
+        if (!(s_err[i] > 0.0 && isfinite(s_err[i])))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "point %zu: s_err = %g must be positive and "
+                            "finite",
+                            i, s_err[i]);
+        lnsum += log(rate[i]);
+    }
+    smin = smax = s[0];
+    for (i = 1; i < n; i++) {
+        smin = fmin(smin, s[i]);
+        smax = fmax(smax, s[i]);
+    }
+    if (!(smax > smin))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "all %zu points have the same s = %g: no flow curve "
+                        "to fit",
+                        n, smin);
+    d.rate = rate;
+    d.s = s;
+    d.s_err = s_err;
+    d.idx = NULL;
+    d.n = n;
+    d.lnrref = lnsum / (double)n;
+    d.fix_sc = fix_sc != 0;
+    d.sc_fixed = fix_sc ? sc_fixed : 0.0;
+    work = malloc(3 * n * sizeof *work);
+    if (work == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a fit of %zu points",
+                        n);
+    hb_start(&d, smin, smax, work, start);
+    free(work);
+    fdf.f = hb_residual;
+    fdf.df = hb_jacobian;
+    fdf.fvv = NULL;
+    fdf.n = n;
+    fdf.p = p;
+    fdf.params = &d;
+    st = solve(&fdf, start, par, cov, &res.chi2, NULL,
+               "Herschel-Bulkley fit", err);
+    if (st != SD_OK)
+        return st;
+    hb_physical(&d, par, phys);
+    res.A = phys[0];
+    res.sc = phys[1];
+    res.beta = phys[2];
+    /* ln A = ln r_ref - beta ln D: var ln A = beta^2 V_DD + (ln D)^2 V_bb
+     * + 2 beta ln D V_Db (first order). */
+    vA = par[1] * par[1] * cov[0] + par[0] * par[0] * cov[p + 1] +
+         2.0 * par[1] * par[0] * cov[1];
+    res.A_err = res.A * sqrt(fmax(vA, 0.0));
+    res.beta_err = sqrt(cov[p + 1]);
+    res.sc_err = fix_sc ? 0.0 : sqrt(cov[2 * p + 2]);
+    res.dof = (int)(n - p);
+    res.fixed_sc = d.fix_sc;
+    res.nboot_ok = 0;
+    res.A_boot = res.sc_boot = res.beta_boot = (double)NAN;
+    if (nboot > 0) {
+        st = hb_bootstrap(&d, par, nboot, seed, &res, err);
+        if (st != SD_OK)
+            return st;
+    }
+    *out = res;
+    return SD_OK;
+}
+
+/* Power-law data; the model is y = exp(a + b ln(x/x_ref)), p = (a, b). */
+struct pow_data {
+    const double *x, *y, *y_err;
+    size_t n;
+    double lnxref; /* ln of the geometric mean x */
+};
+
+static int pow_residual(const gsl_vector *p, void *vd, gsl_vector *r)
+{
+    const struct pow_data *d = vd;
+    const double a = gsl_vector_get(p, 0), b = gsl_vector_get(p, 1);
+    size_t i;
+    for (i = 0; i < d->n; i++) {
+        /* r_i = (A x_i^b - y_i) / y_err_i */
+        const double m = exp(a + b * (log(d->x[i]) - d->lnxref));
+        gsl_vector_set(r, i, (m - d->y[i]) / d->y_err[i]);
+    }
+    return GSL_SUCCESS;
+}
+
+static int pow_jacobian(const gsl_vector *p, void *vd, gsl_matrix *J)
+{
+    const struct pow_data *d = vd;
+    const double a = gsl_vector_get(p, 0), b = gsl_vector_get(p, 1);
+    size_t i;
+    for (i = 0; i < d->n; i++) {
+        const double u = log(d->x[i]) - d->lnxref, m = exp(a + b * u);
+        gsl_matrix_set(J, i, 0, m / d->y_err[i]);
+        gsl_matrix_set(J, i, 1, m * u / d->y_err[i]);
+    }
+    return GSL_SUCCESS;
+}
+
+enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err, size_t n,
+                          struct sd_fit_pow *out, struct sd_error *err)
+{
+    gsl_multifit_nlinear_fdf fdf;
+    struct pow_data d;
+    double lnsum = 0.0, xmin, xmax, start[2], par[2], cov[4], chi2, vA, L;
+    double *work = NULL;
+    enum sd_status st;
+    size_t i;
+    int line_ok;
+    SD_ASSERT(x != NULL && y != NULL && y_err != NULL && out != NULL);
+    if (n < 3)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "a power-law fit needs at least 3 points, got %zu",
+                        n);
+    SD_ASSERT(n < (size_t)INT_MAX);
+    for (i = 0; i < n; i++) {
+        if (!(x[i] > 0.0 && y[i] > 0.0 && y_err[i] > 0.0 && isfinite(x[i]) &&
+              isfinite(y[i]) && isfinite(y_err[i])))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "point %zu: (x, y, y_err) = (%g, %g, %g) needs "
+                            "all three positive and finite",
+                            i, x[i], y[i], y_err[i]);
+        lnsum += log(x[i]);
+    }
+    xmin = xmax = x[0];
+    for (i = 1; i < n; i++) {
+        xmin = fmin(xmin, x[i]);
+        xmax = fmax(xmax, x[i]);
+    }
+    if (!(xmax > xmin))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "all %zu points have the same x = %g: no exponent "
+                        "to fit",
+                        n, xmin);
+    d.x = x;
+    d.y = y;
+    d.y_err = y_err;
+    d.n = n;
+    d.lnxref = lnsum / (double)n;
+    /* Start: the line ln y = a + b ln(x/x_ref), weights (y/y_err)^2. */
+    work = malloc(3 * n * sizeof *work);
+    if (work == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a fit of %zu points",
+                        n);
+    for (i = 0; i < n; i++) {
+        work[i] = log(x[i]) - d.lnxref;
+        work[n + i] = log(y[i]);
+        work[2 * n + i] = (y[i] / y_err[i]) * (y[i] / y_err[i]);
+    }
+    line_ok = line_fit(work, work + n, work + 2 * n, n, &start[0], &start[1]);
+    /* Cannot fail: n >= 2 positive weights and the x are not all equal. */
+    SD_ASSERT(line_ok);
+    free(work);
+    fdf.f = pow_residual;
+    fdf.df = pow_jacobian;
+    fdf.fvv = NULL;
+    fdf.n = n;
+    fdf.p = 2;
+    fdf.params = &d;
+    st = solve(&fdf, start, par, cov, &chi2, NULL, "power-law fit", err);
+    if (st != SD_OK)
+        return st;
+    /* A = A' x_ref^-b: var ln A = V_aa + L^2 V_bb - 2 L V_ab. */
+    L = d.lnxref;
+    vA = cov[0] + L * L * cov[3] - 2.0 * L * cov[1];
+    out->A = exp(par[0] - par[1] * L);
+    out->b = par[1];
+    out->A_err = out->A * sqrt(fmax(vA, 0.0));
+    out->b_err = sqrt(cov[3]);
+    out->chi2 = chi2;
+    out->dof = (int)(n - 2);
     return SD_OK;
 }
