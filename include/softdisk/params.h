@@ -72,6 +72,15 @@
       "fc-sweep: comma-separated seeds (empty: seed)")                       \
     X(ns, STR, "", "disks", 0, 0, 0, 0, "", 0,                               \
       "fc-sweep: comma-separated sizes N (empty: n)")                        \
+    X(rates, STR, "", "rate key unit", 0, 0, 0, 0, "", 0,                 \
+      "flowcurve: comma-separated rates, values of gdot (ss), vpar "          \
+      "(srf-cpv) or f (srf-csf), each > 0")                                  \
+    X(sigma_c, REAL, "0", "eps/r0^2", 0, 100, 0, 0, "", 0,                   \
+      "flowcurve (ss): if given, also fit Herschel-Bulkley with the yield "   \
+      "stress fixed at this value")                                          \
+    X(f_c, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                          \
+      "flowcurve (srf-cpv, srf-csf): if given, also fit Herschel-Bulkley "    \
+      "with the yield force fixed at this value")                            \
     X(skin, REAL, "0.4", "r0", 0, 10, 0, 0, "", 0, "Verlet-list skin")       \
     X(reorder_every, INT, "8", "rebuilds", 0, 1e9, 0, 0, "", 0,              \
       "sort the disks in memory along the cell list at the first step and " \
