@@ -1,0 +1,105 @@
+/**
+ * @file flowcurve.h
+ * `softdisk flowcurve`: one run per rate from one packing, the flow curve
+ * of mean stress against rate, and its Herschel-Bulkley fit
+ * rate = A (s - s_c)^beta (SPEC §9, §10; docs/flowcurve.md).
+ *
+ * The rate key is gdot (scene ss), vpar (srf-cpv) or f (srf-csf). Every
+ * rate runs from the same state (OUT/packing.xyz, made once, or `init`)
+ * into OUT/rate-<r>/, a normal run folder (run.h). Runs are independent
+ * processes, at most `jobs` at a time, each with one OpenMP thread; a run
+ * changes no bit with the number of threads or processes, so the output
+ * does not depend on `jobs`. Finished rates are skipped on a second
+ * invocation and unfinished ones resumed from their checkpoints.
+ */
+#ifndef SOFTDISK_FLOWCURVE_H
+#define SOFTDISK_FLOWCURVE_H
+
+#include "softdisk/error.h"
+#include "softdisk/fit.h"
+#include "softdisk/params.h"
+
+#include <signal.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+/** Most rates of one flow curve. */
+#define SD_FLOWCURVE_MAX 64
+
+/** Bootstrap resamples of the Herschel-Bulkley fit. */
+#define SD_FLOWCURVE_NBOOT 200
+
+/** Seed of the bootstrap (fixed, so fit.txt is reproducible). */
+#define SD_FLOWCURVE_BOOT_SEED 20240613u
+
+/** How a flow curve is driven from outside. */
+struct sd_flowcurve_control {
+    int force;          /**< remake the packing and rerun every rate */
+    int verbose;        /**< a progress line per rate on log */
+    FILE *log;          /**< where messages go (stderr) or NULL */
+    size_t jobs;        /**< runs at a time; 0: the online CPUs */
+    int plot;           /**< 1: flowcurve.png and hb.png with gnuplot */
+    const char *source; /**< the parameter file, for messages (or NULL) */
+    volatile sig_atomic_t *stop; /**< set by a signal handler: the runs
+                                     checkpoint and stop; may be NULL */
+};
+
+/** One point of the flow curve, from OUT/rate-<r>/summary.txt. */
+struct sd_flowcurve_point {
+    double rate;        /**< value of the rate key (gdot, vpar or f) */
+    double s, s_err;    /**< mean sigma (ss) [eps/r0^2], f (srf-cpv)
+                             [eps/r0] or vpar (srf-csf) [r0/t0], and its
+                             block-averaging error */
+    size_t samples;     /**< rows in the averages */
+    double gdot_R, gdot_R_err; /**< SRF: mean gdot_R [1/t0]; ss: NaN */
+    double dv, dv_err;  /**< mean rms non-affine speed [r0/t0] */
+    int status;         /**< 0 ran, 1 resumed, 2 finished already */
+};
+
+/** What a flow curve produced. */
+struct sd_flowcurve_result {
+    size_t n;                                     /**< rates */
+    struct sd_flowcurve_point pt[SD_FLOWCURVE_MAX]; /**< in given order */
+    size_t ran, resumed, skipped;                 /**< runs by status */
+    int hb_ok;                  /**< 1 if the HB fit succeeded */
+    struct sd_fit_hb hb;        /**< rate = A (s - s_c)^beta */
+    int hb_fixed_ok;            /**< 1 if the fixed-s_c fit was asked and
+                                     succeeded */
+    struct sd_fit_hb hb_fixed;  /**< with s_c = sigma_c or f_c */
+    int dv_ok;                  /**< 1 if the rms-speed fit succeeded */
+    struct sd_fit_pow dv_fit;   /**< rms dv = A rate^b (rate gdot or
+                                     gdot_R) */
+    char hb_msg[SD_ERROR_MSG_LEN]; /**< why the HB fit failed */
+    int plots;                  /**< 1 if both PNGs were written */
+};
+
+/**
+ * Parse a comma-separated list of rates, each a finite number > 0, no
+ * two equal. @p where names the source for messages ("scene.ini:7",
+ * "command line").
+ * @return SD_EINVAL naming the offending token
+ */
+enum sd_status sd_flowcurve_parse_rates(const char *text, const char *where,
+                                        double *rates, size_t max, size_t *n,
+                                        struct sd_error *err);
+
+/** The rate key of a scene: "gdot", "vpar" or "f"; NULL if unknown. */
+const char *sd_flowcurve_rate_key(const char *scene);
+
+/**
+ * Run the flow curve of validated parameters @p p (keys of `softdisk run`
+ * plus rates, sigma_c, f_c) into p->out: packing.xyz, rate-<r>/,
+ * params.ini, flowcurve.csv, fit.txt, flowcurve.gp and, with gnuplot,
+ * flowcurve.png and hb.png. A failing fit or a missing gnuplot is
+ * reported in @p res and on the log, not as an error.
+ * @return SD_OK; SD_CONTINUE if stopped by a signal (resumable);
+ *         SD_EINVAL for bad parameters or a folder of other parameters
+ *         without force; the first failing run's error
+ */
+enum sd_status sd_flowcurve_run(const struct sd_params *p,
+                                const struct sd_flowcurve_control *ctl,
+                                struct sd_flowcurve_result *res,
+                                struct sd_error *err);
+
+#endif

@@ -1,0 +1,1029 @@
+/* softdisk flowcurve: runs at several rates from one packing, the flow
+ * curve and its Herschel-Bulkley fit (docs/flowcurve.md). */
+#include "softdisk/flowcurve.h"
+
+#include "softdisk/checkpoint.h"
+#include "softdisk/io.h"
+#include "softdisk/packing.h"
+#include "softdisk/par.h"
+#include "softdisk/run.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+/* Exit codes of a child process: a failure with status st exits with
+ * CHILD_FAILED + st. */
+#define CHILD_OK 0
+#define CHILD_STOPPED 3
+#define CHILD_FAILED 10
+
+/* What a child does. */
+enum mode { MODE_START, MODE_RESTART, MODE_RESUME, MODE_SKIP, MODE_PACK };
+
+static const char *const mode_word[] = {"running", "running again",
+                                        "resuming", "finished already",
+                                        "packing"};
+
+/* The files and series of one scene. */
+struct scene {
+    int ss, csf;            /* scene ss; scene srf-csf */
+    const char *key;        /* rate key */
+    const char *key_col;    /* its csv header */
+    const char *s_name;     /* the averaged quantity in summary.txt */
+    const char *s_col;      /* its csv header stem and unit */
+    const char *s_unit;
+    const char *stress;     /* name of the HB stress: sigma or f */
+};
+
+static int scene_of(const char *name, struct scene *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    if (strcmp(name, "ss") == 0) {
+        sc->ss = 1;
+        sc->key = "gdot";
+        sc->key_col = "gdot[1/t0]";
+        sc->s_name = "sigma[eps/r0^2]";
+        sc->s_col = "sigma";
+        sc->s_unit = "eps/r0^2";
+        sc->stress = "sigma";
+    } else if (strcmp(name, "srf-cpv") == 0) {
+        sc->key = "vpar";
+        sc->key_col = "vpar[r0/t0]";
+        sc->s_name = "f[eps/r0]";
+        sc->s_col = "f";
+        sc->s_unit = "eps/r0";
+        sc->stress = "f";
+    } else if (strcmp(name, "srf-csf") == 0) {
+        sc->csf = 1;
+        sc->key = "f";
+        sc->key_col = "f[eps/r0]";
+        sc->s_name = "vpar[r0/t0]";
+        sc->s_col = "vpar";
+        sc->s_unit = "r0/t0";
+        sc->stress = "f";
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+const char *sd_flowcurve_rate_key(const char *scene)
+{
+    struct scene sc;
+    return scene_of(scene, &sc) ? sc.key : NULL;
+}
+
+enum sd_status sd_flowcurve_parse_rates(const char *text, const char *where,
+                                        double *rates, size_t max, size_t *n,
+                                        struct sd_error *err)
+{
+    const char *p = text;
+    *n = 0;
+    if (text[0] == '\0')
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: rates is empty: give rates=r1,r2,... (values "
+                        "of the rate key, each > 0)",
+                        where);
+    for (;;) {
+        const char *comma = strchr(p, ',');
+        size_t len = comma ? (size_t)(comma - p) : strlen(p), k;
+        char tok[64], *end = NULL;
+        double v;
+        if (len == 0 || len >= sizeof tok)
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: rates = '%s': %s token at position %zu",
+                            where, text, len == 0 ? "an empty" : "a too long",
+                            *n + 1);
+        memcpy(tok, p, len);
+        tok[len] = '\0';
+        v = strtod(tok, &end);
+        if (*end != '\0' || !isfinite(v))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: rates = '%s': '%s' is not a finite number",
+                            where, text, tok);
+        if (!(v > 0.0))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: rates = '%s': '%s' is not > 0 (a flow "
+                            "curve needs positive rates)",
+                            where, text, tok);
+        for (k = 0; k < *n; k++)
+            if (rates[k] == v)
+                SD_RETURN_ERROR(err, SD_EINVAL,
+                                "%s: rates = '%s': '%s' is given twice",
+                                where, text, tok);
+        if (*n == max)
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: rates = '%s': more than %zu rates", where,
+                            text, max);
+        rates[(*n)++] = v;
+        if (comma == NULL)
+            break;
+        p = comma + 1;
+    }
+    return SD_OK;
+}
+
+/* The parameters without what differs between rates or only concerns the
+ * fit: rates, sigma_c, f_c and the rate key at their defaults. A shallow
+ * copy: the strings stay owned by @p p (or are literals). */
+static void base_params(const struct sd_params *p, const struct sd_params *def,
+                        const struct scene *sc, struct sd_params *q)
+{
+    *q = *p;
+    q->rates = def->rates;
+    q->sigma_c = def->sigma_c;
+    q->f_c = def->f_c;
+    if (sc->ss)
+        q->gdot = def->gdot;
+    else if (sc->csf)
+        q->f = def->f;
+    else
+        q->vpar = def->vpar;
+}
+
+static void set_rate(struct sd_params *q, const struct scene *sc, double r)
+{
+    if (sc->ss)
+        q->gdot = r;
+    else if (sc->csf)
+        q->f = r;
+    else
+        q->vpar = r;
+}
+
+static void rate_dir(char *buf, size_t len, const char *out, double r)
+{
+    snprintf(buf, len, "%s/rate-%.10g", out, r);
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Refuse a folder made with other parameters; record ours in params.ini. */
+static enum sd_status check_folder(const struct sd_params *p,
+                                   const struct sd_params *def,
+                                   const struct scene *sc, int force,
+                                   struct sd_error *err)
+{
+    char path[4200];
+    struct stat sb;
+    struct sd_params old, a, b;
+    struct sd_io_atomic at;
+    enum sd_status st;
+    if (stat(p->out, &sb) != 0) {
+        if (mkdir(p->out, 0777) != 0)
+            SD_RETURN_ERROR(err, SD_EIO, "cannot create out = %s: %s",
+                            p->out, strerror(errno));
+    } else if (!S_ISDIR(sb.st_mode)) {
+        SD_RETURN_ERROR(err, SD_EINVAL, "out = %s exists and is not a folder",
+                        p->out);
+    }
+    snprintf(path, sizeof path, "%s/params.ini", p->out);
+    if (!force && stat(path, &sb) == 0) {
+        st = sd_params_init(&old, err);
+        if (st != SD_OK)
+            return st;
+        st = sd_params_read_file(&old, path, err);
+        if (st == SD_OK) {
+            base_params(&old, def, sc, &a);
+            base_params(p, def, sc, &b);
+            if (sd_params_hash(&a) != sd_params_hash(&b))
+                st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                                  "%s holds other parameters than these (the "
+                                  "flow curve in %s was made with them): use "
+                                  "--force to redo it, or another out",
+                                  path, p->out);
+        } else {
+            sd_error_prefix(err, "flow-curve folder %s", p->out);
+        }
+        sd_params_free(&old);
+        if (st != SD_OK)
+            return st;
+    }
+    st = sd_io_atomic_open(&at, path, err);
+    if (st != SD_OK)
+        return st;
+    sd_params_print(p, at.fp);
+    return sd_io_atomic_commit(&at, err);
+}
+
+/* One child's work: the packing, or one rate's run. Returns the exit
+ * code; a failure's message goes to @p fd. */
+static int child_work(const struct sd_params *q, enum mode m, const char *dir,
+                      const struct sd_flowcurve_control *ctl, int fd)
+{
+    struct sd_error err;
+    enum sd_status st;
+    sd_error_clear(&err);
+    /* One thread per process: the processes use the cores. */
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
+    setenv("OMP_NUM_THREADS", "1", 1);
+    if (m == MODE_PACK) {
+        struct sd_packing_params pp;
+        struct sd_packing_report rep;
+        struct sd_state *s = NULL;
+        sd_packing_defaults(&pp);
+        pp.N = (size_t)q->n;
+        pp.phi = q->phi;
+        pp.seed = q->seed;
+        pp.ftol = q->ftol;
+        st = sd_potential_parse(q->potential, &pp.potential, &err);
+        if (st == SD_OK)
+            st = sd_packing_make(&pp, &s, &rep, NULL, &err);
+        if (st == SD_OK)
+            st = sd_io_write_xyz(dir, s, &err);
+        sd_state_free(s);
+    } else {
+        struct sd_run_control rc;
+        struct sd_run_result res;
+        memset(&rc, 0, sizeof rc);
+        rc.force = m == MODE_RESTART;
+        rc.log = ctl->log;
+        rc.stop = ctl->stop;
+        st = m == MODE_RESUME ? sd_run_resume(dir, &rc, &res, &err)
+                              : sd_run_start(q, &rc, &res, &err);
+        if (st == SD_CONTINUE)
+            return CHILD_STOPPED;
+    }
+    if (st == SD_OK)
+        return CHILD_OK;
+    {
+        /* A message that cannot be passed on still leaves the status. */
+        ssize_t w = write(fd, err.msg, strlen(err.msg));
+        (void)w;
+    }
+    return CHILD_FAILED + (int)st;
+}
+
+/* A process at work. */
+struct job {
+    size_t k;       /* rate index (SIZE_MAX: the packing) */
+    enum mode m;
+    char dir[4200]; /* its folder (the packing: its file) */
+    pid_t pid;
+    int fd;         /* read end of its message pipe */
+    double t0;
+};
+
+static enum sd_status launch(struct job *j, const struct sd_params *q,
+                             const struct sd_flowcurve_control *ctl,
+                             struct sd_error *err)
+{
+    int fds[2];
+    if (pipe(fds) != 0)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot make a pipe: %s",
+                        strerror(errno));
+    if (ctl->log != NULL)
+        fflush(ctl->log);
+    fflush(stdout);
+    j->t0 = now_seconds();
+    j->pid = fork();
+    if (j->pid < 0) {
+        close(fds[0]);
+        close(fds[1]);
+        SD_RETURN_ERROR(err, SD_EIO, "cannot start a process for %s: %s",
+                        j->dir, strerror(errno));
+    }
+    if (j->pid == 0) {
+        /* The child ends here, never returning into the caller's code;
+         * _exit leaves the parent's stdio buffers alone. */
+        int code;
+        close(fds[0]);
+        code = child_work(q, j->m, j->dir, ctl, fds[1]);
+        close(fds[1]);
+        _exit(code);
+    }
+    close(fds[1]);
+    j->fd = fds[0];
+    return SD_OK;
+}
+
+/* Wait for one of the @p nrun jobs; it is moved to the end of the array.
+ * @p code gets its exit code (or CHILD_FAILED) and @p msg its message. */
+static enum sd_status reap(struct job *run, size_t nrun, struct job *done,
+                           int *code, char *msg, size_t msglen,
+                           struct sd_error *err)
+{
+    for (;;) {
+        int status = 0;
+        size_t a;
+        ssize_t got;
+        pid_t pid = waitpid(-1, &status, 0);
+        if (pid < 0) {
+            if (errno == EINTR)
+                continue;
+            SD_RETURN_ERROR(err, SD_EIO, "waiting for the runs: %s",
+                            strerror(errno));
+        }
+        for (a = 0; a < nrun; a++)
+            if (run[a].pid == pid)
+                break;
+        if (a == nrun)
+            continue;
+        *done = run[a];
+        run[a] = run[nrun - 1];
+        got = read(done->fd, msg, msglen - 1);
+        msg[got > 0 ? (size_t)got : 0] = '\0';
+        close(done->fd);
+        if (WIFEXITED(status))
+            *code = WEXITSTATUS(status);
+        else {
+            *code = CHILD_FAILED + (int)SD_EIO;
+            if (msg[0] == '\0')
+                snprintf(msg, msglen, "the process was killed by signal %d",
+                         WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+        }
+        return SD_OK;
+    }
+}
+
+/* summary.txt: "name mean stderr samples tau_int" lines. Missing names
+ * give NaN. */
+static enum sd_status read_summary(const char *dir, const char *const *names,
+                                   size_t k, double *mean, double *serr,
+                                   size_t *samples, struct sd_error *err)
+{
+    char path[4300], *line = NULL;
+    size_t cap = 0, q;
+    FILE *fp;
+    snprintf(path, sizeof path, "%s/summary.txt", dir);
+    for (q = 0; q < k; q++)
+        mean[q] = serr[q] = (double)NAN;
+    *samples = 0;
+    fp = fopen(path, "r");
+    if (fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
+                        strerror(errno));
+    while (getline(&line, &cap, fp) >= 0) {
+        char name[128];
+        double m, e;
+        unsigned long n;
+        if (sscanf(line, "%127s %lf %lf %lu", name, &m, &e, &n) != 4)
+            continue;
+        for (q = 0; q < k; q++)
+            if (strcmp(name, names[q]) == 0) {
+                mean[q] = m;
+                serr[q] = e;
+                *samples = (size_t)n;
+            }
+    }
+    free(line);
+    fclose(fp);
+    return SD_OK;
+}
+
+/* What to do with a rate's folder: start, resume or skip it. */
+static enum sd_status plan(const char *dir, const struct sd_params *q,
+                           int force, enum mode *m, struct sd_error *err)
+{
+    char path[4300], prev[4300];
+    struct stat sb;
+    struct sd_state *s = NULL;
+    struct sd_checkpoint_meta meta;
+    struct sd_error e2;
+    if (stat(dir, &sb) != 0) {
+        *m = MODE_START;
+        return SD_OK;
+    }
+    snprintf(path, sizeof path, "%s/checkpoint.bin", dir);
+    snprintf(prev, sizeof prev, "%s/checkpoint.prev.bin", dir);
+    /* Stopped before its first checkpoint: nothing to keep. */
+    if (force || (stat(path, &sb) != 0 && stat(prev, &sb) != 0)) {
+        *m = MODE_RESTART;
+        return SD_OK;
+    }
+    /* A damaged checkpoint is the resume's to handle (it falls back to
+     * the previous one or says why it cannot). */
+    if (sd_checkpoint_read(path, &s, &meta, &e2) != SD_OK) {
+        *m = MODE_RESUME;
+        return SD_OK;
+    }
+    sd_state_free(s);
+    if (meta.params_hash != sd_params_hash(q))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s was run with other parameters than this flow "
+                        "curve asks for: use --force to run it again",
+                        dir);
+    snprintf(path, sizeof path, "%s/summary.txt", dir);
+    *m = (meta.finished && stat(path, &sb) == 0) ? MODE_SKIP : MODE_RESUME;
+    return SD_OK;
+}
+
+/* Run the packing and the rates' jobs, at most ctl->jobs at a time. */
+static enum sd_status run_jobs(struct job *jobs, size_t njobs,
+                               const struct sd_params *qs,
+                               const struct sd_params *pack,
+                               const double *rates, const struct scene *sc,
+                               const struct sd_flowcurve_control *ctl,
+                               size_t total, struct sd_error *err)
+{
+    struct job run[SD_FLOWCURVE_MAX + 1];
+    size_t nrun = 0, next = 0, J = ctl->jobs;
+    enum sd_status st = SD_OK;
+    int stopped = 0, signalled = 0;
+    char first_msg[SD_ERROR_MSG_LEN + 4400] = "";
+    enum sd_status first_st = SD_OK;
+    if (J == 0) {
+        long c = sysconf(_SC_NPROCESSORS_ONLN);
+        J = c > 0 ? (size_t)c : 1;
+    }
+    if (J > SD_FLOWCURVE_MAX)
+        J = SD_FLOWCURVE_MAX;
+    while (next < njobs || nrun > 0) {
+        struct job done;
+        char msg[SD_ERROR_MSG_LEN];
+        int code = 0;
+        const int halt = stopped || first_msg[0] != '\0' ||
+                         (ctl->stop != NULL && *ctl->stop);
+        while (!halt && nrun < J && next < njobs) {
+            struct job *j = &jobs[next];
+            const struct sd_params *q =
+                j->k == SIZE_MAX ? pack : &qs[j->k];
+            st = launch(j, q, ctl, err);
+            if (st != SD_OK)
+                break;
+            if (ctl->verbose && ctl->log != NULL && j->k != SIZE_MAX)
+                fprintf(ctl->log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n",
+                        j->k + 1, total, sc->key, rates[j->k],
+                        mode_word[j->m], j->dir);
+            run[nrun++] = *j;
+            next++;
+        }
+        if (st != SD_OK || nrun == 0) {
+            if (halt || st != SD_OK)
+                break;
+            continue;
+        }
+        if (halt && !signalled && ctl->stop != NULL && *ctl->stop) {
+            size_t a;
+            /* Ask the running ones to checkpoint and stop. */
+            for (a = 0; a < nrun; a++)
+                kill(run[a].pid, SIGTERM);
+            signalled = 1;
+        }
+        st = reap(run, nrun, &done, &code, msg, sizeof msg, err);
+        if (st != SD_OK)
+            break;
+        nrun--;
+        if (code == CHILD_STOPPED) {
+            stopped = 1;
+        } else if (code != CHILD_OK) {
+            if (first_msg[0] == '\0') {
+                snprintf(first_msg, sizeof first_msg, "%s: %s", done.dir,
+                         msg[0] ? msg : "the run failed");
+                first_st = code > CHILD_FAILED && code <= CHILD_FAILED + 9
+                               ? (enum sd_status)(code - CHILD_FAILED)
+                               : SD_EIO;
+            }
+        } else if (ctl->verbose && ctl->log != NULL) {
+            fprintf(ctl->log, "flowcurve: %s done in %.1f s\n", done.dir,
+                    now_seconds() - done.t0);
+        }
+    }
+    /* Whatever happened, no child is left running. */
+    while (nrun > 0) {
+        struct job done;
+        char msg[SD_ERROR_MSG_LEN];
+        int code;
+        struct sd_error e2;
+        if (reap(run, nrun, &done, &code, msg, sizeof msg, &e2) != SD_OK)
+            break;
+        nrun--;
+    }
+    if (st != SD_OK)
+        return st;
+    if (first_msg[0] != '\0')
+        return sd_error_set(err, first_st, __FILE__, __LINE__, "%s",
+                            first_msg);
+    if (stopped || (ctl->stop != NULL && *ctl->stop))
+        return SD_CONTINUE;
+    return SD_OK;
+}
+
+/* Read every rate's summary into res->pt. */
+static enum sd_status collect(const struct sd_params *p,
+                              const struct scene *sc, const double *rates,
+                              struct sd_flowcurve_result *res,
+                              struct sd_error *err)
+{
+    const char *names[3] = {sc->s_name, "gdot_R[1/t0]",
+                            "rms_nonaffine_speed[r0/t0]"};
+    size_t k;
+    for (k = 0; k < res->n; k++) {
+        struct sd_flowcurve_point *pt = &res->pt[k];
+        char dir[4200];
+        double m[3], e[3];
+        enum sd_status st;
+        rate_dir(dir, sizeof dir, p->out, rates[k]);
+        st = read_summary(dir, names, 3, m, e, &pt->samples, err);
+        if (st != SD_OK)
+            return st;
+        pt->rate = rates[k];
+        pt->s = m[0];
+        pt->s_err = e[0];
+        pt->gdot_R = sc->ss ? (double)NAN : m[1];
+        pt->gdot_R_err = sc->ss ? (double)NAN : e[1];
+        pt->dv = m[2];
+        pt->dv_err = e[2];
+        if (!isfinite(pt->s) || !isfinite(pt->s_err) || !isfinite(pt->dv) ||
+            !isfinite(pt->dv_err) ||
+            (!sc->ss && (!isfinite(pt->gdot_R) || !isfinite(pt->gdot_R_err))))
+            SD_RETURN_ERROR(err, SD_EFORMAT,
+                            "%s/summary.txt: no averages of %s%s and "
+                            "rms_nonaffine_speed (too few samples after the "
+                            "transient?)",
+                            dir, sc->s_name, sc->ss ? "" : ", gdot_R");
+    }
+    return SD_OK;
+}
+
+/* The shortest %g text that reads back to exactly v (at most 17
+ * digits), so 3e-3 is written 0.003, not 0.0030000000000000001. */
+static void put_exact(FILE *fp, double v)
+{
+    char buf[40];
+    int prec;
+    for (prec = 1; prec < 17; prec++) {
+        snprintf(buf, sizeof buf, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+    snprintf(buf, sizeof buf, "%.*g", prec, v);
+    fputs(buf, fp);
+}
+
+static enum sd_status write_csv(const struct sd_params *p,
+                                const struct scene *sc,
+                                const struct sd_flowcurve_result *res,
+                                struct sd_error *err)
+{
+    char path[4200];
+    struct sd_io_atomic a;
+    size_t k;
+    enum sd_status st;
+    snprintf(path, sizeof path, "%s/flowcurve.csv", p->out);
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp,
+            "# softdisk flowcurve: scene %s, one row per rate; means after "
+            "the transient with block-averaging errors, from "
+            "rate-<r>/summary.txt\n",
+            p->scene);
+    fprintf(a.fp, "%s,%s[%s],%s_err[%s],samples,", sc->key_col, sc->s_col,
+            sc->s_unit, sc->s_col, sc->s_unit);
+    if (!sc->ss)
+        fprintf(a.fp, "gdot_R[1/t0],gdot_R_err[1/t0],");
+    fprintf(a.fp,
+            "rms_nonaffine_speed[r0/t0],rms_nonaffine_speed_err[r0/t0]\n");
+    for (k = 0; k < res->n; k++) {
+        const struct sd_flowcurve_point *pt = &res->pt[k];
+        const double v[6] = {pt->gdot_R, pt->gdot_R_err, pt->dv, pt->dv_err,
+                             0.0, 0.0};
+        int c;
+        put_exact(a.fp, pt->rate);
+        fputc(',', a.fp);
+        put_exact(a.fp, pt->s);
+        fputc(',', a.fp);
+        put_exact(a.fp, pt->s_err);
+        fprintf(a.fp, ",%zu", pt->samples);
+        for (c = sc->ss ? 2 : 0; c < 4; c++) {
+            fputc(',', a.fp);
+            put_exact(a.fp, v[c]);
+        }
+        fputc('\n', a.fp);
+    }
+    return sd_io_atomic_commit(&a, err);
+}
+
+/* The HB data: rate = A (s - s_c)^beta with s the stress. SS: (gdot,
+ * sigma, its error). CPV: (gdot_R, f, its error). CSF: f is exact and
+ * gdot_R is measured, so the error of gdot_R is carried over to f
+ * through the measured slope d gdot_R / d f between neighbouring rates
+ * (effective variance with a slope from the data, not the model). */
+static enum sd_status hb_data(const struct scene *sc,
+                              const struct sd_flowcurve_result *res,
+                              double *rate, double *s, double *s_err,
+                              struct sd_error *err)
+{
+    size_t k, n = res->n;
+    for (k = 0; k < n; k++) {
+        const struct sd_flowcurve_point *pt = &res->pt[k];
+        rate[k] = sc->ss ? pt->rate : pt->gdot_R;
+        s[k] = sc->csf ? pt->rate : pt->s;
+        s_err[k] = pt->s_err;
+    }
+    if (!sc->csf)
+        return SD_OK;
+    for (k = 0; k < n; k++) {
+        /* Neighbours in f: the nearest below and above. */
+        size_t j, lo = k, hi = k;
+        double slope;
+        for (j = 0; j < n; j++) {
+            if (s[j] < s[k] && (lo == k || s[j] > s[lo]))
+                lo = j;
+            if (s[j] > s[k] && (hi == k || s[j] < s[hi]))
+                hi = j;
+        }
+        if (lo == hi)
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "srf-csf: one rate gives no slope to carry the "
+                            "error of gdot_R over to f");
+        slope = (rate[hi] - rate[lo]) / (s[hi] - s[lo]);
+        if (!(slope > 0.0) || !isfinite(slope))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "srf-csf: gdot_R does not grow with f between "
+                            "f = %g and %g (%g, %g): no error for f",
+                            s[lo], s[hi], rate[lo], rate[hi]);
+        s_err[k] = res->pt[k].gdot_R_err / slope;
+    }
+    return SD_OK;
+}
+
+static void print_hb(FILE *fp, const char *label, const char *stress,
+                     const struct sd_fit_hb *h)
+{
+    fprintf(fp, "%s_A %.10g +- %.3g (covariance) +- %.3g (bootstrap)\n",
+            label, h->A, h->A_err, h->A_boot);
+    if (!h->fixed_sc)
+        fprintf(fp, "%s_%s_c %.10g +- %.3g (covariance) +- %.3g "
+                    "(bootstrap)\n",
+                label, stress, h->sc, h->sc_err, h->sc_boot);
+    else
+        fprintf(fp, "%s_%s_c %.10g (fixed)\n", label, stress, h->sc);
+    fprintf(fp,
+            "%s_beta %.10g +- %.3g (covariance) +- %.3g (bootstrap)\n"
+            "%s_chi2 %.6g\n%s_dof %d\n%s_chi2_per_dof %.6g\n"
+            "%s_bootstrap_ok %zu of %d\n",
+            label, h->beta, h->beta_err, h->beta_boot, label, h->chi2, label,
+            h->dof, label, h->dof > 0 ? h->chi2 / h->dof : (double)NAN,
+            label, h->nboot_ok, SD_FLOWCURVE_NBOOT);
+}
+
+/* The fits, and fit.txt. */
+static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
+                          struct sd_flowcurve_result *res,
+                          const struct sd_flowcurve_control *ctl,
+                          struct sd_error *err)
+{
+    double rate[SD_FLOWCURVE_MAX], s[SD_FLOWCURVE_MAX], se[SD_FLOWCURVE_MAX];
+    double dv[SD_FLOWCURVE_MAX], dve[SD_FLOWCURVE_MAX];
+    const int fixed = sc->ss ? p->set[SD_PARAM_sigma_c] : p->set[SD_PARAM_f_c];
+    const double sc_fixed = sc->ss ? p->sigma_c : p->f_c;
+    const char *rate_name = sc->ss ? "gdot" : "gdot_R";
+    char path[4200], fixed_msg[SD_ERROR_MSG_LEN] = "", dv_msg[SD_ERROR_MSG_LEN] = "";
+    struct sd_io_atomic a;
+    struct sd_error e2;
+    enum sd_status st;
+    size_t k;
+    res->hb_ok = res->hb_fixed_ok = res->dv_ok = 0;
+    res->hb_msg[0] = '\0';
+    sd_error_clear(&e2);
+    st = hb_data(sc, res, rate, s, se, &e2);
+    if (st == SD_OK)
+        st = sd_fit_hb(rate, s, se, res->n, 0, 0.0, SD_FLOWCURVE_NBOOT,
+                       SD_FLOWCURVE_BOOT_SEED, &res->hb, &e2);
+    if (st == SD_OK)
+        res->hb_ok = 1;
+    else
+        snprintf(res->hb_msg, sizeof res->hb_msg, "%s", e2.msg);
+    if (fixed) {
+        sd_error_clear(&e2);
+        st = hb_data(sc, res, rate, s, se, &e2);
+        if (st == SD_OK)
+            st = sd_fit_hb(rate, s, se, res->n, 1, sc_fixed,
+                           SD_FLOWCURVE_NBOOT, SD_FLOWCURVE_BOOT_SEED,
+                           &res->hb_fixed, &e2);
+        if (st == SD_OK)
+            res->hb_fixed_ok = 1;
+        else
+            snprintf(fixed_msg, sizeof fixed_msg, "%s", e2.msg);
+    }
+    for (k = 0; k < res->n; k++) {
+        rate[k] = sc->ss ? res->pt[k].rate : res->pt[k].gdot_R;
+        dv[k] = res->pt[k].dv;
+        dve[k] = res->pt[k].dv_err;
+    }
+    sd_error_clear(&e2);
+    if (sd_fit_pow(rate, dv, dve, res->n, &res->dv_fit, &e2) == SD_OK)
+        res->dv_ok = 1;
+    else
+        snprintf(dv_msg, sizeof dv_msg, "%s", e2.msg);
+    snprintf(path, sizeof path, "%s/fit.txt", p->out);
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp,
+            "# softdisk flowcurve: Herschel-Bulkley fit %s = A (%s - %s_c)^"
+            "beta to %zu points of flowcurve.csv (%s [1/t0], %s [%s]);\n"
+            "# %s errors: %s; covariance errors (sd_fit_hb) and a "
+            "bootstrap of %d resamples, seed %u\n",
+            rate_name, sc->stress, sc->stress, res->n, rate_name,
+            sc->stress, sc->csf ? "eps/r0" : sc->s_unit, sc->stress,
+            sc->csf ? "the error of gdot_R over the measured slope "
+                      "d gdot_R / d f"
+                    : "block-averaging errors",
+            SD_FLOWCURVE_NBOOT, SD_FLOWCURVE_BOOT_SEED);
+    if (res->hb_ok)
+        print_hb(a.fp, "hb", sc->stress, &res->hb);
+    else
+        fprintf(a.fp, "hb_failed %s\n", res->hb_msg);
+    if (fixed) {
+        fprintf(a.fp, "# the same with %s_c fixed at %.10g (command line "
+                      "or file key %s)\n",
+                sc->stress, sc_fixed, sc->ss ? "sigma_c" : "f_c");
+        if (res->hb_fixed_ok)
+            print_hb(a.fp, "hb_fixed", sc->stress, &res->hb_fixed);
+        else
+            fprintf(a.fp, "hb_fixed_failed %s\n", fixed_msg);
+    }
+    fprintf(a.fp,
+            "# rms non-affine speed = A %s^b (sd_fit_pow; paper: SS b = "
+            "0.67, SRF b = 0.75), speed in r0/t0\n",
+            rate_name);
+    if (res->dv_ok)
+        fprintf(a.fp,
+                "dv_A %.10g +- %.3g\ndv_b %.10g +- %.3g\ndv_chi2 %.6g\n"
+                "dv_dof %d\n",
+                res->dv_fit.A, res->dv_fit.A_err, res->dv_fit.b,
+                res->dv_fit.b_err, res->dv_fit.chi2, res->dv_fit.dof);
+    else
+        fprintf(a.fp, "dv_failed %s\n", dv_msg);
+    st = sd_io_atomic_commit(&a, err);
+    if (st == SD_OK && ctl->log != NULL && !res->hb_ok)
+        fprintf(ctl->log, "flowcurve: the Herschel-Bulkley fit failed: %s\n",
+                res->hb_msg);
+    return st;
+}
+
+/* flowcurve.gp, then gnuplot on it; output under temporary names renamed
+ * into place, so a failing gnuplot leaves no half-written PNG. */
+static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
+                           struct sd_flowcurve_result *res,
+                           const struct sd_flowcurve_control *ctl,
+                           struct sd_error *err)
+{
+    char gp[4200], csv[4200], png[2][4200], tmp[4300];
+    const char *xcol = sc->ss ? "1" : "5", *scol = sc->csf ? "1" : "2";
+    const char *rate_label = sc->ss ? "gdot [1/t0]" : "gdot_R [1/t0]";
+    struct sd_io_atomic a;
+    enum sd_status st;
+    pid_t pid;
+    int status = 0, k;
+    res->plots = 0;
+    snprintf(gp, sizeof gp, "%s/flowcurve.gp", p->out);
+    snprintf(csv, sizeof csv, "%s/flowcurve.csv", p->out);
+    snprintf(png[0], sizeof png[0], "%s/flowcurve.png", p->out);
+    snprintf(png[1], sizeof png[1], "%s/hb.png", p->out);
+    if (strchr(p->out, '\'') != NULL) {
+        if (ctl->log != NULL)
+            fprintf(ctl->log, "flowcurve: no plots: out = %s has a quote, "
+                              "which the gnuplot script cannot hold\n",
+                    p->out);
+        return SD_OK;
+    }
+    st = sd_io_atomic_open(&a, gp, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp,
+            "# softdisk flowcurve plots: gnuplot %s\n"
+            "if (!exists('suffix')) suffix = ''\n"
+            "set terminal pngcairo size 900,650 font ',11'\n"
+            "set datafile separator ','\n"
+            "set output '%s'.suffix\n"
+            "set logscale x\nset grid\n"
+            "set title 'softdisk flowcurve: %s, %s'\n"
+            "set xlabel '%s'\nset ylabel '%s [%s]'\n",
+            gp, png[0], p->scene, p->out, rate_label, sc->stress,
+            sc->csf ? "eps/r0" : sc->s_unit);
+    if (sc->csf)
+        fprintf(a.fp, "plot '%s' using 5:1:6 with xerrorbars pt 7 title "
+                      "'f against mean gdot_R (block-averaging error)'\n",
+                csv);
+    else
+        fprintf(a.fp, "plot '%s' using %s:2:3 with yerrorbars pt 7 title "
+                      "'mean %s (block-averaging error)'\n",
+                csv, xcol, sc->stress);
+    if (res->hb_ok)
+        fprintf(a.fp,
+                "set output '%s'.suffix\n"
+                "set logscale xy\n"
+                "set title 'Herschel-Bulkley: %s = A (%s - %s_c)^beta, "
+                "beta = %.3g +- %.2g'\n"
+                "set xlabel '%s - %s_c [%s]'\nset ylabel '%s'\n"
+                "sc = %.17g\nA = %.17g\nbeta = %.17g\n"
+                "plot '%s' using ($%s - sc):%s with points pt 7 title "
+                "'runs', A * x**beta with lines lw 2 title 'fit'\n",
+                png[1], sc->ss ? "gdot" : "gdot_R", sc->stress, sc->stress,
+                res->hb.beta, res->hb.beta_err, sc->stress, sc->stress,
+                sc->csf ? "eps/r0" : sc->s_unit, rate_label, res->hb.sc,
+                res->hb.A, res->hb.beta, csv, scol, xcol);
+    st = sd_io_atomic_commit(&a, err);
+    if (st != SD_OK)
+        return st;
+    if (ctl->log != NULL)
+        fflush(ctl->log);
+    fflush(stdout);
+    pid = fork();
+    if (pid < 0)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot start gnuplot: %s",
+                        strerror(errno));
+    if (pid == 0) {
+        execlp("gnuplot", "gnuplot", "-e", "suffix='.tmp'", gp, (char *)NULL);
+        _exit(127);
+    }
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+        ;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        if (ctl->log != NULL)
+            fprintf(ctl->log,
+                    "flowcurve: %s: no plots (flowcurve.csv and fit.txt are "
+                    "written); install it with scripts/ensure-deps.sh "
+                    "gnuplot-nox, then run gnuplot %s\n",
+                    WIFEXITED(status) && WEXITSTATUS(status) == 127
+                        ? "gnuplot not found"
+                        : "gnuplot failed",
+                    gp);
+        for (k = 0; k < 2; k++) {
+            snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
+            remove(tmp);
+        }
+        return SD_OK;
+    }
+    res->plots = 1;
+    for (k = 0; k < (res->hb_ok ? 2 : 1); k++) {
+        snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
+        if (rename(tmp, png[k]) != 0)
+            SD_RETURN_ERROR(err, SD_EIO, "cannot rename %s to %s: %s", tmp,
+                            png[k], strerror(errno));
+    }
+    if (!res->hb_ok)
+        res->plots = 0;
+    return SD_OK;
+}
+
+/* The per-rate data of one flow curve (too large for the stack). */
+struct work {
+    struct sd_params qs[SD_FLOWCURVE_MAX];
+    struct job jobs[SD_FLOWCURVE_MAX];
+    char dirs[SD_FLOWCURVE_MAX][4200];
+};
+
+/* Refuse what a flow curve cannot use, before anything is written. */
+static enum sd_status check_keys(const struct sd_params *p,
+                                 const struct scene *sc, struct sd_error *err)
+{
+    const int key = sc->ss ? SD_PARAM_gdot
+                           : (sc->csf ? SD_PARAM_f : SD_PARAM_vpar);
+    if (p->set[sc->ss ? SD_PARAM_f_c : SD_PARAM_sigma_c])
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "flowcurve: %s is not for scene %s; it fixes %s_c "
+                        "with %s=",
+                        sc->ss ? "f_c" : "sigma_c", p->scene, sc->stress,
+                        sc->ss ? "sigma_c" : "f_c");
+    if (p->set[key])
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "flowcurve: %s = %g is set, but each rate sets it "
+                        "(give rates= only)",
+                        sc->key, sc->ss ? p->gdot : (sc->csf ? p->f : p->vpar));
+    if (p->stop_speed > 0.0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "flowcurve: stop_speed = %g: a flow curve needs "
+                        "flowing states (use fc-sweep for stagnation)",
+                        p->stop_speed);
+    return SD_OK;
+}
+
+enum sd_status sd_flowcurve_run(const struct sd_params *p,
+                                const struct sd_flowcurve_control *ctl,
+                                struct sd_flowcurve_result *res,
+                                struct sd_error *err)
+{
+    struct work *w = NULL;
+    struct sd_params def, base;
+    struct scene sc;
+    double rates[SD_FLOWCURVE_MAX];
+    char where[4200], packing[4200];
+    size_t k, j, njobs = 0;
+    struct stat sb;
+    enum sd_status st;
+    memset(res, 0, sizeof *res);
+    if (!scene_of(p->scene, &sc))
+        SD_RETURN_ERROR(err, SD_EINVAL, "flowcurve: unknown scene %s",
+                        p->scene);
+    if (p->set_line[SD_PARAM_rates] > 0)
+        snprintf(where, sizeof where, "%s:%d",
+                 ctl->source ? ctl->source : "parameter file",
+                 p->set_line[SD_PARAM_rates]);
+    else
+        snprintf(where, sizeof where, "command line");
+    st = sd_flowcurve_parse_rates(p->rates, where, rates, SD_FLOWCURVE_MAX,
+                                  &res->n, err);
+    if (st == SD_OK)
+        st = check_keys(p, &sc, err);
+    if (st != SD_OK)
+        return st;
+    st = sd_params_init(&def, err);
+    if (st != SD_OK)
+        return st;
+    w = malloc(sizeof *w);
+    if (w == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for %zu rates", res->n);
+        goto out;
+    }
+    for (k = 0; k < res->n; k++) {
+        rate_dir(w->dirs[k], sizeof w->dirs[k], p->out, rates[k]);
+        for (j = 0; j < k; j++)
+            if (strcmp(w->dirs[j], w->dirs[k]) == 0) {
+                st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                                  "%s: rates %.17g and %.17g share the "
+                                  "folder %s (equal to 10 digits)",
+                                  where, rates[j], rates[k], w->dirs[k]);
+                goto out;
+            }
+    }
+    base_params(p, &def, &sc, &base);
+    st = check_folder(p, &def, &sc, ctl->force, err);
+    if (st != SD_OK)
+        goto out;
+    /* The packing, once: as `softdisk run` makes it, from the same seed. */
+    snprintf(packing, sizeof packing, "%s/packing.xyz", p->out);
+    if (p->init[0] != '\0') {
+        snprintf(packing, sizeof packing, "%s", p->init);
+    } else if (ctl->force || stat(packing, &sb) != 0) {
+        struct job pj;
+        memset(&pj, 0, sizeof pj);
+        pj.k = SIZE_MAX;
+        pj.m = MODE_PACK;
+        memcpy(pj.dir, packing, sizeof packing);
+        if (ctl->verbose && ctl->log != NULL)
+            fprintf(ctl->log, "flowcurve: FIRE packing N = %llu, phi = %g, "
+                              "seed %llu into %s\n",
+                    (unsigned long long)p->n, p->phi,
+                    (unsigned long long)p->seed, packing);
+        st = run_jobs(&pj, 1, w->qs, &base, rates, &sc, ctl, res->n, err);
+        if (st != SD_OK) {
+            sd_error_prefix(err, "flowcurve: packing");
+            goto out;
+        }
+    }
+    for (k = 0; k < res->n; k++) {
+        enum mode m = MODE_START;
+        struct job *jb = &w->jobs[njobs];
+        w->qs[k] = base;
+        set_rate(&w->qs[k], &sc, rates[k]);
+        w->qs[k].init = packing;
+        w->qs[k].out = w->dirs[k];
+        st = sd_params_validate(&w->qs[k], where, err);
+        if (st == SD_OK)
+            st = plan(w->dirs[k], &w->qs[k], ctl->force, &m, err);
+        if (st != SD_OK)
+            goto out;
+        res->pt[k].status = m == MODE_SKIP ? 2 : m == MODE_RESUME ? 1 : 0;
+        if (m == MODE_SKIP) {
+            res->skipped++;
+            if (ctl->verbose && ctl->log != NULL)
+                fprintf(ctl->log, "flowcurve: [%zu/%zu] %s = %.10g: %s in "
+                                  "%s\n",
+                        k + 1, res->n, sc.key, rates[k], mode_word[m],
+                        w->dirs[k]);
+            continue;
+        }
+        if (m == MODE_RESUME)
+            res->resumed++;
+        else
+            res->ran++;
+        memset(jb, 0, sizeof *jb);
+        jb->k = k;
+        jb->m = m;
+        memcpy(jb->dir, w->dirs[k], sizeof jb->dir);
+        njobs++;
+    }
+    st = run_jobs(w->jobs, njobs, w->qs, NULL, rates, &sc, ctl, res->n, err);
+    if (st == SD_OK)
+        st = collect(p, &sc, rates, res, err);
+    if (st == SD_OK)
+        st = write_csv(p, &sc, res, err);
+    if (st == SD_OK)
+        st = fit(p, &sc, res, ctl, err);
+    if (st == SD_OK && ctl->plot)
+        st = plot(p, &sc, res, ctl, err);
+out:
+    free(w);
+    sd_params_free(&def);
+    return st;
+}
