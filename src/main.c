@@ -2,6 +2,7 @@
  * code (0 success, 1 failure at run time, 2 bad usage). */
 #include "softdisk/cells.h"
 #include "softdisk/error.h"
+#include "softdisk/flowcurve.h"
 #include "softdisk/force.h"
 #include "softdisk/io.h"
 #include "softdisk/observe.h"
@@ -36,6 +37,8 @@ static const char *usage_main =
     "  demo   the default simple-shear scene (N = 1024, phi = 0.9)\n"
     "  fc-sweep  the yield force f_c of SRF-CSF by a sweep in f\n"
     "  mips   phase-separation measures of SRF run folders\n"
+    "  flowcurve  runs at several rates, the flow curve and its\n"
+    "             Herschel-Bulkley fit\n"
     "\n"
     "'softdisk COMMAND --help' describes each command.\n";
 
@@ -783,6 +786,149 @@ static int cmd_mips(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
+static const char *usage_flowcurve =
+    "usage: softdisk flowcurve SCENE.ini [rates=r1,r2,...] [key=value ...]\n"
+    "                          [--jobs J] [--force] [--quiet]\n"
+    "\n"
+    "Runs the scene of a parameter file (the keys of 'softdisk run') once\n"
+    "per rate, a value of gdot (ss), vpar (srf-cpv) or f (srf-csf), all\n"
+    "from one FIRE packing out/packing.xyz (or init), into out/rate-<r>/.\n"
+    "J runs go at a time as separate processes with one thread each\n"
+    "(default: the online CPUs); the results do not depend on J. Run again,\n"
+    "the command skips finished rates and resumes unfinished ones (--force:\n"
+    "start over). Writes out/flowcurve.csv (one row per rate, units in the\n"
+    "header), out/fit.txt (Herschel-Bulkley fit rate = A (s - s_c)^beta,\n"
+    "rate gdot or gdot_R, s sigma or f, with covariance and bootstrap\n"
+    "errors; with sigma_c= or f_c= also with s_c fixed; and the rms\n"
+    "non-affine speed against the rate), and with gnuplot\n"
+    "out/flowcurve.png and out/hb.png (docs/flowcurve.md).\n"
+    "Exit status: 0 done, 1 failure, 2 bad parameters, 3 stopped by a\n"
+    "signal (run the same command again to resume).\n";
+
+static int cmd_flowcurve(int argc, char **argv)
+{
+    struct sd_params p;
+    struct sd_error err;
+    struct sd_flowcurve_control ctl;
+    struct sd_flowcurve_result res;
+    const char *file = NULL;
+    const char *stress;
+    int k;
+    size_t jobs = 0;
+    enum sd_status st;
+    sd_error_clear(&err);
+    memset(&ctl, 0, sizeof ctl);
+    ctl.verbose = 1;
+    ctl.plot = 1;
+    if (sd_params_init(&p, &err) != SD_OK)
+        return fail("flowcurve", &err);
+    for (k = 1; k < argc; k++) {
+        const char *a = argv[k];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(usage_flowcurve, stdout);
+            sd_params_free(&p);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(a, "--force") == 0) {
+            ctl.force = 1;
+        } else if (strcmp(a, "--quiet") == 0) {
+            ctl.verbose = 0;
+        } else if (strcmp(a, "--jobs") == 0) {
+            const char *v = flag_value("flowcurve", argc, argv, &k);
+            if (v == NULL || !parse_size("flowcurve", "--jobs", v, &jobs) ||
+                jobs == 0) {
+                if (v != NULL && jobs == 0)
+                    fprintf(stderr, "softdisk flowcurve: --jobs: '%s' must "
+                                    "be at least 1\n",
+                            v);
+                sd_params_free(&p);
+                return EXIT_USAGE;
+            }
+        } else if (a[0] == '-') {
+            fprintf(stderr, "softdisk flowcurve: unknown option '%s' (see "
+                            "softdisk flowcurve --help)\n",
+                    a);
+            sd_params_free(&p);
+            return EXIT_USAGE;
+        } else if (strchr(a, '=') == NULL && file == NULL) {
+            file = a;
+            if (sd_params_read_file(&p, file, &err) != SD_OK) {
+                fprintf(stderr, "softdisk flowcurve: %s\n", err.msg);
+                sd_params_free(&p);
+                return err.code == SD_EIO ? EXIT_FAILURE : EXIT_USAGE;
+            }
+        } else if (file == NULL || strchr(a, '=') == NULL ||
+                   sd_params_set_arg(&p, a, &err) != SD_OK) {
+            fprintf(stderr, "softdisk flowcurve: %s\n",
+                    file == NULL ? "the parameter file comes first"
+                    : strchr(a, '=') == NULL
+                        ? "one parameter file only"
+                        : err.msg);
+            sd_params_free(&p);
+            return EXIT_USAGE;
+        }
+    }
+    if (file == NULL) {
+        fprintf(stderr, "softdisk flowcurve: missing SCENE.ini (see softdisk "
+                        "flowcurve --help)\n");
+        sd_params_free(&p);
+        return EXIT_USAGE;
+    }
+    if (sd_params_validate(&p, file, &err) != SD_OK) {
+        fprintf(stderr, "softdisk flowcurve: %s\n", err.msg);
+        sd_params_free(&p);
+        return EXIT_USAGE;
+    }
+    ctl.jobs = jobs;
+    ctl.log = stderr;
+    ctl.source = file;
+    ctl.stop = &stop_flag;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    st = sd_flowcurve_run(&p, &ctl, &res, &err);
+    if (st == SD_CONTINUE) {
+        fprintf(stderr, "softdisk flowcurve: stopped by a signal; the runs "
+                        "wrote checkpoints: run the same command again to "
+                        "resume\n");
+        sd_params_free(&p);
+        return 3;
+    }
+    if (st != SD_OK) {
+        fprintf(stderr, "softdisk flowcurve: %s\n", err.msg);
+        sd_params_free(&p);
+        return st == SD_EINVAL ? EXIT_USAGE : EXIT_FAILURE;
+    }
+    stress = strcmp(p.scene, "ss") == 0 ? "sigma" : "f";
+    printf("rates %zu (%zu run, %zu resumed, %zu finished already)\n",
+           res.n, res.ran, res.resumed, res.skipped);
+    if (res.hb_ok) {
+        printf("beta = %.4g +- %.2g (covariance), +- %.2g (bootstrap), "
+               "chi2/dof = %.3g\n",
+               res.hb.beta, res.hb.beta_err, res.hb.beta_boot,
+               res.hb.dof > 0 ? res.hb.chi2 / res.hb.dof : (double)NAN);
+        printf("%s_c = %.6g +- %.2g (covariance), +- %.2g (bootstrap)\n",
+               stress, res.hb.sc, res.hb.sc_err, res.hb.sc_boot);
+    } else {
+        printf("beta: no fit (%s)\n", res.hb_msg);
+    }
+    if (res.hb_fixed_ok)
+        printf("beta = %.4g +- %.2g (covariance), +- %.2g (bootstrap), "
+               "chi2/dof = %.3g with %s_c fixed at %g\n",
+               res.hb_fixed.beta, res.hb_fixed.beta_err,
+               res.hb_fixed.beta_boot,
+               res.hb_fixed.dof > 0 ? res.hb_fixed.chi2 / res.hb_fixed.dof
+                                    : (double)NAN,
+               stress, res.hb_fixed.sc);
+    if (res.dv_ok)
+        printf("rms_nonaffine_speed ~ %s^b: b = %.3g +- %.2g\n",
+               strcmp(p.scene, "ss") == 0 ? "gdot" : "gdot_R", res.dv_fit.b,
+               res.dv_fit.b_err);
+    printf("files %s/{flowcurve.csv,fit.txt%s}\n", p.out,
+           res.plots ? ",flowcurve.png,hb.png" : "");
+    sd_params_free(&p);
+    return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -809,8 +955,10 @@ int main(int argc, char **argv)
         return cmd_sweep(argc - 1, argv + 1);
     if (strcmp(argv[1], "mips") == 0)
         return cmd_mips(argc - 1, argv + 1);
+    if (strcmp(argv[1], "flowcurve") == 0)
+        return cmd_flowcurve(argc - 1, argv + 1);
     fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval, "
-                    "run, params, demo, fc-sweep, mips)\n",
+                    "run, params, demo, fc-sweep, mips, flowcurve)\n",
             argv[1]);
     return EXIT_USAGE;
 }
