@@ -1,0 +1,300 @@
+/* flowcurve: rate lists, one run per rate from one packing, skipping and
+ * resuming on a second invocation, and output independent of the number
+ * of processes. */
+#include "testlib.h"
+
+#include "softdisk/flowcurve.h"
+#include "softdisk/run.h"
+
+#include <sys/stat.h>
+
+struct bad_rates {
+    const char *text;
+    const char *message; /* expected part of the error */
+};
+
+static void test_flowcurve_rates_bad_lists_name_the_token(void **state)
+{
+    static const struct bad_rates bad[] = {
+        {"", "rates is empty"},
+        {"1e-3,,2e-3", "an empty token at position 2"},
+        {"1e-3,", "an empty token at position 2"},
+        {"1e-3,abc", "'abc' is not a finite number"},
+        {"1e-3,2e-3x", "'2e-3x' is not a finite number"},
+        {"1e-3,-2e-3", "'-2e-3' is not > 0"},
+        {"0,1e-3", "'0' is not > 0"},
+        {"1e-3,inf", "'inf' is not a finite number"},
+        {"1e-3,nan", "'nan' is not a finite number"},
+        {"1e-3,0.001", "'0.001' is given twice"},
+    };
+    double r[8];
+    size_t n, k;
+    struct sd_error err;
+    (void)state;
+    for (k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        sd_error_clear(&err);
+        assert_int_equal(sd_flowcurve_parse_rates(bad[k].text, "x.ini:4", r,
+                                                  8, &n, &err),
+                         SD_EINVAL);
+        if (strstr(err.msg, bad[k].message) == NULL ||
+            strstr(err.msg, "x.ini:4") == NULL) {
+            print_error("rates '%s': '%s' lacks '%s' or the source\n",
+                        bad[k].text, err.msg, bad[k].message);
+            fail();
+        }
+    }
+    assert_int_equal(sd_flowcurve_parse_rates("1,2,3", "cl", r, 2, &n, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "more than 2 rates"));
+    assert_int_equal(sd_flowcurve_parse_rates("3.7e-4,1e-3,0.0215", "cl", r,
+                                              8, &n, &err),
+                     SD_OK);
+    assert_int_equal(n, 3);
+    assert_true(r[0] == 3.7e-4 && r[1] == 1e-3 && r[2] == 0.0215);
+    assert_string_equal(sd_flowcurve_rate_key("ss"), "gdot");
+    assert_string_equal(sd_flowcurve_rate_key("srf-cpv"), "vpar");
+    assert_string_equal(sd_flowcurve_rate_key("srf-csf"), "f");
+}
+
+/* A small SS flow curve: N = 64, short runs, four rates. */
+static const char *const ss_words[] = {
+    "scene=ss",       "n=64",          "phi=0.9137",
+    "seed=5",         "strain=0.4",    "transient=0.1",
+    "dt=0.1",         "sample_every=5", "rates=3.7e-3,1e-3,0.0215,6.1e-3"};
+#define SS_NWORDS (sizeof ss_words / sizeof ss_words[0])
+
+static void params(struct sd_params *p, const char *out)
+{
+    struct sd_error err;
+    char arg[600];
+    size_t k;
+    assert_int_equal(sd_params_init(p, &err), SD_OK);
+    for (k = 0; k < SS_NWORDS; k++)
+        assert_int_equal(sd_params_set_arg(p, ss_words[k], &err), SD_OK);
+    snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
+    assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
+    assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
+}
+
+static enum sd_status flowcurve(const char *out, size_t jobs,
+                                struct sd_flowcurve_result *res,
+                                struct sd_error *err)
+{
+    struct sd_params p;
+    struct sd_flowcurve_control ctl;
+    enum sd_status st;
+    memset(&ctl, 0, sizeof ctl);
+    ctl.jobs = jobs;
+    params(&p, out);
+    st = sd_flowcurve_run(&p, &ctl, res, err);
+    sd_params_free(&p);
+    return st;
+}
+
+static char *slurp_in(const char *out, const char *name)
+{
+    char path[800];
+    snprintf(path, sizeof path, "%s/%s/%s", sd_test_base, out, name);
+    return sd_test_slurp(path, NULL);
+}
+
+static void mtime_of(const char *out, const char *name, struct timespec *t)
+{
+    char path[800];
+    struct stat sb;
+    snprintf(path, sizeof path, "%s/%s/%s", sd_test_base, out, name);
+    assert_int_equal(stat(path, &sb), 0);
+    *t = sb.st_mtim;
+}
+
+static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
+{
+    struct sd_flowcurve_result res;
+    struct sd_error err;
+    struct timespec before[4], after[4];
+    static const char *const dirs[4] = {
+        "rate-0.0037/summary.txt", "rate-0.001/summary.txt",
+        "rate-0.0215/summary.txt", "rate-0.0061/summary.txt"};
+    static const double rates[4] = {3.7e-3, 1e-3, 0.0215, 6.1e-3};
+    char *csv, *line, *save = NULL, *again;
+    size_t rows = 0, k;
+    (void)state;
+    assert_int_equal(flowcurve("fc", 1, &res, &err), SD_OK);
+    assert_int_equal(res.n, 4);
+    assert_int_equal(res.ran, 4);
+    assert_int_equal(res.skipped, 0);
+    csv = slurp_in("fc", "flowcurve.csv");
+    assert_non_null(csv);
+    for (line = strtok_r(csv, "\n", &save); line != NULL;
+         line = strtok_r(NULL, "\n", &save)) {
+        double rate, s, se, dv, dve;
+        unsigned long n;
+        if (line[0] == '#')
+            continue;
+        if (rows == 0 && strncmp(line, "gdot[1/t0],", 11) == 0) {
+            assert_string_equal(line,
+                                "gdot[1/t0],sigma[eps/r0^2],"
+                                "sigma_err[eps/r0^2],samples,"
+                                "rms_nonaffine_speed[r0/t0],"
+                                "rms_nonaffine_speed_err[r0/t0]");
+            continue;
+        }
+        assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lu,%lf,%lf", &rate, &s,
+                                &se, &n, &dv, &dve),
+                         6);
+        assert_true(rows < 4);
+        /* In the given order, each from its own run. */
+        assert_true(rate == rates[rows]);
+        assert_true(s > 0.0 && se > 0.0 && dv > 0.0 && dve > 0.0);
+        sd_assert_close(s, res.pt[rows].s, 1e-15, 0);
+        {
+            /* Rows every 5 steps from the first after the transient
+             * (strain 0.1) to the last step (strain 0.4). */
+            struct sd_params q;
+            uint64_t last, first;
+            params(&q, "fc");
+            q.gdot = rate;
+            last = sd_run_steps(&q);
+            first = sd_run_transient_steps(&q);
+            assert_int_equal(n, last / 5 - (first + 4) / 5 + 1);
+            sd_params_free(&q);
+        }
+        rows++;
+    }
+    assert_int_equal(rows, 4);
+    free(csv);
+    /* Every rate started from the one packing. */
+    for (k = 1; k < 4; k++) {
+        char a[300];
+        snprintf(a, sizeof a, "fc/rate-%.10g", rates[k]);
+        sd_test_assert_same_file("fc/rate-0.0037", a, "initial.xyz");
+    }
+    /* The stress grows with the rate. */
+    assert_true(res.pt[1].s < res.pt[0].s && res.pt[0].s < res.pt[3].s &&
+                res.pt[3].s < res.pt[2].s);
+    for (k = 0; k < 4; k++)
+        mtime_of("fc", dirs[k], &before[k]);
+    csv = slurp_in("fc", "flowcurve.csv");
+    /* A second invocation runs nothing and changes no run file. */
+    assert_int_equal(flowcurve("fc", 2, &res, &err), SD_OK);
+    assert_int_equal(res.skipped, 4);
+    assert_int_equal(res.ran + res.resumed, 0);
+    for (k = 0; k < 4; k++) {
+        mtime_of("fc", dirs[k], &after[k]);
+        assert_true(before[k].tv_sec == after[k].tv_sec &&
+                    before[k].tv_nsec == after[k].tv_nsec);
+        assert_int_equal(res.pt[k].status, 2);
+    }
+    again = slurp_in("fc", "flowcurve.csv");
+    assert_string_equal(csv, again);
+    free(csv);
+    free(again);
+}
+
+static void test_flowcurve_resumes_an_unfinished_rate_bitwise(void **state)
+{
+    struct sd_flowcurve_result res;
+    struct sd_error err;
+    struct sd_params q;
+    struct sd_run_control ctl;
+    struct sd_run_result rr;
+    char path[800], *csv, *again, *series, *series2;
+    (void)state;
+    assert_int_equal(flowcurve("fr", 2, &res, &err), SD_OK);
+    csv = slurp_in("fr", "flowcurve.csv");
+    series = slurp_in("fr", "rate-0.001/series.csv");
+    /* Leave rate 1e-3 stopped at step 333 of its own parameters. */
+    snprintf(path, sizeof path, "%s/fr/rate-0.001/params.ini", sd_test_base);
+    assert_int_equal(sd_params_init(&q, &err), SD_OK);
+    assert_int_equal(sd_params_read_file(&q, path, &err), SD_OK);
+    memset(&ctl, 0, sizeof ctl);
+    ctl.force = 1;
+    ctl.stop_at = 333;
+    assert_int_equal(sd_run_start(&q, &ctl, &rr, &err), SD_CONTINUE);
+    sd_params_free(&q);
+    assert_int_equal(flowcurve("fr", 2, &res, &err), SD_OK);
+    assert_int_equal(res.resumed, 1);
+    assert_int_equal(res.skipped, 3);
+    assert_int_equal(res.pt[1].status, 1);
+    again = slurp_in("fr", "flowcurve.csv");
+    series2 = slurp_in("fr", "rate-0.001/series.csv");
+    assert_string_equal(csv, again);
+    assert_string_equal(series, series2);
+    free(csv);
+    free(again);
+    free(series);
+    free(series2);
+}
+
+static void test_flowcurve_one_or_two_processes_same_bytes(void **state)
+{
+    struct sd_flowcurve_result res;
+    struct sd_error err;
+    char *a, *b;
+    (void)state;
+    assert_int_equal(flowcurve("j1", 1, &res, &err), SD_OK);
+    assert_int_equal(flowcurve("j2", 2, &res, &err), SD_OK);
+    a = slurp_in("j1", "flowcurve.csv");
+    b = slurp_in("j2", "flowcurve.csv");
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_string_equal(a, b);
+    free(a);
+    free(b);
+    sd_test_assert_same_file("j1", "j2", "rate-0.0215/series.csv");
+    sd_test_assert_same_file("j1", "j2", "rate-0.001/final.xyz");
+    sd_test_assert_same_file("j1", "j2", "packing.xyz");
+    a = slurp_in("j1", "fit.txt");
+    b = slurp_in("j2", "fit.txt");
+    assert_string_equal(a, b);
+    free(a);
+    free(b);
+}
+
+static void test_flowcurve_refuses_other_parameters_and_wrong_keys(void **state)
+{
+    struct sd_params p;
+    struct sd_flowcurve_control ctl;
+    struct sd_flowcurve_result res;
+    struct sd_error err;
+    (void)state;
+    memset(&ctl, 0, sizeof ctl);
+    ctl.jobs = 2;
+    assert_int_equal(flowcurve("fo", 2, &res, &err), SD_OK);
+    /* The same folder with another strain: refused, naming params.ini. */
+    params(&p, "fo");
+    p.strain = 0.5;
+    assert_int_equal(sd_flowcurve_run(&p, &ctl, &res, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "params.ini holds other parameters"));
+    /* A key of the other scene family. */
+    assert_int_equal(sd_params_set_arg(&p, "f_c=0.01", &err), SD_OK);
+    assert_int_equal(sd_flowcurve_run(&p, &ctl, &res, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "f_c is not for scene ss"));
+    sd_params_free(&p);
+    /* The rate key itself. */
+    params(&p, "fo2");
+    assert_int_equal(sd_params_set_arg(&p, "gdot=1e-3", &err), SD_OK);
+    assert_int_equal(sd_flowcurve_run(&p, &ctl, &res, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "gdot = 0.001 is set"));
+    sd_params_free(&p);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_flowcurve_rates_bad_lists_name_the_token),
+        cmocka_unit_test_setup_teardown(
+            test_flowcurve_ss_rows_then_skips_finished_rates,
+            sd_test_base_setup, sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(
+            test_flowcurve_resumes_an_unfinished_rate_bitwise,
+            sd_test_base_setup, sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(
+            test_flowcurve_one_or_two_processes_same_bytes,
+            sd_test_base_setup, sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(
+            test_flowcurve_refuses_other_parameters_and_wrong_keys,
+            sd_test_base_setup, sd_test_base_teardown),
+    };
+    return cmocka_run_group_tests_name("flowcurve", tests, NULL, NULL);
+}
