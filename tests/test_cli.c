@@ -89,6 +89,9 @@ static const struct cli_case usage_cases[] = {
     {"eval a.xyz --bogus", 2, "unknown option '--bogus'"},
     {"eval a.xyz --potential lj", 2, "--potential: potential 'lj'"},
     {"eval a.xyz --offset x", 2, "--offset: 'x' is not a finite number"},
+    {"flowcurve", 2, "flowcurve: missing SCENE.ini"},
+    {"flowcurve --jobs 0", 2, "--jobs: '0' must be at least 1"},
+    {"flowcurve --bogus", 2, "unknown option '--bogus'"},
 };
 
 static void test_cli_usage_errors_exit_2_with_one_line(void **state)

@@ -279,6 +279,49 @@ static void test_flowcurve_refuses_other_parameters_and_wrong_keys(void **state)
     sd_params_free(&p);
 }
 
+static void test_flowcurve_without_gnuplot_keeps_table_and_fit(void **state)
+{
+    struct sd_params p;
+    struct sd_flowcurve_control ctl;
+    struct sd_flowcurve_result res;
+    struct sd_error err;
+    char *path = getenv("PATH"), *saved = NULL, *csv, *fit;
+    char log_path[700], *log_text;
+    FILE *log;
+    struct stat sb;
+    (void)state;
+    saved = path ? strdup(path) : NULL;
+    snprintf(log_path, sizeof log_path, "%s/log", sd_test_base);
+    log = fopen(log_path, "w");
+    assert_non_null(log);
+    memset(&ctl, 0, sizeof ctl);
+    ctl.jobs = 2;
+    ctl.plot = 1;
+    ctl.log = log;
+    params(&p, "ng");
+    /* No gnuplot on the path. */
+    setenv("PATH", "/nonexistent", 1);
+    assert_int_equal(sd_flowcurve_run(&p, &ctl, &res, &err), SD_OK);
+    if (saved != NULL)
+        setenv("PATH", saved, 1);
+    free(saved);
+    sd_params_free(&p);
+    fclose(log);
+    assert_int_equal(res.plots, 0);
+    csv = slurp_in("ng", "flowcurve.csv");
+    fit = slurp_in("ng", "fit.txt");
+    assert_non_null(csv);
+    assert_non_null(fit);
+    assert_non_null(strstr(fit, "hb_beta"));
+    log_text = sd_test_slurp(log_path, NULL);
+    assert_non_null(strstr(log_text, "gnuplot not found: no plots"));
+    snprintf(log_path, sizeof log_path, "%s/ng/flowcurve.png", sd_test_base);
+    assert_int_not_equal(stat(log_path, &sb), 0);
+    free(csv);
+    free(fit);
+    free(log_text);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -294,6 +337,9 @@ int main(void)
             sd_test_base_setup, sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
             test_flowcurve_refuses_other_parameters_and_wrong_keys,
+            sd_test_base_setup, sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(
+            test_flowcurve_without_gnuplot_keeps_table_and_fit,
             sd_test_base_setup, sd_test_base_teardown),
     };
     return cmocka_run_group_tests_name("flowcurve", tests, NULL, NULL);
