@@ -801,10 +801,11 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
     fprintf(a.fp,
             "# softdisk flowcurve plots: gnuplot %s\n"
             "if (!exists('suffix')) suffix = ''\n"
-            "set terminal pngcairo size 900,650 font ',11'\n"
+            "set terminal pngcairo noenhanced size 900,650 font ',11'\n"
             "set datafile separator ','\n"
             "set output '%s'.suffix\n"
             "set logscale x\nset grid\n"
+            "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
             "set title 'softdisk flowcurve: %s, %s'\n"
             "set xlabel '%s'\nset ylabel '%s [%s]'\n",
             gp, png[0], p->scene, p->out, rate_label, sc->stress,
