@@ -684,7 +684,8 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
     const int fixed = sc->ss ? p->set[SD_PARAM_sigma_c] : p->set[SD_PARAM_f_c];
     const double sc_fixed = sc->ss ? p->sigma_c : p->f_c;
     const char *rate_name = sc->ss ? "gdot" : "gdot_R";
-    char path[4200], fixed_msg[SD_ERROR_MSG_LEN] = "", dv_msg[SD_ERROR_MSG_LEN] = "";
+    char path[4200];
+    char fixed_msg[SD_ERROR_MSG_LEN] = "", dv_msg[SD_ERROR_MSG_LEN] = "";
     struct sd_io_atomic a;
     struct sd_error e2;
     enum sd_status st;
