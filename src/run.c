@@ -307,8 +307,13 @@ static enum sd_status summarize(const char *dir, uint64_t first,
             "# softdisk run summary: time averages of series.csv rows with "
             "step >= %llu (after the transient), %zu samples;\n"
             "# errors: block-averaging standard errors of the mean "
-            "(Flyvbjerg-Petersen); tau_int in samples\n"
-            "# quantity[unit] mean stderr samples tau_int\n",
+            "(Flyvbjerg-Petersen), taken at blocks of block_len samples, "
+            "the level the optimal-block criterion picks (plateau 1) or, "
+            "if no level meets it, the last with 16 blocks (plateau 0: "
+            "the series is short for its correlation time and stderr is "
+            "a lower bound); tau_int in samples\n"
+            "# quantity[unit] mean stderr samples tau_int block_len "
+            "plateau\n",
             (unsigned long long)first, n);
     for (q = 0; q < NAVG && n >= 2; q++) {
         struct sd_stats_block b;
@@ -319,8 +324,9 @@ static enum sd_status summarize(const char *dir, uint64_t first,
             sd_io_atomic_abort(&a);
             goto out;
         }
-        fprintf(a.fp, "%s %.10g %.3g %zu %.3g\n", averaged[q], b.mean, b.err,
-                b.n, b.tau_int);
+        fprintf(a.fp, "%s %.10g %.3g %zu %.3g %llu %d\n", averaged[q],
+                b.mean, b.err, b.n, b.tau_int,
+                (unsigned long long)1 << b.level, b.plateau);
         res->avg_name[res->navg] = averaged[q];
         res->avg_mean[res->navg] = b.mean;
         res->avg_err[res->navg] = b.err;
