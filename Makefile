@@ -24,7 +24,7 @@ DEB_PACKAGES := libgsl-dev libcmocka-dev
 
 MODULES := error par accum box potential state rng cells force observe fire \
            packing io fit integrate stability stats params checkpoint run \
-           sweep mips flowcurve
+           sweep mips flowcurve modulus
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk
@@ -33,7 +33,7 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error par accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
-         run srf sweep mips flowcurve hard golden cli
+         run srf sweep mips flowcurve modulus hard golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm
