@@ -5,6 +5,7 @@
 #include "softdisk/flowcurve.h"
 #include "softdisk/force.h"
 #include "softdisk/io.h"
+#include "softdisk/modulus.h"
 #include "softdisk/observe.h"
 #include "softdisk/packing.h"
 #include "softdisk/params.h"
@@ -37,6 +38,7 @@ static const char *usage_main =
     "  demo   the default simple-shear scene (N = 1024, phi = 0.9)\n"
     "  fc-sweep  the yield force f_c of SRF-CSF by a sweep in f\n"
     "  mips   phase-separation measures of SRF run folders\n"
+    "  modulus  static shear modulus G0 and sound speed V_s of a packing\n"
     "  flowcurve  runs at several rates, the flow curve and its\n"
     "             Herschel-Bulkley fit\n"
     "\n"
@@ -929,6 +931,115 @@ static int cmd_flowcurve(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
+static const char *usage_modulus =
+    "usage: softdisk modulus FILE.xyz [--dgamma D] [--ftol F]\n"
+    "\n"
+    "Static shear modulus of a packing (SPEC 5, docs/modulus.md): the state\n"
+    "(a periodic one as Lees-Edwards at offset 0) is relaxed with FIRE to\n"
+    "max |F_i| < F (default 1e-13, eps/r0), then strained affinely by +-D\n"
+    "and +-D/2 (x += D y, offset += D L; default D = 1e-5, at most 0.1),\n"
+    "each step relaxed again at fixed strain. Prints name-value lines:\n"
+    "  G0             (sigma(+D) - sigma(-D))/(2D), relaxed, eps/r0^2\n"
+    "  G0_half        the same from +-D/2, eps/r0^2\n"
+    "  G_affine       the same without relaxation, eps/r0^2\n"
+    "  G_affine_half  the affine modulus from +-D/2, eps/r0^2\n"
+    "  sigma0         residual shear stress -P_xy of the relaxed state,\n"
+    "                 eps/r0^2\n"
+    "  pressure       contact pressure (P_xx + P_yy)/2 of it, eps/r0^2\n"
+    "  rho            number density N/L^2 (unit mass per disk), r0^-2\n"
+    "  V_s            transverse sound speed sqrt(G0/rho), r0/t0\n"
+    "  linearity      |G0 - G0_half| / max(|G0|, |G0_half|)\n"
+    "  linear         yes, or no when linearity > 0.02: a contact change\n"
+    "                 or plastic event within the step (try a smaller D)\n"
+    "  iterations     FIRE iterations, all five minimisations\n"
+    "  iterations_reference  of them, relaxing the input state\n"
+    "  dgamma         D\n";
+
+static int cmd_modulus(int argc, char **argv)
+{
+    const char *cmd = "modulus";
+    const char *file = NULL;
+    struct sd_modulus_params par;
+    struct sd_modulus m;
+    struct sd_state *s = NULL;
+    struct sd_error err;
+    int k;
+    sd_error_clear(&err);
+    sd_modulus_defaults(&par);
+    for (k = 1; k < argc; k++) {
+        const char *a = argv[k], *v;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(usage_modulus, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (a[0] == '-' && a[1] != '\0') {
+            double *dst;
+            if (strcmp(a, "--dgamma") == 0) {
+                dst = &par.dgamma;
+            } else if (strcmp(a, "--ftol") == 0) {
+                dst = &par.ftol;
+            } else {
+                fprintf(stderr,
+                        "softdisk modulus: unknown option '%s' (see softdisk "
+                        "modulus --help)\n",
+                        a);
+                return EXIT_USAGE;
+            }
+            v = flag_value(cmd, argc, argv, &k);
+            if (v == NULL || !parse_real(cmd, a, v, dst))
+                return EXIT_USAGE;
+            if (!(*dst > 0.0) || (dst == &par.dgamma && *dst > 0.1)) {
+                fprintf(stderr,
+                        "softdisk modulus: %s: %s must be %s\n", a, v,
+                        dst == &par.dgamma ? "in (0, 0.1]" : "positive");
+                return EXIT_USAGE;
+            }
+        } else if (file == NULL) {
+            file = a;
+        } else {
+            fprintf(stderr,
+                    "softdisk modulus: one state file only ('%s' and '%s' "
+                    "given)\n",
+                    file, a);
+            return EXIT_USAGE;
+        }
+    }
+    if (file == NULL) {
+        fprintf(stderr, "softdisk modulus: missing FILE.xyz (see softdisk "
+                        "modulus --help)\n");
+        return EXIT_USAGE;
+    }
+    if (sd_io_read_xyz(file, -1, &s, &err) != SD_OK)
+        return fail(cmd, &err);
+    if (sd_modulus_measure(s, &par, &m, &err) != SD_OK) {
+        sd_error_prefix(&err, "%s", file);
+        sd_state_free(s);
+        return fail(cmd, &err);
+    }
+    printf("G0 %.17g\n", m.G0);
+    printf("G0_half %.17g\n", m.G0_half);
+    printf("G_affine %.17g\n", m.G_affine);
+    printf("G_affine_half %.17g\n", m.G_affine_half);
+    printf("sigma0 %.17g\n", m.sigma0);
+    printf("pressure %.17g\n", m.p);
+    printf("rho %.17g\n", m.rho);
+    if (isfinite(m.V_s))
+        printf("V_s %.17g\n", m.V_s);
+    else
+        printf("V_s undefined (G0 <= 0)\n");
+    printf("linearity %.3g\n", m.linearity);
+    printf("linear %s\n",
+           m.nonlinear ? "no (the +-D and +-D/2 steps disagree: a contact "
+                         "change or plastic event within the step)"
+                       : "yes");
+    printf("iterations %llu\n", (unsigned long long)m.iterations);
+    printf("iterations_reference %llu\n",
+           (unsigned long long)m.iterations_reference);
+    printf("dgamma %.17g\n", m.dgamma);
+    sd_state_free(s);
+    return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -957,8 +1068,10 @@ int main(int argc, char **argv)
         return cmd_mips(argc - 1, argv + 1);
     if (strcmp(argv[1], "flowcurve") == 0)
         return cmd_flowcurve(argc - 1, argv + 1);
+    if (strcmp(argv[1], "modulus") == 0)
+        return cmd_modulus(argc - 1, argv + 1);
     fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval, "
-                    "run, params, demo, fc-sweep, mips, flowcurve)\n",
+                    "run, params, demo, fc-sweep, mips, flowcurve, modulus)\n",
             argv[1]);
     return EXIT_USAGE;
 }

@@ -89,6 +89,14 @@ static const struct cli_case usage_cases[] = {
     {"eval a.xyz --bogus", 2, "unknown option '--bogus'"},
     {"eval a.xyz --potential lj", 2, "--potential: potential 'lj'"},
     {"eval a.xyz --offset x", 2, "--offset: 'x' is not a finite number"},
+    {"modulus", 2, "modulus: missing FILE.xyz"},
+    {"modulus a.xyz b.xyz", 2, "one state file only"},
+    {"modulus a.xyz --bogus 1", 2, "unknown option '--bogus'"},
+    {"modulus a.xyz --dgamma", 2, "--dgamma needs a value"},
+    {"modulus a.xyz --dgamma x", 2, "--dgamma: 'x' is not a finite number"},
+    {"modulus a.xyz --dgamma 0", 2, "--dgamma: 0 must be in (0, 0.1]"},
+    {"modulus a.xyz --dgamma 0.5", 2, "--dgamma: 0.5 must be in (0, 0.1]"},
+    {"modulus a.xyz --ftol -1e-13", 2, "--ftol: -1e-13 must be positive"},
     {"flowcurve", 2, "flowcurve: missing SCENE.ini"},
     {"flowcurve --jobs 0", 2, "--jobs: '0' must be at least 1"},
     {"flowcurve --bogus", 2, "unknown option '--bogus'"},
@@ -186,7 +194,7 @@ static void test_cli_init_then_eval_round_trip(void **state)
     static const char *eval_lines[] = {"energy", "pxx", "pyy", "pxy",
                                        "pressure", "shear_stress",
                                        "contacts"};
-    char *init_out;
+    char *init_out, *eval_out;
     char path[512];
     size_t k, lines = 0;
     char *csv, *c;
@@ -216,7 +224,27 @@ static void test_cli_init_then_eval_round_trip(void **state)
         lines += *c == '\n';
     assert_int_equal(lines, 128 + 2);
     free(csv);
+    /* modulus of the same packing: the reference needs no relaxation, so
+     * its pressure and sigma are eval's, bit for bit. */
+    eval_out = strdup(out_text);
+    assert_int_equal(run("modulus p.xyz"), 0);
+    sd_assert_bits_equal(value_of(out_text, "pressure"),
+                         value_of(init_out, "p0"));
+    sd_assert_bits_equal(value_of(out_text, "sigma0"),
+                         value_of(eval_out, "shear_stress"));
+    assert_true(value_of(out_text, "iterations_reference") == 0.0);
+    assert_true(value_of(out_text, "G0") > 0.0);
+    assert_true(value_of(out_text, "G0") < value_of(out_text, "G_affine"));
+    sd_assert_close(value_of(out_text, "V_s"),
+                    sqrt(value_of(out_text, "G0") / value_of(out_text, "rho")),
+                    1e-15, 0.0);
+    assert_non_null(strstr(out_text, "\nlinear yes\n"));
+    free(eval_out);
     free(init_out);
+    assert_int_equal(run("modulus --help"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk modulus"));
+    assert_int_equal(run("modulus missing.xyz"), 1);
+    assert_non_null(strstr(err_text, "missing.xyz"));
     /* Each command describes itself. */
     assert_int_equal(run("init --help"), 0);
     assert_non_null(strstr(out_text, "usage: softdisk init"));
