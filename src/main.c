@@ -989,8 +989,7 @@ static int cmd_modulus(int argc, char **argv)
             if (v == NULL || !parse_real(cmd, a, v, dst))
                 return EXIT_USAGE;
             if (!(*dst > 0.0) || (dst == &par.dgamma && *dst > 0.1)) {
-                fprintf(stderr,
-                        "softdisk modulus: %s: %s must be %s\n", a, v,
+                fprintf(stderr, "softdisk modulus: %s: %s must be %s\n", a, v,
                         dst == &par.dgamma ? "in (0, 0.1]" : "positive");
                 return EXIT_USAGE;
             }
@@ -1070,8 +1069,9 @@ int main(int argc, char **argv)
         return cmd_flowcurve(argc - 1, argv + 1);
     if (strcmp(argv[1], "modulus") == 0)
         return cmd_modulus(argc - 1, argv + 1);
-    fprintf(stderr, "softdisk: unknown command '%s' (commands: init, eval, "
-                    "run, params, demo, fc-sweep, mips, flowcurve, modulus)\n",
+    fprintf(stderr,
+            "softdisk: unknown command '%s' (commands: init, eval, "
+            "run, params, demo, fc-sweep, mips, flowcurve, modulus)\n",
             argv[1]);
     return EXIT_USAGE;
 }

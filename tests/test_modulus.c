@@ -30,11 +30,11 @@
  *   G = (N/L^2) 2 [(k - t) a_x^2 b^2 / (4 r^2) + t b^2].
  * For the perfect lattice (b = a sqrt(3)/2, r = a, N/L^2 = 2/(sqrt(3) a^2))
  * this is G = (sqrt(3)/4)(k + 3t); at t = 0 it is the well-known
- * sqrt(3) k/4 of an unstressed triangular spring network. Every disk of a
- * Bravais lattice is a centre of inversion, so a homogeneous strain leaves each
- * force zero: there is no non-affine relaxation, and G0 equals the affine
- * modulus. Harmonic: phi = (1/2)(1 - r/d)^2, phi' = -(1 - r/d)/d, phi'' =
- * 1/d^2.
+ * sqrt(3) k/4 of an unstressed triangular spring network. Every disk of
+ * a Bravais lattice is a centre of inversion, so a homogeneous strain
+ * leaves each force zero: there is no non-affine relaxation, and G0 equals
+ * the affine modulus. Harmonic: phi = (1/2)(1 - r/d)^2,
+ * phi' = -(1 - r/d)/d, phi'' = 1/d^2.
  */
 static struct sd_state *crystal(size_t nx, size_t ny, double ax)
 {
