@@ -4,6 +4,7 @@
 
 #include "softdisk/checkpoint.h"
 #include "softdisk/io.h"
+#include "softdisk/modulus.h"
 #include "softdisk/packing.h"
 #include "softdisk/par.h"
 #include "softdisk/run.h"
@@ -565,6 +566,40 @@ static void put_exact(FILE *fp, double v)
     fputs(buf, fp);
 }
 
+/* The scales of the packing the rates ran from (SPEC §5): p0, and for SS
+ * G0 and V_s from relaxed strain steps. A packing whose G0 cannot be
+ * measured (not jammed, or FIRE fails) leaves them NaN and says why. */
+static void scales(const char *packing, const struct scene *sc,
+                   const struct sd_flowcurve_control *ctl,
+                   struct sd_flowcurve_result *res)
+{
+    struct sd_state *s = NULL;
+    struct sd_error e2;
+    res->p0 = res->G0 = res->V_s = (double)NAN;
+    if (sd_io_read_xyz(packing, -1, &s, &e2) != SD_OK) {
+        if (ctl->log != NULL)
+            fprintf(ctl->log, "flowcurve: no packing scales: %s\n", e2.msg);
+        return;
+    }
+    res->p0 = s->p0;
+    if (sc->ss) {
+        struct sd_modulus_params mp;
+        struct sd_modulus m;
+        enum sd_status st;
+        sd_modulus_defaults(&mp);
+        memset(&m, 0, sizeof m);
+        st = sd_modulus_measure(s, &mp, &m, &e2);
+        if (st == SD_OK && m.G0 > 0.0) {
+            res->G0 = m.G0;
+            res->V_s = m.V_s;
+        } else if (ctl->log != NULL) {
+            fprintf(ctl->log, "flowcurve: no G0 of %s: %s\n", packing,
+                    st != SD_OK ? e2.msg : "G0 <= 0 (not jammed)");
+        }
+    }
+    sd_state_free(s);
+}
+
 static enum sd_status write_csv(const struct sd_params *p,
                                 const struct scene *sc,
                                 const struct sd_flowcurve_result *res,
@@ -583,12 +618,24 @@ static enum sd_status write_csv(const struct sd_params *p,
             "the transient with block-averaging errors, from "
             "rate-<r>/summary.txt\n",
             p->scene);
+    fprintf(a.fp, "# scales of the packing: p0 %.10g eps/r0^2", res->p0);
+    if (sc->ss)
+        fprintf(a.fp, ", G0 %.10g eps/r0^2, V_s %.10g r0/t0 (softdisk "
+                      "modulus; NaN: not measured)",
+                res->G0, res->V_s);
+    fputc('\n', a.fp);
     fprintf(a.fp, "%s,%s[%s],%s_err[%s],samples,", sc->key_col, sc->s_col,
             sc->s_unit, sc->s_col, sc->s_unit);
     if (!sc->ss)
         fprintf(a.fp, "gdot_R[1/t0],gdot_R_err[1/t0],");
     fprintf(a.fp,
-            "rms_nonaffine_speed[r0/t0],rms_nonaffine_speed_err[r0/t0]\n");
+            "rms_nonaffine_speed[r0/t0],rms_nonaffine_speed_err[r0/t0]");
+    /* Scaled columns (SPEC §5), when the scales are known. */
+    if (sc->ss && isfinite(res->G0))
+        fprintf(a.fp, ",sigma_over_G0,sigma_err_over_G0,gdot_r0_over_V_s");
+    else if (!sc->ss && isfinite(res->p0) && res->p0 > 0.0)
+        fprintf(a.fp, ",f_over_p0_r0");
+    fputc('\n', a.fp);
     for (k = 0; k < res->n; k++) {
         const struct sd_flowcurve_point *pt = &res->pt[k];
         const double v[6] = {pt->gdot_R, pt->gdot_R_err, pt->dv, pt->dv_err,
@@ -603,6 +650,18 @@ static enum sd_status write_csv(const struct sd_params *p,
         for (c = sc->ss ? 2 : 0; c < 4; c++) {
             fputc(',', a.fp);
             put_exact(a.fp, v[c]);
+        }
+        if (sc->ss && isfinite(res->G0)) {
+            fputc(',', a.fp);
+            put_exact(a.fp, pt->s / res->G0);
+            fputc(',', a.fp);
+            put_exact(a.fp, pt->s_err / res->G0);
+            fputc(',', a.fp);
+            put_exact(a.fp, pt->rate / res->V_s);
+        } else if (!sc->ss && isfinite(res->p0) && res->p0 > 0.0) {
+            /* f: the mean (CPV) or the set value (CSF). */
+            fputc(',', a.fp);
+            put_exact(a.fp, (sc->csf ? pt->rate : pt->s) / res->p0);
         }
         fputc('\n', a.fp);
     }
@@ -1018,6 +1077,8 @@ enum sd_status sd_flowcurve_run(const struct sd_params *p,
     st = run_jobs(w->jobs, njobs, w->qs, NULL, rates, &sc, ctl, res->n, err);
     if (st == SD_OK)
         st = collect(p, &sc, rates, res, err);
+    if (st == SD_OK)
+        scales(packing, &sc, ctl, res);
     if (st == SD_OK)
         st = write_csv(p, &sc, res, err);
     if (st == SD_OK)

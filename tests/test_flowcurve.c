@@ -127,7 +127,7 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
     assert_non_null(csv);
     for (line = strtok_r(csv, "\n", &save); line != NULL;
          line = strtok_r(NULL, "\n", &save)) {
-        double rate, s, se, dv, dve;
+        double rate, s, se, dv, dve, sg, sge, gv;
         unsigned long n;
         if (line[0] == '#')
             continue;
@@ -136,12 +136,26 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
                                 "gdot[1/t0],sigma[eps/r0^2],"
                                 "sigma_err[eps/r0^2],samples,"
                                 "rms_nonaffine_speed[r0/t0],"
-                                "rms_nonaffine_speed_err[r0/t0]");
+                                "rms_nonaffine_speed_err[r0/t0],"
+                                "sigma_over_G0,sigma_err_over_G0,"
+                                "gdot_r0_over_V_s");
             continue;
         }
-        assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lu,%lf,%lf", &rate, &s,
-                                &se, &n, &dv, &dve),
-                         6);
+        assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lu,%lf,%lf,%lf,%lf,%lf",
+                                &rate, &s, &se, &n, &dv, &dve, &sg, &sge,
+                                &gv),
+                         9);
+        /* The scaled columns: sigma/G0 and gdot r0/V_s of the packing. */
+        assert_true(res.G0 > 0.0 && isfinite(res.V_s));
+        sd_assert_close(sg, s / res.G0, 1e-15, 0);
+        sd_assert_close(sge, se / res.G0, 1e-15, 0);
+        sd_assert_close(gv, rate / res.V_s, 1e-15, 0);
+        {
+            /* V_s^2 = G0 / rho, rho = N / L^2 (SPEC §5). */
+            const double L = sd_box_side_mixture(64, 0.9137);
+            sd_assert_close(res.V_s * res.V_s, res.G0 * L * L / 64.0, 1e-12,
+                            0);
+        }
         assert_true(rows < 4);
         /* In the given order, each from its own run. */
         assert_true(rate == rates[rows]);

@@ -71,6 +71,12 @@ struct sd_flowcurve_result {
     struct sd_fit_pow dv_fit;   /**< rms dv = A rate^b (rate gdot or
                                      gdot_R) */
     char hb_msg[SD_ERROR_MSG_LEN]; /**< why the HB fit failed */
+    double p0;                  /**< pressure of the packing, eps/r0^2, or
+                                     NaN if its file does not give it */
+    double G0;                  /**< ss: static shear modulus of the packing
+                                     (sd_modulus_measure), eps/r0^2; NaN if
+                                     not measured or not > 0 */
+    double V_s;                 /**< ss: sqrt(G0/rho), r0/t0, or NaN */
     int plots;                  /**< 1 if both PNGs were written */
 };
 
