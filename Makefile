@@ -23,8 +23,8 @@ LDLIBS := -lgsl -lgslcblas -lm
 DEB_PACKAGES := libgsl-dev libcmocka-dev
 
 MODULES := error par accum box potential state rng cells force observe fire \
-           packing io fit integrate stability stats params checkpoint run \
-           sweep mips flowcurve modulus
+           packing io fit corr integrate stability stats params checkpoint \
+           run sweep mips flowcurve modulus
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk

@@ -1,0 +1,208 @@
+/**
+ * @file corr.h
+ * Velocity snapshots and the correlations of the non-affine velocity
+ * (SPEC §5, §9; docs/corr.md): the spatial correlation G2(r) of the
+ * activity |dv_i| with its length xi, and the time correlation G2(t) of
+ * the directions dv_i/|dv_i| with its time t*.
+ *
+ * A snapshot file (RUNDIR/snapshots/step-NNNNNNNNNNNNNNN.txt) holds, in
+ * label order, the position and non-affine velocity of every disk:
+ *   # softdisk snapshot version=1
+ *   step=S time=T strain=G L=L offset=D lees_edwards=0|1 N=N
+ *   x[r0],y[r0],dvx[r0/t0],dvy[r0/t0]
+ *   N lines of four %.17g doubles
+ * SS: dv_i = v_i - gdot y_i x = D F_i; SRF: dv_i = v_i - v_par n_i.
+ */
+#ifndef SOFTDISK_CORR_H
+#define SOFTDISK_CORR_H
+
+#include "softdisk/box.h"
+#include "softdisk/error.h"
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+/** Folder of the snapshots inside a run folder. */
+#define SD_CORR_SNAPSHOT_DIR "snapshots"
+
+/** One snapshot: positions and non-affine velocities in label order. */
+struct sd_corr_snapshot {
+    uint64_t step;     /**< step index */
+    double t;          /**< time step * dt, t0 */
+    struct sd_box box; /**< box side, boundaries, strain, offset */
+    size_t N;          /**< number of disks */
+    double *x, *y;     /**< positions in [0, L), r0 */
+    double *dvx, *dvy; /**< non-affine velocity, r0/t0 */
+};
+
+/**
+ * Allocate the arrays of a snapshot of @p N disks (values zero).
+ * @return SD_ENOMEM
+ */
+enum sd_status sd_corr_snapshot_init(struct sd_corr_snapshot *s, size_t N,
+                                     struct sd_error *err);
+
+/** Free the arrays of a snapshot (not the struct); a zeroed one is fine. */
+void sd_corr_snapshot_free(struct sd_corr_snapshot *s);
+
+/**
+ * The snapshot file name of step @p step in run folder @p dir:
+ * DIR/snapshots/step-%015llu.txt, so names sort by step.
+ */
+void sd_corr_snapshot_path(char *buf, size_t len, const char *dir,
+                           uint64_t step);
+
+/**
+ * Write a snapshot to @p path atomically (temporary name, fsync, rename),
+ * so a resumed run that makes the same step again replaces it with the
+ * same bytes and a kill never leaves half a file.
+ * @return SD_ENONFINITE (nothing written) or SD_EIO
+ */
+enum sd_status sd_corr_snapshot_write(const char *path,
+                                      const struct sd_corr_snapshot *s,
+                                      struct sd_error *err);
+
+/**
+ * Read a snapshot file.
+ * @param[out] s filled (caller frees with sd_corr_snapshot_free)
+ * @return SD_EIO, SD_EFORMAT naming file and line, SD_ENOMEM
+ */
+enum sd_status sd_corr_snapshot_read(const char *path,
+                                     struct sd_corr_snapshot *s,
+                                     struct sd_error *err);
+
+/**
+ * Read every snapshot of run folder @p dir, in step order.
+ * @param[out] out array of *n snapshots (caller frees each and the array)
+ * @return SD_EIO if the folder has no snapshots folder; SD_EINVAL if it
+ *         holds none; errors of sd_corr_snapshot_read
+ */
+enum sd_status sd_corr_snapshots_read(const char *dir,
+                                      struct sd_corr_snapshot **out,
+                                      size_t *n, struct sd_error *err);
+
+/**
+ * The raw pair sums of one snapshot in bins of width @p dr up to @p rmax:
+ * for every pair i < j at minimum-image distance r < rmax (Lees–Edwards
+ * aware), bin b = floor(r/dr) gets sum[b] += d_i d_j and count[b] += 1,
+ * with d_i = |dv_i| - (1/N) sum_k |dv_k|. Pairs come from the cell list
+ * (sd_cells_pairs_cell), cost O(N rmax^2), or, with @p brute, from all
+ * N(N-1)/2 pairs (the oracle).
+ * @param[out] sum, count nbins = ceil(rmax/dr) entries each
+ * @param[out] var (1/N) sum_i d_i^2, the r = 0 value
+ * @return SD_EINVAL if rmax > L/2 or dr is not in (0, rmax]; SD_ENOMEM
+ */
+enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s,
+                                 double rmax, double dr, int brute,
+                                 double *sum, uint64_t *count, double *var,
+                                 struct sd_error *err);
+
+/** Number of bins of width dr up to rmax: ceil(rmax/dr). */
+size_t sd_corr_nbins(double rmax, double dr);
+
+/**
+ * G2(r) = <d_i d_j>_{r_ij in bin} / <d^2> (SPEC §9: the correlation of
+ * |dv| normalised by its r -> 0 value), from each snapshot, then averaged
+ * over the snapshots; the error of a bin is the standard error of its
+ * per-snapshot values. Bins with pairs in fewer than 2 snapshots get
+ * nsnap[b] < 2 and g2 = err = 0.
+ * @param[out] r bin centres (b + 1/2) dr, r0
+ * @param[out] g2, g2_err, pairs, nsnap nbins entries each
+ * @return errors of sd_corr_pair_sums; SD_EINVAL for n == 0 or a snapshot
+ *         with <d^2> = 0
+ */
+enum sd_status sd_corr_space(const struct sd_corr_snapshot *snaps, size_t n,
+                             double rmax, double dr, double *r, double *g2,
+                             double *g2_err, uint64_t *pairs, size_t *nsnap,
+                             struct sd_error *err);
+
+/** An exponential fit y = A exp(-x/scale) with its 1-sigma errors. */
+struct sd_corr_fit {
+    double A, A_err;         /**< amplitude */
+    double scale, scale_err; /**< decay length xi (r0) or time tau (t0) */
+    double chi2;             /**< chi^2 at the minimum */
+    size_t first, last;      /**< the points fitted: first..last */
+    int dof;                 /**< points - 2 (points - 1 with fixed A) */
+    int fixed_A;             /**< 1: A = 1 was imposed (too few points) */
+};
+
+/** Smallest value a point may have to be fitted (documented floor). */
+#define SD_CORR_FIT_FLOOR 0.05
+
+/**
+ * Fit y = A exp(-x/scale) by weighted linear least squares on ln y
+ * (gsl_fit_wlinear; weight (y/err)^2). The range: the first point with
+ * x >= @p xmin and y_err > 0, then every following point while y >
+ * max(SD_CORR_FIT_FLOOR, 2 y_err) (past that the signal is noise); the
+ * errors are from the covariance, scaled by sqrt(chi2/dof) when that is
+ * above 1 (the bins of one snapshot are correlated). With only 2 points
+ * in the range, A = 1 is imposed (gsl_fit_wmul on -ln y).
+ * @param[in] skip points with skip[i] != 0 are left out (may be NULL)
+ * @return SD_EINVAL if fewer than 2 points are in the range or the slope
+ *         is not a decay
+ */
+enum sd_status sd_corr_fit_exp(const double *x, const double *y,
+                               const double *y_err, const int *skip,
+                               size_t n, double xmin, struct sd_corr_fit *out,
+                               struct sd_error *err);
+
+/**
+ * G2(t) = <dv_i(t0).dv_i(t0+t) / (|dv_i(t0)| |dv_i(t0+t)|)> over disks and
+ * time origins t0 (SPEC §9), from snapshots in step order at uniform step
+ * spacing. Lag k pairs snapshots o and o + k; a disk with dv_i = 0 in
+ * either is left out. The error of lag k is the standard error of the
+ * per-origin disk means over the n - k origins; lags 0..n-2 are returned
+ * (at least 2 origins each), C(0) = 1 with error 0.
+ * @param[out] t, C, C_err n - 1 entries each (t in t0)
+ * @return SD_EINVAL for fewer than 3 snapshots, unequal N or non-uniform
+ *         spacing
+ */
+enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
+                            double *t, double *C, double *C_err,
+                            struct sd_error *err);
+
+/**
+ * The time where C first falls below 1/e, by linear interpolation between
+ * the two lags around it; the error propagates the errors of those two
+ * values: d t* by d C_a = (t_b - t_a)(1/e - C_b)/(C_a - C_b)^2, by C_b
+ * (t_b - t_a)(C_a - 1/e)/(C_a - C_b)^2, in quadrature.
+ * @return SD_EINVAL if C never falls below 1/e
+ */
+enum sd_status sd_corr_crossing(const double *t, const double *C,
+                                const double *C_err, size_t n, double *tstar,
+                                double *tstar_err, struct sd_error *err);
+
+/** What `softdisk corr` measured. */
+struct sd_corr_result {
+    size_t snapshots;         /**< snapshots read */
+    size_t N;                 /**< disks */
+    int xi_ok;                /**< 1 if the fit of xi succeeded */
+    struct sd_corr_fit xi;    /**< G2(r) ~ A exp(-r/xi) */
+    int tcross_ok;            /**< 1 if C(t) crossed 1/e */
+    double tcross, tcross_err; /**< t* from the 1/e crossing, t0 */
+    int tau_ok;               /**< 1 if the fit of C(t) succeeded */
+    struct sd_corr_fit tau;   /**< C(t) ~ A exp(-t/tau) */
+    int plots;                /**< 1 if gnuplot made both PNGs */
+};
+
+/** Smallest r of the fit of xi by default: contact of two small disks. */
+#define SD_CORR_XI_RMIN 2.0
+
+/**
+ * `softdisk corr RUNDIR`: read the snapshots, write RUNDIR/corr_r.csv
+ * (r, G2, error, pairs; with the r = 0 row G2 = 1), corr_t.csv (t, C,
+ * error), corr.txt (xi, t* by the crossing and by the fit, with errors and
+ * ranges) and, when gnuplot is there, corr_r.png and corr_t.png (a missing
+ * or failing gnuplot is reported on @p log and loses no other file).
+ * A fit or crossing that cannot be made is reported in corr.txt, not as an
+ * error.
+ * @param[in] rmax largest r, r0; <= 0: min(15, L/2)
+ * @param[in] dr bin width, r0
+ * @return SD_EINVAL (too few snapshots, bad rmax or dr), SD_EIO, ...
+ */
+enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
+                               FILE *log, struct sd_corr_result *res,
+                               struct sd_error *err);
+
+#endif

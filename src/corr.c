@@ -1,0 +1,920 @@
+/* Velocity snapshots, G2(r), xi, G2(t), t* (include/softdisk/corr.h). */
+#include "softdisk/corr.h"
+
+#include "softdisk/cells.h"
+#include "softdisk/io.h"
+#include "softdisk/state.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <gsl/gsl_fit.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+enum sd_status sd_corr_snapshot_init(struct sd_corr_snapshot *s, size_t N,
+                                     struct sd_error *err)
+{
+    const size_t m = N ? N : 1;
+    memset(s, 0, sizeof *s);
+    s->N = N;
+    s->x = calloc(m, sizeof *s->x);
+    s->y = calloc(m, sizeof *s->y);
+    s->dvx = calloc(m, sizeof *s->dvx);
+    s->dvy = calloc(m, sizeof *s->dvy);
+    if (s->x == NULL || s->y == NULL || s->dvx == NULL || s->dvy == NULL) {
+        sd_corr_snapshot_free(s);
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a snapshot of %zu "
+                        "disks", N);
+    }
+    return SD_OK;
+}
+
+void sd_corr_snapshot_free(struct sd_corr_snapshot *s)
+{
+    if (s == NULL)
+        return;
+    free(s->x);
+    free(s->y);
+    free(s->dvx);
+    free(s->dvy);
+    s->x = s->y = s->dvx = s->dvy = NULL;
+    s->N = 0;
+}
+
+void sd_corr_snapshot_path(char *buf, size_t len, const char *dir,
+                           uint64_t step)
+{
+    snprintf(buf, len, "%s/%s/step-%015llu.txt", dir, SD_CORR_SNAPSHOT_DIR,
+             (unsigned long long)step);
+}
+
+enum sd_status sd_corr_snapshot_write(const char *path,
+                                      const struct sd_corr_snapshot *s,
+                                      struct sd_error *err)
+{
+    struct sd_io_atomic a;
+    enum sd_status st;
+    size_t i;
+    SD_ASSERT(s != NULL && path != NULL);
+    if (!isfinite(s->t) || !isfinite(s->box.gamma) ||
+        !isfinite(s->box.offset))
+        SD_RETURN_ERROR(err, SD_ENONFINITE, "snapshot of step %llu: time, "
+                        "strain or offset is not finite; nothing written",
+                        (unsigned long long)s->step);
+    for (i = 0; i < s->N; i++)
+        if (!isfinite(s->x[i]) || !isfinite(s->y[i]) ||
+            !isfinite(s->dvx[i]) || !isfinite(s->dvy[i]))
+            SD_RETURN_ERROR(err, SD_ENONFINITE, "snapshot of step %llu: "
+                            "disk %zu has a non-finite position or "
+                            "velocity; nothing written",
+                            (unsigned long long)s->step, i);
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp, "# softdisk snapshot version=1\n"
+                  "step=%llu time=%.17g strain=%.17g L=%.17g offset=%.17g "
+                  "lees_edwards=%d N=%zu\n"
+                  "x[r0],y[r0],dvx[r0/t0],dvy[r0/t0]\n",
+            (unsigned long long)s->step, s->t, s->box.gamma, s->box.L,
+            s->box.offset, s->box.lees_edwards, s->N);
+    for (i = 0; i < s->N; i++)
+        fprintf(a.fp, "%.17g,%.17g,%.17g,%.17g\n", s->x[i], s->y[i],
+                s->dvx[i], s->dvy[i]);
+    return sd_io_atomic_commit(&a, err);
+}
+
+enum sd_status sd_corr_snapshot_read(const char *path,
+                                     struct sd_corr_snapshot *s,
+                                     struct sd_error *err)
+{
+    char *line = NULL;
+    size_t cap = 0, i;
+    unsigned long long step = 0;
+    double t, gamma, L, offset;
+    int le = 0;
+    size_t N = 0;
+    FILE *fp = fopen(path, "r");
+    enum sd_status st = SD_OK;
+    memset(s, 0, sizeof *s);
+    if (fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
+                        strerror(errno));
+    if (getline(&line, &cap, fp) < 0 ||
+        strncmp(line, "# softdisk snapshot version=1", 29) != 0) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:1: not a softdisk snapshot (version 1)", path);
+        goto out;
+    }
+    if (getline(&line, &cap, fp) < 0 ||
+        sscanf(line, "step=%llu time=%lf strain=%lf L=%lf offset=%lf "
+                     "lees_edwards=%d N=%zu",
+               &step, &t, &gamma, &L, &offset, &le, &N) != 7 ||
+        !(L > 0.0) || !isfinite(L) || !(offset >= 0.0 && offset < L) ||
+        (le != 0 && le != 1) || N == 0) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:2: bad snapshot header (step= time= strain= "
+                          "L= offset= lees_edwards= N=)", path);
+        goto out;
+    }
+    if (getline(&line, &cap, fp) < 0) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s:3: missing column header", path);
+        goto out;
+    }
+    st = sd_corr_snapshot_init(s, N, err);
+    if (st != SD_OK)
+        goto out;
+    s->step = step;
+    s->t = t;
+    s->box.L = L;
+    s->box.lees_edwards = le;
+    s->box.gamma = gamma;
+    s->box.offset = offset;
+    for (i = 0; i < N; i++) {
+        double v[4];
+        char *p, *end;
+        int c;
+        if (getline(&line, &cap, fp) < 0) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s: truncated: %zu of %zu disks", path, i, N);
+            goto out;
+        }
+        p = line;
+        for (c = 0; c < 4; c++) {
+            v[c] = strtod(p, &end);
+            if (end == p || !isfinite(v[c]) ||
+                *end != (c < 3 ? ',' : *end) ||
+                (c == 3 && *end != '\n' && *end != '\0' && *end != '\r')) {
+                st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                                  "%s:%zu: expected 4 comma-separated "
+                                  "finite numbers",
+                                  path, i + 4);
+                goto out;
+            }
+            p = end + 1;
+        }
+        if (!(v[0] >= 0.0 && v[0] < L && v[1] >= 0.0 && v[1] < L)) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:%zu: position outside [0, L)", path, i + 4);
+            goto out;
+        }
+        s->x[i] = v[0];
+        s->y[i] = v[1];
+        s->dvx[i] = v[2];
+        s->dvy[i] = v[3];
+    }
+out:
+    free(line);
+    fclose(fp);
+    if (st != SD_OK)
+        sd_corr_snapshot_free(s);
+    return st;
+}
+
+static int name_cmp(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+enum sd_status sd_corr_snapshots_read(const char *dir,
+                                      struct sd_corr_snapshot **out,
+                                      size_t *n, struct sd_error *err)
+{
+    char folder[4200], path[4400];
+    char **names = NULL;
+    size_t count = 0, cap = 0, k;
+    struct dirent *ent;
+    struct sd_corr_snapshot *snaps = NULL;
+    enum sd_status st = SD_OK;
+    DIR *d;
+    *out = NULL;
+    *n = 0;
+    snprintf(folder, sizeof folder, "%s/%s", dir, SD_CORR_SNAPSHOT_DIR);
+    d = opendir(folder);
+    if (d == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s (was the run made "
+                        "with snapshot_every > 0?)", folder, strerror(errno));
+    while ((ent = readdir(d)) != NULL) {
+        size_t len = strlen(ent->d_name);
+        char *copy;
+        if (strncmp(ent->d_name, "step-", 5) != 0 || len < 9 ||
+            strcmp(ent->d_name + len - 4, ".txt") != 0)
+            continue;
+        if (count == cap) {
+            char **m;
+            cap = cap ? 2 * cap : 64;
+            m = realloc(names, cap * sizeof *m);
+            if (m == NULL) {
+                st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                                  "no memory for snapshot names");
+                goto out;
+            }
+            names = m;
+        }
+        copy = malloc(len + 1);
+        if (copy == NULL) {
+            st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                              "no memory for snapshot names");
+            goto out;
+        }
+        memcpy(copy, ent->d_name, len + 1);
+        names[count++] = copy;
+    }
+    if (count == 0) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "%s holds no snapshots", folder);
+        goto out;
+    }
+    /* Zero-padded steps: name order is step order. */
+    qsort(names, count, sizeof *names, name_cmp);
+    snaps = calloc(count, sizeof *snaps);
+    if (snaps == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for %zu snapshots", count);
+        goto out;
+    }
+    for (k = 0; k < count; k++) {
+        snprintf(path, sizeof path, "%s/%s", folder, names[k]);
+        st = sd_corr_snapshot_read(path, &snaps[k], err);
+        if (st != SD_OK)
+            goto out;
+        if (snaps[k].N != snaps[0].N) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s has N = %zu, the first snapshot %zu", path,
+                              snaps[k].N, snaps[0].N);
+            goto out;
+        }
+    }
+out:
+    closedir(d);
+    for (k = 0; k < count; k++)
+        free(names[k]);
+    free(names);
+    if (st != SD_OK && snaps != NULL) {
+        for (k = 0; k < count; k++)
+            sd_corr_snapshot_free(&snaps[k]);
+        free(snaps);
+        snaps = NULL;
+    }
+    if (st == SD_OK) {
+        *out = snaps;
+        *n = count;
+    }
+    return st;
+}
+
+size_t sd_corr_nbins(double rmax, double dr)
+{
+    SD_ASSERT(rmax > 0.0 && dr > 0.0);
+    return (size_t)ceil(rmax / dr);
+}
+
+/* Add the pair (i, j) to its bin if r < rmax. */
+static void pair_add(const struct sd_corr_snapshot *s, const double *d,
+                     size_t i, size_t j, double rmax, double dr,
+                     size_t nbins, double *sum, uint64_t *count)
+{
+    double dx = s->x[i] - s->x[j], dy = s->y[i] - s->y[j], r;
+    size_t b;
+    sd_box_min_image(&s->box, &dx, &dy);
+    r = sqrt(dx * dx + dy * dy);
+    if (!(r < rmax))
+        return;
+    b = (size_t)(r / dr);
+    if (b >= nbins)
+        b = nbins - 1;
+    sum[b] += d[i] * d[j];
+    count[b]++;
+}
+
+static int key_cmp(const void *a, const void *b)
+{
+    const uint64_t u = *(const uint64_t *)a, v = *(const uint64_t *)b;
+    return (u > v) - (u < v);
+}
+
+enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s,
+                                 double rmax, double dr, int brute,
+                                 double *sum, uint64_t *count, double *var,
+                                 struct sd_error *err)
+{
+    const size_t N = s->N;
+    size_t nbins, i, j, k;
+    double *d = NULL, mean = 0.0, v2 = 0.0;
+    uint64_t *keys = NULL;
+    struct sd_state *st8 = NULL;
+    struct sd_pairs pairs;
+    enum sd_status st = SD_OK;
+    SD_ASSERT(s != NULL && sum != NULL && count != NULL && var != NULL);
+    sd_cells_pairs_init(&pairs);
+    if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax)))
+        SD_RETURN_ERROR(err, SD_EINVAL, "dr = %g and rmax = %g must satisfy "
+                        "0 < dr <= rmax", dr, rmax);
+    if (!(rmax <= 0.5 * s->box.L))
+        SD_RETURN_ERROR(err, SD_EINVAL, "rmax = %g is above L/2 = %g: the "
+                        "minimum image would miss pairs", rmax,
+                        0.5 * s->box.L);
+    nbins = sd_corr_nbins(rmax, dr);
+    memset(sum, 0, nbins * sizeof *sum);
+    memset(count, 0, nbins * sizeof *count);
+    d = malloc((N ? N : 1) * sizeof *d);
+    if (d == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu speeds", N);
+    /* d_i = |dv_i| - mean |dv|, summed in label order. */
+    for (i = 0; i < N; i++) {
+        d[i] = sqrt(s->dvx[i] * s->dvx[i] + s->dvy[i] * s->dvy[i]);
+        mean += d[i];
+    }
+    mean /= (double)N;
+    for (i = 0; i < N; i++) {
+        d[i] -= mean;
+        v2 += d[i] * d[i];
+    }
+    *var = v2 / (double)N;
+    if (brute) {
+        for (i = 0; i < N; i++)
+            for (j = i + 1; j < N; j++)
+                pair_add(s, d, i, j, rmax, dr, nbins, sum, count);
+        goto out;
+    }
+    /* The cell list of sd_cells finds the pairs with r < a_i + a_j + skin:
+     * with every radius rmax/2 and no skin that is r < rmax, in the same
+     * Lees–Edwards minimum image. */
+    st8 = sd_state_alloc(N);
+    if (st8 == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for %zu disks", N);
+        goto out;
+    }
+    st8->box = s->box;
+    for (i = 0; i < N; i++) {
+        st8->a[i] = 0.5 * rmax;
+        st8->x[i] = s->x[i];
+        st8->y[i] = s->y[i];
+    }
+    st = sd_cells_pairs_cell(st8, 0.0, &pairs, err);
+    if (st != SD_OK)
+        goto out;
+    /* Sum in the order of the brute-force loop (i, then j ascending), so
+     * both give the same bits whatever the cell geometry. */
+    keys = malloc((pairs.n ? pairs.n : 1) * sizeof *keys);
+    if (keys == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for %zu pairs", pairs.n);
+        goto out;
+    }
+    for (k = 0; k < pairs.n; k++) {
+        SD_ASSERT(pairs.i[k] < pairs.j[k] && pairs.j[k] < N);
+        keys[k] = (uint64_t)pairs.i[k] * (uint64_t)N + pairs.j[k];
+    }
+    qsort(keys, pairs.n, sizeof *keys, key_cmp);
+    for (k = 0; k < pairs.n; k++)
+        pair_add(s, d, (size_t)(keys[k] / N), (size_t)(keys[k] % N), rmax,
+                 dr, nbins, sum, count);
+out:
+    free(d);
+    free(keys);
+    sd_cells_pairs_free(&pairs);
+    sd_state_free(st8);
+    return st;
+}
+
+enum sd_status sd_corr_space(const struct sd_corr_snapshot *snaps, size_t n,
+                             double rmax, double dr, double *r, double *g2,
+                             double *g2_err, uint64_t *pairs, size_t *nsnap,
+                             struct sd_error *err)
+{
+    size_t nbins, b, k;
+    double *sum = NULL, *m2 = NULL;
+    uint64_t *count = NULL;
+    enum sd_status st = SD_OK;
+    if (n == 0)
+        SD_RETURN_ERROR(err, SD_EINVAL, "no snapshots");
+    if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax)))
+        SD_RETURN_ERROR(err, SD_EINVAL, "dr = %g and rmax = %g must satisfy "
+                        "0 < dr <= rmax", dr, rmax);
+    nbins = sd_corr_nbins(rmax, dr);
+    sum = malloc(nbins * sizeof *sum);
+    m2 = calloc(nbins, sizeof *m2);
+    count = malloc(nbins * sizeof *count);
+    if (sum == NULL || m2 == NULL || count == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for %zu bins", nbins);
+        goto out;
+    }
+    for (b = 0; b < nbins; b++) {
+        r[b] = ((double)b + 0.5) * dr;
+        g2[b] = 0.0;
+        g2_err[b] = 0.0;
+        pairs[b] = 0;
+        nsnap[b] = 0;
+    }
+    /* Welford's running mean and sum of squares over snapshots. */
+    for (k = 0; k < n; k++) {
+        double var;
+        st = sd_corr_pair_sums(&snaps[k], rmax, dr, 0, sum, count, &var,
+                               err);
+        if (st != SD_OK) {
+            sd_error_prefix(err, "snapshot of step %llu",
+                            (unsigned long long)snaps[k].step);
+            goto out;
+        }
+        if (!(var > 0.0)) {
+            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                              "snapshot of step %llu: every |dv_i| is the "
+                              "same, G2(r) is undefined",
+                              (unsigned long long)snaps[k].step);
+            goto out;
+        }
+        for (b = 0; b < nbins; b++) {
+            double g, delta;
+            if (count[b] == 0)
+                continue;
+            g = sum[b] / (double)count[b] / var;
+            nsnap[b]++;
+            pairs[b] += count[b];
+            delta = g - g2[b];
+            g2[b] += delta / (double)nsnap[b];
+            m2[b] += delta * (g - g2[b]);
+        }
+    }
+    for (b = 0; b < nbins; b++) {
+        if (nsnap[b] < 2) {
+            g2[b] = 0.0;
+            continue;
+        }
+        g2_err[b] = sqrt(m2[b] / (double)(nsnap[b] - 1) / (double)nsnap[b]);
+    }
+out:
+    free(sum);
+    free(m2);
+    free(count);
+    return st;
+}
+
+enum sd_status sd_corr_fit_exp(const double *x, const double *y,
+                               const double *y_err, const int *skip,
+                               size_t n, double xmin, struct sd_corr_fit *out,
+                               struct sd_error *err)
+{
+    double *fx = NULL, *fy = NULL, *w = NULL;
+    double c0 = 0.0, c1 = 0.0, cov00 = 0.0, cov01 = 0.0, cov11 = 0.0;
+    double chi2 = 0.0, scale;
+    size_t first = n, last = 0, m = 0, i;
+    enum sd_status st = SD_OK;
+    memset(out, 0, sizeof *out);
+    for (i = 0; i < n; i++)
+        if ((skip == NULL || !skip[i]) && x[i] >= xmin && y_err[i] > 0.0) {
+            first = i;
+            break;
+        }
+    fx = malloc((n ? n : 1) * sizeof *fx);
+    fy = malloc((n ? n : 1) * sizeof *fy);
+    w = malloc((n ? n : 1) * sizeof *w);
+    if (fx == NULL || fy == NULL || w == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for a fit of %zu points", n);
+        goto out;
+    }
+    /* The range: consecutive points while the signal stands clear of the
+     * floor and of twice its error. */
+    for (i = first; i < n; i++) {
+        double floor_ = 2.0 * y_err[i];
+        if (skip != NULL && skip[i])
+            continue;
+        if (floor_ < SD_CORR_FIT_FLOOR)
+            floor_ = SD_CORR_FIT_FLOOR;
+        if (!(y_err[i] > 0.0) || !(y[i] > floor_))
+            break;
+        /* ln y has the error err/y: weight (y/err)^2. */
+        fx[m] = x[i];
+        fy[m] = log(y[i]);
+        w[m] = (y[i] / y_err[i]) * (y[i] / y_err[i]);
+        m++;
+        last = i;
+    }
+    if (m < 2) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "fewer than 2 points above max(%g, 2 err) from "
+                          "x = %g: no exponential range",
+                          SD_CORR_FIT_FLOOR, xmin);
+        goto out;
+    }
+    if (m == 2) {
+        /* -ln y = x/scale through the origin: y = exp(-x/scale), A = 1. */
+        double k1 = 0.0;
+        for (i = 0; i < m; i++)
+            fy[i] = -fy[i];
+        gsl_fit_wmul(fx, 1, w, 1, fy, 1, m, &k1, &cov11, &chi2);
+        c1 = -k1;
+        out->fixed_A = 1;
+        out->dof = (int)m - 1;
+    } else {
+        gsl_fit_wlinear(fx, 1, w, 1, fy, 1, m, &c0, &c1, &cov00, &cov01,
+                        &cov11, &chi2);
+        out->dof = (int)m - 2;
+    }
+    if (!(c1 < 0.0) || !isfinite(c1)) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "slope %g of ln y over x = %g..%g is not a decay",
+                          c1, x[first], x[last]);
+        goto out;
+    }
+    scale = out->dof > 0 && chi2 / out->dof > 1.0
+                ? sqrt(chi2 / out->dof)
+                : 1.0;
+    out->scale = -1.0 / c1;
+    out->scale_err = sqrt(cov11) / (c1 * c1) * scale;
+    out->A = out->fixed_A ? 1.0 : exp(c0);
+    out->A_err = out->fixed_A ? 0.0 : out->A * sqrt(cov00) * scale;
+    out->chi2 = chi2;
+    out->first = first;
+    out->last = last;
+    (void)cov01;
+out:
+    free(fx);
+    free(fy);
+    free(w);
+    return st;
+}
+
+enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
+                            double *t, double *C, double *C_err,
+                            struct sd_error *err)
+{
+    const size_t N = n > 0 ? snaps[0].N : 0;
+    double *ux = NULL, *uy = NULL;
+    size_t k, o, i;
+    uint64_t gap;
+    enum sd_status st = SD_OK;
+    if (n < 3)
+        SD_RETURN_ERROR(err, SD_EINVAL, "G2(t) needs at least 3 snapshots, "
+                        "there are %zu", n);
+    gap = snaps[1].step - snaps[0].step;
+    for (k = 1; k < n; k++) {
+        if (snaps[k].N != N)
+            SD_RETURN_ERROR(err, SD_EINVAL, "snapshot of step %llu has N = "
+                            "%zu, not %zu",
+                            (unsigned long long)snaps[k].step, snaps[k].N, N);
+        if (snaps[k].step <= snaps[k - 1].step ||
+            snaps[k].step - snaps[k - 1].step != gap)
+            SD_RETURN_ERROR(err, SD_EINVAL, "snapshots are not uniformly "
+                            "spaced: steps %llu, %llu after a spacing of %llu",
+                            (unsigned long long)snaps[k - 1].step,
+                            (unsigned long long)snaps[k].step,
+                            (unsigned long long)gap);
+    }
+    ux = malloc(n * N * sizeof *ux);
+    uy = malloc(n * N * sizeof *uy);
+    if (ux == NULL || uy == NULL) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for %zu directions", n * N);
+        goto out;
+    }
+    /* Unit vectors n_i = dv_i/|dv_i|; (0, 0) marks dv_i = 0. */
+    for (k = 0; k < n; k++)
+        for (i = 0; i < N; i++) {
+            const double vx = snaps[k].dvx[i], vy = snaps[k].dvy[i];
+            const double m = sqrt(vx * vx + vy * vy);
+            ux[k * N + i] = m > 0.0 ? vx / m : 0.0;
+            uy[k * N + i] = m > 0.0 ? vy / m : 0.0;
+        }
+    for (k = 0; k + 1 < n; k++) {
+        /* Per-origin disk means, then their mean and standard error. */
+        double mean = 0.0, m2 = 0.0;
+        size_t norig = 0;
+        for (o = 0; o + k < n; o++) {
+            double c = 0.0, delta;
+            size_t used = 0;
+            for (i = 0; i < N; i++) {
+                const size_t a = o * N + i, b = (o + k) * N + i;
+                if ((ux[a] == 0.0 && uy[a] == 0.0) ||
+                    (ux[b] == 0.0 && uy[b] == 0.0))
+                    continue;
+                c += ux[a] * ux[b] + uy[a] * uy[b];
+                used++;
+            }
+            if (used == 0)
+                continue;
+            c /= (double)used;
+            norig++;
+            delta = c - mean;
+            mean += delta / (double)norig;
+            m2 += delta * (c - mean);
+        }
+        t[k] = snaps[k].t - snaps[0].t;
+        if (k == 0) {
+            /* n.n = 1 up to rounding; the definition's value. */
+            C[0] = 1.0;
+            C_err[0] = 0.0;
+            continue;
+        }
+        C[k] = mean;
+        C_err[k] = norig >= 2 ? sqrt(m2 / (double)(norig - 1) /
+                                     (double)norig)
+                              : 0.0;
+    }
+out:
+    free(ux);
+    free(uy);
+    return st;
+}
+
+enum sd_status sd_corr_crossing(const double *t, const double *C,
+                                const double *C_err, size_t n, double *tstar,
+                                double *tstar_err, struct sd_error *err)
+{
+    const double e1 = exp(-1.0);
+    size_t k;
+    for (k = 1; k < n; k++)
+        if (C[k] < e1 && C[k - 1] >= e1) {
+            const double ta = t[k - 1], tb = t[k], ca = C[k - 1], cb = C[k];
+            const double dc = ca - cb;
+            const double da = (tb - ta) * (e1 - cb) / (dc * dc);
+            const double db = (tb - ta) * (ca - e1) / (dc * dc);
+            SD_ASSERT(dc > 0.0);
+            /* t* = t_a + (C_a - 1/e)(t_b - t_a)/(C_a - C_b). */
+            *tstar = ta + (ca - e1) * (tb - ta) / dc;
+            *tstar_err = sqrt(da * da * C_err[k - 1] * C_err[k - 1] +
+                              db * db * C_err[k] * C_err[k]);
+            return SD_OK;
+        }
+    SD_RETURN_ERROR(err, SD_EINVAL, "C(t) does not fall below 1/e within "
+                    "t = %g", n > 0 ? t[n - 1] : 0.0);
+}
+
+/* corr.gp, then gnuplot on it, PNGs under temporary names renamed into
+ * place (a failing gnuplot leaves no half-written PNG). */
+static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
+                           FILE *log, int *ok, struct sd_error *err)
+{
+    char gp[4200], png[2][4200], tmp[4300];
+    struct sd_io_atomic a;
+    enum sd_status st;
+    pid_t pid;
+    int status = 0, k;
+    *ok = 0;
+    snprintf(gp, sizeof gp, "%s/corr.gp", dir);
+    snprintf(png[0], sizeof png[0], "%s/corr_r.png", dir);
+    snprintf(png[1], sizeof png[1], "%s/corr_t.png", dir);
+    if (strchr(dir, '\'') != NULL) {
+        if (log != NULL)
+            fprintf(log, "corr: no plots: %s has a quote, which the gnuplot "
+                         "script cannot hold\n", dir);
+        return SD_OK;
+    }
+    st = sd_io_atomic_open(&a, gp, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp,
+            "# softdisk corr plots: gnuplot %s\n"
+            "if (!exists('suffix')) suffix = ''\n"
+            "set terminal pngcairo noenhanced size 900,650 font ',11'\n"
+            "set datafile separator ','\n"
+            "set grid\nset logscale y\nset yrange [1e-3:1.5]\n"
+            "set output '%s'.suffix\n"
+            "set title 'G2(r) of |dv|, normalised at r = 0: %s'\n"
+            "set xlabel 'r [r0]'\nset ylabel 'G2(r)'\n",
+            gp, png[0], dir);
+    if (res->xi_ok)
+        fprintf(a.fp, "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
+                      "title 'G2(r)', %.17g * exp(-x / %.17g) with lines lw 2 "
+                      "title 'A exp(-r/xi), xi = %.3g'\n",
+                dir, res->xi.A, res->xi.scale, res->xi.scale);
+    else
+        fprintf(a.fp, "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
+                      "title 'G2(r)'\n", dir);
+    fprintf(a.fp, "set output '%s'.suffix\n"
+                  "set title 'G2(t) of the directions of dv: %s'\n"
+                  "set xlabel 't [t0]'\nset ylabel 'G2(t)'\n",
+            png[1], dir);
+    if (res->tau_ok)
+        fprintf(a.fp, "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
+                      "title 'G2(t)', %.17g * exp(-x / %.17g) with lines lw 2 "
+                      "title 'A exp(-t/tau), tau = %.3g', exp(-1) with lines "
+                      "dt 2 title '1/e'\n",
+                dir, res->tau.A, res->tau.scale, res->tau.scale);
+    else
+        fprintf(a.fp, "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
+                      "title 'G2(t)', exp(-1) with lines dt 2 title '1/e'\n",
+                dir);
+    st = sd_io_atomic_commit(&a, err);
+    if (st != SD_OK)
+        return st;
+    if (log != NULL)
+        fflush(log);
+    fflush(stdout);
+    pid = fork();
+    if (pid < 0)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot start gnuplot: %s",
+                        strerror(errno));
+    if (pid == 0) {
+        execlp("gnuplot", "gnuplot", "-e", "suffix='.tmp'", gp, (char *)NULL);
+        _exit(127);
+    }
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+        ;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        if (log != NULL)
+            fprintf(log,
+                    "corr: %s: no plots (corr_r.csv, corr_t.csv and corr.txt "
+                    "are written); install it with scripts/ensure-deps.sh "
+                    "gnuplot-nox, then run gnuplot %s\n",
+                    WIFEXITED(status) && WEXITSTATUS(status) == 127
+                        ? "gnuplot not found"
+                        : "gnuplot failed",
+                    gp);
+        for (k = 0; k < 2; k++) {
+            snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
+            remove(tmp);
+        }
+        return SD_OK;
+    }
+    for (k = 0; k < 2; k++) {
+        snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
+        if (rename(tmp, png[k]) != 0)
+            SD_RETURN_ERROR(err, SD_EIO, "cannot rename %s to %s: %s", tmp,
+                            png[k], strerror(errno));
+    }
+    *ok = 1;
+    return SD_OK;
+}
+
+/* The analysis proper; arrays are owned by sd_corr_analyse. */
+struct work {
+    double *r, *g2, *g2e, *t, *C, *Ce;
+    uint64_t *pairs;
+    size_t *nsnap;
+    int *skip;
+};
+
+static enum sd_status write_files(const char *dir,
+                                  const struct sd_corr_result *res,
+                                  const struct work *w, size_t nbins,
+                                  size_t nlag, double rmax, double dr,
+                                  const char *xi_why, const char *cross_why,
+                                  const char *tau_why, struct sd_error *err)
+{
+    char path[4200];
+    struct sd_io_atomic a;
+    enum sd_status st;
+    size_t b;
+    snprintf(path, sizeof path, "%s/corr_r.csv", dir);
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp, "# G2(r) = <d_i d_j>_(r_ij in bin) / <d^2>, d = |dv| - "
+                  "mean; mean over %zu snapshots; error: standard error "
+                  "over snapshots; pairs: summed over snapshots; r: bin "
+                  "centre, dr = %g; the r = 0 row is the normalisation\n"
+                  "r[r0],G2,error,pairs\n0,1,0,%zu\n",
+            res->snapshots, dr, res->N * res->snapshots);
+    for (b = 0; b < nbins; b++)
+        if (w->nsnap[b] >= 2)
+            fprintf(a.fp, "%.17g,%.17g,%.17g,%llu\n", w->r[b], w->g2[b],
+                    w->g2e[b], (unsigned long long)w->pairs[b]);
+    st = sd_io_atomic_commit(&a, err);
+    if (st != SD_OK)
+        return st;
+    snprintf(path, sizeof path, "%s/corr_t.csv", dir);
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp, "# G2(t) = <dv_i(t0).dv_i(t0+t)/(|dv_i(t0)||dv_i(t0+t)|)> "
+                  "over disks and time origins; error: standard error over "
+                  "the origins\nt[t0],C,error\n");
+    for (b = 0; b < nlag; b++)
+        fprintf(a.fp, "%.17g,%.17g,%.17g\n", w->t[b], w->C[b], w->Ce[b]);
+    st = sd_io_atomic_commit(&a, err);
+    if (st != SD_OK)
+        return st;
+    snprintf(path, sizeof path, "%s/corr.txt", dir);
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp, "# softdisk corr %s --rmax %g --dr %g (docs/corr.md)\n"
+                  "snapshots %zu\nN %zu\n",
+            dir, rmax, dr, res->snapshots, res->N);
+    if (res->xi_ok)
+        fprintf(a.fp, "xi %.6g +- %.2g r0 (G2(r) = A exp(-r/xi), A = %.4g "
+                      "+- %.2g, r = %g..%g, chi2/dof = %.3g/%d)\n",
+                res->xi.scale, res->xi.scale_err, res->xi.A, res->xi.A_err,
+                w->r[res->xi.first], w->r[res->xi.last], res->xi.chi2,
+                res->xi.dof);
+    else
+        fprintf(a.fp, "xi none (%s)\n", xi_why);
+    if (res->tcross_ok)
+        fprintf(a.fp, "tstar_1e %.6g +- %.2g t0 (G2(t) = 1/e, linear "
+                      "interpolation)\n",
+                res->tcross, res->tcross_err);
+    else
+        fprintf(a.fp, "tstar_1e none (%s)\n", cross_why);
+    if (res->tau_ok)
+        fprintf(a.fp, "tstar_fit %.6g +- %.2g t0 (G2(t) = A exp(-t/tau), "
+                      "A = %.4g +- %.2g%s, t = %g..%g, chi2/dof = %.3g/%d)\n",
+                res->tau.scale, res->tau.scale_err, res->tau.A,
+                res->tau.A_err, res->tau.fixed_A ? " fixed" : "",
+                w->t[res->tau.first], w->t[res->tau.last], res->tau.chi2,
+                res->tau.dof);
+    else
+        fprintf(a.fp, "tstar_fit none (%s)\n", tau_why);
+    return sd_io_atomic_commit(&a, err);
+}
+
+enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
+                               FILE *log, struct sd_corr_result *res,
+                               struct sd_error *err)
+{
+    struct sd_corr_snapshot *snaps = NULL;
+    struct work w;
+    struct sd_error fe;
+    char xi_why[SD_ERROR_MSG_LEN] = "", cross_why[SD_ERROR_MSG_LEN] = "",
+         tau_why[SD_ERROR_MSG_LEN] = "";
+    size_t n = 0, nbins = 0, nlag = 0, k;
+    enum sd_status st;
+    memset(res, 0, sizeof *res);
+    memset(&w, 0, sizeof w);
+    st = sd_corr_snapshots_read(dir, &snaps, &n, err);
+    if (st != SD_OK)
+        return st;
+    res->snapshots = n;
+    res->N = snaps[0].N;
+    if (n < 3) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "%s has %zu snapshots; G2(r) and G2(t) need at "
+                          "least 3", dir, n);
+        goto out;
+    }
+    /* The default range: 15 r0, well past xi at these rates, or L/2. */
+    if (rmax <= 0.0)
+        rmax = 15.0 < 0.5 * snaps[0].box.L ? 15.0 : 0.5 * snaps[0].box.L;
+    if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax))) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "--dr %g and --rmax %g must satisfy 0 < dr <= "
+                          "rmax", dr, rmax);
+        goto out;
+    }
+    nbins = sd_corr_nbins(rmax, dr);
+    w.r = malloc(nbins * sizeof *w.r);
+    w.g2 = malloc(nbins * sizeof *w.g2);
+    w.g2e = malloc(nbins * sizeof *w.g2e);
+    w.pairs = malloc(nbins * sizeof *w.pairs);
+    w.nsnap = malloc(nbins * sizeof *w.nsnap);
+    w.skip = malloc(nbins * sizeof *w.skip);
+    w.t = malloc(n * sizeof *w.t);
+    w.C = malloc(n * sizeof *w.C);
+    w.Ce = malloc(n * sizeof *w.Ce);
+    if (!w.r || !w.g2 || !w.g2e || !w.pairs || !w.nsnap || !w.skip ||
+        !w.t || !w.C || !w.Ce) {
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory");
+        goto out;
+    }
+    st = sd_corr_space(snaps, n, rmax, dr, w.r, w.g2, w.g2e, w.pairs,
+                       w.nsnap, err);
+    if (st != SD_OK)
+        goto out;
+    for (k = 0; k < nbins; k++)
+        w.skip[k] = w.nsnap[k] < 2;
+    if (sd_corr_fit_exp(w.r, w.g2, w.g2e, w.skip, nbins, SD_CORR_XI_RMIN,
+                        &res->xi, &fe) == SD_OK)
+        res->xi_ok = 1;
+    else
+        snprintf(xi_why, sizeof xi_why, "%s", fe.msg);
+    st = sd_corr_time(snaps, n, w.t, w.C, w.Ce, err);
+    if (st != SD_OK)
+        goto out;
+    nlag = n - 1;
+    if (sd_corr_crossing(w.t, w.C, w.Ce, nlag, &res->tcross,
+                         &res->tcross_err, &fe) == SD_OK)
+        res->tcross_ok = 1;
+    else
+        snprintf(cross_why, sizeof cross_why, "%s", fe.msg);
+    /* Lag 0 is exact (error 0) and left out; the fit starts at lag 1. */
+    if (sd_corr_fit_exp(w.t, w.C, w.Ce, NULL, nlag, w.t[1], &res->tau,
+                        &fe) == SD_OK)
+        res->tau_ok = 1;
+    else
+        snprintf(tau_why, sizeof tau_why, "%s", fe.msg);
+    st = write_files(dir, res, &w, nbins, nlag, rmax, dr, xi_why, cross_why,
+                     tau_why, err);
+    if (st == SD_OK)
+        st = plot(dir, res, log, &res->plots, err);
+out:
+    for (k = 0; k < n; k++)
+        sd_corr_snapshot_free(&snaps[k]);
+    free(snaps);
+    free(w.r);
+    free(w.g2);
+    free(w.g2e);
+    free(w.pairs);
+    free(w.nsnap);
+    free(w.skip);
+    free(w.t);
+    free(w.C);
+    free(w.Ce);
+    return st;
+}
