@@ -2,6 +2,7 @@
 #include "softdisk/run.h"
 
 #include "softdisk/checkpoint.h"
+#include "softdisk/corr.h"
 #include "softdisk/integrate.h"
 #include "softdisk/io.h"
 #include "softdisk/packing.h"
@@ -180,6 +181,47 @@ static void measure(const struct sd_state *s, const struct sd_integrate *in,
                                 s->p0);
         col(r, "f_over_p0", in->fself1 / s->p0);
     }
+}
+
+/* The snapshot of step n (docs/corr.md): positions and delta v_i in label
+ * order, delta v as in measure() (SS: D F_i; SRF: v_i - v_par n_i, v_par
+ * summed in the same label order, so the same bits). Named by the step
+ * and written atomically: a resumed run that makes step n again writes
+ * the same bytes under the same name, so nothing is lost or doubled. */
+static enum sd_status write_snapshot(const char *dir,
+                                     const struct sd_state *s,
+                                     const struct sd_integrate *in,
+                                     const struct sd_drive *d,
+                                     const uint32_t *slot,
+                                     struct sd_corr_snapshot *snap,
+                                     struct sd_error *err)
+{
+    const struct sd_forces *f = in->f1;
+    const int srf = d->scene != SD_SCENE_SS;
+    char path[4200];
+    double vpar = 0.0;
+    size_t k;
+    SD_ASSERT(snap->N == s->N);
+    if (srf) {
+        for (k = 0; k < s->N; k++) {
+            const size_t i = slot != NULL ? slot[k] : k;
+            vpar += in->k1x[i] * d->nx[i] + in->k1y[i] * d->ny[i];
+        }
+        vpar /= (double)s->N;
+    }
+    for (k = 0; k < s->N; k++) {
+        const size_t i = slot != NULL ? slot[k] : k;
+        SD_ASSERT(sd_state_label(s, i) == k);
+        snap->x[k] = s->x[i];
+        snap->y[k] = s->y[i];
+        snap->dvx[k] = srf ? in->k1x[i] - vpar * d->nx[i] : f->fx[i];
+        snap->dvy[k] = srf ? in->k1y[i] - vpar * d->ny[i] : f->fy[i];
+    }
+    snap->step = s->step;
+    snap->t = (double)s->step * s->dt;
+    snap->box = s->box;
+    sd_corr_snapshot_path(path, sizeof path, dir, s->step);
+    return sd_corr_snapshot_write(path, snap, err);
 }
 
 /* Write a row; 0 (and nothing written) if a value is not finite. */
@@ -419,8 +461,11 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     double t0 = now_seconds(), last = t0;
     long stagnation_row = 0;
     uint32_t *slot = NULL;
+    struct sd_corr_snapshot snap;
+    const uint64_t first_avg = sd_run_transient_steps(p);
     enum sd_status st;
     uint64_t n;
+    memset(&snap, 0, sizeof snap);
     path_in(ckpt, sizeof ckpt, dir, "checkpoint.bin");
     path_in(final, sizeof final, dir, "final.xyz");
     meta.params_hash = sd_params_hash(p);
@@ -450,6 +495,20 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                           "no memory for the labels of %zu disks", s->N);
         goto out;
+    }
+    if (p->snapshot_every > 0) {
+        char folder[4200];
+        struct stat sb;
+        path_in(folder, sizeof folder, dir, SD_CORR_SNAPSHOT_DIR);
+        if (stat(folder, &sb) != 0 && mkdir(folder, 0777) != 0) {
+            st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
+                              "cannot create %s: %s", folder,
+                              strerror(errno));
+            goto out;
+        }
+        st = sd_corr_snapshot_init(&snap, s->N, err);
+        if (st != SD_OK)
+            goto out;
     }
     /* The estimate belongs to the run's starting state: a resumed run
      * carries it in the checkpoint and reports the same numbers. */
@@ -552,6 +611,13 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                                   (unsigned long long)n);
                 goto out;
             }
+            if (p->snapshot_every > 0 && n % p->snapshot_every == 0 &&
+                n >= first_avg) {
+                st = write_snapshot(dir, s, in, &drive,
+                                    s->id != NULL ? slot : NULL, &snap, err);
+                if (st != SD_OK)
+                    goto out;
+            }
             /* Stagnation (CSF): the system found mechanical equilibrium.
              * The final checkpoint then records series.csv without this
              * row, so a resume makes it and stops here again. */
@@ -599,6 +665,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     res->step = s->step;
 out:
     free(slot);
+    sd_corr_snapshot_free(&snap);
     sd_integrate_free(in);
     return st;
 }
@@ -621,6 +688,24 @@ static enum sd_status check_dir(const char *dir, int force,
     return SD_OK;
 }
 
+/* Remove the snapshot files (step-*.txt and temporaries) of an old run
+ * and their folder, so a replaced run keeps none of them. */
+static void remove_snapshots(const char *folder)
+{
+    DIR *d = opendir(folder);
+    struct dirent *e;
+    char path[4608];
+    if (d == NULL)
+        return;
+    while ((e = readdir(d)) != NULL)
+        if (strncmp(e->d_name, "step-", 5) == 0) {
+            snprintf(path, sizeof path, "%s/%s", folder, e->d_name);
+            remove(path);
+        }
+    closedir(d);
+    rmdir(folder);
+}
+
 /* Make the folder, or remove the run files of an old run in it (after the
  * starting state was read, which may come from that folder). */
 static enum sd_status prepare_dir(const char *dir, struct sd_error *err)
@@ -633,6 +718,8 @@ static enum sd_status prepare_dir(const char *dir, struct sd_error *err)
             path_in(path, sizeof path, dir, run_files[k]);
             remove(path);
         }
+        path_in(path, sizeof path, dir, SD_CORR_SNAPSHOT_DIR);
+        remove_snapshots(path);
         return SD_OK;
     }
     if (mkdir(dir, 0777) != 0)
@@ -643,19 +730,28 @@ static enum sd_status prepare_dir(const char *dir, struct sd_error *err)
 
 /* Remove temporary files a killed run left behind (NAME.tmp.XXXXXX): they
  * were never renamed into place, so they hold nothing a resume needs. */
-static void clean_temporaries(const char *dir)
+static void clean_folder(const char *dir)
 {
     DIR *d = opendir(dir);
     struct dirent *e;
-    char path[4200];
+    char path[4608];
     if (d == NULL)
         return;
     while ((e = readdir(d)) != NULL)
         if (strstr(e->d_name, ".tmp.") != NULL) {
-            path_in(path, sizeof path, dir, e->d_name);
+            snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
             remove(path);
         }
     closedir(d);
+}
+
+/* The run folder and its snapshots folder. */
+static void clean_temporaries(const char *dir)
+{
+    char folder[4200];
+    clean_folder(dir);
+    path_in(folder, sizeof folder, dir, SD_CORR_SNAPSHOT_DIR);
+    clean_folder(folder);
 }
 
 static enum sd_status write_params(const char *dir, const struct sd_params *p,

@@ -61,6 +61,10 @@
       "steps between rows of series.csv")                                    \
     X(checkpoint_every, INT, "10000", "steps", 0, 1e15, 0, 0, "", 0,         \
       "steps between checkpoints (0: only at the end)")                      \
+    X(snapshot_every, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,               \
+      "steps between velocity snapshots (snapshots/step-S.txt: positions "  \
+      "and non-affine velocities in label order) at sampled steps after "   \
+      "the transient, for softdisk corr; 0: none")                          \
     X(df, REAL, "5e-5", "eps/r0", 0, 1, 1, 0, "", 0,                         \
       "fc-sweep: step in f (the paper's 5e-5)")                              \
     X(f_start, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                      \
