@@ -1,6 +1,7 @@
 /* The softdisk command: argv, then parameters, then the work, then the exit
  * code (0 success, 1 failure at run time, 2 bad usage). */
 #include "softdisk/cells.h"
+#include "softdisk/corr.h"
 #include "softdisk/error.h"
 #include "softdisk/flowcurve.h"
 #include "softdisk/force.h"
@@ -41,6 +42,7 @@ static const char *usage_main =
     "  modulus  static shear modulus G0 and sound speed V_s of a packing\n"
     "  flowcurve  runs at several rates, the flow curve and its\n"
     "             Herschel-Bulkley fit\n"
+    "  corr   G2(r), xi, G2(t) and t* from a run's velocity snapshots\n"
     "\n"
     "'softdisk COMMAND --help' describes each command.\n";
 
@@ -1039,6 +1041,76 @@ static int cmd_modulus(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
+static const char *usage_corr =
+    "usage: softdisk corr RUNDIR [--rmax R] [--dr D]\n"
+    "\n"
+    "Correlations of the non-affine velocity (docs/corr.md) from the\n"
+    "snapshots of a run made with snapshot_every > 0: G2(r) of |dv| in bins\n"
+    "of width D (default 0.5 r0) up to R (default min(15, L/2) r0), with xi\n"
+    "from an exponential fit, and G2(t) of the directions of dv with t* from\n"
+    "its 1/e crossing and from an exponential fit. Writes RUNDIR/corr_r.csv,\n"
+    "corr_t.csv, corr.txt and, with gnuplot, corr_r.png and corr_t.png.\n";
+
+static int cmd_corr(int argc, char **argv)
+{
+    struct sd_corr_result res;
+    struct sd_error err;
+    const char *dir = NULL;
+    double rmax = 0.0, dr = 0.5;
+    int k;
+    sd_error_clear(&err);
+    for (k = 1; k < argc; k++) {
+        if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
+            fputs(usage_corr, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(argv[k], "--rmax") == 0 || strcmp(argv[k], "--dr") == 0) {
+            const char *flag = argv[k];
+            const char *v = flag_value("corr", argc, argv, &k);
+            double *dst = strcmp(flag, "--dr") == 0 ? &dr : &rmax;
+            if (v == NULL || !parse_real("corr", flag, v, dst))
+                return EXIT_USAGE;
+            if (!(*dst > 0.0)) {
+                fprintf(stderr, "softdisk corr: %s: %s must be > 0\n", flag,
+                        v);
+                return EXIT_USAGE;
+            }
+        } else if (argv[k][0] == '-') {
+            fprintf(stderr, "softdisk corr: unknown option '%s'\n", argv[k]);
+            return EXIT_USAGE;
+        } else if (dir == NULL) {
+            dir = argv[k];
+        } else {
+            fprintf(stderr, "softdisk corr: one RUNDIR only\n");
+            return EXIT_USAGE;
+        }
+    }
+    if (dir == NULL) {
+        fprintf(stderr, "softdisk corr: missing RUNDIR (see softdisk corr "
+                        "--help)\n");
+        return EXIT_USAGE;
+    }
+    if (sd_corr_analyse(dir, rmax, dr, stderr, &res, &err) != SD_OK)
+        return fail("corr", &err);
+    printf("snapshots %zu\n", res.snapshots);
+    if (res.xi_ok)
+        printf("xi %.6g +- %.2g r0\n", res.xi.scale, res.xi.scale_err);
+    else
+        printf("xi none (see %s/corr.txt)\n", dir);
+    if (res.tcross_ok)
+        printf("tstar_1e %.6g +- %.2g t0\n", res.tcross, res.tcross_err);
+    else
+        printf("tstar_1e none (see %s/corr.txt)\n", dir);
+    if (res.tau_ok)
+        printf("tstar_fit %.6g +- %.2g t0\n", res.tau.scale,
+               res.tau.scale_err);
+    else
+        printf("tstar_fit none (see %s/corr.txt)\n", dir);
+    printf("files %s/{corr_r.csv,corr_t.csv,corr.txt%s}\n", dir,
+           res.plots ? ",corr_r.png,corr_t.png" : "");
+    return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -1069,9 +1141,11 @@ int main(int argc, char **argv)
         return cmd_flowcurve(argc - 1, argv + 1);
     if (strcmp(argv[1], "modulus") == 0)
         return cmd_modulus(argc - 1, argv + 1);
+    if (strcmp(argv[1], "corr") == 0)
+        return cmd_corr(argc - 1, argv + 1);
     fprintf(stderr,
             "softdisk: unknown command '%s' (commands: init, eval, "
-            "run, params, demo, fc-sweep, mips, flowcurve, modulus)\n",
+            "run, params, demo, fc-sweep, mips, flowcurve, modulus, corr)\n",
             argv[1]);
     return EXIT_USAGE;
 }
