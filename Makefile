@@ -33,7 +33,7 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error par accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
-         run srf sweep mips flowcurve modulus hard golden cli
+         run srf sweep mips flowcurve modulus corr hard golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm

@@ -128,7 +128,7 @@ struct sd_corr_fit {
 };
 
 /** Smallest value a point may have to be fitted (documented floor). */
-#define SD_CORR_FIT_FLOOR 0.05
+#define SD_CORR_FIT_FLOOR 0.1
 
 /**
  * Fit y = A exp(-x/scale) by weighted linear least squares on ln y

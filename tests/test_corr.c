@@ -1,0 +1,334 @@
+/* Correlations: G2(r) and xi on a field of known covariance, the cell-list
+ * pair sum against brute force, G2(t) and t* on random-walk directions,
+ * snapshots across resume and memory order. */
+#include "testlib.h"
+
+#include "softdisk/corr.h"
+#include "softdisk/run.h"
+
+#include <gsl/gsl_linalg.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <math.h>
+
+/* A snapshot with the positions of a random state of the mixture in a
+ * Lees–Edwards box with offset 0.37 L (phi = 0.9137, seed fixed). */
+static void random_snapshot(struct sd_corr_snapshot *snap, size_t N,
+                            uint64_t seed)
+{
+    struct sd_state *s = sd_test_random_state(N, 0.9137, SD_POTENTIAL_HARMONIC,
+                                              1, seed);
+    struct sd_error err;
+    size_t i;
+    assert_int_equal(sd_corr_snapshot_init(snap, N, &err), SD_OK);
+    snap->box = s->box;
+    snap->box.offset = 0.37 * s->box.L;
+    snap->box.gamma = 0.37;
+    for (i = 0; i < N; i++) {
+        snap->x[i] = s->x[i];
+        snap->y[i] = s->y[i];
+    }
+    sd_state_free(s);
+}
+
+/* A Gaussian field g with covariance <g_i g_j> = exp(-r_ij/xi0) on the
+ * disks (r_ij the Lees–Edwards minimum image) by a Cholesky factor of the
+ * covariance (GSL), with activity |dv_i| = 10 + g_i (positive with
+ * overwhelming probability) in a random direction. G2(r) is then
+ * exp(-r/xi0) up to sampling noise, so the fit must return xi0. */
+static void test_corr_space_recovers_known_xi(void **state)
+{
+    const size_t N = 500, M = 24;
+    const double xi0 = 2.3;
+    const uint64_t seed = sd_test_seed(4711);
+    struct sd_corr_snapshot snaps[24];
+    struct sd_corr_fit fit;
+    struct sd_error err;
+    gsl_matrix *C = gsl_matrix_alloc(N, N);
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    double r[30], g2[30], g2e[30];
+    uint64_t pairs[30];
+    size_t nsnap[30], i, j, k, nb;
+    int skip[30];
+    (void)state;
+    assert_non_null(C);
+    assert_non_null(rng);
+    gsl_rng_set(rng, (unsigned long)seed);
+    random_snapshot(&snaps[0], N, 31);
+    for (i = 0; i < N; i++)
+        for (j = 0; j <= i; j++) {
+            double dx = snaps[0].x[i] - snaps[0].x[j];
+            double dy = snaps[0].y[i] - snaps[0].y[j];
+            sd_box_min_image(&snaps[0].box, &dx, &dy);
+            gsl_matrix_set(C, i, j, exp(-sqrt(dx * dx + dy * dy) / xi0));
+            gsl_matrix_set(C, j, i, gsl_matrix_get(C, i, j));
+        }
+    /* The periodic image makes the kernel positive definite only up to
+     * terms of order exp(-L/(2 xi0)) ~ 1e-5; a nugget 1e-3 on the
+     * diagonal keeps Cholesky safe and only scales G2(r > 0). */
+    for (i = 0; i < N; i++)
+        gsl_matrix_set(C, i, i, 1.0 + 1e-3);
+    assert_int_equal(gsl_linalg_cholesky_decomp1(C), GSL_SUCCESS);
+    for (k = 0; k < M; k++) {
+        double z[500];
+        if (k > 0) {
+            assert_int_equal(sd_corr_snapshot_init(&snaps[k], N, &err),
+                             SD_OK);
+            snaps[k].box = snaps[0].box;
+            memcpy(snaps[k].x, snaps[0].x, N * sizeof *snaps[k].x);
+            memcpy(snaps[k].y, snaps[0].y, N * sizeof *snaps[k].y);
+        }
+        snaps[k].step = 100 * k;
+        for (i = 0; i < N; i++)
+            z[i] = gsl_ran_gaussian(rng, 1.0);
+        for (i = 0; i < N; i++) {
+            double g = 0.0, ux, uy;
+            for (j = 0; j <= i; j++)
+                g += gsl_matrix_get(C, i, j) * z[j];
+            gsl_ran_dir_2d(rng, &ux, &uy);
+            assert_true(10.0 + g > 0.0);
+            snaps[k].dvx[i] = (10.0 + g) * ux;
+            snaps[k].dvy[i] = (10.0 + g) * uy;
+        }
+    }
+    nb = sd_corr_nbins(12.0, 0.5);
+    assert_int_equal(nb, 24);
+    assert_int_equal(sd_corr_space(snaps, M, 12.0, 0.5, r, g2, g2e, pairs,
+                                   nsnap, &err),
+                     SD_OK);
+    for (k = 0; k < nb; k++)
+        skip[k] = nsnap[k] < 2;
+    assert_int_equal(sd_corr_fit_exp(r, g2, g2e, skip, nb, 0.5, &fit, &err),
+                     SD_OK);
+    print_message("xi = %g +- %g (xi0 = %g), A = %g, r = %g..%g\n",
+                  fit.scale, fit.scale_err, xi0, fit.A, r[fit.first],
+                  r[fit.last]);
+    assert_true(fit.last > fit.first + 3);
+    assert_true(fabs(fit.scale - xi0) < 0.15 * xi0);
+    assert_true(fabs(fit.scale - xi0) < 3.0 * fit.scale_err + 0.05 * xi0);
+    for (k = 0; k < M; k++)
+        sd_corr_snapshot_free(&snaps[k]);
+    gsl_matrix_free(C);
+    gsl_rng_free(rng);
+}
+
+/* The cell-list pair sum equals the O(N^2) sum bit for bit (both add in
+ * (i, j) order) in a sheared box, up to rmax = L/2 as well. */
+static void test_corr_pair_sums_cell_equals_brute(void **state)
+{
+    struct sd_corr_snapshot snap;
+    struct sd_error err;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    double sum_c[200], sum_b[200], var_c, var_b, rmax[2];
+    uint64_t cnt_c[200], cnt_b[200], total = 0;
+    size_t i, b, q;
+    (void)state;
+    gsl_rng_set(rng, 977);
+    random_snapshot(&snap, 700, 5);
+    for (i = 0; i < snap.N; i++) {
+        snap.dvx[i] = gsl_ran_gaussian(rng, 1e-3);
+        snap.dvy[i] = gsl_ran_gaussian(rng, 1e-3);
+    }
+    rmax[0] = 7.3;
+    rmax[1] = 0.5 * snap.box.L;
+    for (q = 0; q < 2; q++) {
+        const size_t nb = sd_corr_nbins(rmax[q], 0.37);
+        assert_true(nb <= 200);
+        assert_int_equal(sd_corr_pair_sums(&snap, rmax[q], 0.37, 0, sum_c,
+                                           cnt_c, &var_c, &err),
+                         SD_OK);
+        assert_int_equal(sd_corr_pair_sums(&snap, rmax[q], 0.37, 1, sum_b,
+                                           cnt_b, &var_b, &err),
+                         SD_OK);
+        sd_assert_bits_equal(var_c, var_b);
+        for (b = 0; b < nb; b++) {
+            assert_true(cnt_c[b] == cnt_b[b]);
+            sd_assert_bits_equal(sum_c[b], sum_b[b]);
+            total += cnt_b[b];
+        }
+    }
+    assert_true(total > 10000);
+    /* Beyond L/2 the minimum image misses pairs: refused. */
+    assert_int_equal(sd_corr_pair_sums(&snap, 0.51 * snap.box.L, 0.37, 0,
+                                       sum_c, cnt_c, &var_c, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "L/2"));
+    sd_corr_snapshot_free(&snap);
+    gsl_rng_free(rng);
+}
+
+/* Directions whose angles do independent random walks with diffusion
+ * constant D_r = 1/tau: <cos(theta(t) - theta(0))> = exp(-t/tau) exactly,
+ * so G2(t) must decay with tau, and cross 1/e at t = tau. */
+static void test_corr_time_recovers_random_walk_tau(void **state)
+{
+    const size_t N = 400, M = 60;
+    const double tau = 6.0, gap = 1.0;
+    const uint64_t seed = sd_test_seed(2024);
+    struct sd_corr_snapshot snaps[60];
+    struct sd_corr_fit fit;
+    struct sd_error err;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    double theta[400], t[60], C[60], Ce[60], tc, tce;
+    size_t i, k;
+    (void)state;
+    gsl_rng_set(rng, (unsigned long)seed);
+    for (i = 0; i < N; i++)
+        theta[i] = gsl_ran_flat(rng, 0.0, 6.283185307179586);
+    for (k = 0; k < M; k++) {
+        assert_int_equal(sd_corr_snapshot_init(&snaps[k], N, &err), SD_OK);
+        snaps[k].step = 50 * k;
+        snaps[k].t = gap * (double)k;
+        snaps[k].box.L = 30.0;
+        for (i = 0; i < N; i++) {
+            const double speed = 1e-3 * (1.0 + gsl_rng_uniform(rng));
+            if (k > 0)
+                theta[i] += gsl_ran_gaussian(rng, sqrt(2.0 * gap / tau));
+            snaps[k].dvx[i] = speed * cos(theta[i]);
+            snaps[k].dvy[i] = speed * sin(theta[i]);
+        }
+    }
+    /* One disk at rest in one snapshot: it is left out, not a NaN. */
+    snaps[3].dvx[7] = snaps[3].dvy[7] = 0.0;
+    assert_int_equal(sd_corr_time(snaps, M, t, C, Ce, &err), SD_OK);
+    assert_true(C[0] == 1.0 && Ce[0] == 0.0);
+    sd_assert_close(t[5], 5.0, 0.0, 1e-12);
+    for (k = 1; k < M - 1; k++)
+        assert_true(isfinite(C[k]) && Ce[k] > 0.0);
+    assert_int_equal(sd_corr_fit_exp(t, C, Ce, NULL, M - 1, t[1], &fit,
+                                     &err),
+                     SD_OK);
+    assert_int_equal(sd_corr_crossing(t, C, Ce, M - 1, &tc, &tce, &err),
+                     SD_OK);
+    print_message("tau fit = %g +- %g, 1/e crossing = %g +- %g (tau = %g)\n",
+                  fit.scale, fit.scale_err, tc, tce, tau);
+    assert_true(fabs(fit.scale - tau) < 0.1 * tau);
+    assert_true(fabs(tc - tau) < 0.1 * tau);
+    assert_true(tce > 0.0 && tce < 0.1 * tau);
+    /* Non-uniform spacing is refused. */
+    snaps[4].step += 1;
+    assert_int_equal(sd_corr_time(snaps, M, t, C, Ce, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "uniformly"));
+    for (k = 0; k < M; k++)
+        sd_corr_snapshot_free(&snaps[k]);
+    gsl_rng_free(rng);
+}
+
+/* The fit range stops at the noise: a pure exponential with errors is
+ * fitted exactly, a point below the floor ends the range. */
+static void test_corr_fit_exp_known_line(void **state)
+{
+    double x[8], y[8], e[8];
+    struct sd_corr_fit fit;
+    struct sd_error err;
+    size_t i;
+    (void)state;
+    for (i = 0; i < 8; i++) {
+        x[i] = 0.5 + (double)i;
+        y[i] = 0.8 * exp(-x[i] / 1.7);
+        e[i] = 0.01 * y[i];
+    }
+    assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 0.0, &fit, &err),
+                     SD_OK);
+    sd_assert_close(fit.scale, 1.7, 1e-12, 0.0);
+    sd_assert_close(fit.A, 0.8, 1e-12, 0.0);
+    /* y(3.5) = 0.102, y(4.5) = 0.057 < SD_CORR_FIT_FLOOR = 0.1. */
+    assert_int_equal(fit.first, 0);
+    assert_int_equal(fit.last, 3);
+    assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 3.0, &fit, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "no exponential range"));
+}
+
+/* Snapshots are in label order and resume-safe: a run that sorts its
+ * disks in memory at every rebuild, stopped and resumed, writes the same
+ * snapshot files, byte for byte, as a plain uninterrupted run. */
+static void test_corr_snapshots_resume_and_label_order(void **state)
+{
+    const char *plain[] = {"scene=ss", "n=128", "phi=0.9137", "gdot=3.7e-3",
+                           "steps=700", "transient=100", "sample_every=7",
+                           "checkpoint_every=100", "snapshot_every=35",
+                           "reorder_every=0"};
+    const char *sorted[] = {"scene=ss", "n=128", "phi=0.9137",
+                            "gdot=3.7e-3", "steps=700", "transient=100",
+                            "sample_every=7", "checkpoint_every=100",
+                            "snapshot_every=35", "reorder_every=1"};
+    struct sd_run_result res;
+    struct sd_run_control ctl;
+    struct sd_error err;
+    struct sd_corr_snapshot *snaps = NULL;
+    char dir[600], name[64];
+    size_t n = 0, k;
+    (void)state;
+    memset(&ctl, 0, sizeof ctl);
+    assert_int_equal(sd_test_run_words(plain, 10, "snap_plain", 0, &res),
+                     SD_OK);
+    /* Stopped at 333, after the snapshot of 315 was written and before
+     * the checkpoint of 400: the resume makes 315..333 again. */
+    assert_int_equal(sd_test_run_words(sorted, 10, "snap_sorted", 333, &res),
+                     SD_CONTINUE);
+    snprintf(dir, sizeof dir, "%s/snap_sorted", sd_test_base);
+    assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
+    snprintf(dir, sizeof dir, "%s/snap_plain", sd_test_base);
+    assert_int_equal(sd_corr_snapshots_read(dir, &snaps, &n, &err), SD_OK);
+    /* Multiples of lcm(7, 35) = 35 from the transient 100 to 700. */
+    assert_int_equal(n, 18);
+    for (k = 0; k < n; k++) {
+        assert_true(snaps[k].step == 105 + 35 * k);
+        snprintf(name, sizeof name, "snapshots/step-%015llu.txt",
+                 (unsigned long long)snaps[k].step);
+        sd_test_assert_same_file("snap_plain", "snap_sorted", name);
+        sd_corr_snapshot_free(&snaps[k]);
+    }
+    free(snaps);
+    snprintf(dir, sizeof dir, "%s/snap_sorted", sd_test_base);
+    assert_int_equal(sd_corr_snapshots_read(dir, &snaps, &n, &err), SD_OK);
+    assert_int_equal(n, 18);
+    for (k = 0; k < n; k++)
+        sd_corr_snapshot_free(&snaps[k]);
+    free(snaps);
+    sd_test_assert_same_file("snap_plain", "snap_sorted", "series.csv");
+}
+
+/* In SS the snapshot velocity is D F_i, whose sum is exactly zero (the
+ * integer force sum, SPEC §6); positions are those of a disk of the run. */
+static void test_corr_snapshot_ss_velocity_sums_to_zero(void **state)
+{
+    struct sd_corr_snapshot s;
+    struct sd_error err;
+    char path[700];
+    long double sx = 0.0L, sy = 0.0L;
+    size_t i;
+    (void)state;
+    snprintf(path, sizeof path, "%s/snap_plain/snapshots/step-%015llu.txt",
+             sd_test_base, 700ULL);
+    assert_int_equal(sd_corr_snapshot_read(path, &s, &err), SD_OK);
+    assert_int_equal(s.N, 128);
+    assert_true(s.step == 700);
+    sd_assert_close(s.t, 70.0, 1e-15, 0.0);
+    assert_int_equal(s.box.lees_edwards, 1);
+    for (i = 0; i < s.N; i++) {
+        sx += s.dvx[i];
+        sy += s.dvy[i];
+    }
+    assert_true(fabsl(sx) < 1e-15L && fabsl(sy) < 1e-15L);
+    sd_corr_snapshot_free(&s);
+    /* A file that is not a snapshot is refused with its name. */
+    snprintf(path, sizeof path, "%s/snap_plain/series.csv", sd_test_base);
+    assert_int_equal(sd_corr_snapshot_read(path, &s, &err), SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "not a softdisk snapshot"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_corr_space_recovers_known_xi),
+        cmocka_unit_test(test_corr_pair_sums_cell_equals_brute),
+        cmocka_unit_test(test_corr_time_recovers_random_walk_tau),
+        cmocka_unit_test(test_corr_fit_exp_known_line),
+        cmocka_unit_test(test_corr_snapshots_resume_and_label_order),
+        cmocka_unit_test(test_corr_snapshot_ss_velocity_sums_to_zero),
+    };
+    return cmocka_run_group_tests_name("corr", tests, sd_test_base_setup,
+                                       sd_test_base_teardown);
+}
