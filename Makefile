@@ -23,7 +23,8 @@ LDLIBS := -lgsl -lgslcblas -lm
 DEB_PACKAGES := libgsl-dev libcmocka-dev
 
 MODULES := error par accum box potential state rng cells force observe fire \
-           packing io fit corr integrate stability stats params checkpoint \
+           packing io fit corr integrate stability stats params reversal \
+           checkpoint \
            run sweep mips flowcurve modulus
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
@@ -33,7 +34,7 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error par accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
-         run srf sweep mips flowcurve modulus corr hard golden cli
+         run srf sweep mips flowcurve modulus corr reversal hard golden cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm

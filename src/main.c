@@ -621,9 +621,13 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
         printf("stagnated_at_time %.10g t0\n", res.stagnation_time);
     printf("samples %zu\n", res.samples);
     printf("stability_margin %.4f\n", res.margin);
+    if (res.reversals > 0)
+        printf("reversals %zu reached %zu t_star %.10g +- %.3g t0\n",
+               res.reversals, res.reversals_reached, res.t_star,
+               res.t_star_err);
     printf("files %s/{params.ini,series.csv,final.xyz,checkpoint.bin,"
-           "summary.txt}\n",
-           res.dir);
+           "summary.txt%s}\n",
+           res.dir, res.reversals > 0 ? ",reversal.csv" : "");
     return rc;
 }
 

@@ -301,6 +301,26 @@ enum sd_status sd_params_validate(const struct sd_params *p,
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: stop_speed (stagnation) is for scene = srf-csf",
                         source);
+    if (p->reverse_every > 0.0 && strcmp(p->scene, "ss") != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: reverse_every (shear reversal) is for scene = "
+                        "ss, not %s",
+                        source, p->scene);
+    if (p->reverse_every > 0.0 && p->gdot == 0.0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: reverse_every = %g needs gdot != 0", source,
+                        p->reverse_every);
+    /* Each interval between reversals must hold rows for the mean stress
+     * before the next reversal and for the crossing after it. */
+    if (p->reverse_every > 0.0 &&
+        p->reverse_every < 4.0 * (double)p->sample_every * fabs(p->gdot) *
+                               p->dt)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: reverse_every = %g is shorter than 4 rows of "
+                        "series.csv (4 sample_every |gdot| dt = %g); give a "
+                        "larger reverse_every or a smaller sample_every",
+                        source, p->reverse_every,
+                        4.0 * (double)p->sample_every * fabs(p->gdot) * p->dt);
     if (p->n % 2 != 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: n = %llu must be even (N/2 small and N/2 large "
@@ -379,6 +399,10 @@ uint64_t sd_params_hash(const struct sd_params *p)
         /* Where the output goes, and how the disks sit in memory, change
          * no result: a run may resume with other values. */
         if (k == SD_PARAM_out || k == SD_PARAM_reorder_every)
+            continue;
+        /* A key added later hashes only when used, so the checkpoints of
+         * runs without it keep their bytes. */
+        if (k == SD_PARAM_reverse_every && p->reverse_every == 0.0)
             continue;
         if (table[k].kind == KIND_INT)
             snprintf(buf, sizeof buf, "%llu",

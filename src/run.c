@@ -6,6 +6,7 @@
 #include "softdisk/integrate.h"
 #include "softdisk/io.h"
 #include "softdisk/packing.h"
+#include "softdisk/reversal.h"
 #include "softdisk/rng.h"
 #include "softdisk/stability.h"
 #include "softdisk/stats.h"
@@ -22,7 +23,7 @@
 /* The files of a run folder. */
 static const char *const run_files[] = {
     "params.ini", "initial.xyz", "series.csv",         "checkpoint.bin",
-    "final.xyz",  "summary.txt", "checkpoint.prev.bin"};
+    "final.xyz",  "summary.txt", "checkpoint.prev.bin", "reversal.csv"};
 
 static void path_in(char *buf, size_t len, const char *dir, const char *name)
 {
@@ -109,10 +110,12 @@ static void col(struct row *r, const char *name, double v)
 }
 
 /* Row of step n from its forces and k1: in SS delta v_i = v_i - gdot y_i x
- * = D F_i exactly; in SRF delta v_i = v_i - v_par n_i. */
+ * = D F_i exactly; in SRF delta v_i = v_i - v_par n_i. With show_gdot (SS
+ * with reversals) the row also has the rate of step n, so the sign is
+ * visible; without it the columns are those of runs before reversals. */
 static void measure(const struct sd_state *s, const struct sd_integrate *in,
                     const struct sd_drive *d, const uint32_t *slot,
-                    struct row *r)
+                    int show_gdot, struct row *r)
 {
     const struct sd_forces *f = in->f1;
     const size_t N = s->N;
@@ -152,6 +155,8 @@ static void measure(const struct sd_state *s, const struct sd_integrate *in,
     col(r, "t[t0]", (double)s->step * s->dt);
     if (!srf) {
         col(r, "strain", s->box.gamma);
+        if (show_gdot)
+            col(r, "gdot[1/t0]", d->gdot);
     } else {
         /* gdot_R = 2 sqrt(N) v_par / L; sigma_R = -(1/(2 L sqrt(N)))
          * sum F_i.n_i (SPEC §5). */
@@ -327,10 +332,87 @@ out:
     return st;
 }
 
-static enum sd_status summarize(const char *dir, uint64_t first,
+/* The reversals of the run (steps n_k <= its last step) and their
+ * lifetimes from series.csv; reversal.csv, and the mean t* on the summary
+ * stream. Everything comes from params and rows, so a resumed run writes
+ * the same. */
+static enum sd_status reversals(const char *dir, const struct sd_params *p,
+                                struct sd_run_result *res, FILE *summ,
+                                struct sd_error *err)
+{
+    static const char *const names[] = {"t[t0]", "sigma[eps/r0^2]"};
+    double *colv[2] = {NULL, NULL}, mean, se;
+    struct sd_reversal *rev = NULL;
+    struct sd_io_atomic a;
+    char path[4200];
+    size_t n = 0, m = 0, cap = 0, reached, q;
+    uint64_t k, nk;
+    enum sd_status st;
+    SD_ASSERT(p->reverse_every > 0.0);
+    st = sd_run_read_columns(dir, names, 2, 0, colv, &n, err);
+    if (st != SD_OK)
+        return st;
+    if (colv[0] == NULL || colv[1] == NULL) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s/series.csv has no t[t0] or sigma column", dir);
+        goto out;
+    }
+    for (k = 1;; k++) {
+        nk = sd_reversal_step(p->reverse_every, p->gdot, p->dt, k);
+        if (nk > res->step)
+            break;
+        if (m == cap) {
+            struct sd_reversal *g;
+            cap = cap ? 2 * cap : 16;
+            g = realloc(rev, cap * sizeof *g);
+            if (g == NULL) {
+                st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                                  "no memory for %zu reversals", cap);
+                goto out;
+            }
+            rev = g;
+        }
+        memset(&rev[m], 0, sizeof rev[m]);
+        rev[m].step = nk;
+        rev[m].strain = (double)nk * fabs(p->gdot) * p->dt;
+        rev[m].t_i = (double)nk * p->dt;
+        m++;
+    }
+    st = sd_reversal_measure(colv[0], colv[1], n, 0.0, rev, m, err);
+    if (st != SD_OK)
+        goto out;
+    path_in(path, sizeof path, dir, "reversal.csv");
+    st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        goto out;
+    sd_reversal_write_csv(a.fp, rev, m);
+    st = sd_io_atomic_commit(&a, err);
+    if (st != SD_OK)
+        goto out;
+    sd_reversal_mean(rev, m, &mean, &se, &reached);
+    res->reversals = m;
+    res->reversals_reached = reached;
+    res->t_star = mean;
+    res->t_star_err = se;
+    fprintf(summ, "reversals %zu (reverse_every %.17g; -sigma_bar reached "
+                  "in %zu; reversal.csv)\n",
+            m, p->reverse_every, reached);
+    if (reached > 0)
+        fprintf(summ, "t_star[t0] %.10g %.3g %zu (mean over reversals, "
+                      "stderr sd/sqrt(R)%s)\n",
+                mean, se, reached, reached < 2 ? ", 0: needs R >= 2" : "");
+out:
+    for (q = 0; q < 2; q++)
+        free(colv[q]);
+    free(rev);
+    return st;
+}
+
+static enum sd_status summarize(const char *dir, const struct sd_params *p,
                                 struct sd_run_result *res,
                                 struct sd_error *err)
 {
+    const uint64_t first = sd_run_transient_steps(p);
     char path[4200];
     size_t n = 0, q;
     double *colv[NAVG];
@@ -384,6 +466,13 @@ static enum sd_status summarize(const char *dir, uint64_t first,
         fprintf(a.fp, "stagnated_at_step %llu (mean speed below stop_speed)"
                       "\nstagnated_at_time %.17g t0\n",
                 (unsigned long long)res->step, res->stagnation_time);
+    if (p->reverse_every > 0.0) {
+        st = reversals(dir, p, res, a.fp, err);
+        if (st != SD_OK) {
+            sd_io_atomic_abort(&a);
+            goto out;
+        }
+    }
     st = sd_io_atomic_commit(&a, err);
 out:
     for (q = 0; q < NAVG; q++)
@@ -464,7 +553,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     struct sd_corr_snapshot snap;
     const uint64_t first_avg = sd_run_transient_steps(p);
     enum sd_status st;
-    uint64_t n;
+    uint64_t n, krev = 0, next_rev = UINT64_MAX;
     memset(&snap, 0, sizeof snap);
     path_in(ckpt, sizeof ckpt, dir, "checkpoint.bin");
     path_in(final, sizeof final, dir, "final.xyz");
@@ -475,6 +564,23 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     if (st != SD_OK)
         return st;
     drive.gdot = p->gdot;
+    /* Shear reversal: the sign at the start step is recomputed from the
+     * step and the parameters (reversals n_k <= start have happened), so
+     * a resumed run needs nothing from the checkpoint. */
+    if (p->reverse_every > 0.0) {
+        krev = 1;
+        next_rev = sd_reversal_step(p->reverse_every, p->gdot, p->dt, krev);
+        while (next_rev <= start) {
+            drive.gdot = -drive.gdot;
+            krev++;
+            next_rev = sd_reversal_step(p->reverse_every, p->gdot, p->dt,
+                                        krev);
+        }
+        SD_ASSERT(drive.gdot ==
+                  (double)sd_reversal_sign(p->reverse_every, p->gdot, p->dt,
+                                           start) *
+                      p->gdot);
+    }
     drive.f = p->f;
     drive.vpar = p->vpar;
     drive.nx = s->nx;
@@ -588,6 +694,17 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                 goto out;
             }
         }
+        /* Reversal k: step n_k and every step after it run at the flipped
+         * rate (its row shows the new sign; the strain turns back from
+         * step n_k + 1 on). */
+        if (n == next_rev) {
+            uint64_t after;
+            drive.gdot = -drive.gdot;
+            krev++;
+            after = sd_reversal_step(p->reverse_every, p->gdot, p->dt, krev);
+            SD_ASSERT(after > next_rev);
+            next_rev = after;
+        }
         st = sd_integrate_forces(in, s, &drive,
                                  sample ? (unsigned)SD_FORCE_ALL : 0u, err);
         if (st != SD_OK)
@@ -600,7 +717,8 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                 for (q = 0; q < s->N; q++)
                     slot[s->id[q]] = (uint32_t)q;
             }
-            measure(s, in, &drive, s->id != NULL ? slot : NULL, &r);
+            measure(s, in, &drive, s->id != NULL ? slot : NULL,
+                    p->reverse_every > 0.0, &r);
             if (n == start && ftell(series) == 0)
                 write_header(series, &r), row_start = ftell(series);
             if (!write_row(series, &r)) {
@@ -892,7 +1010,7 @@ enum sd_status sd_run_start(const struct sd_params *p,
                           "cannot write %s", path);
     series = NULL;
     if (st == SD_OK)
-        st = summarize(p->out, sd_run_transient_steps(p), res, err);
+        st = summarize(p->out, p, res, err);
 out:
     if (series != NULL)
         fclose(series);
@@ -995,7 +1113,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
                           "cannot write %s", path);
     series = NULL;
     if (st == SD_OK)
-        st = summarize(dir, sd_run_transient_steps(&p), res, err);
+        st = summarize(dir, &p, res, err);
 out:
     if (series != NULL)
         fclose(series);

@@ -65,6 +65,11 @@
       "steps between velocity snapshots (snapshots/step-S.txt: positions "  \
       "and non-affine velocities in label order) at sampled steps after "   \
       "the transient, for softdisk corr; 0: none")                          \
+    X(reverse_every, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                 \
+      "ss: shear reversal, gdot -> -gdot (the sign flips each time) at the " \
+      "first step whose accumulated strain n |gdot| dt reaches k * "        \
+      "reverse_every, k = 1, 2, ...; t* per reversal in reversal.csv "      \
+      "(docs/reversal.md); 0: never")                                       \
     X(df, REAL, "5e-5", "eps/r0", 0, 1, 1, 0, "", 0,                         \
       "fc-sweep: step in f (the paper's 5e-5)")                              \
     X(f_start, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                      \

@@ -40,6 +40,10 @@ struct sd_run_result {
     size_t samples;      /**< rows in the averages */
     int stagnated;       /**< 1 if a CSF run stagnated (stop_speed) */
     double stagnation_time; /**< when, t0 */
+    size_t reversals;    /**< shear reversals made (reverse_every) */
+    size_t reversals_reached; /**< of them, reaching -sigma_bar */
+    double t_star;       /**< mean t* over those, t0 (docs/reversal.md) */
+    double t_star_err;   /**< its standard error (0 with fewer than 2) */
     char dir[4096];      /**< the run folder */
 };
 
