@@ -12,8 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/types.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 enum sd_status sd_corr_snapshot_init(struct sd_corr_snapshot *s, size_t N,
                                      struct sd_error *err)
@@ -652,11 +650,9 @@ enum sd_status sd_corr_crossing(const double *t, const double *C,
 static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
                            FILE *log, int *ok, struct sd_error *err)
 {
-    char gp[4200], png[2][4200], tmp[4300];
+    char gp[4200], png[2][4200];
     struct sd_io_atomic a;
     enum sd_status st;
-    pid_t pid;
-    int status = 0, k;
     *ok = 0;
     snprintf(gp, sizeof gp, "%s/corr.gp", dir);
     snprintf(png[0], sizeof png[0], "%s/corr_r.png", dir);
@@ -705,43 +701,8 @@ static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
         return st;
-    if (log != NULL)
-        fflush(log);
-    fflush(stdout);
-    pid = fork();
-    if (pid < 0)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot start gnuplot: %s",
-                        strerror(errno));
-    if (pid == 0) {
-        execlp("gnuplot", "gnuplot", "-e", "suffix='.tmp'", gp, (char *)NULL);
-        _exit(127);
-    }
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
-        ;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        if (log != NULL)
-            fprintf(log,
-                    "corr: %s: no plots (corr_r.csv, corr_t.csv and corr.txt "
-                    "are written); install it with scripts/ensure-deps.sh "
-                    "gnuplot-nox, then run gnuplot %s\n",
-                    WIFEXITED(status) && WEXITSTATUS(status) == 127
-                        ? "gnuplot not found"
-                        : "gnuplot failed",
-                    gp);
-        for (k = 0; k < 2; k++) {
-            snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
-            remove(tmp);
-        }
-        return SD_OK;
-    }
-    for (k = 0; k < 2; k++) {
-        snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
-        if (rename(tmp, png[k]) != 0)
-            SD_RETURN_ERROR(err, SD_EIO, "cannot rename %s to %s: %s", tmp,
-                            png[k], strerror(errno));
-    }
-    *ok = 1;
-    return SD_OK;
+    return sd_io_gnuplot(gp, png, 2, 2, log, "corr",
+                         "corr_r.csv, corr_t.csv and corr.txt", ok, err);
 }
 
 /* The analysis proper; arrays are owned by sd_corr_analyse. */

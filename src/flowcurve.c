@@ -836,13 +836,12 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
                            const struct sd_flowcurve_control *ctl,
                            struct sd_error *err)
 {
-    char gp[4200], csv[4200], png[2][4200], tmp[4300];
+    char gp[4200], csv[4200], png[2][4200];
     const char *xcol = sc->ss ? "1" : "5", *scol = sc->csf ? "1" : "2";
     const char *rate_label = sc->ss ? "gdot [1/t0]" : "gdot_R [1/t0]";
     struct sd_io_atomic a;
     enum sd_status st;
-    pid_t pid;
-    int status = 0, k;
+    int plotted = 0;
     res->plots = 0;
     snprintf(gp, sizeof gp, "%s/flowcurve.gp", p->out);
     snprintf(csv, sizeof csv, "%s/flowcurve.csv", p->out);
@@ -895,45 +894,12 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
         return st;
-    if (ctl->log != NULL)
-        fflush(ctl->log);
-    fflush(stdout);
-    pid = fork();
-    if (pid < 0)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot start gnuplot: %s",
-                        strerror(errno));
-    if (pid == 0) {
-        execlp("gnuplot", "gnuplot", "-e", "suffix='.tmp'", gp, (char *)NULL);
-        _exit(127);
-    }
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
-        ;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        if (ctl->log != NULL)
-            fprintf(ctl->log,
-                    "flowcurve: %s: no plots (flowcurve.csv and fit.txt are "
-                    "written); install it with scripts/ensure-deps.sh "
-                    "gnuplot-nox, then run gnuplot %s\n",
-                    WIFEXITED(status) && WEXITSTATUS(status) == 127
-                        ? "gnuplot not found"
-                        : "gnuplot failed",
-                    gp);
-        for (k = 0; k < 2; k++) {
-            snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
-            remove(tmp);
-        }
-        return SD_OK;
-    }
-    res->plots = 1;
-    for (k = 0; k < (res->hb_ok ? 2 : 1); k++) {
-        snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
-        if (rename(tmp, png[k]) != 0)
-            SD_RETURN_ERROR(err, SD_EIO, "cannot rename %s to %s: %s", tmp,
-                            png[k], strerror(errno));
-    }
-    if (!res->hb_ok)
-        res->plots = 0;
-    return SD_OK;
+    /* hb.png only with a fit to draw. */
+    st = sd_io_gnuplot(gp, png, 2, res->hb_ok ? 2 : 1, ctl->log,
+                       "flowcurve", "flowcurve.csv and fit.txt", &plotted,
+                       err);
+    res->plots = plotted && res->hb_ok;
+    return st;
 }
 
 /* The per-rate data of one flow curve (too large for the stack). */

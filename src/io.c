@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 /* A disk line has at least 2 bytes per column (a digit and a separator or
@@ -584,5 +585,56 @@ out:
         return st;
     }
     *out = s;
+    return SD_OK;
+}
+
+enum sd_status sd_io_gnuplot(const char *script, char (*png)[4200],
+                             size_t npng, size_t nkeep, FILE *log,
+                             const char *who, const char *kept,
+                             int *plotted, struct sd_error *err)
+{
+    char tmp[4300];
+    pid_t pid;
+    int status = 0;
+    size_t k;
+    SD_ASSERT(nkeep <= npng);
+    *plotted = 0;
+    if (log != NULL)
+        fflush(log);
+    fflush(stdout);
+    pid = fork();
+    if (pid < 0)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot start gnuplot: %s",
+                        strerror(errno));
+    if (pid == 0) {
+        execlp("gnuplot", "gnuplot", "-e", "suffix='.tmp'", script,
+               (char *)NULL);
+        _exit(127);
+    }
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+        ;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        if (log != NULL)
+            fprintf(log,
+                    "%s: %s: no plots (%s are written); install it with "
+                    "scripts/ensure-deps.sh gnuplot-nox, then run gnuplot "
+                    "%s\n",
+                    who,
+                    WIFEXITED(status) && WEXITSTATUS(status) == 127
+                        ? "gnuplot not found"
+                        : "gnuplot failed",
+                    kept, script);
+        nkeep = 0;
+    }
+    for (k = 0; k < npng; k++) {
+        snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
+        if (k >= nkeep) {
+            remove(tmp);
+        } else if (rename(tmp, png[k]) != 0) {
+            SD_RETURN_ERROR(err, SD_EIO, "cannot rename %s to %s: %s", tmp,
+                            png[k], strerror(errno));
+        }
+    }
+    *plotted = nkeep > 0;
     return SD_OK;
 }

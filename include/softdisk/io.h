@@ -66,4 +66,19 @@ enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
 enum sd_status sd_io_read_xyz(const char *path, int default_potential,
                               struct sd_state **out, struct sd_error *err);
 
+/**
+ * Run `gnuplot -e "suffix='.tmp'" SCRIPT`, a script that writes each
+ * plot i to png[i] + ".tmp", and rename the first @p nkeep of the @p npng
+ * plots into place (the rest, and all of them if gnuplot is missing or
+ * fails, are removed). A missing or failing gnuplot is not an error: the
+ * caller's data files stand; a line on @p log says so, naming @p who and
+ * @p kept (the files that were written) and how to install gnuplot.
+ * @param[out] plotted 1 if the plots were written
+ * @return SD_EIO if gnuplot cannot be started or a rename fails
+ */
+enum sd_status sd_io_gnuplot(const char *script, char (*png)[4200],
+                             size_t npng, size_t nkeep, FILE *log,
+                             const char *who, const char *kept,
+                             int *plotted, struct sd_error *err);
+
 #endif
