@@ -308,8 +308,8 @@ static void test_corr_snapshot_ss_velocity_sums_to_zero(void **state)
     sd_assert_close(s.t, 70.0, 1e-15, 0.0);
     assert_int_equal(s.box.lees_edwards, 1);
     for (i = 0; i < s.N; i++) {
-        sx += s.dvx[i];
-        sy += s.dvy[i];
+        sx += (long double)s.dvx[i];
+        sy += (long double)s.dvy[i];
     }
     assert_true(fabsl(sx) < 1e-15L && fabsl(sy) < 1e-15L);
     sd_corr_snapshot_free(&s);
