@@ -113,8 +113,9 @@ SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-po
 # intercept_tls_get_addr=0: clang 14's LeakSanitizer can crash at exit
 # ("Tracer caught signal 11") while OpenMP worker threads exist, an LLVM
 # runtime bug fixed later (google/sanitizers#1267, reviews.llvm.org/D147459).
+SAN_ENV := ASAN_OPTIONS=intercept_tls_get_addr=0
 check-asan:
-	ASAN_OPTIONS=intercept_tls_get_addr=0 $(MAKE) check BUILD=$(BUILD)/asan EXTRA_CFLAGS="$(EXTRA_CFLAGS) $(SAN)" \
+	$(SAN_ENV) $(MAKE) check BUILD=$(BUILD)/asan EXTRA_CFLAGS="$(EXTRA_CFLAGS) $(SAN)" \
 	    EXTRA_LDFLAGS="$(SAN)"
 
 # Threads and memory order change no byte of a run (docs/performance.md).
@@ -195,7 +196,7 @@ fuzz: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
 	@for t in $(FUZZ_TARGETS); do \
 	    mkdir -p $(BUILD)/fuzz/corpus-$$t && \
 	    echo "fuzz: $$t for $(FUZZ_SECONDS) s" && \
-	    ASAN_OPTIONS=intercept_tls_get_addr=0 \
+	    $(SAN_ENV) \
 	    $(BUILD)/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
 	        -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
 	        -artifact_prefix=$(BUILD)/fuzz/ $(BUILD)/fuzz/corpus-$$t \

@@ -406,6 +406,18 @@ static double hb_chi2(const struct hb_data *d, double lnD, double beta,
 static const double hb_start_fractions[] = {0.02, 0.05, 0.1, 0.2,
                                             0.5,  1.0,  2.0};
 
+/* Smallest and largest of n >= 1 values. */
+static void range(const double *v, size_t n, double *lo, double *hi)
+{
+    size_t i;
+    SD_ASSERT(n >= 1);
+    *lo = *hi = v[0];
+    for (i = 1; i < n; i++) {
+        *lo = fmin(*lo, v[i]);
+        *hi = fmax(*hi, v[i]);
+    }
+}
+
 static void hb_start(const struct hb_data *d, double smin, double smax,
                      double *work, double start[3])
 {
@@ -578,11 +590,7 @@ enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_er
                             i, s_err[i]);
         lnsum += log(rate[i]);
     }
-    smin = smax = s[0];
-    for (i = 1; i < n; i++) {
-        smin = fmin(smin, s[i]);
-        smax = fmax(smax, s[i]);
-    }
+    range(s, n, &smin, &smax);
     if (!(smax > smin))
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "all %zu points have the same s = %g: no flow curve "
@@ -694,11 +702,7 @@ enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err,
                             i, x[i], y[i], y_err[i]);
         lnsum += log(x[i]);
     }
-    xmin = xmax = x[0];
-    for (i = 1; i < n; i++) {
-        xmin = fmin(xmin, x[i]);
-        xmax = fmax(xmax, x[i]);
-    }
+    range(x, n, &xmin, &xmax);
     if (!(xmax > xmin))
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "all %zu points have the same x = %g: no exponent "
