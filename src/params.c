@@ -283,11 +283,12 @@ enum sd_status sd_params_validate(const struct sd_params *p,
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "%s: missing required key '%s' (%s)", source,
                             table[k].name, table[k].doc);
-    lengths = (p->steps > 0) + (p->strain > 0.0) + (p->time > 0.0);
+    lengths = (p->steps > 0) + (p->strain > 0.0) + (p->time > 0.0) +
+              (p->travel > 0.0);
     if (lengths != 1)
         SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: give exactly one run length, steps, strain or "
-                        "time, > 0 (%d given)",
+                        "%s: give exactly one run length, steps, strain, "
+                        "time or travel, > 0 (%d given)",
                         source, lengths);
     if (p->strain > 0.0 && strcmp(p->scene, "ss") != 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
@@ -297,6 +298,16 @@ enum sd_status sd_params_validate(const struct sd_params *p,
     if (p->strain > 0.0 && p->gdot == 0.0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: a run length in strain needs gdot != 0", source);
+    if (p->snapshot_every > 0 && p->snapshot_spacing > 0.0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: give snapshot_every (steps) or snapshot_spacing "
+                        "(run length unit), not both",
+                        source);
+    if (p->travel > 0.0 && strcmp(p->scene, "srf-cpv") != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: a run length in travel (vpar t) is for scene = "
+                        "srf-cpv, not %s",
+                        source, p->scene);
     if (p->stop_speed > 0.0 && strcmp(p->scene, "srf-csf") != 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: stop_speed (stagnation) is for scene = srf-csf",
@@ -403,6 +414,9 @@ uint64_t sd_params_hash(const struct sd_params *p)
         /* A key added later hashes only when used, so the checkpoints of
          * runs without it keep their bytes. */
         if (k == SD_PARAM_reverse_every && p->reverse_every == 0.0)
+            continue;
+        if ((k == SD_PARAM_travel && p->travel == 0.0) ||
+            (k == SD_PARAM_snapshot_spacing && p->snapshot_spacing == 0.0))
             continue;
         if (table[k].kind == KIND_INT)
             snprintf(buf, sizeof buf, "%llu",

@@ -46,13 +46,26 @@ static uint64_t count_steps(double length, double per_step)
     return (uint64_t)ceil(q);
 }
 
+/* How much of the run length key one step covers: strain |gdot| dt,
+ * travel vpar dt, time dt (steps: 1). */
+static double length_per_step(const struct sd_params *p)
+{
+    if (p->strain > 0.0)
+        return fabs(p->gdot) * p->dt;
+    if (p->travel > 0.0)
+        return p->vpar * p->dt;
+    return p->dt;
+}
+
 uint64_t sd_run_steps(const struct sd_params *p)
 {
     if (p->steps > 0)
         return p->steps;
     if (p->strain > 0.0)
-        return count_steps(p->strain, fabs(p->gdot) * p->dt);
-    return count_steps(p->time, p->dt);
+        return count_steps(p->strain, length_per_step(p));
+    if (p->travel > 0.0)
+        return count_steps(p->travel, length_per_step(p));
+    return count_steps(p->time, length_per_step(p));
 }
 
 uint64_t sd_run_transient_steps(const struct sd_params *p)
@@ -61,9 +74,25 @@ uint64_t sd_run_transient_steps(const struct sd_params *p)
         return 0;
     if (p->steps > 0)
         return (uint64_t)ceil(p->transient);
-    if (p->strain > 0.0)
-        return count_steps(p->transient, fabs(p->gdot) * p->dt);
-    return count_steps(p->transient, p->dt);
+    return count_steps(p->transient, length_per_step(p));
+}
+
+uint64_t sd_run_snapshot_steps(const struct sd_params *p)
+{
+    double q, k;
+    if (p->snapshot_every > 0)
+        return p->snapshot_every;
+    if (!(p->snapshot_spacing > 0.0))
+        return 0;
+    q = p->steps > 0 ? p->snapshot_spacing
+                     : p->snapshot_spacing / length_per_step(p);
+    /* The nearest whole number of sample intervals, at least one. */
+    k = floor(q / (double)p->sample_every + 0.5);
+    if (!(k >= 1.0))
+        k = 1.0;
+    if (k > MAX_STEPS / (double)p->sample_every)
+        return UINT64_MAX;
+    return (uint64_t)k * p->sample_every;
 }
 
 /* The run length in steps must fit: a tiny dt or gdot could ask for more
@@ -71,13 +100,15 @@ uint64_t sd_run_transient_steps(const struct sd_params *p)
 static enum sd_status check_length(const struct sd_params *p,
                                    struct sd_error *err)
 {
-    if (sd_run_steps(p) == UINT64_MAX || sd_run_transient_steps(p) ==
-                                             UINT64_MAX)
+    if (sd_run_steps(p) == UINT64_MAX ||
+        sd_run_transient_steps(p) == UINT64_MAX ||
+        sd_run_snapshot_steps(p) == UINT64_MAX)
         SD_RETURN_ERROR(err, SD_EINVAL,
-                        "the run length (steps %llu, strain %g, time %g with "
-                        "dt %g, gdot %g) needs more than %g steps",
+                        "the run length (steps %llu, strain %g, time %g, "
+                        "travel %g with dt %g, gdot %g, vpar %g) needs more "
+                        "than %g steps",
                         (unsigned long long)p->steps, p->strain, p->time,
-                        p->dt, p->gdot, MAX_STEPS);
+                        p->travel, p->dt, p->gdot, p->vpar, MAX_STEPS);
     return SD_OK;
 }
 
@@ -552,6 +583,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     uint32_t *slot = NULL;
     struct sd_corr_snapshot snap;
     const uint64_t first_avg = sd_run_transient_steps(p);
+    const uint64_t snap_every = sd_run_snapshot_steps(p);
     enum sd_status st;
     uint64_t n, krev = 0, next_rev = UINT64_MAX;
     memset(&snap, 0, sizeof snap);
@@ -602,7 +634,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                           "no memory for the labels of %zu disks", s->N);
         goto out;
     }
-    if (p->snapshot_every > 0) {
+    if (snap_every > 0) {
         char folder[4200];
         struct stat sb;
         path_in(folder, sizeof folder, dir, SD_CORR_SNAPSHOT_DIR);
@@ -729,8 +761,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                                   (unsigned long long)n);
                 goto out;
             }
-            if (p->snapshot_every > 0 && n % p->snapshot_every == 0 &&
-                n >= first_avg) {
+            if (snap_every > 0 && n % snap_every == 0 && n >= first_avg) {
                 st = write_snapshot(dir, s, in, &drive,
                                     s->id != NULL ? slot : NULL, &snap, err);
                 if (st != SD_OK)

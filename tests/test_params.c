@@ -2,6 +2,7 @@
 #include "testlib.h"
 
 #include "softdisk/params.h"
+#include "softdisk/run.h"
 
 static const char *tmpfile_with(const char *dir, const char *text)
 {
@@ -166,6 +167,63 @@ static void test_params_validate_required_and_run_length(void **state)
     sd_params_free(&p);
 }
 
+/* travel = vpar t is the srf-cpv run length: steps = travel / (vpar dt),
+ * the transient in the same unit; other scenes are refused, and a file
+ * without it hashes as before the key existed. */
+static void test_params_travel_run_length(void **state)
+{
+    (void)state;
+    struct sd_params p;
+    struct sd_error err;
+    uint64_t h0, h1;
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "scene=srf-cpv", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "vpar=1e-3", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "dt=0.5", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "time=10", &err), SD_OK);
+    h0 = sd_params_hash(&p);
+    p.time = 0.0;
+    assert_int_equal(sd_params_set_arg(&p, "travel=0.5", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "transient=0.1", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_OK);
+    assert_true(sd_run_steps(&p) == 1000u);
+    assert_true(sd_run_transient_steps(&p) == 200u);
+    /* Spacing 0.013 travel = 26 steps: the nearest multiple of
+     * sample_every = 10 is 30; a tiny spacing is one interval. */
+    assert_true(sd_run_snapshot_steps(&p) == 0u);
+    assert_int_equal(sd_params_set_arg(&p, "snapshot_spacing=0.013", &err),
+                     SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "sample_every=10", &err), SD_OK);
+    assert_true(sd_run_snapshot_steps(&p) == 30u);
+    p.snapshot_spacing = 1e-9;
+    assert_true(sd_run_snapshot_steps(&p) == 10u);
+    p.snapshot_every = 7;
+    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "not both"));
+    p.snapshot_every = 0;
+    p.snapshot_spacing = 0.0;
+    p.time = 10.0;
+    p.travel = 0.0;
+    p.transient = 0.0;
+    h1 = sd_params_hash(&p);
+    assert_true(h0 == h1);
+    p.travel = 0.5;
+    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "(2 given)"));
+    p.time = 0.0;
+    p.travel = 0.0;
+    sd_params_free(&p);
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "travel=1", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "travel (vpar t) is for scene = srf-cpv, "
+                                    "not ss"));
+    sd_params_free(&p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -173,6 +231,7 @@ int main(void)
         cmocka_unit_test(test_params_print_reads_back_to_the_same_hash),
         cmocka_unit_test(test_params_errors_name_place_key_and_range),
         cmocka_unit_test(test_params_validate_required_and_run_length),
+        cmocka_unit_test(test_params_travel_run_length),
     };
     return cmocka_run_group_tests_name("params", tests, NULL, NULL);
 }

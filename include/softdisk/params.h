@@ -50,10 +50,14 @@
     X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,          \
       "overdamped integrator (SPEC 3)")                                      \
     X(steps, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,                        \
-      "run length in steps (give exactly one of steps, strain, time)")       \
+      "run length in steps (give exactly one of steps, strain, time, "   \
+      "travel)")       \
     X(strain, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                           \
       "run length in strain |gdot| t")                                       \
     X(time, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0, "run length in time")     \
+    X(travel, REAL, "0", "r0", 0, 1e15, 0, 0, "", 0,                         \
+      "srf-cpv: run length in mean travel along the directions, vpar t "    \
+      "(equivalent strain gdot_R t = 2 sqrt(N)/L times it)")                 \
     X(transient, REAL, "0", "run length unit", 0, 1e15, 0, 0, "", 0,         \
       "initial part left out of time averages, in the unit of the run "     \
       "length key")                                                          \
@@ -65,6 +69,10 @@
       "steps between velocity snapshots (snapshots/step-S.txt: positions "  \
       "and non-affine velocities in label order) at sampled steps after "   \
       "the transient, for softdisk corr; 0: none")                          \
+    X(snapshot_spacing, REAL, "0", "run length unit", 0, 1e15, 0, 0, "", 0, \
+      "instead of snapshot_every: the spacing of snapshots in the unit of " \
+      "the run length key (strain, travel, time or steps), as the nearest " \
+      "whole number of sample_every intervals; 0: none")                   \
     X(reverse_every, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                 \
       "ss: shear reversal, gdot -> -gdot (the sign flips each time) at the " \
       "first step whose accumulated strain n |gdot| dt reaches k * "        \

@@ -77,4 +77,11 @@ uint64_t sd_run_steps(const struct sd_params *p);
 /** The first step inside the averaging window (after the transient). */
 uint64_t sd_run_transient_steps(const struct sd_params *p);
 
+/**
+ * Steps between velocity snapshots: snapshot_every, or snapshot_spacing
+ * (in the unit of the run length key) as the nearest whole number of
+ * sample_every intervals, at least one; 0: no snapshots.
+ */
+uint64_t sd_run_snapshot_steps(const struct sd_params *p);
+
 #endif
