@@ -44,7 +44,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all bench bench-callgrind bench-accuracy bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: all bench bench-callgrind bench-accuracy reproduce-small bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -279,6 +279,17 @@ bench-lammps: $(BIN)
 	tools/bench_lammps.sh
 
 # Speed against error: Euler and Heun over dt (docs/performance.md).
+$(BUILD)/tools/powfit: tools/powfit.c $(LIB)
+	@mkdir -p $(@D)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
+
+# The paper's flow curves, xi and t* at N = 65536 (SS) and 8192 (SRF-CPV):
+# about an hour on 2 cores; writes docs/rheology.md and docs/rheology/.
+reproduce-small: $(BIN) $(BUILD)/tools/powfit
+	@scripts/ensure-deps.sh gnuplot-nox
+	BIN=$(BIN) POWFIT=$(BUILD)/tools/powfit OUT=$(BUILD)/reproduce-small \
+	    tools/reproduce_small.sh
+
 bench-accuracy: $(BIN)
 	@scripts/ensure-deps.sh gnuplot-nox
 	BIN=$(BIN) OUT=$(BUILD)/bench tools/bench_accuracy.sh

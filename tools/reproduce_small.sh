@@ -1,0 +1,340 @@
+#!/usr/bin/env bash
+# The body of `make reproduce-small` (docs/rheology.md): the paper's flow
+# curves, correlation lengths and times at the sizes this machine affords.
+#
+#   tools/reproduce_small.sh   (BIN=build/softdisk POWFIT=build/tools/powfit
+#                               OUT=build/reproduce-small DOC=docs/rheology.md)
+#
+# 1. `softdisk flowcurve` of docs/examples/reproduce-ss.ini (SS, harmonic,
+#    phi = 0.90) and of docs/examples/reproduce-srf-cpv.ini (SRF at constant
+#    parallel velocity, harmonic, phi = 0.925) into OUT/ss and OUT/srf-cpv,
+#    JOBS processes at a time (default 2). SS_ARGS and SRF_ARGS (key=value
+#    words) override the files, e.g. for a quick trial of the pipeline:
+#      SS_ARGS="n=1024" SRF_ARGS="n=1024" OUT=/tmp/r DOC=/tmp/r/rheology.md
+# 2. `softdisk corr` of every rate folder (G2(r), xi, G2(t), t*), then the
+#    snapshots are removed (KEEP_SNAPSHOTS=1 keeps them; at N = 65536 they
+#    take about 0.8 GB per rate).
+# 3. Power laws (tools/powfit.c, sd_fit_pow) of xi and t* against the rate
+#    (gdot for SS, gdot_R for SRF) and of xi against s - s_c with s_c from
+#    the Herschel-Bulkley fit; the largest p/p0 of every SRF run (SPEC 10:
+#    no phase separation while p/p0 < 1.05).
+# 4. The plots into DOCDIR (default docs/rheology/) and DOC, written under a
+#    temporary name and renamed.
+#
+# Every step is skipped when its output is there: a rerun after an
+# interruption resumes the unfinished runs (bit for bit) and redoes only
+# what is missing; a finished rerun rewrites DOC from the same numbers.
+set -euo pipefail
+
+BIN=${BIN:-build/softdisk}
+POWFIT=${POWFIT:-build/tools/powfit}
+OUT=${OUT:-build/reproduce-small}
+DOC=${DOC:-docs/rheology.md}
+DOCDIR=${DOCDIR:-$(dirname "$DOC")/rheology}
+JOBS=${JOBS:-2}
+SS_INI=${SS_INI:-docs/examples/reproduce-ss.ini}
+SRF_INI=${SRF_INI:-docs/examples/reproduce-srf-cpv.ini}
+SS_ARGS=${SS_ARGS:-}
+SRF_ARGS=${SRF_ARGS:-}
+KEEP_SNAPSHOTS=${KEEP_SNAPSHOTS:-0}
+
+die() { echo "reproduce-small: $*" >&2; exit 1; }
+say() { echo "reproduce-small: $*" >&2; }
+[ -x "$BIN" ] || die "no $BIN (run make first)"
+[ -x "$POWFIT" ] || die "no $POWFIT (make $POWFIT)"
+command -v gnuplot >/dev/null || die "no gnuplot (scripts/ensure-deps.sh gnuplot-nox)"
+mkdir -p "$OUT" "$DOCDIR"
+
+# --- 1. flow curves -------------------------------------------------------
+# flowcurve NAME INI ARGS: runs (or resumes) the flow curve into OUT/NAME;
+# the wall time of the last invocation that ran anything is kept in
+# OUT/NAME.wall (seconds), its log in OUT/NAME.log.
+flowcurve() {
+    local name=$1 ini=$2 args=$3 t0 t1 log
+    log=$OUT/$name.log
+    say "$name: softdisk flowcurve $ini $args --jobs $JOBS (log $log)"
+    t0=$(date +%s)
+    # shellcheck disable=SC2086
+    "$BIN" flowcurve "$ini" out="$OUT/$name" $args --jobs "$JOBS" \
+        > "$log.tmp" 2> >(tee "$log.err" >&2) ||
+        die "$name: softdisk flowcurve failed (see $log.err)"
+    t1=$(date +%s)
+    mv "$log.tmp" "$log"
+    if ! grep -q '^rates [0-9]* (0 run, 0 resumed' "$log"; then
+        echo $((t1 - t0)) > "$OUT/$name.wall"
+    fi
+    cat "$log" >&2
+}
+flowcurve ss "$SS_INI" "$SS_ARGS"
+flowcurve srf-cpv "$SRF_INI" "$SRF_ARGS"
+
+# --- 2. correlations --------------------------------------------------------
+for dir in "$OUT"/ss/rate-* "$OUT"/srf-cpv/rate-*; do
+    if [ ! -s "$dir/corr.txt" ] || { [ -d "$dir/snapshots" ] &&
+        [ "$dir/snapshots" -nt "$dir/corr.txt" ]; }; then
+        [ -d "$dir/snapshots" ] ||
+            die "$dir: no snapshots and no corr.txt (set snapshot_spacing)"
+        say "softdisk corr $dir"
+        "$BIN" corr "$dir" > /dev/null || die "softdisk corr $dir failed"
+    fi
+    if [ "$KEEP_SNAPSHOTS" != 1 ] && [ -d "$dir/snapshots" ]; then
+        rm -rf "$dir/snapshots"
+    fi
+done
+
+# --- 3. tables and power laws -----------------------------------------------
+# key FILE NAME: the number after "NAME " in a name-value file (fit.txt,
+# corr.txt, summary.txt), or "nan" (no such line, or "NAME none (why)").
+key() { awk -v k="$2" '$1 == k && $2 ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ { print $2; f = 1; exit }
+                       END { if (!f) print "nan" }' "$1"; }
+# err FILE NAME: the first error "+- E" on NAME's line, or "nan".
+err() { awk -v k="$2" '$1 == k && $3 == "+-" { print $4; f = 1; exit } END { if (!f) print "nan" }' "$1"; }
+# param FILE KEY: the value of KEY in a params.ini, numbers as %g.
+param() {
+    awk -F' = ' -v k="$2" '$1 == k { sub(/ *#.*/, "", $2); v = $2
+        if (v ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/) printf "%g\n", v; else print v; exit }' "$1"
+}
+
+# table NAME: OUT/NAME/rates.tsv, one line per rate:
+# rate s s_err x rms rms_err xi xi_err ts1e ts1e_err tsfit tsfit_err pmax
+# (x: gdot for SS, gdot_R for SRF; pmax: largest p/p0 over the run, SRF)
+table() {
+    local name=$1 csv=$OUT/$1/flowcurve.csv
+    awk -F, -v name="$name" '!/^#/ && !/^[a-z]/ {
+        if (name == "ss") print $1, $2, $3, $1, $5, $6;
+        else print $1, $2, $3, $5, $7, $8 }' "$csv" |
+    while read -r rate s se x rms rmse; do
+        dir=$OUT/$name/rate-$(printf '%.10g' "$rate")
+        c=$dir/corr.txt
+        pmax=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "p_over_p0") c = i; next }
+                        c && $c > m { m = $c } END { if (c) printf "%.4f", m; else print "nan" }' \
+               "$dir/series.csv")
+        echo "$rate $s $se $x $rms $rmse $(key "$c" xi) $(err "$c" xi)" \
+             "$(key "$c" tstar_1e) $(err "$c" tstar_1e)" \
+             "$(key "$c" tstar_fit) $(err "$c" tstar_fit) $pmax"
+    done > "$OUT/$name/rates.tsv"
+}
+table ss
+table srf-cpv
+
+# pow NAME XCOL YCOL ECOL LABEL [SC]: power law of column YCOL against
+# column XCOL (minus SC when given) of rates.tsv, written to
+# OUT/NAME/pow-LABEL.txt as "b b_err A A_err chi2 dof n" or "failed WHY".
+pow() {
+    local name=$1 xc=$2 yc=$3 ec=$4 label=$5 sc=${6:-0} f
+    f=$OUT/$name/pow-$label
+    awk -v xc="$xc" -v yc="$yc" -v ec="$ec" -v sc="$sc" \
+        '$yc != "nan" && $ec != "nan" && $ec > 0 && $xc - sc > 0 {
+             print $xc - sc, $yc, $ec }' "$OUT/$name/rates.tsv" > "$f.dat"
+    if ! "$POWFIT" "$f.dat" > "$f.txt" 2> "$f.err"; then
+        echo "failed $(tr '\n' ' ' < "$f.err")" > "$f.txt"
+    fi
+}
+for name in ss srf-cpv; do
+    case $name in ss) sc=$(key "$OUT/ss/fit.txt" hb_sigma_c) ;;
+                  *) sc=$(key "$OUT/$name/fit.txt" hb_f_c) ;; esac
+    pow "$name" 4 7 8 xi
+    pow "$name" 4 9 10 tstar_1e
+    pow "$name" 4 11 12 tstar_fit
+    if [ "$sc" != nan ]; then pow "$name" 2 7 8 xi_stress "$sc"; else
+        echo "failed no Herschel-Bulkley fit" > "$OUT/$name/pow-xi_stress.txt"; fi
+done
+
+# --- 4. plots ----------------------------------------------------------------
+for name in ss srf-cpv; do
+    for p in flowcurve hb; do
+        [ -s "$OUT/$name/$p.png" ] && cp "$OUT/$name/$p.png" "$DOCDIR/$name-$p.png.tmp" &&
+            mv "$DOCDIR/$name-$p.png.tmp" "$DOCDIR/$name-$p.png"
+    done
+done
+# G2(r) and G2(t) of every rate of a scene in one plot each; t scaled by the
+# rate (strain for SS, equivalent strain gdot_R t for SRF) so curves that
+# collapse share one lifetime in strain.
+gp=$OUT/rheology.gp
+{
+    echo "set terminal pngcairo size 1200,900 font ',11'"
+    echo "set datafile separator ','"
+    echo "set key top right"
+    for name in ss srf-cpv; do
+        case $name in ss) lab='SS, rate gdot'; xl='gdot t';;
+                      *) lab='SRF-CPV, rate gdot_R'; xl='gdot_R t';; esac
+        echo "set output '$DOCDIR/$name-corr.png.tmp'"
+        echo "set multiplot layout 1,2 title '$lab: correlations of the non-affine velocity'"
+        echo "set xlabel 'r [r0]'; set ylabel 'G2(r)'; set logscale y; set yrange [0.01:1.2]; set xrange [0:12]"
+        printf "plot "
+        sep=""
+        while read -r rate _ _ x _; do
+            d=$OUT/$name/rate-$(printf '%.10g' "$rate")
+            printf "%s'%s' skip 2 using 1:(\$2 > 0 ? \$2 : NaN) with linespoints title '%.3g'" \
+                   "$sep" "$d/corr_r.csv" "$x"
+            sep=", "
+        done < "$OUT/$name/rates.tsv"
+        echo
+        echo "set xlabel '$xl (strain)'; set ylabel 'G2(t)'; unset logscale y; set yrange [-0.1:1.05]; set xrange [0:0.4]"
+        printf "plot "
+        sep=""
+        while read -r rate _ _ x _; do
+            d=$OUT/$name/rate-$(printf '%.10g' "$rate")
+            printf "%s'%s' skip 2 using (\$1*%s):2 with linespoints title '%.3g'" \
+                   "$sep" "$d/corr_t.csv" "$x" "$x"
+            sep=", "
+        done < "$OUT/$name/rates.tsv"
+        echo
+        echo "unset multiplot"
+        echo "unset xrange; unset yrange"
+    done
+    echo "set datafile separator whitespace"
+    echo "set output '$DOCDIR/lengths-times.png.tmp'"
+    echo "set multiplot layout 1,2 title 'Correlation length and time against the rate (gdot for SS, gdot_R for SRF-CPV)'"
+    echo "set logscale xy; set xlabel 'rate [1/t0]'; set key top right"
+    echo "set ylabel 'xi [r0]'"
+    echo "plot '$OUT/ss/rates.tsv' using 4:7:8 with yerrorbars pt 7 title 'SS', '$OUT/srf-cpv/rates.tsv' using 4:7:8 with yerrorbars pt 5 title 'SRF-CPV'"
+    echo "set ylabel 't* (1/e crossing of G2(t)) [t0]'"
+    echo "plot '$OUT/ss/rates.tsv' using 4:9:10 with yerrorbars pt 7 title 'SS', '$OUT/srf-cpv/rates.tsv' using 4:9:10 with yerrorbars pt 5 title 'SRF-CPV', 0.1/x dt 2 title '0.1/rate'"
+    echo "unset multiplot"
+} > "$gp"
+gnuplot "$gp" || die "gnuplot $gp failed"
+for f in ss-corr srf-cpv-corr lengths-times; do
+    mv "$DOCDIR/$f.png.tmp" "$DOCDIR/$f.png"
+done
+
+# --- 5. the document -----------------------------------------------------------
+pm() { # "v +- e" of a fit.txt or pow line, %.3g
+    printf '%.3g ± %.2g' "$1" "$2"
+}
+powcell() { # pow-LABEL.txt as "b ± err (χ²/dof c/d)"
+    local f=$OUT/$1/pow-$2.txt
+    if [ "$(cut -d' ' -f1 "$f")" = failed ]; then echo "no fit: $(cut -d' ' -f2- "$f")"; return; fi
+    read -r b be _ _ c2 dof _ < "$f"
+    printf '%.3g ± %.2g (χ²/dof = %.3g/%s)' "$b" "$be" "$c2" "$dof"
+}
+negpow() { # the exponent of pow-LABEL.txt with its sign flipped: y ~ x^-b
+    local f=$OUT/$1/pow-$2.txt
+    if [ "$(cut -d' ' -f1 "$f")" = failed ]; then echo "no fit"; return; fi
+    read -r b be _ _ c2 dof _ < "$f"
+    printf '%.3g ± %.2g (χ²/dof = %.3g/%s)' "$(awk -v b="$b" 'BEGIN { print -b }')" "$be" "$c2" "$dof"
+}
+hbcell() { # NAME KEY: "v ± cov (boot)" from fit.txt
+    local f=$OUT/$1/fit.txt
+    awk -v k="$2" '$1 == k { printf "%.3g ± %.2g (bootstrap ± %.2g)", $2, $4, $7; f = 1 }
+                   END { if (!f) print "no fit" }' "$f"
+}
+wall() { [ -s "$OUT/$1.wall" ] && awk '{ printf "%.1f min", $1 / 60 }' "$OUT/$1.wall" || echo "unknown"; }
+rowtable() { # NAME: the per-rate table
+    local name=$1
+    if [ "$name" = ss ]; then
+        echo "| γ̇ [1/t0] | σ [ε/r0²] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇ |"
+        echo "|---|---|---|---|---|---|---|"
+        awk '{ printf "| %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g |\n",
+                 $1, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4 }' "$OUT/$name/rates.tsv"
+    else
+        echo "| v∥ [r0/t0] | γ̇^R [1/t0] | f [ε/r0] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇^R | max p/p0 |"
+        echo "|---|---|---|---|---|---|---|---|---|"
+        awk '{ printf "| %.4g | %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g | %s |\n",
+                 $1, $4, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4, $13 }' "$OUT/$name/rates.tsv"
+    fi | sed 's/nan ± nan/–/g'
+}
+ssf=$OUT/ss/params.ini
+srff=$OUT/srf-cpv/params.ini
+ss_n=$(param "$ssf" n); srf_n=$(param "$srff" n)
+ss_strain=$(param "$ssf" strain); ss_tr=$(param "$ssf" transient)
+srf_travel=$(param "$srff" travel); srf_tr=$(param "$srff" transient)
+ss_rates=$(wc -l < "$OUT/ss/rates.tsv"); srf_rates=$(wc -l < "$OUT/srf-cpv/rates.tsv")
+srf_over=$(awk '$13 != "nan" && $13 >= 1.05' "$OUT/srf-cpv/rates.tsv" | wc -l)
+# equivalent strain per unit travel, 2 sqrt(N)/L = gdot_R / vpar
+srf_k=$(awk 'NR == 1 { print $4 / $1 }' "$OUT/srf-cpv/rates.tsv")
+ts_ss_lo=$(awk 'NR == 1 { printf "%.2g", $9 * $4 }' "$OUT/ss/rates.tsv")
+ts_srf_lo=$(awk 'NR == 1 { printf "%.2g", $9 * $4 }' "$OUT/srf-cpv/rates.tsv")
+scales=$(sed -n 's/^# scales of the packing: //p' "$OUT/ss/flowcurve.csv")
+p0_srf=$(sed -n 's/^# scales of the packing: p0 \([^ ]*\).*/\1/p' "$OUT/srf-cpv/flowcurve.csv")
+fc=$(key "$OUT/srf-cpv/fit.txt" hb_f_c)
+
+tmp=$DOC.tmp
+{
+cat <<EOF
+# Rheology at the sizes of one small machine (\`make reproduce-small\`)
+
+Generated by \`make reproduce-small\` (tools/reproduce_small.sh) from the
+parameter files \`docs/examples/reproduce-ss.ini\` and
+\`docs/examples/reproduce-srf-cpv.ini\`; every number below is read from
+the run folders under \`$OUT\` by that script, nothing is typed in. The
+commands behind it: \`softdisk flowcurve\` (docs/flowcurve.md: one FIRE
+packing, one run per rate, Herschel–Bulkley fit, docs/fit.md),
+\`softdisk corr\` on every rate (docs/corr.md: G2(r), ξ, G2(t), t*) and the
+power-law fits of tools/powfit.c (sd_fit_pow). Code units: r0, ε, t0.
+
+| | SS | SRF-CPV |
+|---|---|---|
+| potential, φ | harmonic, $(param "$ssf" phi) | harmonic, $(param "$srff" phi) |
+| N | $ss_n | $srf_n |
+| rates | $ss_rates values of γ̇, $(awk 'NR == 1 { a = $1 } { b = $1 } END { printf "%.3g … %.3g", a, b }' "$OUT/ss/rates.tsv") | $srf_rates values of v∥, $(awk 'NR == 1 { a = $1 } { b = $1 } END { printf "%.3g … %.3g", a, b }' "$OUT/srf-cpv/rates.tsv") (γ̇^R = $(printf '%.4g' "$srf_k") v∥) |
+| run length per rate | strain $ss_strain, the first $ss_tr left out | travel v∥ t = $srf_travel r0 (equivalent strain $(awk -v k="$srf_k" -v t="$srf_travel" 'BEGIN { printf "%.3g", k * t }')), the first $srf_tr r0 left out |
+| integrator | $(param "$ssf" integrator), Δt = $(param "$ssf" dt) | $(param "$srff" integrator), Δt = $(param "$srff" dt) |
+| wall time (2 processes on 2 cores) | $(wall ss) | $(wall srf-cpv) |
+
+## Exponents beside the paper's
+
+Errors are 1σ: the covariance error of the fit and, for β, the bootstrap
+over points (200 resamples); χ²/dof says how well the model describes the
+points with their block-averaging errors.
+
+| quantity | SS here | SS paper | SRF-CPV here | SRF paper |
+|---|---|---|---|---|
+| HB exponent β | $(hbcell ss hb_beta) | ≈ 2.3 | $(hbcell srf-cpv hb_beta) | ≈ 1.7 |
+| yield stress σ_c [ε/r0²] / yield force f_c [ε/r0] | $(hbcell ss hb_sigma_c) | – | $(hbcell srf-cpv hb_f_c) | f_c^∞ = 0.071 p0 r0 |
+| HB fit χ²/dof | $(printf '%.3g' "$(key "$OUT/ss/fit.txt" hb_chi2_per_dof)") | | $(printf '%.3g' "$(key "$OUT/srf-cpv/fit.txt" hb_chi2_per_dof)") | |
+| rms δv ~ rate^b | $(pm "$(key "$OUT/ss/fit.txt" dv_b)" "$(err "$OUT/ss/fit.txt" dv_b)") | 0.67 | $(pm "$(key "$OUT/srf-cpv/fit.txt" dv_b)" "$(err "$OUT/srf-cpv/fit.txt" dv_b)") | 0.75 |
+| ξ ~ rate^−a: −a | $(powcell ss xi) | −0.26 | $(powcell srf-cpv xi) | −0.11 |
+| ξ ~ (s − s_c)^−ν: −ν (s_c of the HB fit) | $(powcell ss xi_stress) | −0.6 | $(powcell srf-cpv xi_stress) | −0.19 |
+| t* (1/e) ~ rate^−η: −η | $(powcell ss tstar_1e) | −0.93 | $(powcell srf-cpv tstar_1e) | −0.93 |
+| t* (exponential fit) ~ rate^−η: −η | $(powcell ss tstar_fit) | −0.93 | $(powcell srf-cpv tstar_fit) | −0.93 |
+
+The rate is γ̇ for SS and γ̇^R = 2√N v∥/L for SRF. Scales of the SS
+packing: $scales. SRF packing: p0 = $p0_srf ε/r0², so the fitted
+f_c = $(awk -v f="$fc" -v p="$p0_srf" 'BEGIN { if (f == "nan") print "–"; else printf "%.3g", f / p }') p0 r0 (paper, N → ∞: 0.071).
+$([ "$srf_over" -eq 0 ] && echo "Every SRF run stayed below p/p0 = 1.05 at every sample (no phase separation by SPEC §10's criterion)." || echo "**$srf_over SRF run(s) reached p/p0 ≥ 1.05 (phase separation by SPEC §10's criterion); see the table.**")
+
+## Per rate
+
+Means after the transient with Flyvbjerg–Petersen block-averaging errors
+(docs/run.md); ξ and t* with the errors of \`softdisk corr\`, which treat
+snapshots and time origins as independent and so understate the scatter.
+
+### SS
+
+$(rowtable ss)
+
+### SRF-CPV
+
+$(rowtable srf-cpv)
+
+## Plots
+
+SS flow curve and its Herschel–Bulkley fit:
+
+![SS flow curve](rheology/ss-flowcurve.png)
+![SS HB fit](rheology/ss-hb.png)
+
+SRF-CPV flow curve and its Herschel–Bulkley fit:
+
+![SRF flow curve](rheology/srf-cpv-flowcurve.png)
+![SRF HB fit](rheology/srf-cpv-hb.png)
+
+G2(r) and G2(t) at every rate (time scaled by the rate):
+
+![SS correlations](rheology/ss-corr.png)
+![SRF correlations](rheology/srf-cpv-corr.png)
+
+ξ and t* against the rate:
+
+![lengths and times](rheology/lengths-times.png)
+
+EOF
+cat "${FINDINGS:-tools/reproduce_small.md}" | sed \
+    -e "s/@SS_N@/$ss_n/g" -e "s/@SRF_N@/$srf_n/g" \
+    -e "s/@TS_SS_LO@/$ts_ss_lo/g" -e "s/@TS_SRF_LO@/$ts_srf_lo/g" \
+    -e "s/@SS_AVG@/$(awk -v a="$ss_strain" -v b="$ss_tr" 'BEGIN { print a - b }')/g" \
+    -e "s/@SRF_AVG@/$(awk -v k="$srf_k" -v a="$srf_travel" -v b="$srf_tr" 'BEGIN { printf "%.2g", k * (a - b) }')/g"
+} > "$tmp"
+mv "$tmp" "$DOC"
+say "wrote $DOC and the plots in $DOCDIR"
