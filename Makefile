@@ -285,10 +285,14 @@ $(BUILD)/tools/powfit: tools/powfit.c $(LIB)
 
 # The paper's flow curves, xi and t* at N = 65536 (SS) and 8192 (SRF-CPV):
 # about an hour on 2 cores; writes docs/rheology.md and docs/rheology/.
+# REPRO_OUT, REPRO_DOC and SS_ARGS/SRF_ARGS (key=value overrides) make a
+# quick trial of the pipeline possible (.ci/run does one).
+REPRO_OUT ?= $(BUILD)/reproduce-small
+REPRO_DOC ?= docs/rheology.md
 reproduce-small: $(BIN) $(BUILD)/tools/powfit
 	@scripts/ensure-deps.sh gnuplot-nox
-	BIN=$(BIN) POWFIT=$(BUILD)/tools/powfit OUT=$(BUILD)/reproduce-small \
-	    tools/reproduce_small.sh
+	BIN=$(BIN) POWFIT=$(BUILD)/tools/powfit OUT=$(REPRO_OUT) \
+	    DOC=$(REPRO_DOC) tools/reproduce_small.sh
 
 bench-accuracy: $(BIN)
 	@scripts/ensure-deps.sh gnuplot-nox

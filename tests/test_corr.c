@@ -290,6 +290,45 @@ static void test_corr_snapshots_resume_and_label_order(void **state)
     sd_test_assert_same_file("snap_plain", "snap_sorted", "series.csv");
 }
 
+/* A run length in travel and a snapshot spacing in travel are steps: an
+ * srf-cpv run of travel 0.3 r0 (transient 0.1) at vpar = 1e-3, dt = 0.5
+ * with snapshots every 0.02 r0 writes the same series and snapshot bytes
+ * as the run of time 300 (transient 100) with snapshot_every = 40. */
+static void test_corr_snapshot_spacing_in_travel(void **state)
+{
+    const char *travel[] = {"scene=srf-cpv", "n=64", "phi=0.925",
+                            "vpar=1e-3", "dt=0.5", "travel=0.3",
+                            "transient=0.1", "sample_every=10",
+                            "snapshot_spacing=0.02"};
+    const char *time[] = {"scene=srf-cpv", "n=64", "phi=0.925",
+                          "vpar=1e-3", "dt=0.5", "time=300",
+                          "transient=100", "sample_every=10",
+                          "snapshot_every=40"};
+    struct sd_run_result res;
+    struct sd_error err;
+    struct sd_corr_snapshot *snaps = NULL;
+    char dir[600], name[64];
+    size_t n = 0, k;
+    (void)state;
+    assert_int_equal(sd_test_run_words(travel, 9, "snap_travel", 0, &res),
+                     SD_OK);
+    assert_true(res.steps == 600u);
+    assert_int_equal(sd_test_run_words(time, 9, "snap_time", 0, &res), SD_OK);
+    snprintf(dir, sizeof dir, "%s/snap_travel", sd_test_base);
+    assert_int_equal(sd_corr_snapshots_read(dir, &snaps, &n, &err), SD_OK);
+    assert_int_equal(n, 11);
+    for (k = 0; k < n; k++) {
+        assert_true(snaps[k].step == 200 + 40 * k);
+        snprintf(name, sizeof name, "snapshots/step-%015llu.txt",
+                 (unsigned long long)snaps[k].step);
+        sd_test_assert_same_file("snap_travel", "snap_time", name);
+        sd_corr_snapshot_free(&snaps[k]);
+    }
+    free(snaps);
+    sd_test_assert_same_file("snap_travel", "snap_time", "series.csv");
+    sd_test_assert_same_file("snap_travel", "snap_time", "summary.txt");
+}
+
 /* In SS the snapshot velocity is D F_i, whose sum is exactly zero (the
  * integer force sum, SPEC §6); positions are those of a disk of the run. */
 static void test_corr_snapshot_ss_velocity_sums_to_zero(void **state)
@@ -327,6 +366,7 @@ int main(void)
         cmocka_unit_test(test_corr_time_recovers_random_walk_tau),
         cmocka_unit_test(test_corr_fit_exp_known_line),
         cmocka_unit_test(test_corr_snapshots_resume_and_label_order),
+        cmocka_unit_test(test_corr_snapshot_spacing_in_travel),
         cmocka_unit_test(test_corr_snapshot_ss_velocity_sums_to_zero),
     };
     return cmocka_run_group_tests_name("corr", tests, sd_test_base_setup,
