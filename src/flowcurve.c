@@ -254,6 +254,7 @@ static int child_work(const struct sd_params *q, enum mode m, const char *dir,
         rc.force = m == MODE_RESTART;
         rc.log = ctl->log;
         rc.stop = ctl->stop;
+        rc.progress_every = ctl->verbose ? SD_FLOWCURVE_PROGRESS_EVERY : 0.0;
         st = m == MODE_RESUME ? sd_run_resume(dir, &rc, &res, &err)
                               : sd_run_start(q, &rc, &res, &err);
         if (st == SD_CONTINUE)

@@ -27,6 +27,9 @@
 /** Most rates of one flow curve. */
 #define SD_FLOWCURVE_MAX 64
 
+/** Seconds between the progress lines of each run (verbose only). */
+#define SD_FLOWCURVE_PROGRESS_EVERY 60.0
+
 /** Bootstrap resamples of the Herschel-Bulkley fit. */
 #define SD_FLOWCURVE_NBOOT 200
 

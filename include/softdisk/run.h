@@ -20,6 +20,9 @@ struct sd_run_control {
     int force;                  /**< replace an existing run folder */
     int verbose;                /**< information lines on log */
     int progress;               /**< a progress line on log (a terminal) */
+    double progress_every;      /**< > 0: every this many seconds a whole
+                                     line "DIR: P% (step k/n), ETA" on log,
+                                     for logs and runs side by side */
     FILE *log;                  /**< where messages go (stderr) or NULL */
     volatile sig_atomic_t *stop; /**< set by a signal handler: checkpoint
                                      and return SD_CONTINUE; may be NULL */
