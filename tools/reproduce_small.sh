@@ -150,6 +150,19 @@ done
 # G2(r) and G2(t) of every rate of a scene in one plot each; t scaled by the
 # rate (strain for SS, equivalent strain gdot_R t for SRF) so curves that
 # collapse share one lifetime in strain.
+# curves NAME FILE USING: a gnuplot plot command with one curve per rate,
+# FILE of each rate folder, USING with @X standing for the rate x.
+curves() {
+    local sep="" rate x d
+    printf "plot "
+    while read -r rate _ _ x _; do
+        d=$OUT/$1/rate-$(printf '%.10g' "$rate")
+        printf "%s'%s' skip 2 using %s with linespoints title '%.3g'" \
+               "$sep" "$d/$2" "${3//@X/$x}" "$x"
+        sep=", "
+    done < "$OUT/$1/rates.tsv"
+    echo
+}
 gp=$OUT/rheology.gp
 {
     echo "set terminal pngcairo size 1200,900 font ',11'"
@@ -161,25 +174,9 @@ gp=$OUT/rheology.gp
         echo "set output '$DOCDIR/$name-corr.png.tmp'"
         echo "set multiplot layout 1,2 title '$lab: correlations of the non-affine velocity'"
         echo "set xlabel 'r [r0]'; set ylabel 'G2(r)'; set logscale y; set yrange [0.01:1.2]; set xrange [0:12]"
-        printf "plot "
-        sep=""
-        while read -r rate _ _ x _; do
-            d=$OUT/$name/rate-$(printf '%.10g' "$rate")
-            printf "%s'%s' skip 2 using 1:(\$2 > 0 ? \$2 : NaN) with linespoints title '%.3g'" \
-                   "$sep" "$d/corr_r.csv" "$x"
-            sep=", "
-        done < "$OUT/$name/rates.tsv"
-        echo
+        curves "$name" corr_r.csv '1:($2 > 0 ? $2 : NaN)'
         echo "set xlabel '$xl (strain)'; set ylabel 'G2(t)'; unset logscale y; set yrange [-0.1:1.05]; set xrange [0:0.4]"
-        printf "plot "
-        sep=""
-        while read -r rate _ _ x _; do
-            d=$OUT/$name/rate-$(printf '%.10g' "$rate")
-            printf "%s'%s' skip 2 using (\$1*%s):2 with linespoints title '%.3g'" \
-                   "$sep" "$d/corr_t.csv" "$x" "$x"
-            sep=", "
-        done < "$OUT/$name/rates.tsv"
-        echo
+        curves "$name" corr_t.csv '($1*@X):2'
         echo "unset multiplot"
         echo "unset xrange; unset yrange"
     done
