@@ -11,6 +11,9 @@
 #    JOBS processes at a time (default 2). SS_ARGS and SRF_ARGS (key=value
 #    words) override the files, e.g. for a quick trial of the pipeline:
 #      SS_ARGS="n=1024" SRF_ARGS="n=1024" OUT=/tmp/r DOC=/tmp/r/rheology.md
+#    Then the shear-reversal scan of docs/examples/reproduce-reversal.ini
+#    (one `softdisk run` per value in its `rates` key, REV_ARGS override)
+#    into OUT/reversal: t* against gdot by the paper's second method.
 # 2. `softdisk corr` of every rate folder (G2(r), xi, G2(t), t*), then the
 #    snapshots are removed (KEEP_SNAPSHOTS=1 keeps them; at N = 65536 they
 #    take about 0.8 GB per rate).
@@ -34,8 +37,10 @@ DOCDIR=${DOCDIR:-$(dirname "$DOC")/rheology}
 JOBS=${JOBS:-2}
 SS_INI=${SS_INI:-docs/examples/reproduce-ss.ini}
 SRF_INI=${SRF_INI:-docs/examples/reproduce-srf-cpv.ini}
+REV_INI=${REV_INI:-docs/examples/reproduce-reversal.ini}
 SS_ARGS=${SS_ARGS:-}
 SRF_ARGS=${SRF_ARGS:-}
+REV_ARGS=${REV_ARGS:-}
 KEEP_SNAPSHOTS=${KEEP_SNAPSHOTS:-0}
 
 die() { echo "reproduce-small: $*" >&2; exit 1; }
@@ -67,6 +72,40 @@ flowcurve() {
 }
 flowcurve ss "$SS_INI" "$SS_ARGS"
 flowcurve srf-cpv "$SRF_INI" "$SRF_ARGS"
+
+# --- 1b. shear reversal ---------------------------------------------------------
+# One `softdisk run` of REV_INI per rate of its `rates` key (REV_ARGS
+# override; JOBS at a time) into OUT/reversal/rate-R; a folder with
+# summary.txt is done, one without is resumed or, failing that, redone.
+rev_one() {
+    local rate=$1 dir=$OUT/reversal/rate-$1
+    if [ -s "$dir/summary.txt" ]; then return 0; fi
+    if [ -d "$dir" ] && "$BIN" run --resume "$dir" --quiet > "$dir.log" 2> "$dir.err"; then
+        return 0
+    fi
+    # shellcheck disable=SC2086
+    "$BIN" run "$REV_INI" gdot="$rate" out="$dir" $REV_ARGS --force --quiet \
+        > "$dir.log" 2> "$dir.err" || die "reversal run $dir failed: $(cat "$dir.err")"
+}
+mkdir -p "$OUT/reversal"
+rev_rates=$(awk -F' = ' '$1 == "rates" { sub(/ *#.*/, "", $2); print $2 }' "$REV_INI")
+for w in $REV_ARGS; do case $w in rates=*) rev_rates=${w#rates=} ;; esac; done
+REV_ARGS=$(for w in $REV_ARGS; do case $w in rates=*) ;; *) printf '%s ' "$w" ;; esac; done)
+say "reversal: softdisk run $REV_INI $REV_ARGS at gdot = $rev_rates"
+t0=$(date +%s)
+ran=0
+for rate in ${rev_rates//,/ }; do
+    [ -s "$OUT/reversal/rate-$rate/summary.txt" ] || ran=1
+    while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n; done
+    rev_one "$rate" &
+done
+while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n || die "a reversal run failed"; done
+[ "$ran" = 0 ] || echo $(( $(date +%s) - t0 )) > "$OUT/reversal.wall"
+for rate in ${rev_rates//,/ }; do
+    f=$OUT/reversal/rate-$rate/summary.txt
+    [ -s "$f" ] || die "reversal run of gdot = $rate left no $f"
+    awk -v r="$rate" '$1 == "t_star[t0]" { print r, $2, $3, $4 }' "$f"
+done > "$OUT/reversal/tstar.tsv"
 
 # --- 2. correlations --------------------------------------------------------
 for dir in "$OUT"/ss/rate-* "$OUT"/srf-cpv/rate-*; do
@@ -140,6 +179,11 @@ for name in ss srf-cpv; do
         echo "failed no Herschel-Bulkley fit" > "$OUT/$name/pow-xi_stress.txt"; fi
 done
 
+awk '$2 > 0 && $3 > 0 { print $1, $2, $3 }' "$OUT/reversal/tstar.tsv" > "$OUT/reversal/pow-tstar.dat"
+if ! "$POWFIT" "$OUT/reversal/pow-tstar.dat" > "$OUT/reversal/pow-tstar.txt" 2> "$OUT/reversal/pow-tstar.err"; then
+    echo "failed $(tr '\n' ' ' < "$OUT/reversal/pow-tstar.err")" > "$OUT/reversal/pow-tstar.txt"
+fi
+
 # --- 4. plots ----------------------------------------------------------------
 for name in ss srf-cpv; do
     for p in flowcurve hb; do
@@ -186,8 +230,8 @@ gp=$OUT/rheology.gp
     echo "set logscale xy; set xlabel 'rate [1/t0]'; set key top right"
     echo "set ylabel 'xi [r0]'"
     echo "plot '$OUT/ss/rates.tsv' using 4:7:8 with yerrorbars pt 7 title 'SS', '$OUT/srf-cpv/rates.tsv' using 4:7:8 with yerrorbars pt 5 title 'SRF-CPV'"
-    echo "set ylabel 't* (1/e crossing of G2(t)) [t0]'"
-    echo "plot '$OUT/ss/rates.tsv' using 4:9:10 with yerrorbars pt 7 title 'SS', '$OUT/srf-cpv/rates.tsv' using 4:9:10 with yerrorbars pt 5 title 'SRF-CPV', 0.1/x dt 2 title '0.1/rate'"
+    echo "set ylabel 't* [t0]'"
+    echo "plot '$OUT/ss/rates.tsv' using 4:9:10 with yerrorbars pt 7 title 'SS, G2(t) = 1/e', '$OUT/srf-cpv/rates.tsv' using 4:9:10 with yerrorbars pt 5 title 'SRF-CPV, G2(t) = 1/e', '$OUT/reversal/tstar.tsv' using 1:(\$2 > 0 ? \$2 : NaN):3 with yerrorbars pt 9 title 'SS, shear reversal', 0.1/x dt 2 title '0.1/rate'"
     echo "unset multiplot"
 } > "$gp"
 gnuplot "$gp" || die "gnuplot $gp failed"
@@ -232,6 +276,8 @@ rowtable() { # NAME: the per-rate table
     fi | sed 's/nan ± nan/–/g'
 }
 ssf=$OUT/ss/params.ini
+revf=$OUT/reversal/rate-${rev_rates%%,*}/params.ini
+rev_n=$(param "$revf" n)
 srff=$OUT/srf-cpv/params.ini
 ss_n=$(param "$ssf" n); srf_n=$(param "$srff" n)
 ss_strain=$(param "$ssf" strain); ss_tr=$(param "$ssf" transient)
@@ -269,6 +315,11 @@ power-law fits of tools/powfit.c (sd_fit_pow). Code units: r0, ε, t0.
 | integrator | $(param "$ssf" integrator), Δt = $(param "$ssf" dt) | $(param "$srff" integrator), Δt = $(param "$srff" dt) |
 | wall time (2 processes on 2 cores) | $(wall ss) | $(wall srf-cpv) |
 
+The shear-reversal scan (\`docs/examples/reproduce-reversal.ini\`): SS,
+N = $rev_n, φ = $(param "$revf" phi), γ̇ = $(echo "${rev_rates//,/, }"), strain
+$(param "$revf" strain) with γ̇ → −γ̇ every $(param "$revf" reverse_every), one fresh packing
+(seed $(param "$revf" seed)) per rate; wall time $(wall reversal).
+
 ## Exponents beside the paper's
 
 Errors are 1σ: the covariance error of the fit and, for β, the bootstrap
@@ -285,6 +336,7 @@ points with their block-averaging errors.
 | ξ ~ (s − s_c)^−ν: −ν (s_c of the HB fit) | $(powcell ss xi_stress) | −0.6 | $(powcell srf-cpv xi_stress) | −0.19 |
 | t* (1/e) ~ rate^−η: −η | $(powcell ss tstar_1e) | −0.93 | $(powcell srf-cpv tstar_1e) | −0.93 |
 | t* (exponential fit) ~ rate^−η: −η | $(powcell ss tstar_fit) | −0.93 | $(powcell srf-cpv tstar_fit) | −0.93 |
+| t* (shear reversal, N = $rev_n) ~ γ̇^−η: −η | $(powcell reversal tstar) | −0.93 | – | – |
 
 The rate is γ̇ for SS and γ̇^R = 2√N v∥/L for SRF. Scales of the SS
 packing: $scales. SRF packing: p0 = $p0_srf ε/r0², so the fitted
@@ -304,6 +356,15 @@ $(rowtable ss)
 ### SRF-CPV
 
 $(rowtable srf-cpv)
+
+### Shear reversal (SS, N = $rev_n, γ̇ → −γ̇ every strain $(param "$revf" reverse_every), strain $(param "$revf" strain))
+
+t* = t_f − t_i, the time from a reversal until σ first reaches −σ̄
+(docs/reversal.md), mean over the reversals that reach it, error sd/√R.
+
+| γ̇ [1/t0] | t* [t0] | reversals reaching −σ̄ | t*·γ̇ |
+|---|---|---|---|
+$(awk '{ printf "| %.4g | %.4g ± %.2g | %d | %.3g |\n", $1, $2, $3, $4, $1 * $2 }' "$OUT/reversal/tstar.tsv")
 
 ## Plots
 
