@@ -44,7 +44,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all bench bench-callgrind bench-accuracy reproduce-small bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: all bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -279,6 +279,14 @@ bench-lammps: $(BIN)
 	tools/bench_lammps.sh
 
 # Speed against error: Euler and Heun over dt (docs/performance.md).
+# The small example scenes of docs/examples against their printed output
+# (regression goldens, docs/examples/NAME.txt).
+check-examples: $(BIN)
+	BIN=$(BIN) OUT=$(BUILD)/examples tools/check_examples.sh
+
+check-examples-update: $(BIN)
+	BIN=$(BIN) OUT=$(BUILD)/examples tools/check_examples.sh --update
+
 $(BUILD)/tools/powfit: tools/powfit.c $(LIB)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)

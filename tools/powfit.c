@@ -1,17 +1,23 @@
 /*
  * powfit FILE: the power law y = A x^b through the points of FILE by
  * sd_fit_pow (weighted least squares on the errors of y; docs/fit.md).
+ * powfit --hb FILE: the Herschel-Bulkley law x = A (y - y_c)^beta by
+ * sd_fit_hb (x a rate, y a stress with errors y_err), with the bootstrap
+ * of softdisk flowcurve (SD_FLOWCURVE_NBOOT resamples, its seed).
  *
- * FILE holds one point per line, "x y y_err" separated by blanks; lines
- * starting with '#' and empty lines are skipped. Prints one line
+ * FILE holds one point per line, "x y y_err" separated by blanks (more
+ * columns are ignored); lines starting with '#' and empty lines are
+ * skipped. Prints one line (%.6g)
  *
- *     b b_err A A_err chi2 dof n
+ *     b b_err A A_err chi2 dof n                                (power law)
+ *     beta beta_err beta_boot yc yc_err yc_boot chi2 dof n      (--hb)
  *
- * (%.6g). Used by tools/reproduce_small.sh for the exponents of the
- * correlation length and time against the rate. Exit status 1 on a bad
- * file or a failed fit, with the reason on stderr.
+ * Used by tools/reproduce_small.sh for the exponents of the correlation
+ * length and time against the rate and for β over windows of rates. Exit
+ * status 1 on a bad file or a failed fit, with the reason on stderr.
  */
 #include "softdisk/fit.h"
+#include "softdisk/flowcurve.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -27,12 +33,16 @@ int main(int argc, char **argv)
     size_t n = 0;
     long lineno = 0;
     struct sd_fit_pow fit;
+    struct sd_fit_hb hb;
     struct sd_error err;
     FILE *fp;
-    if (argc != 2) {
-        fprintf(stderr, "usage: powfit FILE (lines \"x y y_err\")\n");
+    int use_hb = argc == 3 && strcmp(argv[1], "--hb") == 0;
+    if (argc != 2 && !use_hb) {
+        fprintf(stderr,
+                "usage: powfit [--hb] FILE (lines \"x y y_err\")\n");
         return 2;
     }
+    argv += use_hb;
     fp = fopen(argv[1], "r");
     if (fp == NULL) {
         fprintf(stderr, "powfit: cannot open %s: %s\n", argv[1],
@@ -61,6 +71,17 @@ int main(int argc, char **argv)
         n++;
     }
     fclose(fp);
+    if (use_hb) {
+        if (sd_fit_hb(x, y, e, n, 0, 0.0, SD_FLOWCURVE_NBOOT,
+                      SD_FLOWCURVE_BOOT_SEED, &hb, &err) != SD_OK) {
+            fprintf(stderr, "powfit: %s: %s\n", argv[1], err.msg);
+            return 1;
+        }
+        printf("%.6g %.6g %.6g %.6g %.6g %.6g %.6g %d %zu\n", hb.beta,
+               hb.beta_err, hb.beta_boot, hb.sc, hb.sc_err, hb.sc_boot,
+               hb.chi2, hb.dof, n);
+        return 0;
+    }
     if (sd_fit_pow(x, y, e, n, &fit, &err) != SD_OK) {
         fprintf(stderr, "powfit: %s: %s\n", argv[1], err.msg);
         return 1;

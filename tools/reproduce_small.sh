@@ -179,6 +179,24 @@ for name in ss srf-cpv; do
         echo "failed no Herschel-Bulkley fit" > "$OUT/$name/pow-xi_stress.txt"; fi
 done
 
+# hbwin NAME FIRST LAST: the HB fit of rates FIRST..LAST (1-based, in
+# rate order) of rates.tsv: the same fit as softdisk flowcurve's
+# (powfit --hb), to see how beta moves with the window of rates.
+hbwin() {
+    local f=$OUT/$1/hb-$2-$3
+    awk -v a="$2" -v b="$3" 'NR >= a && NR <= b { print $4, $2, $3 }' "$OUT/$1/rates.tsv" > "$f.dat"
+    if ! "$POWFIT" --hb "$f.dat" > "$f.txt" 2> "$f.err"; then
+        echo "failed $(tr '\n' ' ' < "$f.err")" > "$f.txt"
+    fi
+}
+for name in ss srf-cpv; do
+    n=$(wc -l < "$OUT/$name/rates.tsv")
+    hbwin "$name" 1 "$n"
+    if [ "$n" -ge 6 ]; then
+        hbwin "$name" 1 $((n - 1)); hbwin "$name" 1 $((n - 2)); hbwin "$name" 3 "$n"
+    fi
+done
+
 awk '$2 > 0 && $3 > 0 { print $1, $2, $3 }' "$OUT/reversal/tstar.tsv" > "$OUT/reversal/pow-tstar.dat"
 if ! "$POWFIT" "$OUT/reversal/pow-tstar.dat" > "$OUT/reversal/pow-tstar.txt" 2> "$OUT/reversal/pow-tstar.err"; then
     echo "failed $(tr '\n' ' ' < "$OUT/reversal/pow-tstar.err")" > "$OUT/reversal/pow-tstar.txt"
@@ -259,6 +277,25 @@ hbcell() { # NAME KEY: "v ± cov (boot)" from fit.txt
     local f=$OUT/$1/fit.txt
     awk -v k="$2" '$1 == k { printf "%.3g ± %.2g (bootstrap ± %.2g)", $2, $4, $7; f = 1 }
                    END { if (!f) print "no fit" }' "$f"
+}
+hbtable() { # the window fits of both scenes
+    local name n f lo hi
+    echo "| scene | rates used | β | σ_c or f_c | χ²/dof |"
+    echo "|---|---|---|---|---|"
+    for name in ss srf-cpv; do
+        n=$(wc -l < "$OUT/$name/rates.tsv")
+        for f in "$OUT/$name"/hb-*.txt; do
+            lo=${f##*/hb-}; hi=${lo#*-}; hi=${hi%.txt}; lo=${lo%%-*}
+            if [ "$(cut -d' ' -f1 "$f")" = failed ]; then
+                echo "| $name | $lo–$hi of $n | no fit: $(cut -d' ' -f2- "$f") | | |"
+                continue
+            fi
+            awk -v name="$name" -v lo="$lo" -v hi="$hi" -v n="$n" -v r="$OUT/$name/rates.tsv" '
+                BEGIN { while ((getline l < r) > 0) { k++; split(l, a, " "); x[k] = a[4] } }
+                { printf "| %s | %d–%d of %d (%.3g … %.3g) | %.3g ± %.2g (bootstrap ± %.2g) | %.4g ± %.2g | %.3g/%d |\n",
+                  name, lo, hi, n, x[lo], x[hi], $1, $2, $3, $4, $5, $7, $8 }' "$f"
+        done | sort -t'|' -k3,3
+    done
 }
 wall() { [ -s "$OUT/$1.wall" ] && awk '{ printf "%.1f min", $1 / 60 }' "$OUT/$1.wall" || echo "unknown"; }
 rowtable() { # NAME: the per-rate table
@@ -342,6 +379,15 @@ The rate is γ̇ for SS and γ̇^R = 2√N v∥/L for SRF. Scales of the SS
 packing: $scales. SRF packing: p0 = $p0_srf ε/r0², so the fitted
 f_c = $(awk -v f="$fc" -v p="$p0_srf" 'BEGIN { if (f == "nan") print "–"; else printf "%.3g", f / p }') p0 r0 (paper, N → ∞: 0.071).
 $([ "$srf_over" -eq 0 ] && echo "Every SRF run stayed below p/p0 = 1.05 at every sample (no phase separation by SPEC §10's criterion)." || echo "**$srf_over SRF run(s) reached p/p0 ≥ 1.05 (phase separation by SPEC §10's criterion); see the table.**")
+
+### β over windows of rates
+
+The same fit (tools/powfit.c --hb, the fit and bootstrap of
+\`softdisk flowcurve\`) on parts of the curve: a β that moves by more
+than its error when the fastest or slowest rates are left out is still
+drifting towards its asymptotic value.
+
+$(hbtable)
 
 ## Per rate
 

@@ -50,8 +50,8 @@
     X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,          \
       "overdamped integrator (SPEC 3)")                                      \
     X(steps, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,                        \
-      "run length in steps (give exactly one of steps, strain, time, "   \
-      "travel)")       \
+      "run length in steps (give exactly one of steps, strain, time, "       \
+      "travel)")                                                             \
     X(strain, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                           \
       "run length in strain |gdot| t")                                       \
     X(time, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0, "run length in time")     \
