@@ -43,6 +43,11 @@ SRF_ARGS=${SRF_ARGS:-}
 REV_ARGS=${REV_ARGS:-}
 KEEP_SNAPSHOTS=${KEEP_SNAPSHOTS:-0}
 
+# JOBS runs side by side, one thread each: two OpenMP threads per run on
+# a machine whose cores are all busy wait at every barrier for a thread
+# that is not running (6x slower measured at N = 16384 on 2 cores).
+export OMP_NUM_THREADS=1
+
 die() { echo "reproduce-small: $*" >&2; exit 1; }
 say() { echo "reproduce-small: $*" >&2; }
 [ -x "$BIN" ] || die "no $BIN (run make first)"
@@ -73,6 +78,17 @@ flowcurve() {
 flowcurve ss "$SS_INI" "$SS_ARGS"
 flowcurve srf-cpv "$SRF_INI" "$SRF_ARGS"
 
+# spawn CMD...: run CMD in the background once fewer than JOBS are running;
+# drain: wait for all of them, failing if one failed.
+spawn() {
+    while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || die "a run failed"; done
+    "$@" &
+}
+drain() {
+    while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n || die "a run failed"; done
+    wait || die "a run failed"
+}
+
 # --- 1b. shear reversal ---------------------------------------------------------
 # One `softdisk run` of REV_INI per rate of its `rates` key (REV_ARGS
 # override; JOBS at a time) into OUT/reversal/rate-R; a folder with
@@ -96,10 +112,9 @@ t0=$(date +%s)
 ran=0
 for rate in ${rev_rates//,/ }; do
     [ -s "$OUT/reversal/rate-$rate/summary.txt" ] || ran=1
-    while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n; done
-    rev_one "$rate" &
+    spawn rev_one "$rate"
 done
-while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n || die "a reversal run failed"; done
+drain
 [ "$ran" = 0 ] || echo $(( $(date +%s) - t0 )) > "$OUT/reversal.wall"
 for rate in ${rev_rates//,/ }; do
     f=$OUT/reversal/rate-$rate/summary.txt
@@ -121,6 +136,41 @@ for dir in "$OUT"/ss/rate-* "$OUT"/srf-cpv/rate-*; do
     fi
 done
 
+# --- 2b. fine runs for G2(t) -------------------------------------------------
+# t* is a fraction of the snapshot spacing of the flow-curve runs at the
+# slow rates, so G2(t) comes from short runs continuing each rate's final
+# state with snapshots FINE_SS_ARGS / FINE_SRF_ARGS apart (in the run
+# length unit, a window of 200 spacings), analysed with a small rmax (only
+# G2(t) is wanted from them). OUT/NAME-fine/rate-R.
+FINE_SS_ARGS=${FINE_SS_ARGS:-strain=0.3 snapshot_spacing=0.0015 sample_every=2}
+FINE_SRF_ARGS=${FINE_SRF_ARGS:-travel=0.094 snapshot_spacing=0.00047 sample_every=5}
+fine_one() {
+    local src=$1 dir=$2 args=$3
+    if [ -s "$dir/corr.txt" ]; then return 0; fi
+    # shellcheck disable=SC2086
+    "$BIN" run "$src/params.ini" init="$src/final.xyz" out="$dir" transient=0 \
+        checkpoint_every=0 $args --force --quiet > "$dir.log" 2> "$dir.err" ||
+        die "fine run $dir failed: $(cat "$dir.err")"
+    "$BIN" corr "$dir" --rmax 2 > "$dir.corr.log" 2>> "$dir.err" ||
+        die "softdisk corr $dir failed: $(cat "$dir.err")"
+    if [ "$KEEP_SNAPSHOTS" != 1 ]; then rm -rf "$dir/snapshots"; fi
+}
+t0=$(date +%s)
+ran=0
+for name in ss srf-cpv; do
+    mkdir -p "$OUT/$name-fine"
+    case $name in ss) args=$FINE_SS_ARGS ;; *) args=$FINE_SRF_ARGS ;; esac
+    for src in "$OUT/$name"/rate-*; do
+        dir=$OUT/$name-fine/${src##*/}
+        [ -s "$dir/corr.txt" ] && continue
+        ran=1
+        say "fine run for G2(t): $dir"
+        spawn fine_one "$src" "$dir" "$args"
+    done
+done
+drain
+[ "$ran" = 0 ] || echo $(( $(date +%s) - t0 )) > "$OUT/fine.wall"
+
 # --- 3. tables and power laws -----------------------------------------------
 # key FILE NAME: the number after "NAME " in a name-value file (fit.txt,
 # corr.txt, summary.txt), or "nan" (no such line, or "NAME none (why)").
@@ -136,7 +186,10 @@ param() {
 
 # table NAME: OUT/NAME/rates.tsv, one line per rate:
 # rate s s_err x rms rms_err xi xi_err ts1e ts1e_err tsfit tsfit_err pmax
-# (x: gdot for SS, gdot_R for SRF; pmax: largest p/p0 over the run, SRF)
+# ts1e_flow ts1e_flow_err dt_fine dt_flow
+# (x: gdot for SS, gdot_R for SRF; xi from the flow-curve run, t* from the
+# fine run, ts1e_flow from the flow-curve run's snapshots; dt_*: snapshot
+# spacings in t0; pmax: largest p/p0 over the flow-curve run, SRF)
 table() {
     local name=$1 csv=$OUT/$1/flowcurve.csv
     awk -F, -v name="$name" '!/^#/ && !/^[a-z]/ {
@@ -145,12 +198,16 @@ table() {
     while read -r rate s se x rms rmse; do
         dir=$OUT/$name/rate-$(printf '%.10g' "$rate")
         c=$dir/corr.txt
+        cf=$OUT/$name-fine/${dir##*/}/corr.txt
         pmax=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "p_over_p0") c = i; next }
                         c && $c > m { m = $c } END { if (c) printf "%.4f", m; else print "nan" }' \
                "$dir/series.csv")
         echo "$rate $s $se $x $rms $rmse $(key "$c" xi) $(err "$c" xi)" \
+             "$(key "$cf" tstar_1e) $(err "$cf" tstar_1e)" \
+             "$(key "$cf" tstar_fit) $(err "$cf" tstar_fit) $pmax" \
              "$(key "$c" tstar_1e) $(err "$c" tstar_1e)" \
-             "$(key "$c" tstar_fit) $(err "$c" tstar_fit) $pmax"
+             "$(awk -F, '!/^#/ && !/^t/ && NR > 3 && !d { d = $1 } END { print d ? d : "nan" }' "${cf%corr.txt}corr_t.csv")" \
+             "$(awk -F, '!/^#/ && !/^t/ && NR > 3 && !d { d = $1 } END { print d ? d : "nan" }' "$dir/corr_t.csv")"
     done > "$OUT/$name/rates.tsv"
 }
 table ss
@@ -301,15 +358,15 @@ wall() { [ -s "$OUT/$1.wall" ] && awk '{ printf "%.1f min", $1 / 60 }' "$OUT/$1.
 rowtable() { # NAME: the per-rate table
     local name=$1
     if [ "$name" = ss ]; then
-        echo "| γ̇ [1/t0] | σ [ε/r0²] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇ |"
-        echo "|---|---|---|---|---|---|---|"
-        awk '{ printf "| %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g |\n",
-                 $1, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4 }' "$OUT/$name/rates.tsv"
-    else
-        echo "| v∥ [r0/t0] | γ̇^R [1/t0] | f [ε/r0] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇^R | max p/p0 |"
+        echo "| γ̇ [1/t0] | σ [ε/r0²] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇ | snapshots every [t0] | flow run: t* 1/e [t0], snapshots every [t0] |"
         echo "|---|---|---|---|---|---|---|---|---|"
-        awk '{ printf "| %.4g | %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g | %s |\n",
-                 $1, $4, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4, $13 }' "$OUT/$name/rates.tsv"
+        awk '{ printf "| %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g | %.4g | %.4g ± %.2g, %.4g |\n",
+                 $1, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4, $16, $14, $15, $17 }' "$OUT/$name/rates.tsv"
+    else
+        echo "| v∥ [r0/t0] | γ̇^R [1/t0] | f [ε/r0] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇^R | snapshots every [t0] | flow run: t* 1/e [t0], snapshots every [t0] | max p/p0 |"
+        echo "|---|---|---|---|---|---|---|---|---|---|---|"
+        awk '{ printf "| %.4g | %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g | %.4g | %.4g ± %.2g, %.4g | %s |\n",
+                 $1, $4, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4, $16, $14, $15, $17, $13 }' "$OUT/$name/rates.tsv"
     fi | sed 's/nan ± nan/–/g'
 }
 ssf=$OUT/ss/params.ini
