@@ -269,15 +269,16 @@ done
 # G2(r) and G2(t) of every rate of a scene in one plot each; t scaled by the
 # rate (strain for SS, equivalent strain gdot_R t for SRF) so curves that
 # collapse share one lifetime in strain.
-# curves NAME FILE USING: a gnuplot plot command with one curve per rate,
-# FILE of each rate folder, USING with @X standing for the rate x.
+# curves NAME DIR FILE USING: a gnuplot plot command with one curve per
+# rate of NAME, FILE of each rate folder under OUT/DIR, USING with @X
+# standing for the rate x.
 curves() {
     local sep="" rate x d
     printf "plot "
     while read -r rate _ _ x _; do
-        d=$OUT/$1/rate-$(printf '%.10g' "$rate")
+        d=$OUT/$2/rate-$(printf '%.10g' "$rate")
         printf "%s'%s' skip 2 using %s with linespoints title '%.3g'" \
-               "$sep" "$d/$2" "${3//@X/$x}" "$x"
+               "$sep" "$d/$3" "${4//@X/$x}" "$x"
         sep=", "
     done < "$OUT/$1/rates.tsv"
     echo
@@ -291,11 +292,11 @@ gp=$OUT/rheology.gp
         case $name in ss) lab='SS, rate gdot'; xl='gdot t';;
                       *) lab='SRF-CPV, rate gdot_R'; xl='gdot_R t';; esac
         echo "set output '$DOCDIR/$name-corr.png.tmp'"
-        echo "set multiplot layout 1,2 title '$lab: correlations of the non-affine velocity'"
+        echo "set multiplot layout 1,2 title '$lab: G2(r) of the flow-curve runs, G2(t) of the fine runs'"
         echo "set xlabel 'r [r0]'; set ylabel 'G2(r)'; set logscale y; set yrange [0.01:1.2]; set xrange [0:12]"
-        curves "$name" corr_r.csv '1:($2 > 0 ? $2 : NaN)'
+        curves "$name" "$name" corr_r.csv '1:($2 > 0 ? $2 : NaN)'
         echo "set xlabel '$xl (strain)'; set ylabel 'G2(t)'; unset logscale y; set yrange [-0.1:1.05]; set xrange [0:0.4]"
-        curves "$name" corr_t.csv '($1*@X):2'
+        curves "$name" "$name-fine" corr_t.csv '($1*@X):2'
         echo "unset multiplot"
         echo "unset xrange; unset yrange"
     done
@@ -412,7 +413,8 @@ power-law fits of tools/powfit.c (sd_fit_pow). Code units: r0, ε, t0.
 The shear-reversal scan (\`docs/examples/reproduce-reversal.ini\`): SS,
 N = $rev_n, φ = $(param "$revf" phi), γ̇ = $(echo "${rev_rates//,/, }"), strain
 $(param "$revf" strain) with γ̇ → −γ̇ every $(param "$revf" reverse_every), one fresh packing
-(seed $(param "$revf" seed)) per rate; wall time $(wall reversal).
+(seed $(param "$revf" seed)) per rate; wall time $(wall reversal). The
+fine runs for G2(t) (below) with their \`softdisk corr\`: $(wall fine).
 
 ## Exponents beside the paper's
 
@@ -481,7 +483,7 @@ SRF-CPV flow curve and its Herschel–Bulkley fit:
 ![SRF flow curve](rheology/srf-cpv-flowcurve.png)
 ![SRF HB fit](rheology/srf-cpv-hb.png)
 
-G2(r) and G2(t) at every rate (time scaled by the rate):
+G2(r) at every rate (flow-curve runs, r_max = 15) and G2(t) (fine runs, time scaled by the rate):
 
 ![SS correlations](rheology/ss-corr.png)
 ![SRF correlations](rheology/srf-cpv-corr.png)
