@@ -52,11 +52,15 @@ all: $(BIN) $(LIB)
 deps:
 	@scripts/ensure-deps.sh $(DEB_PACKAGES)
 
-$(BUILD)/%.o: src/%.c $(wildcard include/softdisk/*.h) | deps
+# Every object depends on every public header: a changed struct must not
+# leave an object built against its old layout.
+HEADERS := $(wildcard include/softdisk/*.h)
+
+$(BUILD)/%.o: src/%.c $(HEADERS) | deps
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
-$(BUILD)/test/%.o: src/%.c $(wildcard include/softdisk/*.h) | deps
+$(BUILD)/test/%.o: src/%.c $(HEADERS) | deps
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) -DUNIT_TESTING $(CFLAGS) -c $< -o $@
 
@@ -71,12 +75,12 @@ $(TLIB): $(TOBJS)
 $(BIN): src/main.c $(LIB)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
 
-$(BUILD)/test/testlib.o: tests/testlib.c tests/testlib.h | deps
+$(BUILD)/test/testlib.o: tests/testlib.c tests/testlib.h $(HEADERS) | deps
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) -Itests -DUNIT_TESTING $(CFLAGS) -c $< -o $@
 
 $(BUILD)/test/test_%: tests/test_%.c $(BUILD)/test/testlib.o $(TLIB) \
-                      tests/testlib.h
+                      tests/testlib.h $(HEADERS)
 	$(CC) $(CPPFLAGS) -Itests -DUNIT_TESTING $(CFLAGS) $< \
 	    $(BUILD)/test/testlib.o $(TLIB) -o $@ $(EXTRA_LDFLAGS) -lcmocka \
 	    $(LDLIBS)
@@ -133,14 +137,14 @@ check-valgrind: $(BIN)
 
 # Regenerate the regression goldens into $(BUILD)/golden-new and show the
 # difference; never overwrites golden/.
-$(BUILD)/golden_ss: tools/golden_ss.c $(LIB)
+$(BUILD)/golden_ss: tools/golden_ss.c $(LIB) $(HEADERS)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
 
 golden: $(BIN) $(BUILD)/golden_ss
 	sh golden/make-golden.sh $(BIN) $(BUILD)/golden-new $(BUILD)/golden_ss
 
 # p0 and z against phi, fit of phi_J (docs/validation.md); not in check.
-$(BUILD)/validate_jamming: tools/validate_jamming.c $(LIB)
+$(BUILD)/validate_jamming: tools/validate_jamming.c $(LIB) $(HEADERS)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
 
 validate-jamming: $(BUILD)/validate_jamming
@@ -247,7 +251,7 @@ clean:
 	rm -rf $(BUILD)
 
 # Throughput (docs/performance.md); never part of check.
-$(BUILD)/tools/bench: tools/bench.c $(LIB)
+$(BUILD)/tools/bench: tools/bench.c $(LIB) $(HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
 
@@ -287,7 +291,7 @@ check-examples: $(BIN)
 check-examples-update: $(BIN)
 	BIN=$(BIN) OUT=$(BUILD)/examples tools/check_examples.sh --update
 
-$(BUILD)/tools/powfit: tools/powfit.c $(LIB)
+$(BUILD)/tools/powfit: tools/powfit.c $(LIB) $(HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
 

@@ -240,6 +240,29 @@ static void test_corr_fit_exp_known_line(void **state)
     assert_non_null(strstr(err.msg, "no exponential range"));
 }
 
+/* The snapshots of run folder A are at steps first, first + every, ...
+ * (count of them), and run folder B has the same bytes in each. */
+static void assert_snapshots_same(const char *a, const char *b,
+                                  uint64_t first, uint64_t every,
+                                  size_t count)
+{
+    struct sd_corr_snapshot *snaps = NULL;
+    struct sd_error err;
+    char dir[600], name[64];
+    size_t n = 0, k;
+    snprintf(dir, sizeof dir, "%s/%s", sd_test_base, a);
+    assert_int_equal(sd_corr_snapshots_read(dir, &snaps, &n, &err), SD_OK);
+    assert_int_equal(n, count);
+    for (k = 0; k < n; k++) {
+        assert_true(snaps[k].step == first + every * k);
+        snprintf(name, sizeof name, "snapshots/step-%015llu.txt",
+                 (unsigned long long)snaps[k].step);
+        sd_test_assert_same_file(a, b, name);
+        sd_corr_snapshot_free(&snaps[k]);
+    }
+    free(snaps);
+}
+
 /* Snapshots are in label order and resume-safe: a run that sorts its
  * disks in memory at every rebuild, stopped and resumed, writes the same
  * snapshot files, byte for byte, as a plain uninterrupted run. */
@@ -256,9 +279,7 @@ static void test_corr_snapshots_resume_and_label_order(void **state)
     struct sd_run_result res;
     struct sd_run_control ctl;
     struct sd_error err;
-    struct sd_corr_snapshot *snaps = NULL;
-    char dir[600], name[64];
-    size_t n = 0, k;
+    char dir[600];
     (void)state;
     memset(&ctl, 0, sizeof ctl);
     assert_int_equal(sd_test_run_words(plain, 10, "snap_plain", 0, &res),
@@ -269,24 +290,10 @@ static void test_corr_snapshots_resume_and_label_order(void **state)
                      SD_CONTINUE);
     snprintf(dir, sizeof dir, "%s/snap_sorted", sd_test_base);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
-    snprintf(dir, sizeof dir, "%s/snap_plain", sd_test_base);
-    assert_int_equal(sd_corr_snapshots_read(dir, &snaps, &n, &err), SD_OK);
-    /* Multiples of lcm(7, 35) = 35 from the transient 100 to 700. */
-    assert_int_equal(n, 18);
-    for (k = 0; k < n; k++) {
-        assert_true(snaps[k].step == 105 + 35 * k);
-        snprintf(name, sizeof name, "snapshots/step-%015llu.txt",
-                 (unsigned long long)snaps[k].step);
-        sd_test_assert_same_file("snap_plain", "snap_sorted", name);
-        sd_corr_snapshot_free(&snaps[k]);
-    }
-    free(snaps);
-    snprintf(dir, sizeof dir, "%s/snap_sorted", sd_test_base);
-    assert_int_equal(sd_corr_snapshots_read(dir, &snaps, &n, &err), SD_OK);
-    assert_int_equal(n, 18);
-    for (k = 0; k < n; k++)
-        sd_corr_snapshot_free(&snaps[k]);
-    free(snaps);
+    /* Multiples of lcm(7, 35) = 35 from the transient 100 to 700, and
+     * no snapshot more in the resumed run. */
+    assert_snapshots_same("snap_plain", "snap_sorted", 105, 35, 18);
+    assert_snapshots_same("snap_sorted", "snap_plain", 105, 35, 18);
     sd_test_assert_same_file("snap_plain", "snap_sorted", "series.csv");
 }
 
@@ -305,26 +312,13 @@ static void test_corr_snapshot_spacing_in_travel(void **state)
                           "transient=100", "sample_every=10",
                           "snapshot_every=40"};
     struct sd_run_result res;
-    struct sd_error err;
-    struct sd_corr_snapshot *snaps = NULL;
-    char dir[600], name[64];
-    size_t n = 0, k;
     (void)state;
     assert_int_equal(sd_test_run_words(travel, 9, "snap_travel", 0, &res),
                      SD_OK);
     assert_true(res.steps == 600u);
     assert_int_equal(sd_test_run_words(time, 9, "snap_time", 0, &res), SD_OK);
-    snprintf(dir, sizeof dir, "%s/snap_travel", sd_test_base);
-    assert_int_equal(sd_corr_snapshots_read(dir, &snaps, &n, &err), SD_OK);
-    assert_int_equal(n, 11);
-    for (k = 0; k < n; k++) {
-        assert_true(snaps[k].step == 200 + 40 * k);
-        snprintf(name, sizeof name, "snapshots/step-%015llu.txt",
-                 (unsigned long long)snaps[k].step);
-        sd_test_assert_same_file("snap_travel", "snap_time", name);
-        sd_corr_snapshot_free(&snaps[k]);
-    }
-    free(snaps);
+    assert_snapshots_same("snap_travel", "snap_time", 200, 40, 11);
+    assert_snapshots_same("snap_time", "snap_travel", 200, 40, 11);
     sd_test_assert_same_file("snap_travel", "snap_time", "series.csv");
     sd_test_assert_same_file("snap_travel", "snap_time", "summary.txt");
 }
