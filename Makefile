@@ -297,7 +297,8 @@ $(BUILD)/tools/powfit: tools/powfit.c $(LIB) $(HEADERS)
 
 # The paper's flow curves, xi and t* at N = 65536 (SS) and 8192 (SRF-CPV),
 # shear-reversal t* at N = 16384:
-# about 90 minutes on 2 cores (runs 63 min, softdisk corr of the flow runs 22); writes docs/rheology.md and docs/rheology/.
+# about 90 minutes on 2 cores (runs 63 min, softdisk corr of the flow
+# runs 22 min); writes docs/rheology.md and docs/rheology/.
 # REPRO_OUT, REPRO_DOC and SS_ARGS/SRF_ARGS (key=value overrides) make a
 # quick trial of the pipeline possible (.ci/run does one).
 REPRO_OUT ?= $(BUILD)/reproduce-small
