@@ -399,6 +399,13 @@ void sd_params_markdown(FILE *fp)
     }
 }
 
+/* The real keys added after checkpoints had a parameter hash. */
+static int added_later(int k)
+{
+    return k == SD_PARAM_reverse_every || k == SD_PARAM_travel ||
+           k == SD_PARAM_snapshot_spacing;
+}
+
 uint64_t sd_params_hash(const struct sd_params *p)
 {
     uint64_t h = 1469598103934665603u;
@@ -411,12 +418,10 @@ uint64_t sd_params_hash(const struct sd_params *p)
          * no result: a run may resume with other values. */
         if (k == SD_PARAM_out || k == SD_PARAM_reorder_every)
             continue;
-        /* A key added later hashes only when used, so the checkpoints of
-         * runs without it keep their bytes. */
-        if (k == SD_PARAM_reverse_every && p->reverse_every == 0.0)
-            continue;
-        if ((k == SD_PARAM_travel && p->travel == 0.0) ||
-            (k == SD_PARAM_snapshot_spacing && p->snapshot_spacing == 0.0))
+        /* A key added later hashes only when used (not 0), so the
+         * checkpoints of runs without it keep their bytes. */
+        SD_ASSERT(!added_later(k) || table[k].kind == KIND_REAL);
+        if (added_later(k) && *(const double *)(const void *)slot == 0.0)
             continue;
         if (table[k].kind == KIND_INT)
             snprintf(buf, sizeof buf, "%llu",

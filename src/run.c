@@ -783,30 +783,25 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         st = sd_integrate_advance(in, s, &drive, err);
         if (st != SD_OK)
             goto out;
-        if (ctl->progress_every > 0.0 && ctl->log != NULL) {
+        /* Whole lines every progress_every s (logs, runs side by side),
+         * or one terminal line rewritten every 0.5 s. */
+        if (ctl->log != NULL && (ctl->progress_every > 0.0 || ctl->progress)) {
+            const int lines = ctl->progress_every > 0.0;
             double t = now_seconds();
-            if (t - last >= ctl->progress_every) {
+            if (t - last >= (lines ? ctl->progress_every : 0.5)) {
                 double rate = (double)(n + 1 - start) / (t - t0);
                 fprintf(ctl->log,
-                        "%s: %.1f%% (step %llu/%llu), %.0f steps/s, ETA %.0f "
-                        "s\n",
-                        dir, 100.0 * (double)(n + 1) / (double)nsteps,
-                        (unsigned long long)(n + 1),
-                        (unsigned long long)nsteps, rate,
-                        (double)(nsteps - n - 1) / rate);
-                fflush(ctl->log);
-                last = t;
-            }
-        } else if (ctl->progress && ctl->log != NULL) {
-            double t = now_seconds();
-            if (t - last >= 0.5) {
-                double rate = (double)(n + 1 - start) / (t - t0);
-                fprintf(ctl->log,
-                        "\r%5.1f%%  step %llu/%llu  %.0f steps/s  ETA %.0f s ",
+                        lines ? "%s: %.1f%% (step %llu/%llu), %.0f steps/s, "
+                                "ETA %.0f s\n"
+                              : "%s\r%5.1f%%  step %llu/%llu  %.0f steps/s  "
+                                "ETA %.0f s ",
+                        lines ? dir : "",
                         100.0 * (double)(n + 1) / (double)nsteps,
                         (unsigned long long)(n + 1),
                         (unsigned long long)nsteps, rate,
                         (double)(nsteps - n - 1) / rate);
+                if (lines)
+                    fflush(ctl->log);
                 last = t;
             }
         }

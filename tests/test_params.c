@@ -168,21 +168,25 @@ static void test_params_validate_required_and_run_length(void **state)
 }
 
 /* travel = vpar t is the srf-cpv run length: steps = travel / (vpar dt),
- * the transient in the same unit; other scenes are refused, and a file
- * without it hashes as before the key existed. */
+ * the transient in the same unit; other scenes are refused. A file
+ * without travel or snapshot_spacing hashes as before the keys existed:
+ * 0x37ef02b0f146c4e7 is the hash of these five keys computed by the code
+ * of commit 5990496 (a regression value from the older code). */
 static void test_params_travel_run_length(void **state)
 {
     (void)state;
     struct sd_params p;
     struct sd_error err;
-    uint64_t h0, h1;
     assert_int_equal(sd_params_init(&p, &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "scene=srf-cpv", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "vpar=1e-3", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "dt=0.5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "time=10", &err), SD_OK);
-    h0 = sd_params_hash(&p);
+    assert_true(sd_params_hash(&p) == 0x37ef02b0f146c4e7u);
+    p.snapshot_spacing = 0.5;
+    assert_true(sd_params_hash(&p) != 0x37ef02b0f146c4e7u);
+    p.snapshot_spacing = 0.0;
     p.time = 0.0;
     assert_int_equal(sd_params_set_arg(&p, "travel=0.5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "transient=0.1", &err), SD_OK);
@@ -204,11 +208,7 @@ static void test_params_travel_run_length(void **state)
     p.snapshot_every = 0;
     p.snapshot_spacing = 0.0;
     p.time = 10.0;
-    p.travel = 0.0;
     p.transient = 0.0;
-    h1 = sd_params_hash(&p);
-    assert_true(h0 == h1);
-    p.travel = 0.5;
     assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "(2 given)"));
     p.time = 0.0;

@@ -55,6 +55,12 @@ say() { echo "reproduce-small: $*" >&2; }
 command -v gnuplot >/dev/null || die "no gnuplot (scripts/ensure-deps.sh gnuplot-nox)"
 mkdir -p "$OUT" "$DOCDIR"
 
+# param FILE KEY: the value of KEY in a params.ini, numbers as %g.
+param() {
+    awk -F' = ' -v k="$2" '$1 == k { sub(/ *#.*/, "", $2); v = $2
+        if (v ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/) printf "%g\n", v; else print v; exit }' "$1"
+}
+
 # --- 1. flow curves -------------------------------------------------------
 # flowcurve NAME INI ARGS: runs (or resumes) the flow curve into OUT/NAME;
 # the wall time of the last invocation that ran anything is kept in
@@ -104,7 +110,7 @@ rev_one() {
         > "$dir.log" 2> "$dir.err" || die "reversal run $dir failed: $(cat "$dir.err")"
 }
 mkdir -p "$OUT/reversal"
-rev_rates=$(awk -F' = ' '$1 == "rates" { sub(/ *#.*/, "", $2); print $2 }' "$REV_INI")
+rev_rates=$(param "$REV_INI" rates)
 for w in $REV_ARGS; do case $w in rates=*) rev_rates=${w#rates=} ;; esac; done
 REV_ARGS=$(for w in $REV_ARGS; do case $w in rates=*) ;; *) printf '%s ' "$w" ;; esac; done)
 say "reversal: softdisk run $REV_INI $REV_ARGS at gdot = $rev_rates"
@@ -178,11 +184,6 @@ key() { awk -v k="$2" '$1 == k && $2 ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ { prin
                        END { if (!f) print "nan" }' "$1"; }
 # err FILE NAME: the first error "+- E" on NAME's line, or "nan".
 err() { awk -v k="$2" '$1 == k && $3 == "+-" { print $4; f = 1; exit } END { if (!f) print "nan" }' "$1"; }
-# param FILE KEY: the value of KEY in a params.ini, numbers as %g.
-param() {
-    awk -F' = ' -v k="$2" '$1 == k { sub(/ *#.*/, "", $2); v = $2
-        if (v ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/) printf "%g\n", v; else print v; exit }' "$1"
-}
 
 # table NAME: OUT/NAME/rates.tsv, one line per rate:
 # rate s s_err x rms rms_err xi xi_err ts1e ts1e_err tsfit tsfit_err pmax
