@@ -2,6 +2,7 @@
 #include "softdisk/checkpoint.h"
 
 #include "softdisk/io.h"
+#include "softdisk/params.h"
 
 #include <errno.h>
 #include <math.h>
@@ -14,16 +15,33 @@
 #define NAME_LEN 24
 enum { T_U64 = 1, T_F64 = 2, T_F64_ARRAY = 3 };
 
-uint64_t sd_checkpoint_fnv1a(const void *data, size_t n)
+/* FNV-1a 64 from offset basis h. */
+static uint64_t fnv1a_from(uint64_t h, const void *data, size_t n)
 {
     const unsigned char *p = data;
-    uint64_t h = 1469598103934665603u;
     size_t i;
     for (i = 0; i < n; i++) {
         h ^= p[i];
         h *= 1099511628211u;
     }
     return h;
+}
+
+uint64_t sd_checkpoint_fnv1a(const void *data, size_t n)
+{
+    return fnv1a_from(14695981039346656037u, data, n);
+}
+
+uint64_t sd_checkpoint_fnv1a_v1(const void *data, size_t n)
+{
+    return fnv1a_from(1469598103934665603u, data, n);
+}
+
+uint64_t sd_checkpoint_params_hash(const struct sd_checkpoint_meta *meta,
+                                   const struct sd_params *p)
+{
+    SD_ASSERT(meta->version == 1 || meta->version == SD_CHECKPOINT_VERSION);
+    return meta->version == 1 ? sd_params_hash_v1(p) : sd_params_hash(p);
 }
 
 /* A growing byte buffer. */
@@ -213,11 +231,15 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
     if (bom != BOM)
         BAD("%s was written with another byte order (marker 0x%08x)", path,
             (unsigned)bom);
-    if (version != SD_CHECKPOINT_VERSION)
-        BAD("%s has checkpoint format version %u; this softdisk reads %u",
+    /* Format 1 differs only in the offset basis of its checksum (and of
+     * the parameter hash it stores). */
+    if (version != 1 && version != SD_CHECKPOINT_VERSION)
+        BAD("%s has checkpoint format version %u; this softdisk reads 1 "
+            "and %u",
             path, (unsigned)version, SD_CHECKPOINT_VERSION);
     memcpy(&stored, p + n - 8, 8);
-    h = sd_checkpoint_fnv1a(p, n - 8);
+    h = version == 1 ? sd_checkpoint_fnv1a_v1(p, n - 8)
+                     : sd_checkpoint_fnv1a(p, n - 8);
     if (h != stored)
         BAD("%s is corrupt or truncated (checksum mismatch)", path);
     if (nf > 64)
@@ -315,6 +337,7 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
         meta->series_bytes = uv[5];
         meta->finished = uv[6] != 0;
         meta->lambda_max = fv[5];
+        meta->version = version;
         if (sd_state_validate(s, err) != SD_OK) {
             st = sd_error_prefix(err, "%s", path);
             goto out;

@@ -215,7 +215,7 @@ static enum sd_status check_folder(const struct sd_params *p,
     st = sd_io_atomic_open(&at, path, err);
     if (st != SD_OK)
         return st;
-    sd_params_print(p, at.fp);
+    sd_params_print(p, SD_PARAMS_FLOWCURVE, at.fp);
     return sd_io_atomic_commit(&at, err);
 }
 
@@ -414,7 +414,7 @@ static enum sd_status plan(const char *dir, const struct sd_params *q,
         return SD_OK;
     }
     sd_state_free(s);
-    if (meta.params_hash != sd_params_hash(q))
+    if (meta.params_hash != sd_checkpoint_params_hash(&meta, q))
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s was run with other parameters than this flow "
                         "curve asks for: use --force to run it again",
@@ -1015,8 +1015,13 @@ enum sd_status sd_flowcurve_run(const struct sd_params *p,
         w->qs[k] = base;
         set_rate(&w->qs[k], &sc, rates[k]);
         w->qs[k].init = packing;
+        /* The rate's run takes the packing from its file: the keys that
+         * made it, and those of the flow curve itself, are not its own. */
+        w->qs[k].set[SD_PARAM_n] = w->qs[k].set[SD_PARAM_phi] = 0;
+        w->qs[k].set[SD_PARAM_ftol] = w->qs[k].set[SD_PARAM_rates] = 0;
+        w->qs[k].set[SD_PARAM_sigma_c] = w->qs[k].set[SD_PARAM_f_c] = 0;
         w->qs[k].out = w->dirs[k];
-        st = sd_params_validate(&w->qs[k], where, err);
+        st = sd_params_validate(&w->qs[k], SD_PARAMS_RUN, where, err);
         if (st == SD_OK)
             st = plan(w->dirs[k], &w->qs[k], ctl->force, &m, err);
         if (st != SD_OK)

@@ -172,6 +172,12 @@ enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
 
 /* ---- reading ---------------------------------------------------------- */
 
+/* What a state file must look like, for messages about files that are
+ * not one. */
+#define XYZ_EXPECTED                                                         \
+    "an extended XYZ state file has the number of disks on line 1 and "     \
+    "Lattice=\"...\" Properties=... on line 2, see docs/io.md"
+
 struct reader {
     FILE *fp;
     const char *path;
@@ -347,7 +353,16 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
                         strerror(errno));
     if (!next_line(&r)) {
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:1: empty file (expected the number of disks)",
+                          "%s:1: empty file (expected the number of disks; "
+                          "%s)",
+                          path, XYZ_EXPECTED);
+        goto out;
+    }
+    if (strncmp(r.line, "softdisk", 8) == 0) {
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s is a softdisk checkpoint, not a state file: "
+                          "continue its run with softdisk run --resume "
+                          "RUNDIR, or start from the run's final.xyz",
                           path);
         goto out;
     }
@@ -362,8 +377,9 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
         }
         if (!parse_u64(t, &N) || N == 0) {
             st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:1: '%s' is not a positive number of disks",
-                              path, r.line);
+                              "%s:1: '%.40s' is not a positive number of "
+                              "disks (%s)",
+                              path, r.line, XYZ_EXPECTED);
             goto out;
         }
     }
@@ -374,8 +390,9 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
     }
     if (!split_header(r.line, &kv)) {
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: header is not a list of key=value pairs",
-                          path);
+                          "%s:2: header is not a list of key=value pairs "
+                          "(%s)",
+                          path, XYZ_EXPECTED);
         goto out;
     }
     v = kv_get(&kv, "Lattice");
@@ -384,7 +401,8 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
         int k = 0;
         if (v == NULL || strlen(v) >= sizeof buf) {
             st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:2: no Lattice=\"...\" in the header", path);
+                              "%s:2: no Lattice=\"...\" in the header (%s)",
+                              path, XYZ_EXPECTED);
             goto out;
         }
         strcpy(buf, v);
@@ -417,8 +435,9 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
     if (v == NULL || !parse_properties((char *)v, &col) ||
         col.total > MAX_COLS) {
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: Properties must list pos:R:3 and "
-                          "radius:R:1 (optionally species:S:1, dir:R:2)",
+                          "%s:2: Properties must list pos:R:2 or pos:R:3 "
+                          "and radius:R:1 (optionally species:S:1, "
+                          "dir:R:2); see docs/io.md",
                           path);
         goto out;
     }
@@ -441,8 +460,9 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
         pot = (enum sd_potential)default_potential;
     } else {
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: no potential= in the header; give one with "
-                          "--potential",
+                          "%s:2: no potential= in the header; say which "
+                          "(softdisk eval --potential, or the potential "
+                          "key of a scene file)",
                           path);
         goto out;
     }
@@ -586,6 +606,34 @@ out:
     }
     *out = s;
     return SD_OK;
+}
+
+enum sd_status sd_io_xyz_potential(const char *path, int *potential,
+                                   struct sd_error *err)
+{
+    struct reader r = {NULL, NULL, NULL, 0, 0};
+    struct kv kv;
+    enum sd_potential pot;
+    enum sd_status st = SD_OK;
+    const char *v;
+    *potential = -1;
+    r.path = path;
+    r.fp = fopen(path, "r");
+    if (r.fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
+                        strerror(errno));
+    /* Only the header; the rest of the file is the reader's to judge. */
+    if (next_line(&r) && next_line(&r) && split_header(r.line, &kv) &&
+        (v = kv_get(&kv, "potential")) != NULL) {
+        st = sd_potential_parse(v, &pot, err);
+        if (st == SD_OK)
+            *potential = (int)pot;
+        else
+            sd_error_prefix(err, "%s:2", path);
+    }
+    free(r.line);
+    fclose(r.fp);
+    return st;
 }
 
 enum sd_status sd_io_gnuplot(const char *script, char (*png)[4200],

@@ -1,6 +1,7 @@
 /* The softdisk command: argv, then parameters, then the work, then the exit
  * code (0 success, 1 failure at run time, 2 bad usage). */
 #include "softdisk/cells.h"
+#include "softdisk/checkpoint.h"
 #include "softdisk/corr.h"
 #include "softdisk/error.h"
 #include "softdisk/flowcurve.h"
@@ -25,6 +26,11 @@
 
 #define EXIT_USAGE 2
 
+/* The release; a build from a git checkout adds its commit. */
+#ifndef SD_VERSION
+#define SD_VERSION "0.9"
+#endif
+
 static const char *usage_main =
     "usage: softdisk COMMAND [OPTIONS]\n"
     "\n"
@@ -44,7 +50,9 @@ static const char *usage_main =
     "             Herschel-Bulkley fit\n"
     "  corr   G2(r), xi, G2(t) and t* from a run's velocity snapshots\n"
     "\n"
-    "'softdisk COMMAND --help' describes each command.\n";
+    "'softdisk COMMAND --help' describes each command; 'softdisk\n"
+    "--version' prints the version. Flags take '--key value' or\n"
+    "'--key=value'.\n";
 
 static const char *usage_init =
     "usage: softdisk init --n N --phi PHI --potential harmonic|hertzian\n"
@@ -67,7 +75,8 @@ static const char *usage_init =
     "Progress goes to stderr when it is a terminal (--quiet: never).\n";
 
 static const char *usage_eval =
-    "usage: softdisk eval FILE.xyz [--potential harmonic|hertzian]\n"
+    "usage: softdisk eval FILE.xyz [--potential harmonic|hertzian |\n"
+    "                     --as-potential harmonic|hertzian]\n"
     "                     [--offset DELTA] [--forces OUT.csv]\n"
     "\n"
     "Reads any extended XYZ state file (any N, any radii) and prints, with\n"
@@ -78,9 +87,11 @@ static const char *usage_eval =
     "  pressure      (pxx + pyy)/2, eps/r0^2\n"
     "  shear_stress  sigma = -pxy, eps/r0^2\n"
     "  contacts      pairs with r_ij < a_i + a_j\n"
-    "--potential overrides the file's potential= key; --offset sets a\n"
-    "Lees-Edwards offset DELTA in [0, L) (r0); --forces writes i,fx,fy per\n"
-    "disk in file order (eps/r0), atomically.\n";
+    "--potential names the potential of a file whose header has no\n"
+    "potential= key (a different one is refused); --as-potential\n"
+    "evaluates the configuration with that potential whatever the header\n"
+    "says; --offset sets a Lees-Edwards offset DELTA in [0, L) (r0);\n"
+    "--forces writes i,fx,fy per disk in file order (eps/r0), atomically.\n";
 
 static const char *usage_run =
     "usage: softdisk run SCENE.ini [key=value ...] [--force] [--quiet]\n"
@@ -102,6 +113,17 @@ static const char *usage_run =
     "Progress goes to stderr when it is a terminal (--quiet: never).\n"
     "Exit status: 0 done, 1 failure, 2 bad parameters, 3 stopped by a\n"
     "signal (resumable).\n";
+
+static const char *usage_demo =
+    "usage: softdisk demo [key=value ...] [--quiet]\n"
+    "       softdisk demo --print\n"
+    "\n"
+    "The main job: a FIRE packing of N = 1024 disks at phi = 0.9\n"
+    "(harmonic), sheared at gdot = 1e-3 with Heun and dt = 0.1 to strain 2,\n"
+    "time averages after a transient of strain 0.5, into out = build/demo\n"
+    "(the files of 'softdisk run'). key=value words override the scene\n"
+    "(e.g. out=elsewhere); --print writes the scene as a parameter file\n"
+    "that 'softdisk run' accepts.\n";
 
 /* The main job: the default simple-shear scene of `softdisk demo`. */
 static const char *const demo_scene[] = {
@@ -332,7 +354,7 @@ static int cmd_eval(int argc, char **argv)
     struct sd_pairs pairs;
     struct sd_error err;
     enum sd_potential pot = SD_POTENTIAL_HARMONIC;
-    int have_pot = 0, have_offset = 0, k, rc = EXIT_FAILURE;
+    int have_pot = 0, have_offset = 0, as_pot = 0, k, rc = EXIT_FAILURE;
     double offset = 0.0;
     sd_error_clear(&err);
     sd_cells_pairs_init(&pairs);
@@ -344,7 +366,8 @@ static int cmd_eval(int argc, char **argv)
         }
         if (a[0] == '-' && a[1] != '\0') {
             if (strcmp(a, "--potential") != 0 && strcmp(a, "--offset") != 0 &&
-                strcmp(a, "--forces") != 0) {
+                strcmp(a, "--forces") != 0 &&
+                strcmp(a, "--as-potential") != 0) {
                 fprintf(stderr,
                         "softdisk eval: unknown option '%s' (see softdisk "
                         "eval --help)\n",
@@ -354,13 +377,19 @@ static int cmd_eval(int argc, char **argv)
             v = flag_value(cmd, argc, argv, &k);
             if (v == NULL)
                 return EXIT_USAGE;
-            if (strcmp(a, "--potential") == 0) {
+            if (strcmp(a, "--potential") == 0 ||
+                strcmp(a, "--as-potential") == 0) {
+                if (have_pot) {
+                    fprintf(stderr, "softdisk eval: give --potential or "
+                                    "--as-potential once\n");
+                    return EXIT_USAGE;
+                }
                 if (sd_potential_parse(v, &pot, &err) != SD_OK) {
-                    fprintf(stderr, "softdisk eval: --potential: %s\n",
-                            err.msg);
+                    fprintf(stderr, "softdisk eval: %s: %s\n", a, err.msg);
                     return EXIT_USAGE;
                 }
                 have_pot = 1;
+                as_pot = strcmp(a, "--as-potential") == 0;
             } else if (strcmp(a, "--offset") == 0) {
                 if (!parse_real(cmd, a, v, &offset))
                     return EXIT_USAGE;
@@ -384,6 +413,19 @@ static int cmd_eval(int argc, char **argv)
     }
     if (sd_io_read_xyz(file, have_pot ? (int)pot : -1, &s, &err) != SD_OK)
         return fail(cmd, &err);
+    /* The header's potential is the state's: --potential may only agree
+     * with it; --as-potential is the explicit reinterpretation. */
+    if (have_pot && s->potential != pot && !as_pot) {
+        fprintf(stderr,
+                "softdisk eval: %s:2 says potential=%s, --potential says "
+                "%s; use --as-potential %s to evaluate the configuration "
+                "with %s anyway\n",
+                file, sd_potential_name(s->potential),
+                sd_potential_name(pot), sd_potential_name(pot),
+                sd_potential_name(pot));
+        sd_state_free(s);
+        return EXIT_USAGE;
+    }
     if (have_pot)
         s->potential = pot;
     if (have_offset) {
@@ -438,7 +480,7 @@ static int cmd_params(int argc, char **argv)
     }
     if (sd_params_init(&p, &err) != SD_OK)
         return fail("params", &err);
-    sd_params_print(&p, stdout);
+    sd_params_print(&p, SD_PARAMS_RUN, stdout);
     sd_params_free(&p);
     return EXIT_SUCCESS;
 }
@@ -463,7 +505,12 @@ static int cmd_demo(int argc, char **argv)
         if (p.set[k])
             p.set_line[k] = -1;
     for (a = 1; a < argc; a++) {
-        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "--print") == 0) {
+        if (strcmp(argv[a], "--help") == 0 || strcmp(argv[a], "-h") == 0) {
+            fputs(usage_demo, stdout);
+            sd_params_free(&p);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(argv[a], "--print") == 0) {
             printf("# softdisk demo: the default scene (softdisk run "
                    "accepts this file)\n");
             for (k = 0; k < sizeof demo_scene / sizeof demo_scene[0]; k++)
@@ -482,8 +529,12 @@ static int cmd_demo(int argc, char **argv)
             return EXIT_USAGE;
         }
     }
-    if (sd_params_validate(&p, "demo scene", &err) != SD_OK)
-        return fail("demo", &err);
+    if (sd_run_resolve_init(&p, "demo scene", &err) != SD_OK ||
+        sd_params_validate(&p, SD_PARAMS_RUN, "demo scene", &err) != SD_OK) {
+        fprintf(stderr, "softdisk demo: %s\n", err.msg);
+        sd_params_free(&p);
+        return EXIT_USAGE;
+    }
     return run_with(&p, NULL, 1, quiet);
 }
 
@@ -561,10 +612,11 @@ static int cmd_run(int argc, char **argv)
                 sd_params_free(&p);
                 return EXIT_USAGE;
             }
-        if (sd_params_validate(&p, file, &err) != SD_OK) {
+        if (sd_run_resolve_init(&p, file, &err) != SD_OK ||
+            sd_params_validate(&p, SD_PARAMS_RUN, file, &err) != SD_OK) {
             fprintf(stderr, "softdisk run: %s\n", err.msg);
             sd_params_free(&p);
-            return EXIT_USAGE;
+            return err.code == SD_EIO ? EXIT_FAILURE : EXIT_USAGE;
         }
     } else {
         for (k = 1; k < argc; k++)
@@ -693,7 +745,7 @@ static int cmd_sweep(int argc, char **argv)
         sd_params_free(&p);
         return EXIT_USAGE;
     }
-    if (sd_params_validate(&p, file, &err) != SD_OK) {
+    if (sd_params_validate(&p, SD_PARAMS_SWEEP, file, &err) != SD_OK) {
         fprintf(stderr, "softdisk fc-sweep: %s\n", err.msg);
         sd_params_free(&p);
         return EXIT_USAGE;
@@ -882,7 +934,8 @@ static int cmd_flowcurve(int argc, char **argv)
         sd_params_free(&p);
         return EXIT_USAGE;
     }
-    if (sd_params_validate(&p, file, &err) != SD_OK) {
+    if (sd_run_resolve_init(&p, file, &err) != SD_OK ||
+        sd_params_validate(&p, SD_PARAMS_FLOWCURVE, file, &err) != SD_OK) {
         fprintf(stderr, "softdisk flowcurve: %s\n", err.msg);
         sd_params_free(&p);
         return EXIT_USAGE;
@@ -1115,9 +1168,41 @@ static int cmd_corr(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
+/* --key=value is --key value: split such words in place of the one. The
+ * new vector lives until exit. */
+static char **split_flags(int *argc, char **argv)
+{
+    int k, n = *argc, m = 0;
+    char **out = malloc((size_t)(2 * n + 1) * sizeof *out);
+    if (out == NULL)
+        return argv;
+    for (k = 0; k < n; k++) {
+        char *eq = argv[k][0] == '-' && argv[k][1] == '-'
+                       ? strchr(argv[k], '=')
+                       : NULL;
+        if (k > 0 && eq != NULL && eq > argv[k] + 2) {
+            *eq = '\0';
+            out[m++] = argv[k];
+            out[m++] = eq + 1;
+        } else {
+            out[m++] = argv[k];
+        }
+    }
+    out[m] = NULL;
+    *argc = m;
+    return out;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
+    argv = split_flags(&argc, argv);
+    if (argc >= 2 && (strcmp(argv[1], "--version") == 0 ||
+                      strcmp(argv[1], "version") == 0)) {
+        printf("softdisk %s (state file format %d, checkpoint format %u)\n",
+               SD_VERSION, SD_STATE_VERSION, SD_CHECKPOINT_VERSION);
+        return EXIT_SUCCESS;
+    }
     if (argc < 2) {
         fputs(usage_main, stderr);
         return EXIT_USAGE;

@@ -258,6 +258,28 @@ enum sd_status sd_params_read_file(struct sd_params *p, const char *path,
     return st;
 }
 
+enum sd_status sd_params_set_derived(struct sd_params *p, const char *word,
+                                     struct sd_error *err)
+{
+    char buf[4096], *eq;
+    int k;
+    enum sd_status st;
+    if (strlen(word) >= sizeof buf)
+        SD_RETURN_ERROR(err, SD_EINVAL, "derived value too long: %s", word);
+    strcpy(buf, word);
+    eq = strchr(buf, '=');
+    SD_ASSERT(eq != NULL);
+    *eq = '\0';
+    k = find_key(buf);
+    SD_ASSERT(k >= 0);
+    st = set_value(p, k, eq + 1, "state file", err);
+    if (st != SD_OK)
+        return st;
+    p->set[k] = 1;
+    p->set_line[k] = SD_PARAMS_FROM_STATE;
+    return SD_OK;
+}
+
 enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
                                  struct sd_error *err)
 {
@@ -274,55 +296,363 @@ enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
     return set_pair(p, trim(buf), trim(eq + 1), where, 0, err);
 }
 
-enum sd_status sd_params_validate(const struct sd_params *p,
-                                  const char *source, struct sd_error *err)
+/* Scenes and commands as bits, for the scope of a key. */
+enum { SC_SS = 1, SC_CSF = 2, SC_CPV = 4, SC_ALL = 7 };
+enum { USE_RUN = 1, USE_FLOW = 2, USE_SWEEP = 4, USE_ALL = 7 };
+
+/* Which scenes and commands use key k (docs/params.md). In a flow curve
+ * the rate key (gdot, vpar or f) is the command's own; it refuses it when
+ * given (each rate sets it). */
+static void scope_of(int k, unsigned *scenes, unsigned *uses)
 {
+    *scenes = SC_ALL;
+    *uses = USE_ALL;
+    switch (k) {
+    case SD_PARAM_gdot:
+        *scenes = SC_SS;
+        *uses = USE_RUN | USE_FLOW;
+        break;
+    case SD_PARAM_strain:
+        *scenes = SC_SS;
+        *uses = USE_RUN | USE_FLOW;
+        break;
+    case SD_PARAM_reverse_every:
+        *scenes = SC_SS;
+        *uses = USE_RUN;
+        break;
+    case SD_PARAM_f:
+        *scenes = SC_CSF;
+        *uses = USE_RUN | USE_FLOW;
+        break;
+    case SD_PARAM_stop_speed:
+        *scenes = SC_CSF;
+        *uses = USE_RUN | USE_SWEEP;
+        break;
+    case SD_PARAM_vpar:
+        *scenes = SC_CPV;
+        *uses = USE_RUN | USE_FLOW;
+        break;
+    case SD_PARAM_travel:
+        *scenes = SC_CPV;
+        *uses = USE_RUN | USE_FLOW;
+        break;
+    case SD_PARAM_relax:
+        *uses = USE_RUN;
+        break;
+    case SD_PARAM_steps:
+    case SD_PARAM_transient:
+    case SD_PARAM_checkpoint_every:
+    case SD_PARAM_snapshot_every:
+    case SD_PARAM_snapshot_spacing:
+        *uses = USE_RUN | USE_FLOW;
+        break;
+    case SD_PARAM_df:
+    case SD_PARAM_f_start:
+    case SD_PARAM_bracket:
+    case SD_PARAM_seeds:
+    case SD_PARAM_ns:
+        *scenes = SC_CSF;
+        *uses = USE_SWEEP;
+        break;
+    case SD_PARAM_rates:
+        *uses = USE_FLOW;
+        break;
+    case SD_PARAM_sigma_c:
+        *scenes = SC_SS;
+        *uses = USE_FLOW;
+        break;
+    case SD_PARAM_f_c:
+        *scenes = SC_CSF | SC_CPV;
+        *uses = USE_FLOW;
+        break;
+    default:
+        break;
+    }
+}
+
+static unsigned scene_bit(const char *scene)
+{
+    if (strcmp(scene, "ss") == 0)
+        return SC_SS;
+    if (strcmp(scene, "srf-csf") == 0)
+        return SC_CSF;
+    if (strcmp(scene, "srf-cpv") == 0)
+        return SC_CPV;
+    return SC_ALL;
+}
+
+static unsigned use_bit(enum sd_params_use use)
+{
+    switch (use) {
+    case SD_PARAMS_FLOWCURVE:
+        return USE_FLOW;
+    case SD_PARAMS_SWEEP:
+        return USE_SWEEP;
+    case SD_PARAMS_RUN:
+    case SD_PARAMS_RESUME:
+        break;
+    }
+    return USE_RUN;
+}
+
+static const char *use_name(enum sd_params_use use)
+{
+    switch (use) {
+    case SD_PARAMS_FLOWCURVE:
+        return "softdisk flowcurve";
+    case SD_PARAMS_SWEEP:
+        return "softdisk fc-sweep";
+    case SD_PARAMS_RUN:
+    case SD_PARAMS_RESUME:
+        break;
+    }
+    return "softdisk run";
+}
+
+/* n, phi and ftol make a fresh packing: with init the state file decides
+ * them. */
+static int fresh_packing_key(int k)
+{
+    return k == SD_PARAM_n || k == SD_PARAM_phi || k == SD_PARAM_ftol;
+}
+
+int sd_params_applies(const struct sd_params *p, enum sd_param_key k,
+                      enum sd_params_use use)
+{
+    unsigned scenes, uses;
+    SD_ASSERT((int)k >= 0 && (int)k < SD_PARAM_COUNT);
+    if (fresh_packing_key((int)k) && p->init[0] != '\0')
+        return 0;
+    scope_of((int)k, &scenes, &uses);
+    return (scenes & scene_bit(p->scene)) != 0 && (uses & use_bit(use)) != 0;
+}
+
+/* Where the value of key k came from: "FILE:LINE", "command line", the
+ * built-in scene's name, or "default". */
+const char *sd_params_origin(const struct sd_params *p, enum sd_param_key k,
+                             const char *source, char *buf, size_t len)
+{
+    if (!p->set[k])
+        snprintf(buf, len, "default");
+    else if (p->set_line[k] > 0)
+        snprintf(buf, len, "%s:%d", source, p->set_line[k]);
+    else if (p->set_line[k] == 0)
+        snprintf(buf, len, "command line");
+    else if (p->set_line[k] == SD_PARAMS_FROM_STATE)
+        snprintf(buf, len, "the header of init = %s", p->init);
+    else
+        snprintf(buf, len, "%s", source);
+    return buf;
+}
+
+/* The names of the bits set in mask, joined by ", " and "or". */
+static const char *bit_names(unsigned mask, const char *const *names,
+                             int nbits, char *buf, size_t len)
+{
+    int b, seen = 0, total = 0;
+    buf[0] = '\0';
+    for (b = 0; b < nbits; b++)
+        total += (mask >> b) & 1u;
+    for (b = 0; b < nbits; b++) {
+        size_t used = strlen(buf);
+        if (!((mask >> b) & 1u))
+            continue;
+        snprintf(buf + used, len - used, "%s%s",
+                 seen == 0 ? "" : (seen + 1 == total ? " or " : ", "),
+                 names[b]);
+        seen++;
+    }
+    return buf;
+}
+
+/* Keys of another scene or command, given: refused, naming where. */
+static enum sd_status check_scope(const struct sd_params *p,
+                                  enum sd_params_use use, const char *source,
+                                  struct sd_error *err)
+{
+    static const char *const scene_names[] = {"ss", "srf-csf", "srf-cpv"};
+    static const char *const use_names[] = {
+        "softdisk run", "softdisk flowcurve", "softdisk fc-sweep"};
+    int k;
+    char where[4200], which[128];
+    for (k = 0; k < SD_PARAM_COUNT; k++) {
+        unsigned scenes, uses;
+        if (!p->set[k] || sd_params_applies(p, (enum sd_param_key)k, use))
+            continue;
+        scope_of(k, &scenes, &uses);
+        sd_params_origin(p, (enum sd_param_key)k, source, where, sizeof where);
+        if (fresh_packing_key(k) && p->init[0] != '\0')
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: %s is for a fresh packing; with init = %s "
+                            "the state file gives N, phi and the minimised "
+                            "state (remove %s)",
+                            where, table[k].name, p->init, table[k].name);
+        if ((scenes & scene_bit(p->scene)) == 0)
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: %s is a key of scene %s; scene %s does not "
+                            "use it (remove it)",
+                            where, table[k].name,
+                            bit_names(scenes, scene_names, 3, which,
+                                      sizeof which),
+                            p->scene);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: %s is a key of %s; %s does not use it (remove "
+                        "it)",
+                        where, table[k].name,
+                        bit_names(uses, use_names, 3, which, sizeof which),
+                        use_name(use));
+    }
+    return SD_OK;
+}
+
+/* The run length keys that are given (> 0), with where each came from. */
+static int run_lengths(const struct sd_params *p, const char *source,
+                       char *buf, size_t len)
+{
+    static const int keys[] = {SD_PARAM_steps, SD_PARAM_strain, SD_PARAM_time,
+                               SD_PARAM_travel};
+    const int given[] = {p->steps > 0, p->strain > 0.0, p->time > 0.0,
+                         p->travel > 0.0};
+    int q, n = 0;
+    char where[4200];
+    buf[0] = '\0';
+    for (q = 0; q < 4; q++) {
+        size_t used = strlen(buf);
+        if (!given[q])
+            continue;
+        snprintf(buf + used, len - used, "%s%s at %s", n ? ", " : "",
+                 table[keys[q]].name,
+                 sd_params_origin(p, (enum sd_param_key)keys[q], source, where, sizeof where));
+        n++;
+    }
+    return n;
+}
+
+/* The driving of the scene: its key and value (gdot, f or vpar). */
+static int driving_key(const struct sd_params *p, double *value)
+{
+    if (strcmp(p->scene, "ss") == 0) {
+        *value = p->gdot;
+        return SD_PARAM_gdot;
+    }
+    if (strcmp(p->scene, "srf-csf") == 0) {
+        *value = p->f;
+        return SD_PARAM_f;
+    }
+    *value = p->vpar;
+    return SD_PARAM_vpar;
+}
+
+/* A run's driving: zero only as an explicit relaxation (relax = 1). */
+static enum sd_status check_driving(const struct sd_params *p,
+                                    const char *source, struct sd_error *err)
+{
+    double v;
+    const int k = driving_key(p, &v);
+    char where[4200], wr[4200];
+    sd_params_origin(p, (enum sd_param_key)k, source, where, sizeof where);
+    sd_params_origin(p, (enum sd_param_key)SD_PARAM_relax, source, wr, sizeof wr);
+    if (v == 0.0 && p->relax == 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: %s = 0 in scene %s is a run without driving, a "
+                        "plain relaxation; give %s != 0, or relax = 1 if "
+                        "that is what you want (softdisk init finds the "
+                        "minimum directly with FIRE)",
+                        where, table[k].name, p->scene, table[k].name);
+    if (v != 0.0 && p->relax != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: relax = 1 asks for a run without driving, but "
+                        "%s = %.17g (%s); give one of the two",
+                        wr, table[k].name, v, where);
+    return SD_OK;
+}
+
+/* The run length in its own unit, and the transient against it. */
+static enum sd_status check_transient(const struct sd_params *p,
+                                      const char *source,
+                                      struct sd_error *err)
+{
+    static const int keys[] = {SD_PARAM_steps, SD_PARAM_strain, SD_PARAM_time,
+                               SD_PARAM_travel};
+    const double length[] = {(double)p->steps, p->strain, p->time,
+                             p->travel};
+    char wt[4200], wl[4200];
+    int q;
+    for (q = 0; q < 4; q++)
+        if (length[q] > 0.0 && p->transient >= length[q])
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: transient = %.17g is not shorter than the "
+                            "run length %s = %.17g (%s): every sample would "
+                            "be left out of the averages; give a shorter "
+                            "transient or a longer run",
+                            sd_params_origin(p, (enum sd_param_key)SD_PARAM_transient, source, wt,
+                                   sizeof wt),
+                            p->transient, table[keys[q]].name, length[q],
+                            sd_params_origin(p, (enum sd_param_key)keys[q], source, wl, sizeof wl));
+    return SD_OK;
+}
+
+enum sd_status sd_params_validate(const struct sd_params *p,
+                                  enum sd_params_use use, const char *source,
+                                  struct sd_error *err)
+{
+    /* A run folder's params.ini was checked when the run started, by the
+     * rules of its version: a resume applies only the rules every version
+     * had, so no run that could start is refused its resume. */
+    const int fresh = use != SD_PARAMS_RESUME;
+    char where[4200], other[4200], lengths_text[4200];
+    enum sd_status st;
     int k, lengths;
     for (k = 0; k < SD_PARAM_COUNT; k++)
         if (table[k].required && !p->set[k])
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "%s: missing required key '%s' (%s)", source,
                             table[k].name, table[k].doc);
-    lengths = (p->steps > 0) + (p->strain > 0.0) + (p->time > 0.0) +
-              (p->travel > 0.0);
-    if (lengths != 1)
+    if (use == SD_PARAMS_SWEEP && strcmp(p->scene, "srf-csf") != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: fc-sweep needs scene = srf-csf (scene = %s)",
+                        sd_params_origin(p, SD_PARAM_scene, source, where,
+                                         sizeof where),
+                        p->scene);
+    st = fresh ? check_scope(p, use, source, err) : SD_OK;
+    if (st != SD_OK)
+        return st;
+    lengths = run_lengths(p, source, lengths_text, sizeof lengths_text);
+    if (use == SD_PARAMS_SWEEP) {
+        if (lengths != 1 || !(p->time > 0.0))
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s: fc-sweep needs time > 0, the time limit of "
+                            "each relaxation, and no other run length "
+                            "(given: %s)",
+                            source, lengths ? lengths_text : "none");
+    } else if (lengths != 1) {
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: give exactly one run length, steps, strain, "
-                        "time or travel, > 0 (%d given)",
-                        source, lengths);
-    if (p->strain > 0.0 && strcmp(p->scene, "ss") != 0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: a run length in strain is for scene = ss; give "
-                        "steps or time for %s",
-                        source, p->scene);
+                        "time or travel, > 0 (%d given%s%s)",
+                        source, lengths, lengths ? ": " : "",
+                        lengths_text);
+    }
     if (p->strain > 0.0 && p->gdot == 0.0)
         SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: a run length in strain needs gdot != 0", source);
-    if (p->snapshot_every > 0 && p->snapshot_spacing > 0.0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: give snapshot_every (steps) or snapshot_spacing "
-                        "(run length unit), not both",
-                        source);
-    if (p->travel > 0.0 && strcmp(p->scene, "srf-cpv") != 0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: a run length in travel (vpar t) is for scene = "
-                        "srf-cpv, not %s",
-                        source, p->scene);
-    if (p->stop_speed > 0.0 && strcmp(p->scene, "srf-csf") != 0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: stop_speed (stagnation) is for scene = srf-csf",
-                        source);
-    if (p->reverse_every > 0.0 && strcmp(p->scene, "ss") != 0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: reverse_every (shear reversal) is for scene = "
-                        "ss, not %s",
-                        source, p->scene);
-    if (p->reverse_every > 0.0 && p->gdot == 0.0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: reverse_every = %g needs gdot != 0", source,
-                        p->reverse_every);
+                        "%s: a run length in strain needs gdot != 0 (gdot "
+                        "from %s)",
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_strain, source, where,
+                               sizeof where),
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_gdot, source, other,
+                               sizeof other));
+    if (use != SD_PARAMS_SWEEP && fresh) {
+        st = check_transient(p, source, err);
+        if (st != SD_OK)
+            return st;
+    }
     /* Each interval between reversals must hold rows for the mean stress
      * before the next reversal and for the crossing after it. */
+    if (p->reverse_every > 0.0 && p->gdot == 0.0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: reverse_every = %g needs gdot != 0",
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_reverse_every, source, where,
+                               sizeof where),
+                        p->reverse_every);
     if (p->reverse_every > 0.0 &&
         p->reverse_every < 4.0 * (double)p->sample_every * fabs(p->gdot) *
                                p->dt)
@@ -330,13 +660,44 @@ enum sd_status sd_params_validate(const struct sd_params *p,
                         "%s: reverse_every = %g is shorter than 4 rows of "
                         "series.csv (4 sample_every |gdot| dt = %g); give a "
                         "larger reverse_every or a smaller sample_every",
-                        source, p->reverse_every,
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_reverse_every, source, where,
+                               sizeof where),
+                        p->reverse_every,
                         4.0 * (double)p->sample_every * fabs(p->gdot) * p->dt);
+    if (use == SD_PARAMS_RUN) {
+        st = check_driving(p, source, err);
+        if (st != SD_OK)
+            return st;
+    }
+    if (p->snapshot_every > 0 && p->snapshot_spacing > 0.0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: give snapshot_every (steps, %s) or "
+                        "snapshot_spacing (run length unit, %s), not both",
+                        source,
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_every, source, where,
+                               sizeof where),
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_spacing, source, other,
+                               sizeof other));
+    /* Snapshots are taken at sampled steps: any other spacing would be
+     * rounded without a word. */
+    if (fresh && p->snapshot_every > 0 &&
+        p->snapshot_every % p->sample_every != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: snapshot_every = %llu is not a multiple of "
+                        "sample_every = %llu (%s); snapshots are taken at "
+                        "sampled steps",
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_every, source, where,
+                               sizeof where),
+                        (unsigned long long)p->snapshot_every,
+                        (unsigned long long)p->sample_every,
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_sample_every, source, other,
+                               sizeof other));
     if (p->n % 2 != 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: n = %llu must be even (N/2 small and N/2 large "
                         "disks)",
-                        source, (unsigned long long)p->n);
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_n, source, where, sizeof where),
+                        (unsigned long long)p->n);
     return SD_OK;
 }
 
@@ -358,16 +719,44 @@ static void print_value(const struct sd_params *p, int k, FILE *fp)
     }
 }
 
-void sd_params_print(const struct sd_params *p, FILE *fp)
+void sd_params_print(const struct sd_params *p, enum sd_params_use use,
+                     FILE *fp)
 {
     int k;
     fprintf(fp, "# softdisk parameters, fully resolved: "
-                "'softdisk run THIS_FILE out=DIR' reproduces the run\n");
+                "'%s THIS_FILE out=DIR' reproduces the %s\n",
+            use_name(use),
+            use == SD_PARAMS_FLOWCURVE ? "flow curve"
+            : use == SD_PARAMS_SWEEP   ? "sweep"
+                                       : "run");
     for (k = 0; k < SD_PARAM_COUNT; k++) {
-        fprintf(fp, "%s = ", table[k].name);
+        /* A key the scene or command does not use is shown with its
+         * (default) value, as a comment: read back, it stays the default,
+         * so the parameters and their hash are the same. */
+        const int used = sd_params_applies(p, (enum sd_param_key)k, use);
+        fprintf(fp, "%s%s = ", used ? "" : "# ", table[k].name);
         print_value(p, k, fp);
-        fprintf(fp, "    # [%s] %s\n", table[k].unit, table[k].doc);
+        if (used)
+            fprintf(fp, "    # [%s] %s\n", table[k].unit, table[k].doc);
+        else
+            fprintf(fp, "    # not used by %s%s%s\n", use_name(use),
+                    p->scene[0] ? " with scene " : "", p->scene);
     }
+}
+
+/* The scenes and commands of key k, for docs/params.md. */
+static void used_by(int k, FILE *fp)
+{
+    static const char *const scene_names[] = {"ss", "srf-csf", "srf-cpv"};
+    static const char *const use_names[] = {"run", "flowcurve", "fc-sweep"};
+    unsigned scenes, uses;
+    char a[128], b[128];
+    scope_of(k, &scenes, &uses);
+    fprintf(fp, "%s; %s",
+            scenes == SC_ALL ? "all scenes"
+                             : bit_names(scenes, scene_names, 3, a, sizeof a),
+            uses == USE_ALL ? "all commands"
+                            : bit_names(uses, use_names, 3, b, sizeof b));
 }
 
 void sd_params_markdown(FILE *fp)
@@ -380,8 +769,17 @@ void sd_params_markdown(FILE *fp)
                 "comment. `key=value` words after the file on the command "
                 "line override it. Units are code units (SPEC 1): r0 = 1, "
                 "eps = 1, D = 1, t0 = 1.\n\n"
+                "A key is used by the scenes and commands its `used by` "
+                "column names; given anywhere else it is refused (a "
+                "run folder's `params.ini` shows such keys as comments). "
+                "A run whose state comes from `init = FILE.xyz` takes from "
+                "the file's header its `potential` (when the scene file "
+                "sets none; a different one is refused), box, strain, "
+                "Lees-Edwards offset, p0 and, for srf scenes, the "
+                "directions n_i (`dir` column); `n` and `phi` are then "
+                "the file's.\n\n"
                 "| key | type | default | unit | allowed | required | "
-                "meaning |\n|---|---|---|---|---|---|---|\n");
+                "used by | meaning |\n|---|---|---|---|---|---|---|---|\n");
     for (k = 0; k < SD_PARAM_COUNT; k++) {
         char range[128];
         static const char *kinds[] = {"integer", "real", "string", "choice"};
@@ -394,21 +792,34 @@ void sd_params_markdown(FILE *fp)
         /* A '|' inside a cell must be escaped in Markdown. */
         for (c = range; *c; c++)
             fputs(*c == '|' ? "\\|" : (char[]){*c, '\0'}, fp);
-        fprintf(fp, " | %s | %s |\n", table[k].required ? "yes" : "no",
-                table[k].doc);
+        fprintf(fp, " | %s | ", table[k].required ? "yes" : "no");
+        used_by(k, fp);
+        fprintf(fp, " | %s |\n", table[k].doc);
     }
 }
 
-/* The real keys added after checkpoints had a parameter hash. */
+/* The keys added after checkpoints had a parameter hash. */
 static int added_later(int k)
 {
     return k == SD_PARAM_reverse_every || k == SD_PARAM_travel ||
-           k == SD_PARAM_snapshot_spacing;
+           k == SD_PARAM_snapshot_spacing || k == SD_PARAM_relax;
 }
 
-uint64_t sd_params_hash(const struct sd_params *p)
+/* 1 if a numeric key holds 0. */
+static int is_zero(const struct sd_params *p, int k)
 {
-    uint64_t h = 1469598103934665603u;
+    const char *slot = (const char *)p + table[k].offset;
+    if (table[k].kind == KIND_INT)
+        return *(const uint64_t *)(const void *)slot == 0;
+    SD_ASSERT(table[k].kind == KIND_REAL);
+    return *(const double *)(const void *)slot == 0.0;
+}
+
+/* FNV-1a 64 from offset basis h over the values of the keys; v1: every
+ * key but the ones added later at 0 (format 1), else the keys a run of
+ * the scene uses. */
+static uint64_t hash_from(const struct sd_params *p, uint64_t h, int v1)
+{
     char buf[64];
     int k;
     for (k = 0; k < SD_PARAM_COUNT; k++) {
@@ -418,10 +829,16 @@ uint64_t sd_params_hash(const struct sd_params *p)
          * no result: a run may resume with other values. */
         if (k == SD_PARAM_out || k == SD_PARAM_reorder_every)
             continue;
-        /* A key added later hashes only when used (not 0), so the
-         * checkpoints of runs without it keep their bytes. */
-        SD_ASSERT(!added_later(k) || table[k].kind == KIND_REAL);
-        if (added_later(k) && *(const double *)(const void *)slot == 0.0)
+        /* Format 1: a key added later hashes only when used (not 0), so
+         * the checkpoints of runs without it keep their bytes. */
+        SD_ASSERT(!added_later(k) || table[k].kind == KIND_REAL ||
+                  table[k].kind == KIND_INT);
+        if (v1 && added_later(k) && is_zero(p, k))
+            continue;
+        /* Format 2: a key the run does not use is written to params.ini
+         * as a comment (it reads back as its default), so it cannot be
+         * part of the hash. */
+        if (!v1 && !sd_params_applies(p, (enum sd_param_key)k, SD_PARAMS_RUN))
             continue;
         if (table[k].kind == KIND_INT)
             snprintf(buf, sizeof buf, "%llu",
@@ -439,4 +856,14 @@ uint64_t sd_params_hash(const struct sd_params *p)
         h *= 1099511628211u;
     }
     return h;
+}
+
+uint64_t sd_params_hash(const struct sd_params *p)
+{
+    return hash_from(p, 14695981039346656037u, 0);
+}
+
+uint64_t sd_params_hash_v1(const struct sd_params *p)
+{
+    return hash_from(p, 1469598103934665603u, 1);
 }

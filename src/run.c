@@ -590,6 +590,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     path_in(ckpt, sizeof ckpt, dir, "checkpoint.bin");
     path_in(final, sizeof final, dir, "final.xyz");
     meta.params_hash = sd_params_hash(p);
+    meta.version = SD_CHECKPOINT_VERSION;
     res->steps = nsteps;
     memset(&drive, 0, sizeof drive);
     st = sd_integrate_scene_parse(p->scene, &drive.scene, err);
@@ -922,7 +923,7 @@ static enum sd_status write_params(const char *dir, const struct sd_params *p,
     st = sd_io_atomic_open(&a, path, err);
     if (st != SD_OK)
         return st;
-    sd_params_print(p, a.fp);
+    sd_params_print(p, SD_PARAMS_RUN, a.fp);
     return sd_io_atomic_commit(&a, err);
 }
 
@@ -946,6 +947,56 @@ static enum sd_status initial_state(const struct sd_params *p,
     return st;
 }
 
+/* The potential of the parameters against the init file's header:
+ * equal, or the header names none. */
+static enum sd_status check_init_potential(const struct sd_params *p,
+                                           enum sd_potential pot,
+                                           const char *source,
+                                           struct sd_error *err)
+{
+    int file_pot;
+    enum sd_status st = sd_io_xyz_potential(p->init, &file_pot, err);
+    if (st != SD_OK)
+        return sd_error_prefix(err, "init");
+    if (file_pot < 0 || file_pot == (int)pot)
+        return SD_OK;
+    {
+        char where[4200];
+        sd_params_origin(p, SD_PARAM_potential, source, where, sizeof where);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "init = %s: its header says potential=%s, but the "
+                        "scene's potential is %s (%s); remove the potential "
+                        "key to run the state with its own potential, or "
+                        "give a state file made with %s",
+                        p->init,
+                        sd_potential_name((enum sd_potential)file_pot),
+                        p->potential, where, p->potential);
+    }
+}
+
+enum sd_status sd_run_resolve_init(struct sd_params *p, const char *source,
+                                   struct sd_error *err)
+{
+    char word[64];
+    int file_pot;
+    enum sd_potential pot;
+    enum sd_status st;
+    if (p->init[0] == '\0' || p->set[SD_PARAM_potential]) {
+        if (p->init[0] == '\0')
+            return SD_OK;
+        st = sd_potential_parse(p->potential, &pot, err);
+        return st == SD_OK ? check_init_potential(p, pot, source, err) : st;
+    }
+    st = sd_io_xyz_potential(p->init, &file_pot, err);
+    if (st != SD_OK)
+        return sd_error_prefix(err, "init");
+    if (file_pot < 0)
+        return SD_OK;
+    snprintf(word, sizeof word, "potential=%s",
+             sd_potential_name((enum sd_potential)file_pot));
+    return sd_params_set_derived(p, word, err);
+}
+
 static enum sd_status initial_state_(const struct sd_params *p,
                                     struct sd_state **out, FILE *log,
                                     struct sd_error *err)
@@ -955,10 +1006,15 @@ static enum sd_status initial_state_(const struct sd_params *p,
     if (st != SD_OK)
         return st;
     if (p->init[0] != '\0') {
+        /* A state keeps the potential it was made with: a different one
+         * would give other forces and pressures without a word. */
+        st = check_init_potential(p, pot, "the parameters", err);
+        if (st != SD_OK)
+            return st;
         st = sd_io_read_xyz(p->init, (int)pot, out, err);
         if (st != SD_OK)
             return sd_error_prefix(err, "init");
-        (*out)->potential = pot;
+        SD_ASSERT((*out)->potential == pot);
     } else {
         struct sd_packing_params pp;
         struct sd_packing_report rep;
@@ -1075,7 +1131,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
     path_in(path, sizeof path, dir, "params.ini");
     st = sd_params_read_file(&p, path, err);
     if (st == SD_OK)
-        st = sd_params_validate(&p, path, err);
+        st = sd_params_validate(&p, SD_PARAMS_RESUME, path, err);
     if (st == SD_OK)
         st = check_length(&p, err);
     if (st != SD_OK)
@@ -1113,7 +1169,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
     }
     if (st != SD_OK)
         goto out;
-    if (meta.params_hash != sd_params_hash(&p)) {
+    if (meta.params_hash != sd_checkpoint_params_hash(&meta, &p)) {
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
                           "%s does not belong to %s/params.ini (parameters "
                           "changed since it was written)",

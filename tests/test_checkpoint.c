@@ -94,7 +94,7 @@ static void test_checkpoint_refuses_damaged_files(void **state)
     const char *path = write_sample(dir, &s, &len);
     (void)state;
     expect_refusal(path, 0, -1, 0x20, "not a softdisk checkpoint");
-    expect_refusal(path, 8, -1, 0x02, "format version 3");
+    expect_refusal(path, 8, -1, 0x04, "format version 6");
     expect_refusal(path, 12, -1, 0x05, "another byte order");
     expect_refusal(path, len / 2, -1, 0x01, "checksum mismatch");
     expect_refusal(path, len - 1, -1, 0x80, "checksum mismatch");
@@ -158,6 +158,83 @@ static void test_checkpoint_refuses_a_box_out_of_range(void **state)
     sd_test_rmdir(dir);
 }
 
+/* The checksum is FNV-1a 64 as published (offset basis
+ * 14695981039346656037, prime 1099511628211): the reference test vectors
+ * of the FNV authors, and a file's last 8 bytes against the function
+ * written out here from the published algorithm. */
+static void test_checkpoint_checksum_is_standard_fnv1a(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    struct sd_state *s;
+    size_t len, i;
+    const char *path = write_sample(dir, &s, &len);
+    unsigned char *buf = (unsigned char *)sd_test_slurp(path, &len);
+    uint64_t h = 0xcbf29ce484222325u, stored;
+    (void)state;
+    assert_true(sd_checkpoint_fnv1a("", 0) == 0xcbf29ce484222325u);
+    assert_true(sd_checkpoint_fnv1a("a", 1) == 0xaf63dc4c8601ec8cu);
+    assert_true(sd_checkpoint_fnv1a("foobar", 6) == 0x85944171f73967e8u);
+    for (i = 0; i + 8 < len; i++) {
+        h ^= buf[i];
+        h *= 0x100000001b3u;
+    }
+    memcpy(&stored, buf + len - 8, 8);
+    assert_true(stored == h);
+    {
+        uint32_t version;
+        memcpy(&version, buf + 8, 4);
+        assert_true(version == 2u);
+    }
+    free(buf);
+    sd_state_free(s);
+    sd_test_rmdir(dir);
+}
+
+/* Format 1 (checksum from the basis 1469598103934665603) is still read: a
+ * file written by the code of format 1 (the fuzz corpus), and each
+ * checksum only with its own version. */
+static void test_checkpoint_reads_format_1(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    const char *v1 = "tests/fuzz/corpus/checkpoint/ss16.bin";
+    struct sd_state *t = NULL;
+    struct sd_checkpoint_meta m;
+    struct sd_error err;
+    char path[512];
+    size_t len;
+    unsigned char *buf = (unsigned char *)sd_test_slurp(v1, &len);
+    uint64_t h;
+    FILE *fp;
+    (void)state;
+    assert_non_null(buf);
+    assert_true(buf[8] == 1);
+    assert_int_equal(sd_checkpoint_read(v1, &t, &m, &err), SD_OK);
+    assert_true(m.version == 1u && t->N == 16u);
+    sd_state_free(t);
+    t = NULL;
+    /* The same bytes with the standard checksum are not format 1. */
+    h = sd_checkpoint_fnv1a(buf, len - 8);
+    memcpy(buf + len - 8, &h, 8);
+    snprintf(path, sizeof path, "%s/c.bin", dir);
+    fp = fopen(path, "wb");
+    fwrite(buf, 1, len, fp);
+    fclose(fp);
+    assert_int_equal(sd_checkpoint_read(path, &t, &m, &err), SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "checksum mismatch"));
+    /* ... and become a valid format 2 file with version 2. */
+    buf[8] = 2;
+    h = sd_checkpoint_fnv1a(buf, len - 8);
+    memcpy(buf + len - 8, &h, 8);
+    fp = fopen(path, "wb");
+    fwrite(buf, 1, len, fp);
+    fclose(fp);
+    assert_int_equal(sd_checkpoint_read(path, &t, &m, &err), SD_OK);
+    assert_true(m.version == 2u);
+    sd_state_free(t);
+    free(buf);
+    sd_test_rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -165,6 +242,8 @@ int main(void)
         cmocka_unit_test(test_checkpoint_refuses_damaged_files),
         cmocka_unit_test(test_checkpoint_refuses_nonfinite_state),
         cmocka_unit_test(test_checkpoint_refuses_a_box_out_of_range),
+        cmocka_unit_test(test_checkpoint_checksum_is_standard_fnv1a),
+        cmocka_unit_test(test_checkpoint_reads_format_1),
     };
     return cmocka_run_group_tests_name("checkpoint", tests, NULL, NULL);
 }

@@ -280,8 +280,12 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(err_text, "exists: use --force"));
     assert_int_equal(run("run s.ini --quiet --force"), 0);
     assert_int_equal(run("run --resume o --quiet"), 0);
-    /* --force may start from a state in the folder it replaces. */
-    assert_int_equal(run("run s.ini init=o/final.xyz --force --quiet"), 0);
+    /* --force may start from a state in the folder it replaces; with init
+     * the file gives N (n in the scene is refused). */
+    assert_int_equal(run("run s.ini init=o/final.xyz --force --quiet"), 2);
+    assert_non_null(strstr(err_text, "s.ini:2: n is for a fresh packing"));
+    write_file("i.ini", "scene = ss\nsteps = 20\nout = o\n");
+    assert_int_equal(run("run i.ini init=o/final.xyz --force --quiet"), 0);
     /* Dilute and huge boxes: memory stays O(N). */
     assert_int_equal(run("init --n 4 --phi 1e-40 --potential harmonic "
                          "--seed 1 --quiet -o dilute.xyz"),
@@ -319,6 +323,70 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "| `gdot` |"));
 }
 
+/* A state file keeps its potential: a run from a Hertzian packing without
+ * a potential key runs Hertzian (its first row has the packing's contact
+ * pressure), a different potential is refused naming both, and eval
+ * refuses a --potential that contradicts the header. */
+static void test_cli_state_file_potential_is_respected(void **state)
+{
+    double p_h, p_harm, pxx, pyy;
+    char *series, *row, path[600];
+    (void)state;
+    assert_int_equal(run("init --n 64 --phi 0.9137 --potential hertzian "
+                         "--seed 5 --quiet -o h.xyz"),
+                     0);
+    assert_int_equal(run("eval h.xyz"), 0);
+    p_h = value_of(out_text, "pressure");
+    assert_int_equal(run("eval h.xyz --as-potential harmonic"), 0);
+    p_harm = value_of(out_text, "pressure");
+    /* The two potentials differ on this packing by far more than any
+     * rounding: the check below can tell which ran. */
+    assert_true(fabs(p_h - p_harm) > 0.1 * p_h);
+    assert_int_equal(run("eval h.xyz --potential harmonic"), 2);
+    assert_non_null(strstr(err_text, "h.xyz:2 says potential=hertzian, "
+                                     "--potential says harmonic"));
+    assert_int_equal(run("eval h.xyz --potential=hertzian"), 0);
+    sd_assert_close(value_of(out_text, "pressure"), p_h, 0, 0);
+    write_file("h.ini", "scene = ss\ninit = h.xyz\ngdot = 3.7e-4\n"
+                        "steps = 20\nsample_every = 10\nout = hr\n");
+    assert_int_equal(run("run h.ini --quiet"), 0);
+    snprintf(path, sizeof path, "%s/hr/series.csv", dir_path);
+    series = sd_test_slurp(path, NULL);
+    assert_non_null(series);
+    row = strchr(series, '\n') + 1;
+    /* step,t,strain,sigma,pressure,pxx_c,pyy_c,... of step 0 */
+    assert_int_equal(sscanf(row, "%*[^,],%*[^,],%*[^,],%*[^,],%*[^,],%lf,%lf",
+                            &pxx, &pyy),
+                     2);
+    sd_assert_close(0.5 * (pxx + pyy), p_h, 1e-15, 0);
+    free(series);
+    {
+        char *ini;
+        snprintf(path, sizeof path, "%s/hr/params.ini", dir_path);
+        ini = sd_test_slurp(path, NULL);
+        assert_non_null(ini);
+        assert_non_null(strstr(ini, "\npotential = hertzian "));
+        free(ini);
+    }
+    assert_int_equal(run("run h.ini potential=harmonic out=hx --quiet"), 2);
+    assert_non_null(strstr(err_text, "init = h.xyz: its header says "
+                                     "potential=hertzian, but the scene's "
+                                     "potential is harmonic (command "
+                                     "line)"));
+    write_file("hh.ini", "scene = ss\ninit = h.xyz\npotential = harmonic\n"
+                         "steps = 20\nout = hy\n");
+    assert_int_equal(run("run hh.ini --quiet"), 2);
+    assert_non_null(strstr(err_text, "(hh.ini:3)"));
+    /* Nothing was made for the refused runs. */
+    assert_int_equal(run("run --resume hx --quiet"), 1);
+    /* A checkpoint is not a state file, and says what to do. */
+    assert_int_equal(run("run h.ini init=hr/checkpoint.bin out=hz --quiet"),
+                     1);
+    assert_non_null(strstr(err_text, "is a softdisk checkpoint, not a state "
+                                     "file: continue its run with softdisk "
+                                     "run --resume"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -330,6 +398,8 @@ int main(void)
                                         setup, teardown),
         cmocka_unit_test_setup_teardown(test_cli_run_errors_and_folder_rules,
                                         setup, teardown),
+        cmocka_unit_test_setup_teardown(
+            test_cli_state_file_potential_is_respected, setup, teardown),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);
 }

@@ -73,7 +73,7 @@ static void params(struct sd_params *p, const char *out)
         assert_int_equal(sd_params_set_arg(p, ss_words[k], &err), SD_OK);
     snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
-    assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
+    assert_int_equal(sd_params_validate(p, SD_PARAMS_FLOWCURVE, "test", &err), SD_OK);
 }
 
 static enum sd_status flowcurve(const char *out, size_t jobs,

@@ -35,7 +35,7 @@ static void test_params_defaults_file_and_overrides(void **state)
     assert_int_equal(sd_params_read_file(&p, path, &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "dt=0.085", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "out=run2", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, path, &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, path, &err), SD_OK);
     sd_assert_bits_equal(p.gdot, -3.7e-4);
     sd_assert_bits_equal(p.dt, 0.085);
     assert_string_equal(p.integrator, "euler");
@@ -60,11 +60,11 @@ static void test_params_print_reads_back_to_the_same_hash(void **state)
     assert_int_equal(sd_params_set_arg(&p, "out=x", &err), SD_OK);
     snprintf(path, sizeof path, "%s/params.ini", dir);
     fp = fopen(path, "w");
-    sd_params_print(&p, fp);
+    sd_params_print(&p, SD_PARAMS_RUN, fp);
     fclose(fp);
     assert_int_equal(sd_params_init(&q, &err), SD_OK);
     assert_int_equal(sd_params_read_file(&q, path, &err), SD_OK);
-    assert_int_equal(sd_params_validate(&q, path, &err), SD_OK);
+    assert_int_equal(sd_params_validate(&q, SD_PARAMS_RUN, path, &err), SD_OK);
     assert_true(sd_params_hash(&p) == sd_params_hash(&q));
     sd_assert_bits_equal(q.phi, p.phi);
     /* The hash sees every key but out. */
@@ -134,25 +134,26 @@ static void test_params_validate_required_and_run_length(void **state)
     struct sd_error err;
     (void)state;
     assert_int_equal(sd_params_init(&p, &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "s.ini: missing required key 'scene'"));
     assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "missing required key 'out'"));
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "exactly one run length"));
     assert_int_equal(sd_params_set_arg(&p, "steps=10", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "time=5", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
-    assert_non_null(strstr(err.msg, "(2 given)"));
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "(2 given: steps at command line, time "
+                                    "at command line)"));
     sd_params_free(&p);
     assert_int_equal(sd_params_init(&p, &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "strain=1", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "gdot=0", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "needs gdot != 0"));
     assert_int_equal(sd_params_set_arg(&p, "gdot=1e-3", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "given twice on the command line"));
@@ -162,16 +163,17 @@ static void test_params_validate_required_and_run_length(void **state)
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "steps=5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "n=1023", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "n = 1023 must be even"));
     sd_params_free(&p);
 }
 
 /* travel = vpar t is the srf-cpv run length: steps = travel / (vpar dt),
  * the transient in the same unit; other scenes are refused. A file
- * without travel or snapshot_spacing hashes as before the keys existed:
- * 0x37ef02b0f146c4e7 is the hash of these five keys computed by the code
- * of commit 5990496 (a regression value from the older code). */
+ * without travel or snapshot_spacing hashes, by the rule of checkpoint
+ * format 1, as before the keys existed: 0x37ef02b0f146c4e7 is the hash of
+ * these five keys computed by the code of commit 5990496 (a regression
+ * value from the older code). */
 static void test_params_travel_run_length(void **state)
 {
     (void)state;
@@ -183,14 +185,14 @@ static void test_params_travel_run_length(void **state)
     assert_int_equal(sd_params_set_arg(&p, "vpar=1e-3", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "dt=0.5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "time=10", &err), SD_OK);
-    assert_true(sd_params_hash(&p) == 0x37ef02b0f146c4e7u);
+    assert_true(sd_params_hash_v1(&p) == 0x37ef02b0f146c4e7u);
     p.snapshot_spacing = 0.5;
-    assert_true(sd_params_hash(&p) != 0x37ef02b0f146c4e7u);
+    assert_true(sd_params_hash_v1(&p) != 0x37ef02b0f146c4e7u);
     p.snapshot_spacing = 0.0;
     p.time = 0.0;
     assert_int_equal(sd_params_set_arg(&p, "travel=0.5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "transient=0.1", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_OK);
     assert_true(sd_run_steps(&p) == 1000u);
     assert_true(sd_run_transient_steps(&p) == 200u);
     /* Spacing 0.013 travel = 26 steps: the nearest multiple of
@@ -203,14 +205,14 @@ static void test_params_travel_run_length(void **state)
     p.snapshot_spacing = 1e-9;
     assert_true(sd_run_snapshot_steps(&p) == 10u);
     p.snapshot_every = 7;
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "not both"));
     p.snapshot_every = 0;
     p.snapshot_spacing = 0.0;
     p.time = 10.0;
     p.transient = 0.0;
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
-    assert_non_null(strstr(err.msg, "(2 given)"));
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "(2 given"));
     p.time = 0.0;
     p.travel = 0.0;
     sd_params_free(&p);
@@ -218,10 +220,225 @@ static void test_params_travel_run_length(void **state)
     assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "travel=1", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "s.ini", &err), SD_EINVAL);
-    assert_non_null(strstr(err.msg, "travel (vpar t) is for scene = srf-cpv, "
-                                    "not ss"));
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "command line: travel is a key of scene "
+                                    "srf-cpv; scene ss does not use it"));
     sd_params_free(&p);
+}
+
+/* Read TEXT as a scene file, apply the command-line words, validate for
+ * USE; the status, with the message in err. */
+static enum sd_status validate_text(const char *text, const char *const *args,
+                                    size_t nargs, enum sd_params_use use,
+                                    struct sd_error *err)
+{
+    const char *dir = sd_test_tmpdir();
+    const char *path = tmpfile_with(dir, text);
+    struct sd_params p;
+    enum sd_status st;
+    size_t k;
+    sd_error_clear(err);
+    assert_int_equal(sd_params_init(&p, err), SD_OK);
+    assert_int_equal(sd_params_read_file(&p, path, err), SD_OK);
+    for (k = 0; k < nargs; k++)
+        assert_int_equal(sd_params_set_arg(&p, args[k], err), SD_OK);
+    st = sd_params_validate(&p, use, "s.ini", err);
+    sd_params_free(&p);
+    sd_test_rmdir(dir);
+    return st;
+}
+
+struct refusal {
+    const char *text;        /* the scene file */
+    const char *arg;         /* a command-line word, or NULL */
+    enum sd_params_use use;
+    const char *message;     /* expected in the error; NULL: accepted */
+};
+
+/* Settings that can only give an empty or meaningless result are refused
+ * before any work, naming the value and where it came from (file line or
+ * command line); their sensible neighbours are accepted. */
+static const struct refusal refusals[] = {
+    /* A key of another scene, or of another command. */
+    {"scene = srf-csf\nf = 2e-3\ngdot = 1e-3\ntime = 10\nout = o\n", NULL,
+     SD_PARAMS_RUN,
+     "s.ini:3: gdot is a key of scene ss; scene srf-csf does not use it"},
+    {"scene = ss\nf = 2e-3\nsteps = 10\nout = o\n", NULL, SD_PARAMS_RUN,
+     "s.ini:2: f is a key of scene srf-csf; scene ss does not use it"},
+    {"scene = ss\nsteps = 10\nout = o\n", "rates=1e-3,2e-3", SD_PARAMS_RUN,
+     "command line: rates is a key of softdisk flowcurve; softdisk run does "
+     "not use it"},
+    {"scene = srf-csf\nf = 1e-3\ntime = 10\ndf = 1e-4\nout = o\n", NULL,
+     SD_PARAMS_RUN, "s.ini:4: df is a key of softdisk fc-sweep"},
+    {"scene = srf-csf\ntime = 10\ntransient = 2\nstop_speed = 1e-5\n"
+     "out = o\n",
+     NULL, SD_PARAMS_SWEEP, "s.ini:3: transient is a key of softdisk run or "
+                            "softdisk flowcurve; softdisk fc-sweep does not"},
+    {"scene = ss\nsteps = 10\nreverse_every = 1\nrates = 1e-3\nout = o\n",
+     NULL, SD_PARAMS_FLOWCURVE, "s.ini:3: reverse_every is a key of softdisk "
+                                "run; softdisk flowcurve does not use it"},
+    {"scene = ss\nsteps = 10\nsigma_c = 1e-3\nrates = 1e-3\nout = o\n",
+     NULL, SD_PARAMS_FLOWCURVE, NULL},
+    {"scene = srf-cpv\nsteps = 10\nsigma_c = 1e-3\nrates = 1e-3\nout = o\n",
+     NULL, SD_PARAMS_FLOWCURVE, "sigma_c is a key of scene ss"},
+    /* With init, the keys of a fresh packing are the file's. */
+    {"scene = ss\ninit = p.xyz\nn = 64\nsteps = 10\nout = o\n", NULL,
+     SD_PARAMS_RUN, "s.ini:3: n is for a fresh packing; with init = p.xyz"},
+    {"scene = ss\ninit = p.xyz\nsteps = 10\nout = o\n", "phi=0.9",
+     SD_PARAMS_RUN, "command line: phi is for a fresh packing"},
+    {"scene = ss\ninit = p.xyz\nseed = 3\nsteps = 10\nout = o\n", NULL,
+     SD_PARAMS_RUN, NULL},
+    /* No driving only when asked for. */
+    {"scene = srf-csf\ntime = 10\nout = o\n", NULL, SD_PARAMS_RUN,
+     "default: f = 0 in scene srf-csf is a run without driving"},
+    {"scene = srf-cpv\nvpar = 0\ntime = 10\nout = o\n", NULL, SD_PARAMS_RUN,
+     "s.ini:2: vpar = 0 in scene srf-cpv is a run without driving"},
+    {"scene = ss\ngdot = 0\nsteps = 10\nout = o\n", NULL, SD_PARAMS_RUN,
+     "s.ini:2: gdot = 0 in scene ss is a run without driving"},
+    {"scene = srf-csf\ntime = 10\nrelax = 1\nout = o\n", NULL,
+     SD_PARAMS_RUN, NULL},
+    {"scene = srf-csf\nf = 1e-3\ntime = 10\nout = o\n", "relax=1",
+     SD_PARAMS_RUN, "command line: relax = 1 asks for a run without "
+                    "driving, but f = 0.001 (s.ini:2)"},
+    /* A flow curve and a sweep set the driving themselves. */
+    {"scene = srf-cpv\ntime = 10\nrates = 1e-4\nout = o\n", NULL,
+     SD_PARAMS_FLOWCURVE, NULL},
+    {"scene = srf-csf\ntime = 10\nstop_speed = 1e-5\nout = o\n", NULL,
+     SD_PARAMS_SWEEP, NULL},
+    {"scene = srf-csf\nsteps = 10\nstop_speed = 1e-5\nout = o\n", NULL,
+     SD_PARAMS_SWEEP, "s.ini:2: steps is a key of softdisk run or softdisk "
+                      "flowcurve; softdisk fc-sweep does not use it"},
+    {"scene = srf-csf\nstop_speed = 1e-5\nout = o\n", NULL, SD_PARAMS_SWEEP,
+     "fc-sweep needs time > 0, the time limit of each relaxation"},
+    /* A transient as long as the run, blamed where it was given. */
+    {"scene = ss\nstrain = 2\nout = o\n", "transient=2", SD_PARAMS_RUN,
+     "command line: transient = 2 is not shorter than the run length strain "
+     "= 2 (s.ini:2)"},
+    {"scene = ss\nsteps = 100\ntransient = 150\nout = o\n", NULL,
+     SD_PARAMS_FLOWCURVE, "s.ini:3: transient = 150 is not shorter"},
+    {"scene = ss\nstrain = 2\ntransient = 1.999\nout = o\n", NULL,
+     SD_PARAMS_RUN, NULL},
+    /* Snapshots only at sampled steps. */
+    {"scene = ss\nsteps = 100\nsample_every = 10\nsnapshot_every = 25\n"
+     "out = o\n",
+     NULL, SD_PARAMS_RUN,
+     "s.ini:4: snapshot_every = 25 is not a multiple of sample_every = 10 "
+     "(s.ini:3)"},
+    {"scene = ss\nsteps = 100\nsnapshot_every = 25\nout = o\n", NULL,
+     SD_PARAMS_RUN, "snapshot_every = 25 is not a multiple of sample_every "
+                    "= 10 (default)"},
+    {"scene = ss\nsteps = 100\nsnapshot_every = 30\nout = o\n", NULL,
+     SD_PARAMS_RUN, NULL},
+    /* A command-line override is blamed on the command line. */
+    {"scene = ss\nsteps = 100\nout = o\n", "n=63", SD_PARAMS_RUN,
+     "command line: n = 63 must be even"},
+};
+
+static void test_params_meaningless_settings_refused(void **state)
+{
+    size_t k;
+    (void)state;
+    for (k = 0; k < sizeof refusals / sizeof refusals[0]; k++) {
+        const struct refusal *r = &refusals[k];
+        struct sd_error err;
+        enum sd_status st = validate_text(r->text, &r->arg, r->arg ? 1 : 0,
+                                          r->use, &err);
+        if (r->message == NULL && st != SD_OK)
+            fail_msg("case %zu: refused: %s", k, err.msg);
+        if (r->message != NULL &&
+            (st != SD_EINVAL || strstr(err.msg, r->message) == NULL))
+            fail_msg("case %zu: status %d, message '%s'; expected '%s'", k,
+                     (int)st, err.msg, r->message);
+    }
+}
+
+/* A resume checks only what every version checked: an older params.ini
+ * lists every key (gdot in an srf-cpv run, n with init). */
+static void test_params_resume_accepts_older_params_files(void **state)
+{
+    struct sd_error err;
+    (void)state;
+    assert_int_equal(
+        validate_text("scene = srf-cpv\nvpar = 1e-3\ngdot = 0.001\n"
+                      "init = p.xyz\nn = 1024\ntime = 10\nout = o\n",
+                      NULL, 0, SD_PARAMS_RESUME, &err),
+        SD_OK);
+    assert_int_equal(
+        validate_text("scene = srf-cpv\nvpar = 1e-3\ngdot = 0.001\n"
+                      "init = p.xyz\nn = 1024\ntime = 10\nout = o\n",
+                      NULL, 0, SD_PARAMS_RUN, &err),
+        SD_EINVAL);
+}
+
+/* FNV-1a 64 written out here from the published algorithm. */
+static uint64_t fnv1a_step(uint64_t h, const char *s, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        h ^= (unsigned char)s[i];
+        h *= 0x100000001b3u;
+    }
+    return h;
+}
+
+/* The hash is FNV-1a 64 (basis 0xcbf29ce484222325) of the values of the
+ * keys a run uses, each followed by 0xff: recomputed here from the
+ * uncommented lines of params.ini (the values as text, in table order;
+ * out and reorder_every left out). The keys the scene does not use are
+ * comments there, and read back as the same parameters. */
+static void test_params_hash_is_fnv1a_of_the_used_values(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    struct sd_params p, q;
+    struct sd_error err;
+    char path[512], *line = NULL;
+    size_t cap = 0, commented = 0;
+    uint64_t h = 0xcbf29ce484222325u;
+    FILE *fp;
+    (void)state;
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "scene=srf-cpv", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "vpar=3.7e-4", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "time=12.5", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "out=x", &err), SD_OK);
+    snprintf(path, sizeof path, "%s/params.ini", dir);
+    fp = fopen(path, "w");
+    sd_params_print(&p, SD_PARAMS_RUN, fp);
+    fclose(fp);
+    fp = fopen(path, "r");
+    while (getline(&line, &cap, fp) > 0) {
+        char *eq = strstr(line, " = "), *end;
+        if (line[0] == '#') {
+            commented += eq != NULL;
+            continue;
+        }
+        assert_non_null(eq);
+        end = strstr(eq, "    # [");
+        assert_non_null(end);
+        if (strncmp(line, "out ", 4) == 0 ||
+            strncmp(line, "reorder_every ", 14) == 0)
+            continue;
+        h = fnv1a_step(h, eq + 3, (size_t)(end - (eq + 3)));
+        h = fnv1a_step(h, "\xff", 1);
+    }
+    free(line);
+    fclose(fp);
+    assert_true(sd_params_hash(&p) == h);
+    /* gdot, strain, f, stop_speed, reverse_every, the sweep's five keys,
+     * rates, sigma_c and f_c are not the run's. */
+    assert_true(commented == 13);
+    assert_int_equal(sd_params_init(&q, &err), SD_OK);
+    assert_int_equal(sd_params_read_file(&q, path, &err), SD_OK);
+    assert_true(sd_params_hash(&q) == sd_params_hash(&p));
+    assert_true(sd_params_hash(&q) != sd_params_hash_v1(&q));
+    /* A key the run does not use changes no hash; one it uses does. */
+    q.gdot = 0.25;
+    assert_true(sd_params_hash(&q) == sd_params_hash(&p));
+    q.vpar = 3.8e-4;
+    assert_true(sd_params_hash(&q) != sd_params_hash(&p));
+    sd_params_free(&p);
+    sd_params_free(&q);
+    sd_test_rmdir(dir);
 }
 
 int main(void)
@@ -232,6 +449,9 @@ int main(void)
         cmocka_unit_test(test_params_errors_name_place_key_and_range),
         cmocka_unit_test(test_params_validate_required_and_run_length),
         cmocka_unit_test(test_params_travel_run_length),
+        cmocka_unit_test(test_params_meaningless_settings_refused),
+        cmocka_unit_test(test_params_resume_accepts_older_params_files),
+        cmocka_unit_test(test_params_hash_is_fnv1a_of_the_used_values),
     };
     return cmocka_run_group_tests_name("params", tests, NULL, NULL);
 }

@@ -231,7 +231,7 @@ static enum sd_status validate_with(const char *const *extra, size_t k,
     assert_int_equal(sd_params_set_arg(&p, "steps=100", err), SD_OK);
     for (q = 0; q < k; q++)
         assert_int_equal(sd_params_set_arg(&p, extra[q], err), SD_OK);
-    st = sd_params_validate(&p, "t", err);
+    st = sd_params_validate(&p, SD_PARAMS_RUN, "t", err);
     sd_params_free(&p);
     return st;
 }
@@ -258,7 +258,7 @@ static void test_reversal_bad_values_name_the_key(void **state)
     sd_params_free(&p);
     assert_int_equal(validate_with(srf, 2, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "reverse_every"));
-    assert_non_null(strstr(err.msg, "scene = ss"));
+    assert_non_null(strstr(err.msg, "a key of scene ss"));
     assert_int_equal(validate_with(shortp, 2, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "reverse_every = 0.0039"));
     assert_int_equal(validate_with(okp, 2, &err), SD_OK);

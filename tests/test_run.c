@@ -48,7 +48,7 @@ static void params_for(struct sd_params *p, const char *out)
                      SD_OK);
     snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
-    assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
+    assert_int_equal(sd_params_validate(p, SD_PARAMS_RUN, "test", &err), SD_OK);
 }
 
 
@@ -163,7 +163,7 @@ static void test_run_resolved_params_reproduce_the_run(void **state)
     assert_int_equal(sd_params_read_file(&p, path, &err), SD_OK);
     snprintf(arg, sizeof arg, "out=%s/again", sd_test_base);
     assert_int_equal(sd_params_set_arg(&p, arg, &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, path, &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, path, &err), SD_OK);
     assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_OK);
     sd_test_assert_same_file("a", "again", "series.csv");
     sd_test_assert_same_file("a", "again", "final.xyz");
@@ -211,7 +211,7 @@ static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
     assert_int_equal(sd_params_set_arg(&p, "time=1e15", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "dt=1e-10", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "out=long", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "test", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "test", &err), SD_OK);
     assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "needs more than 1e+15 steps"));
     sd_params_free(&p);

@@ -15,7 +15,7 @@ static void params(struct sd_params *p, const char *const *w, size_t n,
         assert_int_equal(sd_params_set_arg(p, w[k], &err), SD_OK);
     snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
-    assert_int_equal(sd_params_validate(p, "test", &err), SD_OK);
+    assert_int_equal(sd_params_validate(p, SD_PARAMS_SWEEP, "test", &err), SD_OK);
 }
 
 static void test_sweep_finds_the_largest_stagnating_force(void **state)
@@ -76,9 +76,19 @@ static void test_sweep_refuses_other_scenes(void **state)
     struct sd_run_control ctl;
     struct sd_sweep_result res;
     struct sd_error err;
+    size_t k;
     (void)state;
     memset(&ctl, 0, sizeof ctl);
-    params(&p, w, 3, "nope");
+    /* Refused by the validation of a sweep's parameters, and by the sweep
+     * itself for a caller that skips it. */
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    for (k = 0; k < 3; k++)
+        assert_int_equal(sd_params_set_arg(&p, w[k], &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "out=nope", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_SWEEP, "t.ini", &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "command line: fc-sweep needs scene = "
+                                    "srf-csf (scene = ss)"));
     assert_int_equal(sd_sweep_run(&p, &ctl, &res, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "needs scene = srf-csf, stop_speed > 0"));
     sd_params_free(&p);

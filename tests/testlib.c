@@ -258,7 +258,8 @@ enum sd_status sd_test_run_words(const char *const *words, size_t n,
         assert_int_equal(sd_params_set_arg(&p, words[k], &err), SD_OK);
     snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(&p, arg, &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, "test", &err), SD_OK);
+    if (sd_params_validate(&p, SD_PARAMS_RUN, "test", &err) != SD_OK)
+        fail_msg("run %s: %s", out, err.msg);
     st = sd_run_start(&p, &ctl, res, &err);
     if (st != SD_OK && st != SD_CONTINUE)
         fail_msg("run %s: %s", out, err.msg);

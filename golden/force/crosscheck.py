@@ -165,7 +165,7 @@ def main():
         csv = os.path.join(tmp, "f.csv")
         cmd = [a.bin, "eval", a.file, "--forces", csv]
         if a.potential:
-            cmd += ["--potential", a.potential]
+            cmd += ["--as-potential", a.potential]
         if a.offset is not None:
             cmd += ["--offset", repr(a.offset)]
         out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout

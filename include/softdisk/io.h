@@ -67,6 +67,16 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
                               struct sd_state **out, struct sd_error *err);
 
 /**
+ * The potential a state file's header names (potential=...), without
+ * reading the disks: @p potential is an enum sd_potential, or -1 if the
+ * header names none (or is not a header: sd_io_read_xyz says why).
+ * @return SD_EIO if the file cannot be opened; SD_EINVAL for an unknown
+ *         potential name
+ */
+enum sd_status sd_io_xyz_potential(const char *path, int *potential,
+                                   struct sd_error *err);
+
+/**
  * Run `gnuplot -e "suffix='.tmp'" SCRIPT`, a script that writes each
  * plot i to png[i] + ".tmp", and rename the first @p nkeep of the @p npng
  * plots into place (the rest, and all of them if gnuplot is missing or

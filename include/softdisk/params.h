@@ -46,6 +46,9 @@
     X(stop_speed, REAL, "0", "r0/t0", 0, 10, 0, 0, "", 0,                    \
       "srf-csf: stop when the mean speed (1/N) sum |v_i| of a sample falls " \
       "below it (stagnation); 0: never")                                     \
+    X(relax, INT, "0", "-", 0, 1, 0, 0, "", 0,                               \
+      "1: allow a run without driving (gdot = 0 in ss, f = 0 in srf-csf, "   \
+      "vpar = 0 in srf-cpv), a plain relaxation; 0: such a run is refused")  \
     X(dt, REAL, "0.1", "t0", 0, 10, 1, 0, "", 0, "time step")                \
     X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,          \
       "overdamped integrator (SPEC 3)")                                      \
@@ -123,8 +126,13 @@ struct sd_params {
     SD_PARAMS_TABLE(SD_PARAMS_MEMBER)
     unsigned char set[SD_PARAM_COUNT]; /**< 1 where a file or argv set it */
     int set_line[SD_PARAM_COUNT];      /**< line that set it (0: argv,
-                                            -1: a built-in scene) */
+                                            -1: a built-in scene,
+                                            SD_PARAMS_FROM_STATE: the
+                                            header of the init file) */
 };
+
+/** set_line of a value taken from the header of the init state file. */
+#define SD_PARAMS_FROM_STATE (-2)
 
 /** Fill @p p with the defaults of the table. */
 enum sd_status sd_params_init(struct sd_params *p, struct sd_error *err);
@@ -141,24 +149,89 @@ void sd_params_free(struct sd_params *p);
 enum sd_status sd_params_read_file(struct sd_params *p, const char *path,
                                    struct sd_error *err);
 
+/**
+ * Set `key=value` as a value derived from the init state file (e.g. its
+ * potential): marked set, with origin SD_PARAMS_FROM_STATE, replacing any
+ * value. @p word must name a known key (an assert).
+ */
+enum sd_status sd_params_set_derived(struct sd_params *p, const char *word,
+                                     struct sd_error *err);
+
 /** Apply one command-line `key=value` word (errors name "command line"). */
 enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
                                  struct sd_error *err);
 
+/** What a parameter set is for: which command reads it. */
+enum sd_params_use {
+    SD_PARAMS_RUN,       /**< softdisk run and demo, and each run of a
+                              flow curve */
+    SD_PARAMS_FLOWCURVE, /**< softdisk flowcurve (rates = ...) */
+    SD_PARAMS_SWEEP,     /**< softdisk fc-sweep */
+    SD_PARAMS_RESUME     /**< a run folder's params.ini, checked when the
+                              run started: only the checks every version
+                              made (required keys, one run length, n
+                              even), so every run that started resumes */
+};
+
 /**
- * Check what no single key can: required keys present, exactly one run
- * length, n even. @p source names the file for messages.
+ * 1 if key @p k means something for the scene of @p p (any key, if the
+ * scene is not set) and for the command @p use; a key that does not is
+ * printed as a comment by sd_params_print and refused by
+ * sd_params_validate when given.
+ */
+int sd_params_applies(const struct sd_params *p, enum sd_param_key k,
+                      enum sd_params_use use);
+
+/**
+ * Check what no single key can, before any work: required keys present;
+ * no key of another scene or command given (e.g. gdot in srf-csf, rates in
+ * run); exactly one run length; a transient shorter than the run; a
+ * driving that is not zero unless relax = 1 (runs only);
+ * snapshot_every a multiple of sample_every; n even. Messages name where
+ * each value came from: "@p source:LINE" for a file line, "command line"
+ * for a key=value word, @p source for a built-in scene.
  */
 enum sd_status sd_params_validate(const struct sd_params *p,
-                                  const char *source, struct sd_error *err);
+                                  enum sd_params_use use, const char *source,
+                                  struct sd_error *err);
 
-/** Write every key fully resolved, with its unit and doc as a comment. */
-void sd_params_print(const struct sd_params *p, FILE *fp);
+/**
+ * Where the value of key @p k came from, for messages, into @p buf:
+ * "SOURCE:LINE" (a file line), "command line", @p source (a built-in
+ * scene), "the header of init = FILE" or "default".
+ * @return buf
+ */
+const char *sd_params_origin(const struct sd_params *p, enum sd_param_key k,
+                             const char *source, char *buf, size_t len);
+
+/**
+ * Write every key fully resolved, with its unit and doc as a comment; a
+ * key that does not apply to the scene and @p use is written as a comment
+ * line, so reading the file back gives the same parameters and hash.
+ */
+void sd_params_print(const struct sd_params *p, enum sd_params_use use,
+                     FILE *fp);
 
 /** The table as a Markdown document (docs/params.md). */
 void sd_params_markdown(FILE *fp);
 
-/** FNV-1a 64 hash of the resolved parameters without `out`. */
+/**
+ * FNV-1a 64 hash (offset basis 14695981039346656037, prime
+ * 1099511628211) of the parameters a run uses: for each key in table
+ * order that sd_params_applies for SD_PARAMS_RUN, except `out` and
+ * `reorder_every` (they change no result), its value as text (%llu,
+ * %.17g or the string) followed by one byte 0xff. Checkpoints of format 2
+ * store it; a params.ini read back gives the same hash.
+ */
 uint64_t sd_params_hash(const struct sd_params *p);
+
+/**
+ * The hash that checkpoints of format 1 store, kept so that runs made
+ * before format 2 can resume: the offset basis 1469598103934665603 (one
+ * digit short of FNV's), over every key but `out` and `reorder_every`,
+ * the keys added later (reverse_every, travel, snapshot_spacing, relax)
+ * only when not 0.
+ */
+uint64_t sd_params_hash_v1(const struct sd_params *p);
 
 #endif

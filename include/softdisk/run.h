@@ -60,6 +60,19 @@ enum sd_status sd_run_start(const struct sd_params *p,
                             const struct sd_run_control *ctl,
                             struct sd_run_result *res, struct sd_error *err);
 
+/**
+ * Take what the init state file decides before a run: with init = FILE
+ * whose header names a potential, @p p gets that potential when it sets
+ * none (origin SD_PARAMS_FROM_STATE); a different potential in @p p is
+ * refused, naming both and where each came from (@p source: the scene
+ * file, for messages). Without init, or without potential= in the
+ * header, @p p is unchanged. sd_run_start refuses a mismatch too, so a
+ * caller that skips this gets an error, never the wrong potential.
+ * @return SD_EINVAL for a mismatch; SD_EIO if the file cannot be opened
+ */
+enum sd_status sd_run_resolve_init(struct sd_params *p, const char *source,
+                                   struct sd_error *err);
+
 /** Continue the run in folder @p dir from its checkpoint. */
 enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
                              struct sd_run_result *res, struct sd_error *err);

@@ -20,7 +20,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         abort();
     memcpy(buf, data, size);
     if (size >= 9 && (data[0] & 1)) {
-        uint64_t h = sd_checkpoint_fnv1a(buf, size - 8);
+        uint64_t h = size >= 12 && buf[8] == 1
+                         ? sd_checkpoint_fnv1a_v1(buf, size - 8)
+                         : sd_checkpoint_fnv1a(buf, size - 8);
         memcpy(buf + size - 8, &h, 8);
     }
     path = fuzz_file(buf, size);

@@ -13,7 +13,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (sd_params_init(&p, &err) != SD_OK)
         abort();
     if (sd_params_read_file(&p, path, &err) == SD_OK)
-        (void)sd_params_validate(&p, path, &err);
+        (void)sd_params_validate(&p, SD_PARAMS_RUN, path, &err);
     sd_params_free(&p);
     return 0;
 }
