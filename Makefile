@@ -177,7 +177,7 @@ acceptance-srf: $(BIN)
 	@mkdir -p $(BUILD)/acceptance
 	cd $(BUILD)/acceptance && ../softdisk run ../../docs/examples/srf-cpv.ini \
 	    --force --quiet
-	python3 tests/check_srf_rows.py $(BUILD)/acceptance/srf-cpv-run
+	python3 tests/check_srf_rows.py $(BUILD)/acceptance/srf-cpv
 	cd $(BUILD)/acceptance && ../softdisk fc-sweep \
 	    ../../docs/examples/fc-sweep.ini --force --quiet
 

@@ -666,17 +666,44 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
         return (st == SD_EINVAL && !resume) ? EXIT_USAGE : EXIT_FAILURE;
     }
     rc = EXIT_SUCCESS;
-    for (k = 0; k < res.navg; k++)
-        printf("%s %.10g +- %.3g\n", res.avg_name[k], res.avg_mean[k],
-               res.avg_err[k]);
+    /* Each error says what it is where it is printed: 1 sigma of the
+     * mean of this one trajectory (block averaging), a lower bound when
+     * blocking found no plateau, rounding for what the scene holds. */
+    for (k = 0; k < res.navg; k++) {
+        if (res.avg_fixed[k])
+            printf("%s %.10g (held by the scene; spread %.2g is rounding)\n",
+                   res.avg_name[k], res.avg_mean[k], res.avg_err[k]);
+        else
+            printf("%s %.10g +- %.3g%s\n", res.avg_name[k], res.avg_mean[k],
+                   res.avg_err[k],
+                   res.avg_plateau[k] ? ""
+                                      : " (lower bound: no blocking "
+                                        "plateau, run longer)");
+        if (res.avg_drift[k] > SD_RUN_DRIFT_Z)
+            printf("warning: %s drifts: the halves of the averaging window "
+                   "differ by %.2g standard errors; the transient may end "
+                   "inside the stress overshoot, or there is no steady "
+                   "state yet (longer transient or run)\n",
+                   res.avg_name[k], res.avg_drift[k]);
+    }
+    if (res.navg > 0)
+        printf("errors: 1 sigma of the time average of this one trajectory "
+               "(block averaging, summary.txt); no packing-to-packing "
+               "scatter\n");
     if (res.stagnated)
         printf("stagnated_at_time %.10g t0\n", res.stagnation_time);
     printf("samples %zu\n", res.samples);
     printf("stability_margin %.4f\n", res.margin);
-    if (res.reversals > 0)
-        printf("reversals %zu reached %zu t_star %.10g +- %.3g t0\n",
+    if (res.reversals > 0) {
+        printf("sigma not averaged: the reversals flip its sign "
+               "(reversal.csv has the mean stress before each)\n");
+        printf("reversals %zu reached %zu t_star %.10g +- %.3g t0%s\n",
                res.reversals, res.reversals_reached, res.t_star,
-               res.t_star_err);
+               res.t_star_err,
+               res.reversals_reached < 2 ? " (no error: fewer than 2 "
+                                           "reached)"
+                                         : " (1 sigma over reversals)");
+    }
     printf("files %s/{params.ini,series.csv,final.xyz,checkpoint.bin,"
            "summary.txt%s}\n",
            res.dir, res.reversals > 0 ? ",reversal.csv" : "");

@@ -292,6 +292,62 @@ static const char *const averaged[] = {
     "rms_nonaffine_speed[r0/t0]", "p_over_p0", "f_over_p0"};
 #define NAVG (sizeof averaged / sizeof averaged[0])
 
+/* The averaged columns a scene holds fixed: their spread is rounding. */
+static int held_fixed(const char *name, const struct sd_params *p)
+{
+    if (strcmp(p->scene, "srf-cpv") == 0)
+        return strcmp(name, "vpar[r0/t0]") == 0 ||
+               strcmp(name, "gdot_R[1/t0]") == 0;
+    if (strcmp(p->scene, "srf-csf") == 0)
+        return strcmp(name, "f[eps/r0]") == 0 ||
+               strcmp(name, "f_over_p0") == 0;
+    return 0;
+}
+
+/* The two halves of a series against each other: |m1 - m2| over the
+ * standard error of that difference, 2 e. Each half of n/2 samples has
+ * the error sqrt(2) e of the whole window's mean; e is the blocking
+ * error of the series less its least-squares straight line, so that a
+ * drift is not taken for slow fluctuations (a trend left in inflates the
+ * blocking error and hides itself: a pure linear trend would never score
+ * above about 3.5 with 16 blocks). NaN with fewer than 4 samples. */
+static enum sd_status drift_of(const double *x, size_t n, double *z,
+                               struct sd_error *err)
+{
+    const size_t h = n / 2;
+    const double c = 0.5 * (double)(n - 1);
+    double m1 = 0.0, m2 = 0.0, mean, sxy = 0.0, sxx = 0.0, slope, d;
+    double *r;
+    struct sd_stats_block b;
+    enum sd_status st;
+    size_t i;
+    *z = (double)NAN;
+    if (h < 2)
+        return SD_OK;
+    for (i = 0; i < h; i++)
+        m1 += x[i];
+    for (i = h; i < n; i++)
+        m2 += x[i];
+    mean = (m1 + m2) / (double)n;
+    for (i = 0; i < n; i++) {
+        sxy += ((double)i - c) * (x[i] - mean);
+        sxx += ((double)i - c) * ((double)i - c);
+    }
+    slope = sxy / sxx;
+    r = malloc(n * sizeof *r);
+    if (r == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu samples", n);
+    for (i = 0; i < n; i++)
+        r[i] = x[i] - mean - slope * ((double)i - c);
+    st = sd_stats_block(r, n, &b, err);
+    free(r);
+    if (st != SD_OK)
+        return st;
+    d = fabs(m1 / (double)h - m2 / (double)(n - h));
+    *z = b.err > 0.0 ? d / (2.0 * b.err) : (d > 0.0 ? (double)INFINITY : 0.0);
+    return SD_OK;
+}
+
 enum sd_status sd_run_read_columns(const char *dir, const char *const *names,
                                    size_t k, uint64_t first, double **cols,
                                    size_t *n, struct sd_error *err)
@@ -390,7 +446,9 @@ static enum sd_status reversals(const char *dir, const struct sd_params *p,
     }
     for (k = 1;; k++) {
         nk = sd_reversal_step(p->reverse_every, p->gdot, p->dt, k);
-        if (nk > res->step)
+        /* A reversal at the last step flips the rate of no step after
+         * it: nothing of it can be measured, so it is not counted. */
+        if (nk >= res->step)
             break;
         if (m == cap) {
             struct sd_reversal *g;
@@ -467,32 +525,71 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
             "if no level meets it, the last with 16 blocks (plateau 0: "
             "the series is short for its correlation time and stderr is "
             "a lower bound); tau_int in samples\n"
+            "# drift: |mean of the first half - mean of the second half| "
+            "/ (2 e), e the blocking error of the series less its straight "
+            "line fit; above %g the transient may "
+            "end inside the stress overshoot or the series still drifts "
+            "(warning lines below); fixed: 1 for a quantity the scene "
+            "holds (its spread is rounding)\n"
             "# quantity[unit] mean stderr samples tau_int block_len "
-            "plateau\n",
-            (unsigned long long)first, n);
+            "plateau drift fixed\n",
+            (unsigned long long)first, n, SD_RUN_DRIFT_Z);
+    res->avg_drifts = 0;
     for (q = 0; q < NAVG && n >= 2; q++) {
         struct sd_stats_block b;
+        const int k = res->navg, fixed = held_fixed(averaged[q], p);
+        double z = (double)NAN;
         if (colv[q] == NULL)
             continue;
+        /* A mean over legs of opposite shear is no stress of the flow:
+         * reversal.csv has each leg's. */
+        if (p->reverse_every > 0.0 &&
+            strcmp(averaged[q], "sigma[eps/r0^2]") == 0)
+            continue;
         st = sd_stats_block(colv[q], n, &b, err);
+        if (st == SD_OK && !fixed)
+            st = drift_of(colv[q], n, &z, err);
         if (st != SD_OK) {
             sd_io_atomic_abort(&a);
             goto out;
         }
-        fprintf(a.fp, "%s %.10g %.3g %zu %.3g %llu %d\n", averaged[q],
-                b.mean, b.err, b.n, b.tau_int,
-                (unsigned long long)1 << b.level, b.plateau);
-        res->avg_name[res->navg] = averaged[q];
-        res->avg_mean[res->navg] = b.mean;
-        res->avg_err[res->navg] = b.err;
+        fprintf(a.fp, "%s %.10g %.3g %zu %.3g %llu %d %.3g %d\n",
+                averaged[q], b.mean, b.err, b.n, b.tau_int,
+                (unsigned long long)1 << b.level, b.plateau, z, fixed);
+        res->avg_name[k] = averaged[q];
+        res->avg_mean[k] = b.mean;
+        res->avg_err[k] = b.err;
+        res->avg_plateau[k] = b.plateau || fixed;
+        res->avg_fixed[k] = fixed;
+        res->avg_drift[k] = z;
+        if (z > SD_RUN_DRIFT_Z) {
+            res->avg_drifts = 1;
+            fprintf(a.fp,
+                    "# warning: %s drifts: the halves of the window differ "
+                    "by %.2g standard errors (the transient may end inside "
+                    "the stress overshoot, or the series has no steady "
+                    "state yet)\n",
+                    averaged[q], z);
+        }
         res->navg++;
     }
+    if (p->reverse_every > 0.0)
+        fprintf(a.fp, "# sigma is not averaged: the shear reversals flip "
+                      "its sign (the mean stress of each leg is in "
+                      "reversal.csv)\n");
     if (n < 2)
         fprintf(a.fp, "# fewer than 2 samples after the transient: no "
                       "averages\n");
     fprintf(a.fp, "steps %llu\nlambda_max %.6g eps/r0^2\n"
                   "stability_margin %.4f (dt lambda_max / 2; stable below 1)\n",
             (unsigned long long)res->steps, res->lambda_max, res->margin);
+    fprintf(a.fp, "N %zu disks\nL %.17g r0\nphi %.10g\n", res->N, res->L,
+            res->phi);
+    if (isfinite(res->p0))
+        fprintf(a.fp, "p0 %.10g eps/r0^2 (pressure of the jammed packing)\n",
+                res->p0);
+    else
+        fprintf(a.fp, "p0 unknown (the initial state carries none)\n");
     if (res->stagnated)
         fprintf(a.fp, "stagnated_at_step %llu (mean speed below stop_speed)"
                       "\nstagnated_at_time %.17g t0\n",
@@ -563,6 +660,24 @@ static enum sd_status series_sync(FILE *series, const char *dir,
     return SD_OK;
 }
 
+/* N, L, phi and p0 of the state for the summary; phi summed in label
+ * order, so the memory order of the disks changes no byte. */
+static enum sd_status describe_state(const struct sd_state *s,
+                                     struct sd_run_result *res,
+                                     struct sd_error *err)
+{
+    struct sd_state *copy;
+    const struct sd_state *ls = sd_state_in_label_order(s, &copy, err);
+    if (ls == NULL)
+        return SD_ENOMEM;
+    res->N = s->N;
+    res->L = s->box.L;
+    res->phi = sd_state_phi(ls);
+    res->p0 = s->p0;
+    sd_state_free(copy);
+    return SD_OK;
+}
+
 /* The loop from the state's step to the end; s is the state at that step.
  * `fresh` is 1 when nothing was written yet at this step. */
 static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
@@ -591,6 +706,9 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     path_in(final, sizeof final, dir, "final.xyz");
     meta.params_hash = sd_params_hash(p);
     meta.version = SD_CHECKPOINT_VERSION;
+    st = describe_state(s, res, err);
+    if (st != SD_OK)
+        return st;
     res->steps = nsteps;
     memset(&drive, 0, sizeof drive);
     st = sd_integrate_scene_parse(p->scene, &drive.scene, err);
@@ -1201,6 +1319,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
         res->margin = 0.5 * p.dt * meta.lambda_max;
         res->steps = sd_run_steps(&p);
         res->step = s->step;
+        st = describe_state(s, res, err);
     } else {
         st = loop(&p, s, dir, series, meta.lambda_max, ctl, res, err);
     }

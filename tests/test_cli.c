@@ -276,6 +276,12 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_int_equal(run("run s.ini --quiet"), 0);
     assert_non_null(strstr(out_text, "sigma[eps/r0^2] "));
     assert_non_null(strstr(out_text, "pressure[eps/r0^2] "));
+    /* Every printed error says what it is: 2 samples' worth of blocks
+     * reach no plateau, so each is a lower bound. */
+    assert_non_null(strstr(out_text, " (lower bound: no blocking plateau, "
+                                     "run longer)\n"));
+    assert_non_null(strstr(out_text, "\nerrors: 1 sigma of the time average "
+                                     "of this one trajectory"));
     assert_int_equal(run("run s.ini --quiet"), 2);
     assert_non_null(strstr(err_text, "exists: use --force"));
     assert_int_equal(run("run s.ini --quiet --force"), 0);

@@ -179,7 +179,10 @@ static void test_reversal_resume_across_a_reversal_is_bitwise(void **state)
 static void test_reversal_short_run_gives_positive_t_star(void **state)
 {
     /* N = 128 sheared at 3.7e-3 with reversals every 0.5: at least one
-     * reversal reaches -sigma_bar, with 0 < t* < the leg's duration. */
+     * reversal reaches -sigma_bar, with 0 < t* < the leg's duration. The
+     * reversal at strain 2.5, the last step, flips no step after it and
+     * is not counted; sigma, whose sign the legs alternate, has no mean
+     * in the summary. */
     static const char *const w[] = {
         "scene=ss",    "n=128",         "phi=0.9137",  "seed=11",
         "gdot=3.7e-3", "dt=0.1",        "strain=2.5",  "sample_every=5",
@@ -209,13 +212,17 @@ static void test_reversal_short_run_gives_positive_t_star(void **state)
         }
     }
     print_message("reversals %zu, reached %zu\n", rows, reached);
-    assert_int_equal(rows, 5);
+    assert_int_equal(rows, 4);
     assert_true(reached >= 1);
     free(text);
     snprintf(path, sizeof path, "%s/short/summary.txt", sd_test_base);
     text = sd_test_slurp(path, &len);
     assert_non_null(strstr(text, "\nt_star[t0] "));
-    assert_non_null(strstr(text, "\nreversals 5 "));
+    assert_non_null(strstr(text, "\nreversals 4 "));
+    assert_null(strstr(text, "\nsigma[eps/r0^2] "));
+    assert_non_null(strstr(text, "# sigma is not averaged: the shear "
+                                 "reversals flip its sign"));
+    assert_non_null(strstr(text, "\npressure[eps/r0^2] "));
     free(text);
 }
 

@@ -1,6 +1,7 @@
 /* softdisk run: folders, restart bit for bit, refusals. */
 #include "testlib.h"
 
+#include "softdisk/checkpoint.h"
 #include "softdisk/integrate.h"
 #include "softdisk/io.h"
 #include "softdisk/packing.h"
@@ -148,6 +149,76 @@ static void test_run_restart_at_any_step_is_bitwise(void **state)
     stop_and_resume(rebuild_step, "stop_rebuild");
 }
 
+/* Rewrite the checkpoint of folder OUT as format 1 would have written it:
+ * version 1, the parameter hash and the checksum from the old basis. */
+static void make_format_1(const char *out, const struct sd_params *p,
+                          int old_hash)
+{
+    char path[600];
+    size_t len, pos = 20;
+    unsigned char *b;
+    uint32_t version = 1, nf, k;
+    uint64_t h = old_hash ? sd_params_hash_v1(p) : sd_params_hash(p);
+    FILE *fp;
+    snprintf(path, sizeof path, "%s/%s/checkpoint.bin", sd_test_base, out);
+    b = (unsigned char *)sd_test_slurp(path, &len);
+    assert_non_null(b);
+    memcpy(b + 8, &version, 4);
+    memcpy(&nf, b + 16, 4);
+    for (k = 0; k < nf; k++) {
+        uint64_t count;
+        memcpy(&count, b + pos + 28, 8);
+        if (strcmp((const char *)b + pos, "params_hash") == 0)
+            memcpy(b + pos + 36, &h, 8);
+        pos += 36 + 8 * (size_t)count;
+    }
+    assert_true(pos == len - 8);
+    h = sd_checkpoint_fnv1a_v1(b, len - 8);
+    memcpy(b + len - 8, &h, 8);
+    fp = fopen(path, "wb");
+    assert_non_null(fp);
+    assert_true(fwrite(b, 1, len, fp) == len);
+    fclose(fp);
+    free(b);
+}
+
+/* A run stopped while checkpoints were format 1 resumes to the same bytes
+ * of series.csv, final.xyz and summary.txt (its later checkpoints are
+ * format 2); a format 1 checkpoint with the new parameter hash is
+ * refused as belonging to other parameters. */
+static void test_run_resumes_a_format_1_checkpoint(void **state)
+{
+    struct sd_params p;
+    struct sd_run_control ctl;
+    struct sd_run_result res;
+    struct sd_error err;
+    char dir[600];
+    (void)state;
+    ensure_baseline();
+    memset(&ctl, 0, sizeof ctl);
+    ctl.stop_at = 333;
+    params_for(&p, "v1");
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_CONTINUE);
+    make_format_1("v1", &p, 1);
+    sd_params_free(&p);
+    ctl.stop_at = 0;
+    snprintf(dir, sizeof dir, "%s/v1", sd_test_base);
+    assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
+    sd_test_assert_same_file("a", "v1", "series.csv");
+    sd_test_assert_same_file("a", "v1", "final.xyz");
+    sd_test_assert_same_file("a", "v1", "summary.txt");
+    sd_test_assert_same_file("a", "v1", "checkpoint.bin");
+    ctl.stop_at = 333;
+    params_for(&p, "v1bad");
+    assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_CONTINUE);
+    make_format_1("v1bad", &p, 0);
+    sd_params_free(&p);
+    ctl.stop_at = 0;
+    snprintf(dir, sizeof dir, "%s/v1bad", sd_test_base);
+    assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "does not belong to"));
+}
+
 static void test_run_resolved_params_reproduce_the_run(void **state)
 {
     struct sd_params p;
@@ -217,13 +288,81 @@ static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
     sd_params_free(&p);
 }
 
+/* The largest drift score of a run's averages, and whether the run
+ * reported a drift. */
+static double max_drift(const struct sd_run_result *res, const char **name)
+{
+    double z = 0.0;
+    int k;
+    for (k = 0; k < res->navg; k++)
+        if (res->avg_drift[k] > z) {
+            z = res->avg_drift[k];
+            *name = res->avg_name[k];
+        }
+    return z;
+}
+
+/* A transient that ends inside the stress overshoot (SS from a fresh
+ * packing, averaging from strain 0.01) and a relaxing solid (SRF-CSF at
+ * f = 2e-4, far below f_c) are reported as drifting; the scene's own
+ * control variable (f in CSF, vpar in CPV) is held, with no drift score
+ * and no error of its own. Measured: the SS run scores 40 (energy per
+ * disk), the CSF run 19 (sigma); the stationary demo scene stays below 4
+ * (docs/run.md). */
+static void test_run_drift_warns_of_overshoot_and_relaxation(void **state)
+{
+    static const char *const ss[] = {
+        "scene=ss",    "n=128",   "phi=0.9137", "seed=3",
+        "gdot=3.7e-3", "dt=0.1",  "strain=0.3", "transient=0.01",
+        "sample_every=5"};
+    static const char *const csf[] = {
+        "scene=srf-csf", "n=128",    "phi=0.925",     "seed=3",
+        "f=2e-4",        "dt=0.1",   "time=400",      "transient=10",
+        "sample_every=5"};
+    static const char *const cpv[] = {
+        "scene=srf-cpv", "n=128",  "phi=0.925",       "seed=3",
+        "vpar=1e-3",     "dt=0.1", "time=100",        "sample_every=5"};
+    struct sd_run_result res;
+    const char *name = "";
+    double z;
+    int k, seen = 0;
+    (void)state;
+    assert_int_equal(sd_test_run_words(ss, 9, "overshoot", 0, &res), SD_OK);
+    z = max_drift(&res, &name);
+    print_message("ss, transient 0.01: drift %.3g (%s)\n", z, name);
+    assert_true(z > SD_RUN_DRIFT_Z && res.avg_drifts);
+    assert_int_equal(sd_test_run_words(csf, 9, "relaxing", 0, &res), SD_OK);
+    z = max_drift(&res, &name);
+    print_message("csf, f = 2e-4: drift %.3g (%s)\n", z, name);
+    assert_true(z > SD_RUN_DRIFT_Z && res.avg_drifts);
+    for (k = 0; k < res.navg; k++)
+        if (strcmp(res.avg_name[k], "f[eps/r0]") == 0) {
+            assert_true(res.avg_fixed[k] && isnan(res.avg_drift[k]));
+            seen++;
+        }
+    assert_int_equal(sd_test_run_words(cpv, 8, "held", 0, &res), SD_OK);
+    for (k = 0; k < res.navg; k++)
+        if (strcmp(res.avg_name[k], "vpar[r0/t0]") == 0) {
+            assert_true(res.avg_fixed[k]);
+            seen++;
+        } else if (strcmp(res.avg_name[k], "f[eps/r0]") == 0) {
+            assert_false(res.avg_fixed[k]);
+        }
+    assert_int_equal(seen, 2);
+    /* N, L, phi and p0 of the state, for the summary. */
+    assert_true(res.N == 128 && res.L > 0.0 && res.p0 > 0.0);
+    sd_assert_close(res.phi, 0.925, 1e-12, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_run_two_runs_give_identical_bytes),
         cmocka_unit_test(test_run_restart_at_any_step_is_bitwise),
         cmocka_unit_test(test_run_resolved_params_reproduce_the_run),
+        cmocka_unit_test(test_run_resumes_a_format_1_checkpoint),
         cmocka_unit_test(test_run_refuses_existing_folder_and_unstable_dt),
+        cmocka_unit_test(test_run_drift_warns_of_overshoot_and_relaxation),
     };
     return cmocka_run_group_tests_name("run", tests, setup, sd_test_base_teardown);
 }

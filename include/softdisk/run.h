@@ -30,6 +30,17 @@ struct sd_run_control {
                                      (tests); 0: never */
 };
 
+/**
+ * A quantity whose mean over the first half of the averaging window and
+ * over the second half differ by more than this many standard errors of
+ * the difference (sd_run_result.avg_drift) is reported as drifting: the
+ * transient may end inside the stress overshoot, or the series has not
+ * reached a steady state. 4 rather than 3 because the error is itself a
+ * lower bound when blocking finds no plateau: the demo scene, stationary
+ * by a run four times as long, scores up to 3.6 (docs/run.md).
+ */
+#define SD_RUN_DRIFT_Z 4.0
+
 /** What a run produced. */
 struct sd_run_result {
     uint64_t step;       /**< last step reached */
@@ -40,7 +51,24 @@ struct sd_run_result {
     const char *avg_name[16];    /**< their series.csv names, with units */
     double avg_mean[16];         /**< means after the transient */
     double avg_err[16];          /**< block-averaging standard errors */
+    int avg_plateau[16];         /**< 0: no blocking plateau, the error is
+                                      a lower bound */
+    int avg_fixed[16];           /**< 1: the scene holds it (vpar in
+                                      srf-cpv, f in srf-csf): its spread
+                                      is rounding, not statistics */
+    double avg_drift[16];        /**< |mean of the first half of the
+                                      window - mean of the second half| /
+                                      (2 e), the standard error of that
+                                      difference, e the blocking error of
+                                      the series less its straight-line
+                                      fit (NaN with fewer than 4 samples) */
+    int avg_drifts;              /**< 1 if avg_drift > SD_RUN_DRIFT_Z */
     size_t samples;      /**< rows in the averages */
+    size_t N;            /**< disks */
+    double L;            /**< box side, r0 */
+    double phi;          /**< packing fraction sum pi a_i^2 / L^2 */
+    double p0;           /**< pressure of the jammed packing, eps/r0^2
+                              (NaN if the state does not carry it) */
     int stagnated;       /**< 1 if a CSF run stagnated (stop_speed) */
     double stagnation_time; /**< when, t0 */
     size_t reversals;    /**< shear reversals made (reverse_every) */
