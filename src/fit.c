@@ -5,6 +5,7 @@
 #include "softdisk/rng.h"
 
 #include <gsl/gsl_blas.h>
+#include <gsl/gsl_cdf.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_matrix.h>
 #include <gsl/gsl_multifit_nlinear.h>
@@ -486,7 +487,7 @@ static enum sd_status hb_bootstrap(const struct hb_data *full,
     struct hb_data d = *full;
     gsl_multifit_nlinear_fdf fdf;
     enum sd_status st = SD_OK;
-    size_t b, j, k, ok = 0;
+    size_t b, j, k, ok = 0, differ = 0;
     rng = sd_rng_alloc(seed, SD_RNG_BOOTSTRAP, err);
     idx = malloc(n * sizeof *idx);
     seen = malloc(n);
@@ -528,20 +529,28 @@ static enum sd_status hb_bootstrap(const struct hb_data *full,
         for (j = 0; j < 3; j++)
             vals[j * nboot + ok] = phys[j];
         ok++;
+        /* n distinct indices out of n draws: every point once, so the
+         * refit is the best fit itself and adds no spread. */
+        differ += distinct < n;
     }
-    SD_ASSERT(ok <= nboot);
+    SD_ASSERT(ok <= nboot && differ <= ok);
+    out->nboot_ok = ok;
+    out->nboot_differ = differ;
+    out->boot = n <= p + 1                 ? SD_FIT_BOOT_NO_FREEDOM
+                : differ < SD_FIT_BOOT_MIN ? SD_FIT_BOOT_TOO_FEW
+                                           : SD_FIT_BOOT_OK;
     for (j = 0; j < 3; j++) {
         double *v = vals + j * nboot;
         se[j] = (double)NAN;
-        if (ok < 2)
+        if (out->boot != SD_FIT_BOOT_OK)
             continue;
         gsl_sort(v, 1, ok);
         se[j] = 0.5 * (gsl_stats_quantile_from_sorted_data(v, 1, ok, 0.8413) -
                        gsl_stats_quantile_from_sorted_data(v, 1, ok, 0.1587));
     }
-    out->nboot_ok = ok;
     out->A_boot = se[0];
-    out->sc_boot = full->fix_sc && ok >= 2 ? 0.0 : se[1];
+    out->sc_boot =
+        full->fix_sc && out->boot == SD_FIT_BOOT_OK ? 0.0 : se[1];
     out->beta_boot = se[2];
 out:
     gsl_rng_free(rng);
@@ -633,7 +642,12 @@ enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_er
     res.sc_err = fix_sc ? 0.0 : sqrt(cov[2 * p + 2]);
     res.dof = (int)(n - p);
     res.fixed_sc = d.fix_sc;
-    res.nboot_ok = 0;
+    res.chi2_p = sd_fit_chi2_p(res.chi2, res.dof);
+    res.flags = sd_fit_doubts(res.chi2, res.dof) |
+                (res.sc < 0.0 ? (unsigned)SD_FIT_DOUBT_SC_NEG : 0u);
+    res.nboot = nboot;
+    res.nboot_ok = res.nboot_differ = 0;
+    res.boot = SD_FIT_BOOT_NONE;
     res.A_boot = res.sc_boot = res.beta_boot = (double)NAN;
     if (nboot > 0) {
         st = hb_bootstrap(&d, par, nboot, seed, &res, err);
@@ -746,4 +760,99 @@ enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err,
     out->chi2 = chi2;
     out->dof = (int)(n - 2);
     return SD_OK;
+}
+
+double sd_fit_chi2_p(double chi2, int dof)
+{
+    if (dof < 1 || !isfinite(chi2) || chi2 < 0.0)
+        return (double)NAN;
+    return gsl_cdf_chisq_Q(chi2, (double)dof);
+}
+
+double sd_fit_chi2_scale(double chi2, int dof)
+{
+    if (dof < 1 || !(chi2 >= 0.0))
+        return (double)NAN;
+    return sqrt(chi2 / (double)dof);
+}
+
+unsigned sd_fit_doubts(double chi2, int dof)
+{
+    unsigned f = 0;
+    const double q = sd_fit_chi2_p(chi2, dof);
+    /* A NaN p-value (no dof) is covered by the dof doubt. */
+    if (q < SD_FIT_CHI2_P_MIN)
+        f |= SD_FIT_DOUBT_CHI2;
+    if (dof < SD_FIT_DOF_MIN)
+        f |= SD_FIT_DOUBT_DOF;
+    return f;
+}
+
+void sd_fit_print_errors(FILE *fp, double err, double chi2, int dof)
+{
+    fprintf(fp, " +- %.2g (cov) +- %.2g (cov*sqrt(chi2/dof))", err,
+            err * sd_fit_chi2_scale(chi2, dof));
+}
+
+void sd_fit_print_doubts(FILE *fp, const char *prefix, const char *what,
+                         unsigned flags, double chi2, int dof)
+{
+    if (flags & SD_FIT_DOUBT_CHI2)
+        fprintf(fp,
+                "%swarning %s: chi2/dof = %.3g/%d = %.3g, p = %.2g < %g: "
+                "the points scatter more than their errors allow or the "
+                "law does not hold; the cov errors are too small\n",
+                prefix, what, chi2, dof, chi2 / (double)dof,
+                sd_fit_chi2_p(chi2, dof), SD_FIT_CHI2_P_MIN);
+    if (flags & SD_FIT_DOUBT_DOF)
+        fprintf(fp,
+                "%swarning %s: %d degree%s of freedom (fewer than %d): "
+                "chi2 cannot test the law and the errors are rough\n",
+                prefix, what, dof, dof == 1 ? "" : "s", SD_FIT_DOF_MIN);
+}
+
+void sd_fit_hb_boot_note(const struct sd_fit_hb *h, char *buf, size_t len)
+{
+    const size_t p = h->fixed_sc ? 2 : 3;
+    const size_t n = (size_t)h->dof + p;
+    switch (h->boot) {
+    case SD_FIT_BOOT_OK:
+        snprintf(buf, len, "%zu differ from the data", h->nboot_differ);
+        break;
+    case SD_FIT_BOOT_NO_FREEDOM:
+        snprintf(buf, len,
+                 "n/a: %zu points, %zu free parameters: a resample cannot "
+                 "differ from the data",
+                 n, p);
+        break;
+    case SD_FIT_BOOT_TOO_FEW:
+        snprintf(buf, len,
+                 "n/a: %zu of them differ from the data, at least %d needed",
+                 h->nboot_differ, SD_FIT_BOOT_MIN);
+        break;
+    default:
+        snprintf(buf, len, "n/a: not asked for");
+        break;
+    }
+}
+
+void sd_fit_hb_doubt_note(const struct sd_fit_hb *h, const char *stress,
+                          char *buf, size_t len)
+{
+    size_t used = 0;
+    const char *sep = "";
+    buf[0] = '\0';
+    if (h->flags & SD_FIT_DOUBT_SC_NEG) {
+        used += (size_t)snprintf(buf + used, len - used, "%s%s_c < 0", sep,
+                                 stress);
+        sep = ", ";
+    }
+    if ((h->flags & SD_FIT_DOUBT_CHI2) && used < len) {
+        used += (size_t)snprintf(buf + used, len - used,
+                                 "%schi2/dof = %.3g (p = %.2g)", sep,
+                                 h->chi2 / (double)h->dof, h->chi2_p);
+        sep = ", ";
+    }
+    if ((h->flags & SD_FIT_DOUBT_DOF) && used < len)
+        snprintf(buf + used, len - used, "%s%d dof", sep, h->dof);
 }

@@ -713,24 +713,131 @@ static enum sd_status hb_data(const struct scene *sc,
     return SD_OK;
 }
 
-static void print_hb(FILE *fp, const char *label, const char *stress,
+/* The units of A in rate = A (s - s_c)^beta. */
+static const char *A_unit(const struct scene *sc)
+{
+    return sc->ss ? "(1/t0)/(eps/r0^2)^beta" : "(1/t0)/(eps/r0)^beta";
+}
+
+/* The unit of the HB stress s: sigma (ss) or f (SRF). */
+static const char *s_unit(const struct scene *sc)
+{
+    return sc->ss ? "eps/r0^2" : "eps/r0";
+}
+
+/* " +- E (cov) +- S (cov*sqrt(chi2/dof)) +- B (bootstrap)" after a value
+ * of @p h (docs/fit.md), then the unit if any and the end of the line. */
+static void put_errors(FILE *fp, const struct sd_fit_hb *h, double err,
+                       double boot, const char *unit)
+{
+    sd_fit_print_errors(fp, err, h->chi2, h->dof);
+    if (h->boot == SD_FIT_BOOT_OK)
+        fprintf(fp, " +- %.2g (bootstrap)", boot);
+    else
+        fprintf(fp, " +- n/a (bootstrap)");
+    fprintf(fp, "%s%s\n", unit[0] ? " " : "", unit);
+}
+
+/* The warning line of a threshold below 0: no yield value. */
+static void put_sc_doubt(FILE *fp, const char *prefix, const struct scene *sc,
+                         const struct sd_fit_hb *h)
+{
+    if (!(h->flags & SD_FIT_DOUBT_SC_NEG))
+        return;
+    if (h->fixed_sc)
+        fprintf(fp, "%swarning %s_c: held at %.4g %s < 0, not a physical "
+                    "yield %s\n",
+                prefix, sc->stress, h->sc, s_unit(sc),
+                sc->ss ? "stress" : "force");
+    else
+        fprintf(fp, "%swarning %s_c: %.4g %s < 0, not a physical yield %s: "
+                    "the rates do not pin it (hold it with %s_c=)\n",
+                prefix, sc->stress, h->sc, s_unit(sc),
+                sc->ss ? "stress" : "force", sc->stress);
+}
+
+/* One HB fit in fit.txt: LABEL_A, LABEL_<s>_c, LABEL_beta, chi2, dof,
+ * p-value, the bootstrap count and the warnings, one per line. */
+static void print_hb(FILE *fp, const char *label, const struct scene *sc,
                      const struct sd_fit_hb *h)
 {
-    fprintf(fp, "%s_A %.10g +- %.3g (covariance) +- %.3g (bootstrap)\n",
-            label, h->A, h->A_err, h->A_boot);
-    if (!h->fixed_sc)
-        fprintf(fp, "%s_%s_c %.10g +- %.3g (covariance) +- %.3g "
-                    "(bootstrap)\n",
-                label, stress, h->sc, h->sc_err, h->sc_boot);
-    else
-        fprintf(fp, "%s_%s_c %.10g (fixed)\n", label, stress, h->sc);
+    char note[SD_ERROR_MSG_LEN], prefix[32];
+    fprintf(fp, "%s_A %.10g", label, h->A);
+    put_errors(fp, h, h->A_err, h->A_boot, A_unit(sc));
+    if (!h->fixed_sc) {
+        fprintf(fp, "%s_%s_c %.10g", label, sc->stress, h->sc);
+        put_errors(fp, h, h->sc_err, h->sc_boot, s_unit(sc));
+    } else {
+        fprintf(fp, "%s_%s_c %.10g (fixed) %s\n", label, sc->stress, h->sc,
+                s_unit(sc));
+    }
+    fprintf(fp, "%s_beta %.10g", label, h->beta);
+    put_errors(fp, h, h->beta_err, h->beta_boot, "");
+    sd_fit_hb_boot_note(h, note, sizeof note);
     fprintf(fp,
-            "%s_beta %.10g +- %.3g (covariance) +- %.3g (bootstrap)\n"
             "%s_chi2 %.6g\n%s_dof %d\n%s_chi2_per_dof %.6g\n"
-            "%s_bootstrap_ok %zu of %d\n",
-            label, h->beta, h->beta_err, h->beta_boot, label, h->chi2, label,
-            h->dof, label, h->dof > 0 ? h->chi2 / h->dof : (double)NAN,
-            label, h->nboot_ok, SD_FLOWCURVE_NBOOT);
+            "%s_chi2_p %.3g\n%s_bootstrap_ok %zu of %zu (%s)\n",
+            label, h->chi2, label, h->dof, label,
+            h->dof > 0 ? h->chi2 / h->dof : (double)NAN, label, h->chi2_p,
+            label, h->nboot_ok, h->nboot, note);
+    snprintf(prefix, sizeof prefix, "%s_", label);
+    put_sc_doubt(fp, prefix, sc, h);
+    sd_fit_print_doubts(fp, prefix, "Herschel-Bulkley fit", h->flags,
+                        h->chi2, h->dof);
+}
+
+/* One HB fit on stdout: beta, the threshold, chi2/dof and the bootstrap
+ * count, each warning on the line after the number it is about. */
+static void print_hb_human(FILE *fp, const char *what, const struct scene *sc,
+                           const struct sd_fit_hb *h)
+{
+    char note[SD_ERROR_MSG_LEN];
+    fprintf(fp, "%sbeta = %.4g", what, h->beta);
+    put_errors(fp, h, h->beta_err, h->beta_boot, "");
+    if (!h->fixed_sc) {
+        fprintf(fp, "%s%s_c [%s] = %.6g", what, sc->stress, s_unit(sc),
+                h->sc);
+        put_errors(fp, h, h->sc_err, h->sc_boot, "");
+    }
+    put_sc_doubt(fp, "", sc, h);
+    fprintf(fp, "%schi2/dof = %.3g/%d = %.3g, p = %.2g\n", what, h->chi2,
+            h->dof, h->dof > 0 ? h->chi2 / h->dof : (double)NAN, h->chi2_p);
+    sd_fit_print_doubts(fp, "", "Herschel-Bulkley fit", h->flags, h->chi2,
+                        h->dof);
+    sd_fit_hb_boot_note(h, note, sizeof note);
+    fprintf(fp, "%sbootstrap_ok %zu of %zu (%s)\n", what, h->nboot_ok,
+            h->nboot, note);
+}
+
+void sd_flowcurve_print(FILE *fp, const struct sd_params *p,
+                        const struct sd_flowcurve_result *res)
+{
+    struct scene sc;
+    char what[128];
+    if (!scene_of(p->scene, &sc))
+        return;
+    fprintf(fp, "rates %zu (%zu run, %zu resumed, %zu finished already)\n",
+            res->n, res->ran, res->resumed, res->skipped);
+    if (res->hb_ok)
+        print_hb_human(fp, "", &sc, &res->hb);
+    else
+        fprintf(fp, "beta: no fit (%s)\n", res->hb_msg);
+    if (res->hb_fixed_ok) {
+        snprintf(what, sizeof what, "%s_c fixed at %g %s: ", sc.stress,
+                 res->hb_fixed.sc, s_unit(&sc));
+        print_hb_human(fp, what, &sc, &res->hb_fixed);
+    }
+    if (res->dv_ok) {
+        const struct sd_fit_pow *d = &res->dv_fit;
+        const unsigned doubts = sd_fit_doubts(d->chi2, d->dof);
+        fprintf(fp, "rms_nonaffine_speed ~ %s^b: b = %.3g", sc.ss ? "gdot" :
+                "gdot_R", d->b);
+        sd_fit_print_errors(fp, d->b_err, d->chi2, d->dof);
+        fprintf(fp, ", chi2/dof = %.3g/%d = %.3g, p = %.2g\n", d->chi2,
+                d->dof, d->chi2 / d->dof, sd_fit_chi2_p(d->chi2, d->dof));
+        sd_fit_print_doubts(fp, "", "rms_nonaffine_speed fit", doubts,
+                            d->chi2, d->dof);
+    }
 }
 
 /* The fits, and fit.txt. */
@@ -790,8 +897,11 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
     fprintf(a.fp,
             "# softdisk flowcurve: Herschel-Bulkley fit %s = A (%s - %s_c)^"
             "beta to %zu points of flowcurve.csv (%s [1/t0], %s [%s]);\n"
-            "# %s errors: %s; covariance errors (sd_fit_hb) and a "
-            "bootstrap of %d resamples, seed %u\n",
+            "# %s errors: %s; errors of the fit (sd_fit_hb, docs/fit.md): "
+            "cov = covariance with the point errors taken as known, "
+            "cov*sqrt(chi2/dof) = the same scaled to the scatter, bootstrap "
+            "= %d resamples of the points, seed %u (n/a: see "
+            "hb_bootstrap_ok)\n",
             rate_name, sc->stress, sc->stress, res->n, rate_name,
             sc->stress, sc->csf ? "eps/r0" : sc->s_unit, sc->stress,
             sc->csf ? "the error of gdot_R over the measured slope "
@@ -799,7 +909,7 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
                     : "block-averaging errors",
             SD_FLOWCURVE_NBOOT, SD_FLOWCURVE_BOOT_SEED);
     if (res->hb_ok)
-        print_hb(a.fp, "hb", sc->stress, &res->hb);
+        print_hb(a.fp, "hb", sc, &res->hb);
     else
         fprintf(a.fp, "hb_failed %s\n", res->hb_msg);
     if (fixed) {
@@ -807,7 +917,7 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
                       "or file key %s)\n",
                 sc->stress, sc_fixed, sc->ss ? "sigma_c" : "f_c");
         if (res->hb_fixed_ok)
-            print_hb(a.fp, "hb_fixed", sc->stress, &res->hb_fixed);
+            print_hb(a.fp, "hb_fixed", sc, &res->hb_fixed);
         else
             fprintf(a.fp, "hb_fixed_failed %s\n", fixed_msg);
     }
@@ -815,13 +925,17 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
             "# rms non-affine speed = A %s^b (sd_fit_pow; paper: SS b = "
             "0.67, SRF b = 0.75), speed in r0/t0\n",
             rate_name);
-    if (res->dv_ok)
-        fprintf(a.fp,
-                "dv_A %.10g +- %.3g\ndv_b %.10g +- %.3g\ndv_chi2 %.6g\n"
-                "dv_dof %d\n",
-                res->dv_fit.A, res->dv_fit.A_err, res->dv_fit.b,
-                res->dv_fit.b_err, res->dv_fit.chi2, res->dv_fit.dof);
-    else
+    if (res->dv_ok) {
+        const struct sd_fit_pow *d = &res->dv_fit;
+        fprintf(a.fp, "dv_A %.10g", d->A);
+        sd_fit_print_errors(a.fp, d->A_err, d->chi2, d->dof);
+        fprintf(a.fp, " (r0/t0)/(1/t0)^b\ndv_b %.10g", d->b);
+        sd_fit_print_errors(a.fp, d->b_err, d->chi2, d->dof);
+        fprintf(a.fp, "\ndv_chi2 %.6g\ndv_dof %d\ndv_chi2_p %.3g\n", d->chi2,
+                d->dof, sd_fit_chi2_p(d->chi2, d->dof));
+        sd_fit_print_doubts(a.fp, "dv_", "rms_nonaffine_speed fit",
+                            sd_fit_doubts(d->chi2, d->dof), d->chi2, d->dof);
+    } else
         fprintf(a.fp, "dv_failed %s\n", dv_msg);
     st = sd_io_atomic_commit(&a, err);
     if (st == SD_OK && ctl->log != NULL && !res->hb_ok)
@@ -830,30 +944,69 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
     return st;
 }
 
+/* The lines of a plot title about the HB fit @p h: beta with its cov
+ * error, and "DOUBTFUL FIT: why" when the fit raised doubts (docs/fit.md),
+ * each line after a gnuplot "\n" (the title is in double quotes). */
+static void title_fit(char *buf, size_t len, const struct scene *sc,
+                      const struct sd_fit_hb *h)
+{
+    char doubt[SD_ERROR_MSG_LEN];
+    size_t used;
+    used = (size_t)snprintf(buf, len,
+                            "\\nbeta = %.3g +- %.2g (cov), %s_c = %.3g %s, "
+                            "chi2/dof = %.3g/%d",
+                            h->beta, h->beta_err, sc->stress, h->sc,
+                            s_unit(sc), h->chi2, h->dof);
+    sd_fit_hb_doubt_note(h, sc->stress, doubt, sizeof doubt);
+    if (doubt[0] != '\0' && used < len)
+        snprintf(buf + used, len - used, "\\nDOUBTFUL FIT: %s", doubt);
+}
+
 /* flowcurve.gp, then gnuplot on it; output under temporary names renamed
- * into place, so a failing gnuplot leaves no half-written PNG. */
+ * into place, so a failing gnuplot leaves no half-written PNG. Both plots
+ * have error bars on the points, the units on the axes, plain decimal
+ * labels on the log axes, and the fit's doubts in the title. */
 static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
                            struct sd_flowcurve_result *res,
                            const struct sd_flowcurve_control *ctl,
                            struct sd_error *err)
 {
-    char gp[4200], csv[4200], png[2][4200];
-    const char *xcol = sc->ss ? "1" : "5", *scol = sc->csf ? "1" : "2";
+    char gp[4200], csv[4200], png[2][4200], fit_title[2 * SD_ERROR_MSG_LEN];
     const char *rate_label = sc->ss ? "gdot [1/t0]" : "gdot_R [1/t0]";
+    /* The columns of flowcurve.csv: rate, s, their errors, by scene. */
+    const char *using_fc = sc->ss    ? "1:2:3 with yerrorbars"
+                           : sc->csf ? "5:1:6 with xerrorbars"
+                                     : "5:2:6:3 with xyerrorbars";
+    const char *using_hb =
+        sc->ss    ? "($2 - sc > 0 ? $2 - sc : NaN):1:3 with xerrorbars"
+        : sc->csf ? "($1 - sc > 0 ? $1 - sc : NaN):5:6 with yerrorbars"
+                  : "($2 - sc > 0 ? $2 - sc : NaN):5:3:6 with xyerrorbars";
+    const char *err_label = sc->ss    ? "block-averaging error of sigma"
+                            : sc->csf ? "block-averaging error of gdot_R"
+                                      : "block-averaging errors";
     struct sd_io_atomic a;
     enum sd_status st;
+    size_t k, hidden = 0;
     int plotted = 0;
     res->plots = 0;
     snprintf(gp, sizeof gp, "%s/flowcurve.gp", p->out);
     snprintf(csv, sizeof csv, "%s/flowcurve.csv", p->out);
     snprintf(png[0], sizeof png[0], "%s/flowcurve.png", p->out);
     snprintf(png[1], sizeof png[1], "%s/hb.png", p->out);
-    if (strchr(p->out, '\'') != NULL) {
+    if (strpbrk(p->out, "'\"\\") != NULL) {
         if (ctl->log != NULL)
-            fprintf(ctl->log, "flowcurve: no plots: out = %s has a quote, "
-                              "which the gnuplot script cannot hold\n",
+            fprintf(ctl->log, "flowcurve: no plots: out = %s has a quote "
+                              "or a backslash, which the gnuplot script "
+                              "cannot hold\n",
                     p->out);
         return SD_OK;
+    }
+    fit_title[0] = '\0';
+    if (res->hb_ok) {
+        title_fit(fit_title, sizeof fit_title, sc, &res->hb);
+        for (k = 0; k < res->n; k++)
+            hidden += !((sc->csf ? res->pt[k].rate : res->pt[k].s) >
+                        res->hb.sc);
     }
     st = sd_io_atomic_open(&a, gp, err);
     if (st != SD_OK)
@@ -864,34 +1017,39 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
             "set terminal pngcairo noenhanced size 900,650 font ',11'\n"
             "set datafile separator ','\n"
             "set output '%s'.suffix\n"
-            "set logscale x\nset grid\n"
+            "set logscale x\nset format x '%%g'\nset mxtics 10\nset grid\n"
             "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n"
-            "set title 'softdisk flowcurve: %s, %s'\n"
+            "set title \"softdisk flowcurve: %s, %s%s\"\n"
             "set xlabel '%s'\nset ylabel '%s [%s]'\n",
-            gp, png[0], p->scene, p->out, rate_label, sc->stress,
-            sc->csf ? "eps/r0" : sc->s_unit);
-    if (sc->csf)
-        fprintf(a.fp, "plot '%s' using 5:1:6 with xerrorbars pt 7 title "
-                      "'f against mean gdot_R (block-averaging error)'\n",
-                csv);
-    else
-        fprintf(a.fp, "plot '%s' using %s:2:3 with yerrorbars pt 7 title "
-                      "'mean %s (block-averaging error)'\n",
-                csv, xcol, sc->stress);
+            gp, png[0], p->scene, p->out, fit_title, rate_label, sc->stress,
+            s_unit(sc));
     if (res->hb_ok)
+        fprintf(a.fp, "sc = %.17g\nA = %.17g\nbeta = %.17g\n", res->hb.sc,
+                res->hb.A, res->hb.beta);
+    fprintf(a.fp, "plot '%s' using %s pt 7 title '%s (%s)'", csv, using_fc,
+            sc->csf ? "f against mean gdot_R" : "means of the runs",
+            err_label);
+    if (res->hb_ok)
+        fprintf(a.fp, ", sc + (x / A)**(1.0 / beta) with lines lw 2 title "
+                      "'Herschel-Bulkley fit'");
+    fputc('\n', a.fp);
+    if (res->hb_ok) {
         fprintf(a.fp,
                 "set output '%s'.suffix\n"
-                "set logscale xy\n"
-                "set title 'Herschel-Bulkley: %s = A (%s - %s_c)^beta, "
-                "beta = %.3g +- %.2g'\n"
-                "set xlabel '%s - %s_c [%s]'\nset ylabel '%s'\n"
-                "sc = %.17g\nA = %.17g\nbeta = %.17g\n"
-                "plot '%s' using ($%s - sc):%s with points pt 7 title "
-                "'runs', A * x**beta with lines lw 2 title 'fit'\n",
+                "set logscale xy\nset format y '%%g'\nset mytics 10\n"
+                "set title \"Herschel-Bulkley: %s = A (%s - %s_c)^beta%s",
                 png[1], sc->ss ? "gdot" : "gdot_R", sc->stress, sc->stress,
-                res->hb.beta, res->hb.beta_err, sc->stress, sc->stress,
-                sc->csf ? "eps/r0" : sc->s_unit, rate_label, res->hb.sc,
-                res->hb.A, res->hb.beta, csv, scol, xcol);
+                fit_title);
+        if (hidden > 0)
+            fprintf(a.fp, "\\n%zu point%s at %s <= %s_c not shown", hidden,
+                    hidden == 1 ? "" : "s", sc->stress, sc->stress);
+        fprintf(a.fp,
+                "\"\nset xlabel '%s - %s_c [%s]'\nset ylabel '%s'\n"
+                "plot '%s' using %s pt 7 title 'runs (%s)', A * x**beta "
+                "with lines lw 2 title 'fit'\n",
+                sc->stress, sc->stress, s_unit(sc), rate_label, csv,
+                using_hb, err_label);
+    }
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
         return st;

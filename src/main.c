@@ -820,7 +820,6 @@ static int cmd_flowcurve(int argc, char **argv)
     struct sd_flowcurve_control ctl;
     struct sd_flowcurve_result res;
     const char *file = NULL;
-    const char *stress;
     int k;
     size_t jobs = 0;
     enum sd_status st;
@@ -906,31 +905,7 @@ static int cmd_flowcurve(int argc, char **argv)
         sd_params_free(&p);
         return st == SD_EINVAL ? EXIT_USAGE : EXIT_FAILURE;
     }
-    stress = strcmp(p.scene, "ss") == 0 ? "sigma" : "f";
-    printf("rates %zu (%zu run, %zu resumed, %zu finished already)\n",
-           res.n, res.ran, res.resumed, res.skipped);
-    if (res.hb_ok) {
-        printf("beta = %.4g +- %.2g (covariance), +- %.2g (bootstrap), "
-               "chi2/dof = %.3g\n",
-               res.hb.beta, res.hb.beta_err, res.hb.beta_boot,
-               res.hb.dof > 0 ? res.hb.chi2 / res.hb.dof : (double)NAN);
-        printf("%s_c = %.6g +- %.2g (covariance), +- %.2g (bootstrap)\n",
-               stress, res.hb.sc, res.hb.sc_err, res.hb.sc_boot);
-    } else {
-        printf("beta: no fit (%s)\n", res.hb_msg);
-    }
-    if (res.hb_fixed_ok)
-        printf("beta = %.4g +- %.2g (covariance), +- %.2g (bootstrap), "
-               "chi2/dof = %.3g with %s_c fixed at %g\n",
-               res.hb_fixed.beta, res.hb_fixed.beta_err,
-               res.hb_fixed.beta_boot,
-               res.hb_fixed.dof > 0 ? res.hb_fixed.chi2 / res.hb_fixed.dof
-                                    : (double)NAN,
-               stress, res.hb_fixed.sc);
-    if (res.dv_ok)
-        printf("rms_nonaffine_speed ~ %s^b: b = %.3g +- %.2g\n",
-               strcmp(p.scene, "ss") == 0 ? "gdot" : "gdot_R", res.dv_fit.b,
-               res.dv_fit.b_err);
+    sd_flowcurve_print(stdout, &p, &res);
     printf("files %s/{flowcurve.csv,fit.txt%s}\n", p.out,
            res.plots ? ",flowcurve.png,hb.png" : "");
     sd_params_free(&p);

@@ -239,6 +239,8 @@ static void test_fit_hb_bootstrap_matches_covariance(void **state)
                   r.nboot_ok, r.A_boot, r.A_err, r.sc_boot, r.sc_err,
                   r.beta_boot, r.beta_err);
     assert_true(r.nboot_ok >= 360);
+    assert_int_equal(r.boot, SD_FIT_BOOT_OK);
+    assert_true(r.nboot_differ >= SD_FIT_BOOT_MIN && r.nboot == 400);
     assert_true(isfinite(r.A_boot) && isfinite(r.sc_boot) &&
                 isfinite(r.beta_boot));
     assert_true(r.A_boot > 0.5 * r.A_err && r.A_boot < 2.0 * r.A_err);
@@ -266,6 +268,137 @@ static void test_fit_hb_bootstrap_matches_covariance(void **state)
         SD_OK);
     sd_assert_bits_equal(fixed.sc_boot, 0.0);
     assert_true(isfinite(fixed.A_boot) && fixed.beta_boot > 0.0);
+    gsl_rng_free(rng);
+}
+
+/* The first n points of a 5-rate noisy curve of the kind of hb_curve,
+ * 2.5 decades of rate, seed 1: with n = 4 the old bootstrap refitted 21
+ * of 200 resamples, each a permutation of the data, and reported a
+ * bootstrap error of exactly 0 for beta. */
+static void hb_curve5(double rate[5], double s[5], double s_err[5])
+{
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t i;
+    gsl_rng_set(rng, sd_test_seed(1));
+    for (i = 0; i < 5; i++) {
+        rate[i] = 1e-6 * pow(10.0, 2.5 * (double)i / 4.0);
+        s[i] = hb_sc + pow(rate[i] / hb_A, 1.0 / hb_beta);
+        s_err[i] = 0.015 * s[i];
+        s[i] += gsl_ran_gaussian(rng, s_err[i]);
+    }
+    gsl_rng_free(rng);
+}
+
+static void test_fit_hb_bootstrap_na_when_resamples_cannot_differ(void **state)
+{
+    /* 4 points, 3 free parameters: a resample needs 4 distinct points,
+     * i.e. all of them once each, so every refit is the best fit and the
+     * bootstrap spread is 0 by construction, not a small error. */
+    double rate[5], s[5], s_err[5];
+    struct sd_fit_hb r;
+    struct sd_error err;
+    char note[SD_ERROR_MSG_LEN];
+    (void)state;
+    hb_curve5(rate, s, s_err);
+    assert_int_equal(
+        sd_fit_hb(rate, s, s_err, 4, 0, 0.0, 200, 20240613u, &r, &err),
+        SD_OK);
+    print_message("4 points: %zu of %zu refitted, %zu differ, beta_boot %g\n",
+                  r.nboot_ok, r.nboot, r.nboot_differ, r.beta_boot);
+    assert_int_equal(r.boot, SD_FIT_BOOT_NO_FREEDOM);
+    assert_true(r.nboot == 200 && r.nboot_differ == 0);
+    assert_true(isnan(r.beta_boot) && isnan(r.sc_boot) && isnan(r.A_boot));
+    sd_fit_hb_boot_note(&r, note, sizeof note);
+    assert_string_equal(note, "n/a: 4 points, 3 free parameters: a "
+                              "resample cannot differ from the data");
+    /* The same with s_c fixed: 3 points, 2 parameters. */
+    assert_int_equal(
+        sd_fit_hb(rate, s, s_err, 3, 1, hb_sc, 200, 20240613u, &r, &err),
+        SD_OK);
+    assert_int_equal(r.boot, SD_FIT_BOOT_NO_FREEDOM);
+    assert_true(isnan(r.beta_boot));
+    /* 5 points but only 60 resamples: about 20 refits, fewer than
+     * SD_FIT_BOOT_MIN of them unlike the data (the old code gave 0.011). */
+    assert_int_equal(
+        sd_fit_hb(rate, s, s_err, 5, 0, 0.0, 60, 20240613u, &r, &err),
+        SD_OK);
+    print_message("5 points, 60 resamples: %zu refitted, %zu differ\n",
+                  r.nboot_ok, r.nboot_differ);
+    assert_int_equal(r.boot, SD_FIT_BOOT_TOO_FEW);
+    assert_true(r.nboot_differ < SD_FIT_BOOT_MIN);
+    assert_true(r.nboot_differ > 0 && r.nboot_differ <= r.nboot_ok);
+    assert_true(isnan(r.beta_boot));
+    sd_fit_hb_boot_note(&r, note, sizeof note);
+    assert_non_null(strstr(note, "at least 50 needed"));
+    /* nboot = 0: not asked for. */
+    assert_int_equal(
+        sd_fit_hb(rate, s, s_err, 5, 0, 0.0, 0, 1, &r, &err), SD_OK);
+    assert_int_equal(r.boot, SD_FIT_BOOT_NONE);
+}
+
+static void test_fit_chi2_p_and_doubts(void **state)
+{
+    /* Known answers: for 2 dof Q(x) = exp(-x/2), so Q(2) = exp(-1) and
+     * Q(9.21034) = 0.01 (9.21034 = -2 ln 0.01); for 1 dof Q(1) =
+     * erfc(1/sqrt 2) = 0.3173105. */
+    (void)state;
+    sd_assert_close(sd_fit_chi2_p(2.0, 2), exp(-1.0), 1e-12, 0);
+    sd_assert_close(sd_fit_chi2_p(-2.0 * log(0.01), 2), 0.01, 1e-12, 0);
+    sd_assert_close(sd_fit_chi2_p(1.0, 1), 0.3173105078629141, 1e-12, 0);
+    assert_true(isnan(sd_fit_chi2_p(1.0, 0)));
+    sd_assert_close(sd_fit_chi2_scale(18.0, 2), 3.0, 1e-15, 0);
+    assert_true(isnan(sd_fit_chi2_scale(1.0, 0)));
+    /* Just above and below the p = 0.01 line at 2 dof, and the dof rule. */
+    assert_true(sd_fit_doubts(9.20, 2) == 0u);
+    assert_true(sd_fit_doubts(9.22, 2) == SD_FIT_DOUBT_CHI2);
+    assert_true(sd_fit_doubts(0.3, 1) == SD_FIT_DOUBT_DOF);
+    assert_true(sd_fit_doubts(30.0, 1) ==
+                (SD_FIT_DOUBT_DOF | SD_FIT_DOUBT_CHI2));
+}
+
+static void test_fit_hb_flags_doubtful_fits(void **state)
+{
+    double rate[HB_N], s[HB_N], s_err[HB_N], small[HB_N];
+    struct sd_fit_hb r;
+    struct sd_error err;
+    char note[SD_ERROR_MSG_LEN];
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t i;
+    (void)state;
+    /* A good curve: no doubt (seed 4711 gives chi2 well inside). */
+    gsl_rng_set(rng, sd_test_seed(4711));
+    hb_curve(rng, rate, s, s_err);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err),
+                     SD_OK);
+    print_message("good curve: chi2 %.3g / %d, p %.3g\n", r.chi2, r.dof,
+                  r.chi2_p);
+    assert_true(r.flags == 0u);
+    sd_fit_hb_doubt_note(&r, "sigma", note, sizeof note);
+    assert_string_equal(note, "");
+    /* The same points with errors 10 times too small: chi2/dof ~ 100. */
+    for (i = 0; i < HB_N; i++)
+        small[i] = 0.1 * s_err[i];
+    assert_int_equal(sd_fit_hb(rate, s, small, HB_N, 0, 0.0, 0, 1, &r, &err),
+                     SD_OK);
+    print_message("errors / 10: chi2 %.3g / %d, p %.3g\n", r.chi2, r.dof,
+                  r.chi2_p);
+    assert_true(r.flags == SD_FIT_DOUBT_CHI2);
+    assert_true(r.chi2_p < SD_FIT_CHI2_P_MIN);
+    sd_assert_close(r.chi2_p, sd_fit_chi2_p(r.chi2, r.dof), 1e-15, 0);
+    /* An exact curve with a negative threshold sc = -4e-4: fitted back
+     * to rounding, and flagged as no physical yield value. */
+    for (i = 0; i < HB_N; i++)
+        s[i] = -4e-4 + pow(rate[i] / hb_A, 1.0 / hb_beta);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err),
+                     SD_OK);
+    sd_assert_close(r.sc, -4e-4, 1e-8, 0);
+    assert_true(r.flags == SD_FIT_DOUBT_SC_NEG);
+    /* 4 of those points: 1 dof as well. */
+    assert_int_equal(sd_fit_hb(rate, s, s_err, 4, 0, 0.0, 0, 1, &r, &err),
+                     SD_OK);
+    assert_true(r.flags == (SD_FIT_DOUBT_SC_NEG | SD_FIT_DOUBT_DOF));
+    sd_fit_hb_doubt_note(&r, "f", note, sizeof note);
+    assert_string_equal(note, "f_c < 0, 1 dof");
     gsl_rng_free(rng);
 }
 
@@ -370,6 +503,9 @@ int main(void)
         cmocka_unit_test(test_fit_hb_errors_cover_truth),
         cmocka_unit_test(test_fit_hb_fixed_sc_recovers_A_and_beta),
         cmocka_unit_test(test_fit_hb_bootstrap_matches_covariance),
+        cmocka_unit_test(test_fit_hb_bootstrap_na_when_resamples_cannot_differ),
+        cmocka_unit_test(test_fit_chi2_p_and_doubts),
+        cmocka_unit_test(test_fit_hb_flags_doubtful_fits),
         cmocka_unit_test(test_fit_pow_recovers_exponent),
         cmocka_unit_test(test_fit_hb_and_pow_reject_bad_input),
     };

@@ -327,6 +327,58 @@ static void test_flowcurve_without_gnuplot_keeps_table_and_fit(void **state)
     assert_non_null(csv);
     assert_non_null(fit);
     assert_non_null(strstr(fit, "hb_beta"));
+    /* Four rates, three free parameters: no bootstrap error, and why;
+     * one degree of freedom, said next to the numbers. */
+    assert_non_null(strstr(fit, "(cov) +- "));
+    assert_non_null(strstr(fit, " (cov*sqrt(chi2/dof)) +- n/a (bootstrap)"));
+    assert_non_null(strstr(fit, "hb_bootstrap_ok "));
+    assert_non_null(strstr(fit, " of 200 (n/a: 4 points, 3 free parameters: "
+                                "a resample cannot differ from the data)"));
+    assert_non_null(strstr(fit, "hb_warning Herschel-Bulkley fit: 1 degree "
+                                "of freedom (fewer than 2)"));
+    assert_int_equal(res.hb.boot, SD_FIT_BOOT_NO_FREEDOM);
+    assert_true(res.hb.flags & SD_FIT_DOUBT_DOF);
+    {
+        /* The same on stdout, each warning on the line after its number. */
+        char out_path[700], *text, *beta, *warn;
+        FILE *fp;
+        snprintf(out_path, sizeof out_path, "%s/stdout", sd_test_base);
+        fp = fopen(out_path, "w");
+        assert_non_null(fp);
+        params(&p, "ng");
+        sd_flowcurve_print(fp, &p, &res);
+        sd_params_free(&p);
+        fclose(fp);
+        text = sd_test_slurp(out_path, NULL);
+        beta = strstr(text, "\nbeta = ");
+        assert_non_null(beta);
+        assert_non_null(strstr(beta, "(cov*sqrt(chi2/dof)) +- n/a "
+                                     "(bootstrap)\n"));
+        warn = strstr(text, "\nchi2/dof = ");
+        assert_non_null(warn);
+        assert_true(strncmp(strchr(warn + 1, '\n'),
+                            "\nwarning Herschel-Bulkley fit: 1 degree", 39) ==
+                    0);
+        assert_non_null(strstr(text, "\nbootstrap_ok "));
+        free(text);
+    }
+    {
+        /* The plot script: error bars on the HB plot, units and plain
+         * numbers on the log axes, the doubt in the titles. */
+        char *gp = slurp_in("ng", "flowcurve.gp");
+        const char *hb;
+        assert_non_null(gp);
+        hb = strstr(gp, "hb.png");
+        assert_non_null(hb);
+        assert_non_null(strstr(gp, "set format x '%g'"));
+        assert_non_null(strstr(hb, "set format y '%g'"));
+        assert_non_null(strstr(hb, "with xerrorbars"));
+        assert_non_null(strstr(hb, "set xlabel 'sigma - sigma_c [eps/r0^2]'"));
+        assert_non_null(strstr(hb, "DOUBTFUL FIT: "));
+        assert_non_null(strstr(gp, "with yerrorbars"));
+        assert_true(strstr(gp, "DOUBTFUL FIT: ") < hb);
+        free(gp);
+    }
     log_text = sd_test_slurp(log_path, NULL);
     assert_non_null(strstr(log_text, "gnuplot not found: no plots"));
     snprintf(log_path, sizeof log_path, "%s/ng/flowcurve.png", sd_test_base);

@@ -111,4 +111,15 @@ enum sd_status sd_flowcurve_run(const struct sd_params *p,
                                 struct sd_flowcurve_result *res,
                                 struct sd_error *err);
 
+/**
+ * Write the summary of a flow curve @p res made from @p p, the lines of
+ * `softdisk flowcurve` on stdout (docs/flowcurve.md): the rate count,
+ * beta and the threshold with their errors in the convention of
+ * docs/fit.md (cov, cov*sqrt(chi2/dof), bootstrap or n/a), chi2/dof with
+ * its p-value, the bootstrap count, the rms-speed exponent, and a
+ * "warning ..." line after each number that cannot be trusted.
+ */
+void sd_flowcurve_print(FILE *fp, const struct sd_params *p,
+                        const struct sd_flowcurve_result *res);
+
 #endif
