@@ -2,6 +2,7 @@
 #include "softdisk/corr.h"
 
 #include "softdisk/cells.h"
+#include "softdisk/fit.h"
 #include "softdisk/io.h"
 #include "softdisk/state.h"
 
@@ -461,7 +462,7 @@ enum sd_status sd_corr_fit_exp(const double *x, const double *y,
 {
     double *fx = NULL, *fy = NULL, *w = NULL;
     double c0 = 0.0, c1 = 0.0, cov00 = 0.0, cov01 = 0.0, cov11 = 0.0;
-    double chi2 = 0.0, scale;
+    double chi2 = 0.0;
     size_t first = n, last = 0, m = 0, i;
     enum sd_status st = SD_OK;
     memset(out, 0, sizeof *out);
@@ -522,16 +523,18 @@ enum sd_status sd_corr_fit_exp(const double *x, const double *y,
                           c1, x[first], x[last]);
         goto out;
     }
-    scale = out->dof > 0 && chi2 / out->dof > 1.0
-                ? sqrt(chi2 / out->dof)
-                : 1.0;
+    /* Covariance errors, unscaled: the scaled ones are printed beside
+     * them (docs/fit.md). */
     out->scale = -1.0 / c1;
-    out->scale_err = sqrt(cov11) / (c1 * c1) * scale;
+    out->scale_err = sqrt(cov11) / (c1 * c1);
     out->A = out->fixed_A ? 1.0 : exp(c0);
-    out->A_err = out->fixed_A ? 0.0 : out->A * sqrt(cov00) * scale;
+    out->A_err = out->fixed_A ? 0.0 : out->A * sqrt(cov00);
     out->chi2 = chi2;
     out->first = first;
     out->last = last;
+    out->x_first = x[first];
+    out->x_last = x[last];
+    out->flags = sd_fit_doubts(chi2, out->dof);
     (void)cov01;
 out:
     free(fx);
@@ -541,7 +544,8 @@ out:
 }
 
 enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
-                            double *t, double *C, double *C_err,
+                            size_t min_origins, double *t, double *C,
+                            double *C_err, size_t *origins, size_t *nlag,
                             struct sd_error *err)
 {
     const size_t N = n > 0 ? snaps[0].N : 0;
@@ -549,9 +553,13 @@ enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
     size_t k, o, i;
     uint64_t gap;
     enum sd_status st = SD_OK;
+    *nlag = 0;
     if (n < 3)
         SD_RETURN_ERROR(err, SD_EINVAL, "G2(t) needs at least 3 snapshots, "
                         "there are %zu", n);
+    if (min_origins < 2)
+        SD_RETURN_ERROR(err, SD_EINVAL, "G2(t): a lag needs at least 2 "
+                        "time origins for an error, not %zu", min_origins);
     gap = snaps[1].step - snaps[0].step;
     for (k = 1; k < n; k++) {
         if (snaps[k].N != N)
@@ -604,7 +612,14 @@ enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
             mean += delta / (double)norig;
             m2 += delta * (c - mean);
         }
+        /* Too few origins for a trusted mean: this lag and every longer
+         * one (fewer origins still) are cut. */
+        if (k > 0 && norig < min_origins)
+            break;
         t[k] = snaps[k].t - snaps[0].t;
+        if (origins != NULL)
+            origins[k] = norig;
+        *nlag = k + 1;
         if (k == 0) {
             /* n.n = 1 up to rounding; the definition's value. */
             C[0] = 1.0;
@@ -612,9 +627,7 @@ enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
             continue;
         }
         C[k] = mean;
-        C_err[k] = norig >= 2 ? sqrt(m2 / (double)(norig - 1) /
-                                     (double)norig)
-                              : 0.0;
+        C_err[k] = sqrt(m2 / (double)(norig - 1) / (double)norig);
     }
 out:
     free(ux);
@@ -645,22 +658,53 @@ enum sd_status sd_corr_crossing(const double *t, const double *C,
                     "t = %g", n > 0 ? t[n - 1] : 0.0);
 }
 
+/* "DOUBTFUL FIT: ..." for a plot title (after a gnuplot "\n"), or "". */
+static void title_doubt(char *buf, size_t len, const struct sd_corr_fit *f)
+{
+    buf[0] = '\0';
+    if (f->flags & SD_FIT_DOUBT_CHI2)
+        snprintf(buf, len, "\\nDOUBTFUL FIT: chi2/dof = %.3g/%d (p = %.2g)%s",
+                 f->chi2, f->dof, sd_fit_chi2_p(f->chi2, f->dof),
+                 (f->flags & SD_FIT_DOUBT_DOF) ? ", fewer than 2 dof" : "");
+    else if (f->flags & SD_FIT_DOUBT_DOF)
+        snprintf(buf, len, "\\nDOUBTFUL FIT: %d dof (%zu points)", f->dof,
+                 f->last - f->first + 1);
+}
+
+/* The fit range of @p f as two dashed vertical lines, and the fitted
+ * exponential drawn over that range only, as gnuplot lines. */
+static void put_range(FILE *fp, const struct sd_corr_fit *f)
+{
+    fprintf(fp,
+            "set arrow 1 from %.17g, graph 0 to %.17g, graph 1 nohead dt 2 "
+            "lc rgb 'gray40'\n"
+            "set arrow 2 from %.17g, graph 0 to %.17g, graph 1 nohead dt 2 "
+            "lc rgb 'gray40'\n"
+            "fa = %.17g\nfs = %.17g\nfx0 = %.17g\nfx1 = %.17g\n",
+            f->x_first, f->x_first, f->x_last, f->x_last, f->A, f->scale,
+            f->x_first, f->x_last);
+}
+
 /* corr.gp, then gnuplot on it, PNGs under temporary names renamed into
- * place (a failing gnuplot leaves no half-written PNG). */
+ * place (a failing gnuplot leaves no half-written PNG). G2(r) on a log
+ * axis (its exponential decay is a line; the title counts the bins at or
+ * below 0 that it cannot show), G2(t) on a linear one, so that negative
+ * values show; the fit ranges as dashed lines, the fits drawn over them,
+ * and the doubts in the titles. */
 static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
                            FILE *log, int *ok, struct sd_error *err)
 {
-    char gp[4200], png[2][4200];
+    char gp[4200], png[2][4200], doubt[200];
     struct sd_io_atomic a;
     enum sd_status st;
     *ok = 0;
     snprintf(gp, sizeof gp, "%s/corr.gp", dir);
     snprintf(png[0], sizeof png[0], "%s/corr_r.png", dir);
     snprintf(png[1], sizeof png[1], "%s/corr_t.png", dir);
-    if (strchr(dir, '\'') != NULL) {
+    if (strpbrk(dir, "'\"\\") != NULL) {
         if (log != NULL)
-            fprintf(log, "corr: no plots: %s has a quote, which the gnuplot "
-                         "script cannot hold\n", dir);
+            fprintf(log, "corr: no plots: %s has a quote or a backslash, "
+                         "which the gnuplot script cannot hold\n", dir);
         return SD_OK;
     }
     st = sd_io_atomic_open(&a, gp, err);
@@ -671,33 +715,55 @@ static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
             "if (!exists('suffix')) suffix = ''\n"
             "set terminal pngcairo noenhanced size 900,650 font ',11'\n"
             "set datafile separator ','\n"
-            "set grid\nset logscale y\nset yrange [1e-3:1.5]\n"
+            "set grid\nset logscale y\nset format y '%%g'\n"
+            "set yrange [1e-3:1.5]\n"
             "set output '%s'.suffix\n"
-            "set title 'G2(r) of |dv|, normalised at r = 0: %s'\n"
             "set xlabel 'r [r0]'\nset ylabel 'G2(r)'\n",
-            gp, png[0], dir);
+            gp, png[0]);
+    doubt[0] = '\0';
     if (res->xi_ok)
+        title_doubt(doubt, sizeof doubt, &res->xi);
+    fprintf(a.fp,
+            "set title \"G2(r) of |dv|, normalised at r = 0: %s\\n%zu "
+            "bins with G2 <= 0 not shown (log axis)%s\"\n",
+            dir, res->nonpositive, doubt);
+    if (res->xi_ok) {
+        put_range(a.fp, &res->xi);
         fprintf(a.fp, "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(r)', %.17g * exp(-x / %.17g) with lines lw 2 "
-                      "title 'A exp(-r/xi), xi = %.3g'\n",
-                dir, res->xi.A, res->xi.scale, res->xi.scale);
-    else
+                      "title 'G2(r)', (x >= fx0 && x <= fx1) ? fa * exp(-x / "
+                      "fs) : 1/0 with lines lw 2 title 'A exp(-r/xi), xi = "
+                      "%.3g r0, over the fit range (dashed)'\n",
+                dir, res->xi.scale);
+    } else {
         fprintf(a.fp, "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(r)'\n", dir);
-    fprintf(a.fp, "set output '%s'.suffix\n"
-                  "set title 'G2(t) of the directions of dv: %s'\n"
-                  "set xlabel 't [t0]'\nset ylabel 'G2(t)'\n",
-            png[1], dir);
+                      "title 'G2(r) (no fit of xi)'\n", dir);
+    }
+    doubt[0] = '\0';
     if (res->tau_ok)
+        title_doubt(doubt, sizeof doubt, &res->tau);
+    fprintf(a.fp,
+            "unset arrow\nunset logscale y\nset format y '%% g'\n"
+            "set yrange [*:1.05]\n"
+            "set output '%s'.suffix\n"
+            "set title \"G2(t) of the directions of dv: %s\\nlags with at "
+            "least %d time origins (t <= %g t0)%s\"\n"
+            "set xlabel 't [t0]'\nset ylabel 'G2(t)'\n",
+            png[1], dir, SD_CORR_MIN_ORIGINS, res->t_kept, doubt);
+    if (res->tau_ok) {
+        put_range(a.fp, &res->tau);
         fprintf(a.fp, "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(t)', %.17g * exp(-x / %.17g) with lines lw 2 "
-                      "title 'A exp(-t/tau), tau = %.3g', exp(-1) with lines "
-                      "dt 2 title '1/e'\n",
-                dir, res->tau.A, res->tau.scale, res->tau.scale);
-    else
+                      "title 'G2(t)', (x >= fx0 && x <= fx1) ? fa * exp(-x / "
+                      "fs) : 1/0 with lines lw 2 title 'A exp(-t/tau), tau = "
+                      "%.3g t0, over the fit range (dashed)', exp(-1) with "
+                      "lines dt 3 title '1/e', 0 with lines lc rgb 'black' "
+                      "notitle\n",
+                dir, res->tau.scale);
+    } else {
         fprintf(a.fp, "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(t)', exp(-1) with lines dt 2 title '1/e'\n",
+                      "title 'G2(t) (no fit of tau)', exp(-1) with lines dt 3 "
+                      "title '1/e', 0 with lines lc rgb 'black' notitle\n",
                 dir);
+    }
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
         return st;
@@ -709,16 +775,75 @@ static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
 struct work {
     double *r, *g2, *g2e, *t, *C, *Ce;
     uint64_t *pairs;
-    size_t *nsnap;
+    size_t *nsnap, *origins;
     int *skip;
 };
+
+/* One exponential fit: "NAME V +- E (cov) +- S (cov*sqrt(chi2/dof)) UNIT
+ * (G2(X) = A exp(-X/SYM), A = ..., X = a..b UNIT, chi2/dof = ..., p = ...)"
+ * and its warning lines. */
+static void print_fit(FILE *fp, const char *name, const char *x,
+                      const char *sym, const char *unit,
+                      const struct sd_corr_fit *f)
+{
+    fprintf(fp, "%s %.6g", name, f->scale);
+    sd_fit_print_errors(fp, f->scale_err, f->chi2, f->dof);
+    fprintf(fp, " %s (G2(%s) = A exp(-%s/%s), A = %.4g", unit, x, x, sym,
+            f->A);
+    if (f->fixed_A)
+        fprintf(fp, " fixed");
+    else
+        sd_fit_print_errors(fp, f->A_err, f->chi2, f->dof);
+    fprintf(fp, ", %s = %g..%g %s, %zu points, chi2/dof = %.3g/%d = %.3g, "
+                "p = %.2g)\n",
+            x, f->x_first, f->x_last, unit, f->last - f->first + 1, f->chi2,
+            f->dof, f->dof > 0 ? f->chi2 / f->dof : (double)NAN,
+            sd_fit_chi2_p(f->chi2, f->dof));
+    sd_fit_print_doubts(fp, "", name, f->flags, f->chi2, f->dof);
+}
+
+void sd_corr_print(FILE *fp, const struct sd_corr_result *res)
+{
+    fprintf(fp, "snapshots %zu\nN %zu\nL %.6g r0\n", res->snapshots, res->N,
+            res->L);
+    if (res->xi_ok)
+        print_fit(fp, "xi", "r", "xi", "r0", &res->xi);
+    else
+        fprintf(fp, "xi none (%s)\n", res->xi_why);
+    fprintf(fp, "lags %zu kept (at least %d time origins each, t <= %g t0)",
+            res->nlag, SD_CORR_MIN_ORIGINS, res->t_kept);
+    if (res->nlag < res->nlag_all)
+        fprintf(fp, ", %zu cut (fewer origins, t = %g..%g t0)\n",
+                res->nlag_all - res->nlag, res->t_cut_first,
+                res->t_cut_last);
+    else
+        fprintf(fp, ", none cut\n");
+    if (res->tcross_ok) {
+        fprintf(fp, "tstar_1e %.6g +- %.2g t0 (G2(t) = 1/e, linear "
+                    "interpolation between t = %g and %g t0)\n",
+                res->tcross, res->tcross_err, res->tcross_a, res->tcross_b);
+        if (res->tcross_a == 0.0)
+            fprintf(fp, "warning tstar_1e: G2(t) is below 1/e at the first "
+                        "lag already: t* comes from lag 0 and one lag "
+                        "(snapshots closer than t* are needed)\n");
+    } else {
+        fprintf(fp, "tstar_1e none (%s)\n", res->cross_why);
+    }
+    if (res->tau_ok)
+        print_fit(fp, "tstar_fit", "t", "tau", "t0", &res->tau);
+    else
+        fprintf(fp, "tstar_fit none (%s)\n", res->tau_why);
+    if (res->tstar_diff > SD_CORR_TSTAR_AGREE)
+        fprintf(fp, "warning tstar: tstar_fit and tstar_1e differ by %.0f %% "
+                    "of tstar_1e (more than %.0f %%): G2(t) is not one "
+                    "exponential over the fit range\n",
+                100.0 * res->tstar_diff, 100.0 * SD_CORR_TSTAR_AGREE);
+}
 
 static enum sd_status write_files(const char *dir,
                                   const struct sd_corr_result *res,
                                   const struct work *w, size_t nbins,
-                                  size_t nlag, double rmax, double dr,
-                                  const char *xi_why, const char *cross_why,
-                                  const char *tau_why, struct sd_error *err)
+                                  struct sd_error *err)
 {
     char path[4200];
     struct sd_io_atomic a;
@@ -733,7 +858,7 @@ static enum sd_status write_files(const char *dir,
                   "over snapshots; pairs: summed over snapshots; r: bin "
                   "centre, dr = %g; the r = 0 row is the normalisation\n"
                   "r[r0],G2,error,pairs\n0,1,0,%zu\n",
-            res->snapshots, dr, res->N * res->snapshots);
+            res->snapshots, res->dr, res->N * res->snapshots);
     for (b = 0; b < nbins; b++)
         if (w->nsnap[b] >= 2)
             fprintf(a.fp, "%.17g,%.17g,%.17g,%llu\n", w->r[b], w->g2[b],
@@ -747,9 +872,12 @@ static enum sd_status write_files(const char *dir,
         return st;
     fprintf(a.fp, "# G2(t) = <dv_i(t0).dv_i(t0+t)/(|dv_i(t0)||dv_i(t0+t)|)> "
                   "over disks and time origins; error: standard error over "
-                  "the origins\nt[t0],C,error\n");
-    for (b = 0; b < nlag; b++)
-        fprintf(a.fp, "%.17g,%.17g,%.17g\n", w->t[b], w->C[b], w->Ce[b]);
+                  "the origins; the lags with at least %d origins (%zu of "
+                  "%zu lags)\nt[t0],C,error,origins\n",
+            SD_CORR_MIN_ORIGINS, res->nlag, res->nlag_all);
+    for (b = 0; b < res->nlag; b++)
+        fprintf(a.fp, "%.17g,%.17g,%.17g,%zu\n", w->t[b], w->C[b], w->Ce[b],
+                w->origins[b]);
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
         return st;
@@ -757,32 +885,12 @@ static enum sd_status write_files(const char *dir,
     st = sd_io_atomic_open(&a, path, err);
     if (st != SD_OK)
         return st;
-    fprintf(a.fp, "# softdisk corr %s --rmax %g --dr %g (docs/corr.md)\n"
-                  "snapshots %zu\nN %zu\n",
-            dir, rmax, dr, res->snapshots, res->N);
-    if (res->xi_ok)
-        fprintf(a.fp, "xi %.6g +- %.2g r0 (G2(r) = A exp(-r/xi), A = %.4g "
-                      "+- %.2g, r = %g..%g, chi2/dof = %.3g/%d)\n",
-                res->xi.scale, res->xi.scale_err, res->xi.A, res->xi.A_err,
-                w->r[res->xi.first], w->r[res->xi.last], res->xi.chi2,
-                res->xi.dof);
-    else
-        fprintf(a.fp, "xi none (%s)\n", xi_why);
-    if (res->tcross_ok)
-        fprintf(a.fp, "tstar_1e %.6g +- %.2g t0 (G2(t) = 1/e, linear "
-                      "interpolation)\n",
-                res->tcross, res->tcross_err);
-    else
-        fprintf(a.fp, "tstar_1e none (%s)\n", cross_why);
-    if (res->tau_ok)
-        fprintf(a.fp, "tstar_fit %.6g +- %.2g t0 (G2(t) = A exp(-t/tau), "
-                      "A = %.4g +- %.2g%s, t = %g..%g, chi2/dof = %.3g/%d)\n",
-                res->tau.scale, res->tau.scale_err, res->tau.A,
-                res->tau.A_err, res->tau.fixed_A ? " fixed" : "",
-                w->t[res->tau.first], w->t[res->tau.last], res->tau.chi2,
-                res->tau.dof);
-    else
-        fprintf(a.fp, "tstar_fit none (%s)\n", tau_why);
+    fprintf(a.fp, "# softdisk corr %s --rmax %g --dr %g (docs/corr.md); "
+                  "errors: cov = covariance with the point errors taken "
+                  "as known, cov*sqrt(chi2/dof) = the same scaled to the "
+                  "scatter (docs/fit.md)\n",
+            dir, res->rmax, res->dr);
+    sd_corr_print(a.fp, res);
     return sd_io_atomic_commit(&a, err);
 }
 
@@ -793,17 +901,17 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
     struct sd_corr_snapshot *snaps = NULL;
     struct work w;
     struct sd_error fe;
-    char xi_why[SD_ERROR_MSG_LEN] = "", cross_why[SD_ERROR_MSG_LEN] = "",
-         tau_why[SD_ERROR_MSG_LEN] = "";
-    size_t n = 0, nbins = 0, nlag = 0, k;
+    size_t n = 0, nbins = 0, k;
     enum sd_status st;
     memset(res, 0, sizeof *res);
     memset(&w, 0, sizeof w);
+    res->tstar_diff = res->t_cut_first = res->t_cut_last = (double)NAN;
     st = sd_corr_snapshots_read(dir, &snaps, &n, err);
     if (st != SD_OK)
         return st;
     res->snapshots = n;
     res->N = snaps[0].N;
+    res->L = snaps[0].box.L;
     if (n < 3) {
         st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
                           "%s has %zu snapshots; G2(r) and G2(t) need at "
@@ -819,6 +927,8 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
                           "rmax", dr, rmax);
         goto out;
     }
+    res->rmax = rmax;
+    res->dr = dr;
     nbins = sd_corr_nbins(rmax, dr);
     w.r = malloc(nbins * sizeof *w.r);
     w.g2 = malloc(nbins * sizeof *w.g2);
@@ -829,8 +939,9 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
     w.t = malloc(n * sizeof *w.t);
     w.C = malloc(n * sizeof *w.C);
     w.Ce = malloc(n * sizeof *w.Ce);
+    w.origins = malloc(n * sizeof *w.origins);
     if (!w.r || !w.g2 || !w.g2e || !w.pairs || !w.nsnap || !w.skip ||
-        !w.t || !w.C || !w.Ce) {
+        !w.t || !w.C || !w.Ce || !w.origins) {
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory");
         goto out;
     }
@@ -838,30 +949,56 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
                        w.nsnap, err);
     if (st != SD_OK)
         goto out;
-    for (k = 0; k < nbins; k++)
+    for (k = 0; k < nbins; k++) {
         w.skip[k] = w.nsnap[k] < 2;
+        res->nonpositive += !w.skip[k] && !(w.g2[k] > 0.0);
+    }
     if (sd_corr_fit_exp(w.r, w.g2, w.g2e, w.skip, nbins, SD_CORR_XI_RMIN,
                         &res->xi, &fe) == SD_OK)
         res->xi_ok = 1;
     else
-        snprintf(xi_why, sizeof xi_why, "%s", fe.msg);
-    st = sd_corr_time(snaps, n, w.t, w.C, w.Ce, err);
+        snprintf(res->xi_why, sizeof res->xi_why, "%s", fe.msg);
+    st = sd_corr_time(snaps, n, SD_CORR_MIN_ORIGINS, w.t, w.C, w.Ce,
+                      w.origins, &res->nlag, err);
     if (st != SD_OK)
         goto out;
-    nlag = n - 1;
-    if (sd_corr_crossing(w.t, w.C, w.Ce, nlag, &res->tcross,
-                         &res->tcross_err, &fe) == SD_OK)
-        res->tcross_ok = 1;
-    else
-        snprintf(cross_why, sizeof cross_why, "%s", fe.msg);
-    /* Lag 0 is exact (error 0) and left out; the fit starts at lag 1. */
-    if (sd_corr_fit_exp(w.t, w.C, w.Ce, NULL, nlag, w.t[1], &res->tau,
-                        &fe) == SD_OK)
-        res->tau_ok = 1;
-    else
-        snprintf(tau_why, sizeof tau_why, "%s", fe.msg);
-    st = write_files(dir, res, &w, nbins, nlag, rmax, dr, xi_why, cross_why,
-                     tau_why, err);
+    res->nlag_all = n - 1;
+    res->t_kept = w.t[res->nlag - 1];
+    if (res->nlag < res->nlag_all) {
+        /* Uniform spacing (checked by sd_corr_time): lag k at k t(1). */
+        const double gap = snaps[1].t - snaps[0].t;
+        res->t_cut_first = (double)res->nlag * gap;
+        res->t_cut_last = (double)(res->nlag_all - 1) * gap;
+    }
+    if (res->nlag < 2) {
+        snprintf(res->cross_why, sizeof res->cross_why,
+                 "no lag > 0 has %d time origins: %zu snapshots",
+                 SD_CORR_MIN_ORIGINS, n);
+        snprintf(res->tau_why, sizeof res->tau_why, "%s", res->cross_why);
+    } else {
+        size_t j;
+        if (sd_corr_crossing(w.t, w.C, w.Ce, res->nlag, &res->tcross,
+                             &res->tcross_err, &fe) == SD_OK) {
+            res->tcross_ok = 1;
+            /* The lags around the crossing, for the printed range. */
+            for (j = 1; j < res->nlag; j++)
+                if (w.C[j] < exp(-1.0) && w.C[j - 1] >= exp(-1.0))
+                    break;
+            res->tcross_a = w.t[j - 1];
+            res->tcross_b = w.t[j];
+        } else {
+            snprintf(res->cross_why, sizeof res->cross_why, "%s", fe.msg);
+        }
+        /* Lag 0 is exact (error 0) and left out; the fit starts at lag 1. */
+        if (sd_corr_fit_exp(w.t, w.C, w.Ce, NULL, res->nlag, w.t[1],
+                            &res->tau, &fe) == SD_OK)
+            res->tau_ok = 1;
+        else
+            snprintf(res->tau_why, sizeof res->tau_why, "%s", fe.msg);
+    }
+    if (res->tcross_ok && res->tau_ok)
+        res->tstar_diff = fabs(res->tau.scale - res->tcross) / res->tcross;
+    st = write_files(dir, res, &w, nbins, err);
     if (st == SD_OK)
         st = plot(dir, res, log, &res->plots, err);
 out:
@@ -877,5 +1014,6 @@ out:
     free(w.t);
     free(w.C);
     free(w.Ce);
+    free(w.origins);
     return st;
 }

@@ -1026,9 +1026,13 @@ static const char *usage_corr =
     "Correlations of the non-affine velocity (docs/corr.md) from the\n"
     "snapshots of a run made with snapshot_every > 0: G2(r) of |dv| in bins\n"
     "of width D (default 0.5 r0) up to R (default min(15, L/2) r0), with xi\n"
-    "from an exponential fit, and G2(t) of the directions of dv with t* from\n"
-    "its 1/e crossing and from an exponential fit. Writes RUNDIR/corr_r.csv,\n"
-    "corr_t.csv, corr.txt and, with gnuplot, corr_r.png and corr_t.png.\n";
+    "from an exponential fit, and G2(t) of the directions of dv (lags with at\n"
+    "least 10 time origins) with t* from its 1/e crossing and from an\n"
+    "exponential fit. Errors: cov and cov*sqrt(chi2/dof) (docs/fit.md); a\n"
+    "'warning' line follows a fit with chi2 p < 0.01 or fewer than 2 dof,\n"
+    "and t* estimates that differ by more than 20 %. Writes\n"
+    "RUNDIR/corr_r.csv, corr_t.csv, corr.txt and, with gnuplot, corr_r.png\n"
+    "and corr_t.png.\n";
 
 static int cmd_corr(int argc, char **argv)
 {
@@ -1071,20 +1075,7 @@ static int cmd_corr(int argc, char **argv)
     }
     if (sd_corr_analyse(dir, rmax, dr, stderr, &res, &err) != SD_OK)
         return fail("corr", &err);
-    printf("snapshots %zu\n", res.snapshots);
-    if (res.xi_ok)
-        printf("xi %.6g +- %.2g r0\n", res.xi.scale, res.xi.scale_err);
-    else
-        printf("xi none (see %s/corr.txt)\n", dir);
-    if (res.tcross_ok)
-        printf("tstar_1e %.6g +- %.2g t0\n", res.tcross, res.tcross_err);
-    else
-        printf("tstar_1e none (see %s/corr.txt)\n", dir);
-    if (res.tau_ok)
-        printf("tstar_fit %.6g +- %.2g t0\n", res.tau.scale,
-               res.tau.scale_err);
-    else
-        printf("tstar_fit none (see %s/corr.txt)\n", dir);
+    sd_corr_print(stdout, &res);
     printf("files %s/{corr_r.csv,corr_t.csv,corr.txt%s}\n", dir,
            res.plots ? ",corr_r.png,corr_t.png" : "");
     return EXIT_SUCCESS;

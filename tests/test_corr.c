@@ -4,12 +4,15 @@
 #include "testlib.h"
 
 #include "softdisk/corr.h"
+#include "softdisk/fit.h"
 #include "softdisk/run.h"
 
+#include <gsl/gsl_fit.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 #include <math.h>
+#include <sys/stat.h>
 
 /* A snapshot with the positions of a random state of the mixture in a
  * Lees–Edwards box with offset 0.37 L (phi = 0.9137, seed fixed). */
@@ -170,7 +173,7 @@ static void test_corr_time_recovers_random_walk_tau(void **state)
     struct sd_error err;
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     double theta[400], t[60], C[60], Ce[60], tc, tce;
-    size_t i, k;
+    size_t origins[60], i, k, nlag;
     (void)state;
     gsl_rng_set(rng, (unsigned long)seed);
     for (i = 0; i < N; i++)
@@ -190,24 +193,40 @@ static void test_corr_time_recovers_random_walk_tau(void **state)
     }
     /* One disk at rest in one snapshot: it is left out, not a NaN. */
     snaps[3].dvx[7] = snaps[3].dvy[7] = 0.0;
-    assert_int_equal(sd_corr_time(snaps, M, t, C, Ce, &err), SD_OK);
+    assert_int_equal(sd_corr_time(snaps, M, SD_CORR_MIN_ORIGINS, t, C, Ce,
+                                  origins, &nlag, &err),
+                     SD_OK);
+    /* Lag k has M - k origins: lags 0..50 have at least 10. */
+    assert_int_equal(nlag, M - SD_CORR_MIN_ORIGINS + 1);
+    assert_int_equal(origins[nlag - 1], SD_CORR_MIN_ORIGINS);
     assert_true(C[0] == 1.0 && Ce[0] == 0.0);
     sd_assert_close(t[5], 5.0, 0.0, 1e-12);
-    for (k = 1; k < M - 1; k++)
+    for (k = 1; k < nlag; k++)
         assert_true(isfinite(C[k]) && Ce[k] > 0.0);
-    assert_int_equal(sd_corr_fit_exp(t, C, Ce, NULL, M - 1, t[1], &fit,
+    assert_int_equal(sd_corr_fit_exp(t, C, Ce, NULL, nlag, t[1], &fit,
                                      &err),
                      SD_OK);
-    assert_int_equal(sd_corr_crossing(t, C, Ce, M - 1, &tc, &tce, &err),
+    assert_int_equal(sd_corr_crossing(t, C, Ce, nlag, &tc, &tce, &err),
                      SD_OK);
     print_message("tau fit = %g +- %g, 1/e crossing = %g +- %g (tau = %g)\n",
                   fit.scale, fit.scale_err, tc, tce, tau);
     assert_true(fabs(fit.scale - tau) < 0.1 * tau);
     assert_true(fabs(tc - tau) < 0.1 * tau);
     assert_true(tce > 0.0 && tce < 0.1 * tau);
+    /* Every lag with 2 origins or more, as before the cut: 59 lags, the
+     * last one from 2 origins; 1 origin gives no error and is refused. */
+    assert_int_equal(sd_corr_time(snaps, M, 2, t, C, Ce, origins, &nlag,
+                                  &err),
+                     SD_OK);
+    assert_int_equal(nlag, M - 1);
+    assert_int_equal(origins[M - 2], 2);
+    assert_int_equal(sd_corr_time(snaps, M, 1, t, C, Ce, NULL, &nlag, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "at least 2 time origins"));
     /* Non-uniform spacing is refused. */
     snaps[4].step += 1;
-    assert_int_equal(sd_corr_time(snaps, M, t, C, Ce, &err), SD_EINVAL);
+    assert_int_equal(sd_corr_time(snaps, M, 2, t, C, Ce, NULL, &nlag, &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "uniformly"));
     for (k = 0; k < M; k++)
         sd_corr_snapshot_free(&snaps[k]);
@@ -235,9 +254,142 @@ static void test_corr_fit_exp_known_line(void **state)
     /* y(3.5) = 0.102, y(4.5) = 0.057 < SD_CORR_FIT_FLOOR = 0.1. */
     assert_int_equal(fit.first, 0);
     assert_int_equal(fit.last, 3);
+    assert_true(fit.flags == 0u);
+    sd_assert_bits_equal(fit.x_first, 0.5);
+    sd_assert_bits_equal(fit.x_last, 3.5);
+    /* Two points (x = 2.5, 3.5): A = 1 imposed, 1 dof, flagged. */
+    assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 2.0, &fit, &err),
+                     SD_OK);
+    assert_int_equal(fit.fixed_A, 1);
+    assert_int_equal(fit.dof, 1);
+    assert_true(fit.flags & SD_FIT_DOUBT_DOF);
     assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 3.0, &fit, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "no exponential range"));
+    /* Points 4 % off the line alternately with 1 % errors: chi2/dof ~ 16,
+     * flagged, and the error is the unscaled covariance error of the
+     * weighted line (gsl_fit_wlinear on the same points), not that times
+     * sqrt(chi2/dof) as the code before gave. */
+    {
+        double lx[4], ly[4], w[4], c0, c1, c00, c01, c11, chi2;
+        for (i = 0; i < 4; i++) {
+            y[i] *= i % 2 ? 1.04 : 0.96;
+            lx[i] = x[i];
+            ly[i] = log(y[i]);
+            w[i] = (y[i] / e[i]) * (y[i] / e[i]);
+        }
+        assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 4, 0.0, &fit, &err),
+                         SD_OK);
+        gsl_fit_wlinear(lx, 1, w, 1, ly, 1, 4, &c0, &c1, &c00, &c01, &c11,
+                        &chi2);
+        print_message("chi2/dof = %g/%d\n", fit.chi2, fit.dof);
+        assert_true(fit.flags == SD_FIT_DOUBT_CHI2);
+        sd_assert_close(fit.chi2, chi2, 1e-12, 0);
+        sd_assert_close(fit.scale_err, sqrt(c11) / (c1 * c1), 1e-12, 0);
+        sd_assert_close(fit.A_err, exp(c0) * sqrt(c00), 1e-12, 0);
+    }
+}
+
+/* Directions of N disks whose angles do random walks, half of them with
+ * lifetime tau1 and half with tau2, at M snapshots one t0 apart, written
+ * as the snapshot files of run folder `name` (positions uniform in a box
+ * of side 20, no physics): G2(t) = (exp(-t/tau1) + exp(-t/tau2))/2, two
+ * decays, so the 1/e crossing and a single exponential cannot agree. */
+static void write_two_decay_run(const char *name, size_t N, size_t M,
+                                double tau1, double tau2)
+{
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    struct sd_corr_snapshot s;
+    struct sd_error err;
+    char dir[700], path[800];
+    double *theta = malloc(N * sizeof *theta);
+    size_t i, k;
+    assert_non_null(theta);
+    gsl_rng_set(rng, (unsigned long)sd_test_seed(88));
+    snprintf(dir, sizeof dir, "%s/%s", sd_test_base, name);
+    assert_int_equal(mkdir(dir, 0777), 0);
+    snprintf(path, sizeof path, "%s/snapshots", dir);
+    assert_int_equal(mkdir(path, 0777), 0);
+    assert_int_equal(sd_corr_snapshot_init(&s, N, &err), SD_OK);
+    s.box.L = 20.0;
+    for (i = 0; i < N; i++) {
+        theta[i] = gsl_ran_flat(rng, 0.0, 6.283185307179586);
+        s.x[i] = gsl_ran_flat(rng, 0.0, 20.0);
+        s.y[i] = gsl_ran_flat(rng, 0.0, 20.0);
+    }
+    for (k = 0; k < M; k++) {
+        s.step = 10 * k;
+        s.t = (double)k;
+        for (i = 0; i < N; i++) {
+            const double tau = i % 2 ? tau2 : tau1;
+            const double speed = 1e-3 * (1.0 + gsl_rng_uniform(rng));
+            if (k > 0)
+                theta[i] += gsl_ran_gaussian(rng, sqrt(2.0 / tau));
+            s.dvx[i] = speed * cos(theta[i]);
+            s.dvy[i] = speed * sin(theta[i]);
+        }
+        sd_corr_snapshot_path(path, sizeof path, dir, s.step);
+        assert_int_equal(sd_corr_snapshot_write(path, &s, &err), SD_OK);
+    }
+    sd_corr_snapshot_free(&s);
+    free(theta);
+    gsl_rng_free(rng);
+}
+
+/* softdisk corr on two decays (tau = 2 and 40 t0, 40 snapshots): the two
+ * t* differ by far more than 20 % and corr.txt says so; lags with fewer
+ * than 10 origins (t > 30 t0) are cut from corr_t.csv and said; G2(t) is
+ * plotted on a linear axis with the fit range marked. The code before
+ * wrote all 39 lags, warned of nothing and drew G2(t) on a log axis. */
+static void test_corr_analyse_warns_when_fits_do_not_apply(void **state)
+{
+    struct sd_corr_result res;
+    struct sd_error err;
+    char dir[700], path[800], *txt, *csv, *gp, *line, *save = NULL, *g2t;
+    size_t rows = 0;
+    (void)state;
+    write_two_decay_run("two", 200, 40, 2.0, 40.0);
+    snprintf(dir, sizeof dir, "%s/two", sd_test_base);
+    assert_int_equal(sd_corr_analyse(dir, 0.0, 0.5, NULL, &res, &err), SD_OK);
+    print_message("tstar_1e %g, tstar_fit %g (%g..%g), differ %.0f %%\n",
+                  res.tcross, res.tau.scale, res.tau.x_first, res.tau.x_last,
+                  100.0 * res.tstar_diff);
+    assert_true(res.tcross_ok && res.tau_ok);
+    assert_true(res.tstar_diff > SD_CORR_TSTAR_AGREE);
+    assert_int_equal(res.nlag_all, 39);
+    assert_int_equal(res.nlag, 31);
+    sd_assert_close(res.t_kept, 30.0, 1e-12, 0);
+    sd_assert_close(res.t_cut_first, 31.0, 1e-12, 0);
+    sd_assert_close(res.t_cut_last, 38.0, 1e-12, 0);
+    sd_assert_close(res.L, 20.0, 0, 0);
+    snprintf(path, sizeof path, "%s/corr.txt", dir);
+    txt = sd_test_slurp(path, NULL);
+    assert_non_null(txt);
+    assert_non_null(strstr(txt, "\nwarning tstar: tstar_fit and tstar_1e "
+                                "differ by "));
+    assert_non_null(strstr(txt, "\nlags 31 kept (at least 10 time origins "
+                                "each, t <= 30 t0), 8 cut (fewer origins, "
+                                "t = 31..38 t0)\n"));
+    assert_non_null(strstr(txt, "\ntstar_fit "));
+    assert_non_null(strstr(txt, " (cov*sqrt(chi2/dof)) t0 (G2(t) = "));
+    free(txt);
+    snprintf(path, sizeof path, "%s/corr_t.csv", dir);
+    csv = sd_test_slurp(path, NULL);
+    for (line = strtok_r(csv, "\n", &save); line != NULL;
+         line = strtok_r(NULL, "\n", &save))
+        rows += line[0] != '#' && line[0] != 't';
+    assert_int_equal(rows, 31);
+    free(csv);
+    snprintf(path, sizeof path, "%s/corr.gp", dir);
+    gp = sd_test_slurp(path, NULL);
+    g2t = strstr(gp, "corr_t.png");
+    assert_non_null(g2t);
+    assert_non_null(strstr(gp, "unset logscale y"));
+    assert_true(strstr(gp, "corr_r.png") < strstr(gp, "unset logscale y") &&
+                strstr(gp, "unset logscale y") < g2t);
+    assert_non_null(strstr(g2t, "set arrow 1 from 1, graph 0"));
+    assert_non_null(strstr(g2t, "(x >= fx0 && x <= fx1)"));
+    free(gp);
 }
 
 /* The snapshots of run folder A are at steps first, first + every, ...
@@ -359,6 +511,7 @@ int main(void)
         cmocka_unit_test(test_corr_pair_sums_cell_equals_brute),
         cmocka_unit_test(test_corr_time_recovers_random_walk_tau),
         cmocka_unit_test(test_corr_fit_exp_known_line),
+        cmocka_unit_test(test_corr_analyse_warns_when_fits_do_not_apply),
         cmocka_unit_test(test_corr_snapshots_resume_and_label_order),
         cmocka_unit_test(test_corr_snapshot_spacing_in_travel),
         cmocka_unit_test(test_corr_snapshot_ss_velocity_sums_to_zero),

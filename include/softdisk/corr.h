@@ -119,12 +119,16 @@ enum sd_status sd_corr_space(const struct sd_corr_snapshot *snaps, size_t n,
 
 /** An exponential fit y = A exp(-x/scale) with its 1-sigma errors. */
 struct sd_corr_fit {
-    double A, A_err;         /**< amplitude */
-    double scale, scale_err; /**< decay length xi (r0) or time tau (t0) */
+    double A, A_err;         /**< amplitude; cov error (unscaled) */
+    double scale, scale_err; /**< decay length xi (r0) or time tau (t0);
+                                  cov error (unscaled; times
+                                  sd_fit_chi2_scale for the scaled one) */
     double chi2;             /**< chi^2 at the minimum */
     size_t first, last;      /**< the points fitted: first..last */
+    double x_first, x_last;  /**< their x, r0 or t0 */
     int dof;                 /**< points - 2 (points - 1 with fixed A) */
     int fixed_A;             /**< 1: A = 1 was imposed (too few points) */
+    unsigned flags;          /**< doubts, sd_fit_doubts(chi2, dof) */
 };
 
 /** Smallest value a point may have to be fitted (documented floor). */
@@ -135,9 +139,10 @@ struct sd_corr_fit {
  * (gsl_fit_wlinear; weight (y/err)^2). The range: the first point with
  * x >= @p xmin and y_err > 0, then every following point while y >
  * max(SD_CORR_FIT_FLOOR, 2 y_err) (past that the signal is noise); the
- * errors are from the covariance, scaled by sqrt(chi2/dof) when that is
- * above 1 (the bins of one snapshot are correlated). With only 2 points
- * in the range, A = 1 is imposed (gsl_fit_wmul on -ln y).
+ * errors are the covariance errors, not scaled (docs/fit.md: printed
+ * with the scaled ones beside them). With only 2 points in the range,
+ * A = 1 is imposed (gsl_fit_wmul on -ln y). flags: SD_FIT_DOUBT_CHI2 and
+ * SD_FIT_DOUBT_DOF of fit.h.
  * @param[in] skip points with skip[i] != 0 are left out (may be NULL)
  * @return SD_EINVAL if fewer than 2 points are in the range or the slope
  *         is not a decay
@@ -147,19 +152,37 @@ enum sd_status sd_corr_fit_exp(const double *x, const double *y,
                                size_t n, double xmin, struct sd_corr_fit *out,
                                struct sd_error *err);
 
+/** Fewest time origins a lag of G2(t) must have to be kept: the standard
+ *  error over m origin means is itself uncertain by 1/sqrt(2(m-1)), 24 %
+ *  at m = 10 (and the origins overlap, so they are fewer in effect). */
+#define SD_CORR_MIN_ORIGINS 10
+
+/** Largest relative difference |t*_fit - t*_1e| / t*_1e of the two t*
+ *  estimates taken as agreeing; above it G2(t) is not one exponential
+ *  over the fit range and `softdisk corr` warns. */
+#define SD_CORR_TSTAR_AGREE 0.2
+
 /**
  * G2(t) = <dv_i(t0).dv_i(t0+t) / (|dv_i(t0)| |dv_i(t0+t)|)> over disks and
  * time origins t0 (SPEC §9), from snapshots in step order at uniform step
  * spacing. Lag k pairs snapshots o and o + k; a disk with dv_i = 0 in
  * either is left out. The error of lag k is the standard error of the
- * per-origin disk means over the n - k origins; lags 0..n-2 are returned
- * (at least 2 origins each), C(0) = 1 with error 0.
- * @param[out] t, C, C_err n - 1 entries each (t in t0)
- * @return SD_EINVAL for fewer than 3 snapshots, unequal N or non-uniform
- *         spacing
+ * per-origin disk means over its origins. Lags are returned from 0 up to
+ * the last one before the first lag with fewer than @p min_origins
+ * origins (n - k, less any origin where every disk is at rest), so
+ * *nlag - 1 <= n - min_origins; C(0) = 1 with error 0.
+ * @param[in] min_origins fewest origins of a kept lag, >= 2
+ *            (SD_CORR_MIN_ORIGINS in softdisk corr)
+ * @param[out] t, C, C_err up to n - 1 entries each (t in t0)
+ * @param[out] origins the origins of each kept lag (may be NULL)
+ * @param[out] nlag the lags returned, >= 1 (lag 0 only: no lag has
+ *             enough origins)
+ * @return SD_EINVAL for fewer than 3 snapshots, min_origins < 2, unequal N
+ *         or non-uniform spacing
  */
 enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
-                            double *t, double *C, double *C_err,
+                            size_t min_origins, double *t, double *C,
+                            double *C_err, size_t *origins, size_t *nlag,
                             struct sd_error *err);
 
 /**
@@ -177,12 +200,27 @@ enum sd_status sd_corr_crossing(const double *t, const double *C,
 struct sd_corr_result {
     size_t snapshots;         /**< snapshots read */
     size_t N;                 /**< disks */
+    double L;                 /**< box side, r0 */
+    double rmax, dr;          /**< the G2(r) bins, r0 */
+    size_t nonpositive;       /**< G2(r) bins with G2 <= 0 (not on the
+                                   log plot) */
     int xi_ok;                /**< 1 if the fit of xi succeeded */
     struct sd_corr_fit xi;    /**< G2(r) ~ A exp(-r/xi) */
+    size_t nlag_all;          /**< lags with at least 2 origins: n - 1 */
+    size_t nlag;              /**< lags kept (>= SD_CORR_MIN_ORIGINS
+                                   origins), lag 0 included */
+    double t_kept;            /**< the last kept lag, t0 */
+    double t_cut_first, t_cut_last; /**< the cut lags, t0 (NaN: none) */
     int tcross_ok;            /**< 1 if C(t) crossed 1/e */
     double tcross, tcross_err; /**< t* from the 1/e crossing, t0 */
+    double tcross_a, tcross_b; /**< the lags it interpolates between, t0 */
     int tau_ok;               /**< 1 if the fit of C(t) succeeded */
     struct sd_corr_fit tau;   /**< C(t) ~ A exp(-t/tau) */
+    double tstar_diff;        /**< |tau - tcross| / tcross (NaN unless
+                                   both) */
+    char xi_why[SD_ERROR_MSG_LEN];    /**< why there is no xi */
+    char cross_why[SD_ERROR_MSG_LEN]; /**< why there is no crossing */
+    char tau_why[SD_ERROR_MSG_LEN];   /**< why there is no tau */
     int plots;                /**< 1 if gnuplot made both PNGs */
 };
 
@@ -192,11 +230,11 @@ struct sd_corr_result {
 /**
  * `softdisk corr RUNDIR`: read the snapshots, write RUNDIR/corr_r.csv
  * (r, G2, error, pairs; with the r = 0 row G2 = 1), corr_t.csv (t, C,
- * error), corr.txt (xi, t* by the crossing and by the fit, with errors and
- * ranges) and, when gnuplot is there, corr_r.png and corr_t.png (a missing
- * or failing gnuplot is reported on @p log and loses no other file).
- * A fit or crossing that cannot be made is reported in corr.txt, not as an
- * error.
+ * error, origins; the lags with at least SD_CORR_MIN_ORIGINS origins),
+ * corr.txt (the lines of sd_corr_print) and, when gnuplot is there,
+ * corr_r.png and corr_t.png (a missing or failing gnuplot is reported on
+ * @p log and loses no other file). A fit or crossing that cannot be made
+ * is reported in corr.txt, not as an error.
  * @param[in] rmax largest r, r0; <= 0: min(15, L/2)
  * @param[in] dr bin width, r0
  * @return SD_EINVAL (too few snapshots, bad rmax or dr), SD_EIO, ...
@@ -204,5 +242,16 @@ struct sd_corr_result {
 enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
                                FILE *log, struct sd_corr_result *res,
                                struct sd_error *err);
+
+/**
+ * Write what `softdisk corr` measured, the lines of corr.txt after its
+ * header and of stdout (docs/corr.md): snapshots, N, L, xi and t* with
+ * their errors in the convention of docs/fit.md, the lags kept and cut,
+ * and a "warning ..." line after each number that cannot be trusted: a
+ * fit with chi2 p-value below SD_FIT_CHI2_P_MIN or fewer than
+ * SD_FIT_DOF_MIN dof, a crossing before the first lag, and t* estimates
+ * that differ by more than SD_CORR_TSTAR_AGREE.
+ */
+void sd_corr_print(FILE *fp, const struct sd_corr_result *res);
 
 #endif
