@@ -22,7 +22,12 @@
 #    the Herschel-Bulkley fit; the largest p/p0 of every SRF run (SPEC 10:
 #    no phase separation while p/p0 < 1.05).
 # 4. The plots into DOCDIR (default docs/rheology/) and DOC, written under a
-#    temporary name and renamed.
+#    temporary name and renamed. Errors everywhere in the convention of
+#    docs/fit.md: (cov), (cov*sqrt(chi2/dof)), and the bootstrap or n/a.
+# 5. The closing findings (section 5b): prose whose every number is read
+#    from the run folders and tables, and whose every claim beyond a
+#    number is worded by a test on them; a claim whose source is missing
+#    stops the script (die) rather than being printed unchecked.
 #
 # Every step is skipped when its output is there: a rerun after an
 # interruption resumes the unfinished runs (bit for bit) and redoes only
@@ -178,19 +183,44 @@ drain
 [ "$ran" = 0 ] || echo $(( $(date +%s) - t0 )) > "$OUT/fine.wall"
 
 # --- 3. tables and power laws -----------------------------------------------
+# Every fitted number carries the errors of docs/fit.md: (cov), the
+# covariance error with the point errors taken as known, and
+# (cov*sqrt(chi2/dof)), the same scaled to the scatter; HB fits also the
+# bootstrap or n/a.
 # key FILE NAME: the number after "NAME " in a name-value file (fit.txt,
 # corr.txt, summary.txt), or "nan" (no such line, or "NAME none (why)").
 key() { awk -v k="$2" '$1 == k && $2 ~ /^[-+]?[0-9.]+([eE][-+]?[0-9]+)?$/ { print $2; f = 1; exit }
                        END { if (!f) print "nan" }' "$1"; }
-# err FILE NAME: the first error "+- E" on NAME's line, or "nan".
+# err FILE NAME: the first error "+- E" on NAME's line (the cov error, or
+# the only one), or "nan".
 err() { awk -v k="$2" '$1 == k && $3 == "+-" { print $4; f = 1; exit } END { if (!f) print "nan" }' "$1"; }
+# errs FILE NAME: the scaled error "+- S (cov*sqrt(chi2/dof))", or "nan".
+errs() { awk -v k="$2" '$1 == k && $6 == "+-" && $8 == "(cov*sqrt(chi2/dof))" { print $7; f = 1; exit }
+                        END { if (!f) print "nan" }' "$1"; }
+# boot FILE NAME: the bootstrap error "+- B (bootstrap)" ("n/a" if none).
+boot() { awk -v k="$2" '$1 == k && $11 == "(bootstrap)" { print $10; f = 1; exit }
+                        END { if (!f) print "nan" }' "$1"; }
+# range FILE NAME END: the end (1 first, 2 last) of the fit range
+# "x = a..b UNIT" on NAME's line of a corr.txt, or "nan".
+range() { awk -v k="$2" -v e="$3" '$1 == k && match($0, / [rt] = [^ ]+\.\.[^ ]+ /) {
+              split(substr($0, RSTART + 5, RLENGTH - 6), v, /\.\./); print v[e]; f = 1; exit }
+              END { if (!f) print "nan" }' "$1"; }
+# lastlag FILE: "t C" of the last row of a corr_t.csv.
+lastlag() { awk -F, '$1 ~ /^[0-9]/ { t = $1; c = $2 } END { print (t == "" ? "nan nan" : t " " c) }' "$1"; }
+# spacing FILE: the first lag t > 0 of a corr_t.csv (the snapshot spacing).
+spacing() { awk -F, '$1 ~ /^[0-9]/ && $1 > 0 { print $1; f = 1; exit } END { if (!f) print "nan" }' "$1"; }
 
 # table NAME: OUT/NAME/rates.tsv, one line per rate:
-# rate s s_err x rms rms_err xi xi_err ts1e ts1e_err tsfit tsfit_err pmax
-# ts1e_flow ts1e_flow_err dt_fine dt_flow
+#  1 rate  2 s  3 s_err  4 x  5 rms  6 rms_err  7 xi  8 xi_err
+#  9 ts1e  10 ts1e_err  11 tsfit  12 tsfit_err  13 pmax
+#  14 ts1e_flow  15 ts1e_flow_err  16 dt_fine  17 dt_flow
+#  18 xi_err_scaled  19 tsfit_err_scaled  20 L  21 xi_r_last  22 rmax
+#  23 t_last  24 C_last (fine run: the last kept lag)
+#  25 ts1e_a  26 ts1e_flow_a (the lag before each crossing, t0)
 # (x: gdot for SS, gdot_R for SRF; xi from the flow-curve run, t* from the
 # fine run, ts1e_flow from the flow-curve run's snapshots; dt_*: snapshot
-# spacings in t0; pmax: largest p/p0 over the flow-curve run, SRF)
+# spacings in t0; pmax: largest p/p0 over the flow-curve run, SRF; errors:
+# the cov ones unless _scaled)
 table() {
     local name=$1 csv=$OUT/$1/flowcurve.csv
     awk -F, -v name="$name" '!/^#/ && !/^[a-z]/ {
@@ -203,20 +233,26 @@ table() {
         pmax=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "p_over_p0") c = i; next }
                         c && $c > m { m = $c } END { if (c) printf "%.4f", m; else print "nan" }' \
                "$dir/series.csv")
+        rmax=$(sed -n '1s/.*--rmax \([^ ]*\) .*/\1/p' "$c")
         echo "$rate $s $se $x $rms $rmse $(key "$c" xi) $(err "$c" xi)" \
              "$(key "$cf" tstar_1e) $(err "$cf" tstar_1e)" \
              "$(key "$cf" tstar_fit) $(err "$cf" tstar_fit) $pmax" \
              "$(key "$c" tstar_1e) $(err "$c" tstar_1e)" \
-             "$(awk -F, '!/^#/ && !/^t/ && NR > 3 && !d { d = $1 } END { print d ? d : "nan" }' "${cf%corr.txt}corr_t.csv")" \
-             "$(awk -F, '!/^#/ && !/^t/ && NR > 3 && !d { d = $1 } END { print d ? d : "nan" }' "$dir/corr_t.csv")"
+             "$(spacing "${cf%corr.txt}corr_t.csv") $(spacing "$dir/corr_t.csv")" \
+             "$(errs "$c" xi) $(errs "$cf" tstar_fit) $(key "$c" L)" \
+             "$(range "$c" xi 2) ${rmax:-nan} $(lastlag "${cf%corr.txt}corr_t.csv")" \
+             "$(awk '$1 == "tstar_1e" && $2 != "none" { sub(/.*between t = /, ""); print $1; f = 1 } END { if (!f) print "nan" }' "$cf")" \
+             "$(awk '$1 == "tstar_1e" && $2 != "none" { sub(/.*between t = /, ""); print $1; f = 1 } END { if (!f) print "nan" }' "$c")"
     done > "$OUT/$name/rates.tsv"
 }
 table ss
 table srf-cpv
 
 # pow NAME XCOL YCOL ECOL LABEL [SC]: power law of column YCOL against
-# column XCOL (minus SC when given) of rates.tsv, written to
-# OUT/NAME/pow-LABEL.txt as "b b_err A A_err chi2 dof n" or "failed WHY".
+# column XCOL (minus SC when given) of rates.tsv, weighted by the cov
+# errors of column ECOL, written to OUT/NAME/pow-LABEL.txt as powfit's
+# line (a '#' line naming the columns, then "b b_err b_err_scaled A A_err
+# A_err_scaled chi2 dof p doubts n") or "failed WHY".
 pow() {
     local name=$1 xc=$2 yc=$3 ec=$4 label=$5 sc=${6:-0} f
     f=$OUT/$name/pow-$label
@@ -317,29 +353,36 @@ for f in ss-corr srf-cpv-corr lengths-times; do
 done
 
 # --- 5. the document -----------------------------------------------------------
-pm() { # "v +- e" of a fit.txt or pow line, %.3g
-    printf '%.3g ± %.2g' "$1" "$2"
+# The error convention of docs/fit.md in markdown: "V ± E (cov) ± S
+# (cov·√(χ²/dof))", and "± B (bootstrap)" or "bootstrap n/a" for HB fits.
+COV='(cov)'; SCALED='(cov·√(χ²/dof))'
+pm() { # V E S: "V ± E (cov) ± S (cov·√(χ²/dof))", %.3g
+    printf '%.3g ± %.2g %s ± %.2g %s' "$1" "$2" "$COV" "$3" "$SCALED"
 }
-powcell() { # pow-LABEL.txt as "b ± err (χ²/dof c/d)"
-    local f=$OUT/$1/pow-$2.txt
-    if [ "$(cut -d' ' -f1 "$f")" = failed ]; then echo "no fit: $(cut -d' ' -f2- "$f")"; return; fi
-    read -r b be _ _ c2 dof _ < "$f"
-    printf '%.3g ± %.2g (χ²/dof = %.3g/%s)' "$b" "$be" "$c2" "$dof"
+powline() { grep -v '^#' "$OUT/$1/pow-$2.txt"; }
+powcell() { # [-] NAME LABEL: the exponent (sign flipped with -) of pow-LABEL.txt
+    local neg=1 b be bs c2 dof p doubts
+    if [ "$1" = - ]; then neg=-1; shift; fi
+    if [ "$(powline "$1" "$2" | cut -d' ' -f1)" = failed ]; then
+        echo "no fit: $(powline "$1" "$2" | cut -d' ' -f2-)"; return; fi
+    read -r b be bs _ _ _ c2 dof p doubts _ <<< "$(powline "$1" "$2")"
+    printf '%s (χ²/dof = %.3g/%s, p = %.2g%s)' \
+        "$(pm "$(awk -v b="$b" -v s="$neg" 'BEGIN { print s * b }')" "$be" "$bs")" \
+        "$c2" "$dof" "$p" "$(case $doubts in *chi2*) echo ': **χ²/dof ≫ 1**';; esac)"
 }
-negpow() { # the exponent of pow-LABEL.txt with its sign flipped: y ~ x^-b
-    local f=$OUT/$1/pow-$2.txt
-    if [ "$(cut -d' ' -f1 "$f")" = failed ]; then echo "no fit"; return; fi
-    read -r b be _ _ c2 dof _ < "$f"
-    printf '%.3g ± %.2g (χ²/dof = %.3g/%s)' "$(awk -v b="$b" 'BEGIN { print -b }')" "$be" "$c2" "$dof"
+hbcell() { # NAME KEY: "V ± cov ± scaled ± boot" from fit.txt
+    local f=$OUT/$1/fit.txt v
+    v=$(key "$f" "$2")
+    if [ "$v" = nan ]; then echo "no fit"; return; fi
+    printf '%s ± %s' "$(pm "$v" "$(err "$f" "$2")" "$(errs "$f" "$2")")" \
+        "$(b=$(boot "$f" "$2"); [ "$b" = n/a ] && echo "n/a (bootstrap)" || printf '%.2g (bootstrap)' "$b")"
 }
-hbcell() { # NAME KEY: "v ± cov (boot)" from fit.txt
-    local f=$OUT/$1/fit.txt
-    awk -v k="$2" '$1 == k { printf "%.3g ± %.2g (bootstrap ± %.2g)", $2, $4, $7; f = 1 }
-                   END { if (!f) print "no fit" }' "$f"
+hbwarn() { # NAME: the hb_warning lines of fit.txt as one sentence, or ""
+    sed -n 's/^hb_warning \(.*\)/\1/p' "$OUT/$1/fit.txt" | awk 'NR > 1 { printf "; " } { printf "%s", $0 }'
 }
 hbtable() { # the window fits of both scenes
     local name n f lo hi
-    echo "| scene | rates used | β | σ_c or f_c | χ²/dof |"
+    echo "| scene | rates used | β ± $COV ± $SCALED ± (bootstrap) | σ_c or f_c ± $COV ± $SCALED | χ²/dof, p |"
     echo "|---|---|---|---|---|"
     for name in ss srf-cpv; do
         n=$(wc -l < "$OUT/$name/rates.tsv")
@@ -349,10 +392,13 @@ hbtable() { # the window fits of both scenes
                 echo "| $name | $lo–$hi of $n | no fit: $(cut -d' ' -f2- "$f") | | |"
                 continue
             fi
+            grep -v '^#' "$f" |
             awk -v name="$name" -v lo="$lo" -v hi="$hi" -v n="$n" -v r="$OUT/$name/rates.tsv" '
                 BEGIN { while ((getline l < r) > 0) { k++; split(l, a, " "); x[k] = a[4] } }
-                { printf "| %s | %d–%d of %d (%.3g … %.3g) | %.3g ± %.2g (bootstrap ± %.2g) | %.4g ± %.2g | %.3g/%d |\n",
-                  name, lo, hi, n, x[lo], x[hi], $1, $2, $3, $4, $5, $7, $8 }' "$f"
+                { bb = ($4 == "n/a") ? "n/a" : sprintf("%.2g", $4)
+                  printf "| %s | %d–%d of %d (%.3g … %.3g) | %.3g ± %.2g ± %.2g ± %s | %.4g ± %.2g ± %.2g | %.3g/%d, p = %.2g%s |\n",
+                  name, lo, hi, n, x[lo], x[hi], $1, $2, $3, bb, $5, $6, $7, $9, $10, $11,
+                  ($12 == "-") ? "" : " (doubts: " $12 ")" }'
         done | sort -t'|' -k3,3
     done
 }
@@ -360,16 +406,16 @@ wall() { [ -s "$OUT/$1.wall" ] && awk '{ printf "%.1f min", $1 / 60 }' "$OUT/$1.
 rowtable() { # NAME: the per-rate table
     local name=$1
     if [ "$name" = ss ]; then
-        echo "| γ̇ [1/t0] | σ [ε/r0²] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇ | snapshots every [t0] | flow run: t* 1/e [t0], snapshots every [t0] |"
+        echo "| γ̇ [1/t0] | σ [ε/r0²] | rms δv [r0/t0] | ξ [r0] ± $COV ± $SCALED | t* 1/e [t0] | t* fit [t0] ± $COV ± $SCALED | t*·γ̇ | snapshots every [t0] | flow run: t* 1/e [t0], snapshots every [t0] |"
         echo "|---|---|---|---|---|---|---|---|---|"
-        awk '{ printf "| %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g | %.4g | %.4g ± %.2g, %.4g |\n",
-                 $1, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4, $16, $14, $15, $17 }' "$OUT/$name/rates.tsv"
+        awk '{ printf "| %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g ± %.2g | %.4g ± %.2g | %.4g ± %.2g ± %.2g | %.3g | %.4g | %.4g ± %.2g, %.4g |\n",
+                 $1, $2, $3, $5, $6, $7, $8, $18, $9, $10, $11, $12, $19, $9 * $4, $16, $14, $15, $17 }' "$OUT/$name/rates.tsv"
     else
-        echo "| v∥ [r0/t0] | γ̇^R [1/t0] | f [ε/r0] | rms δv [r0/t0] | ξ [r0] | t* 1/e [t0] | t* fit [t0] | t*·γ̇^R | snapshots every [t0] | flow run: t* 1/e [t0], snapshots every [t0] | max p/p0 |"
+        echo "| v∥ [r0/t0] | γ̇^R [1/t0] | f [ε/r0] | rms δv [r0/t0] | ξ [r0] ± $COV ± $SCALED | t* 1/e [t0] | t* fit [t0] ± $COV ± $SCALED | t*·γ̇^R | snapshots every [t0] | flow run: t* 1/e [t0], snapshots every [t0] | max p/p0 |"
         echo "|---|---|---|---|---|---|---|---|---|---|---|"
-        awk '{ printf "| %.4g | %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.3g | %.4g | %.4g ± %.2g, %.4g | %s |\n",
-                 $1, $4, $2, $3, $5, $6, $7, $8, $9, $10, $11, $12, $9 * $4, $16, $14, $15, $17, $13 }' "$OUT/$name/rates.tsv"
-    fi | sed 's/nan ± nan/–/g'
+        awk '{ printf "| %.4g | %.4g | %.5g ± %.2g | %.4g ± %.2g | %.3g ± %.2g ± %.2g | %.4g ± %.2g | %.4g ± %.2g ± %.2g | %.3g | %.4g | %.4g ± %.2g, %.4g | %s |\n",
+                 $1, $4, $2, $3, $5, $6, $7, $8, $18, $9, $10, $11, $12, $19, $9 * $4, $16, $14, $15, $17, $13 }' "$OUT/$name/rates.tsv"
+    fi | sed -e 's/nan ± nan ± nan/–/g' -e 's/nan ± nan/–/g'
 }
 ssf=$OUT/ss/params.ini
 revf=$OUT/reversal/rate-${rev_rates%%,*}/params.ini
@@ -388,6 +434,222 @@ scales=$(sed -n 's/^# scales of the packing: //p' "$OUT/ss/flowcurve.csv")
 p0_srf=$(sed -n 's/^# scales of the packing: p0 \([^ ]*\).*/\1/p' "$OUT/srf-cpv/flowcurve.csv")
 fc=$(key "$OUT/srf-cpv/fit.txt" hb_f_c)
 
+# --- 5b. the findings ----------------------------------------------------------
+# The closing prose: every number in it is read from the run folders and
+# the tables above, and every sentence that says more than a number is
+# chosen by the numbers (each "if" below), so a rerun with other
+# parameter files cannot leave a claim standing that its tables deny.
+# Numbers typed in are the paper's (PAPER_*: critical-yielding-rheology.tex,
+# SPEC 10) or the code's constants (R_MAX_DEFAULT: softdisk corr's r_max).
+PAPER_SS_N=65536        # the largest SS size of the paper
+PAPER_SRF_N=16384       # the SRF size of the paper
+PAPER_BETA_SS=2.3; PAPER_BETA_SRF=1.7
+PAPER_FC=0.071          # f_c^inf / (p0 r0), phi = 0.925
+PAPER_ETA=0.93          # t* ~ rate^-0.93
+PAPER_XI_SS=0.26; PAPER_XI_SRF=0.11
+PAPER_DV_SS=0.67; PAPER_DV_SRF=0.75
+R_MAX_DEFAULT=15        # softdisk corr: r_max = min(15 r0, L/2)
+# calc EXPR [VAR=VALUE ...]: an awk expression, printed with %.2g unless
+# it formats itself.
+calc() {
+    local e=$1 a; shift
+    for a in "$@"; do case $a in *=nan|*=n/a|*=) echo nan; return ;; esac; done
+    awk "$@" "BEGIN { v = $e; if (v == v + 0) printf \"%.2g\", v; else print v }"
+}
+pexp() { local b; b=$(powb "$1" "$2"); [ "$b" = nan ] && echo "(no fit)" || printf '%.2g' "$b" | sed 's/^-/−/'; }
+powb() { local l; l=$(powline "$1" "$2"); [ "$(echo "$l" | cut -d' ' -f1)" = failed ] && echo nan || echo "$l" | cut -d' ' -f1; }
+powf() { local l; l=$(powline "$1" "$2"); [ "$(echo "$l" | cut -d' ' -f1)" = failed ] && echo nan || echo "$l" | cut -d' ' -f"$3"; }
+findings() {
+    local ssr=$OUT/ss/rates.tsv srfr=$OUT/srf-cpv/rates.tsv
+    local b_ss b_srf bb_ss bb_srf sc_ss p0perf rel perf_row plat0 plat_all
+    echo "## What finite size and short runs do to these numbers"
+    echo
+    echo "Generated with the tables above from the same folders: every number"
+    echo "below is read from them, and the wording follows the numbers."
+    echo
+    # One packing per scene; the block errors.
+    plat_all=0; plat0=0
+    for d in "$OUT"/ss/rate-* "$OUT"/srf-cpv/rate-*; do
+        plat_all=$((plat_all + 1))
+        awk '$1 == "sigma[eps/r0^2]" || $1 == "f[eps/r0]" { exit $7 == 0 ? 0 : 1 }' "$d/summary.txt" &&
+            plat0=$((plat0 + 1))
+    done
+    printf '**One packing per scene.** The paper averages over many independent\n'
+    printf 'configurations; here each scene has one FIRE packing and one run per\n'
+    printf 'rate. The errors are Flyvbjerg–Petersen block errors inside one run;\n'
+    if [ "$plat0" -gt 0 ]; then
+        printf 'in %s of the %s flow-curve runs the average of σ or f reached no\n' "$plat0" "$plat_all"
+        printf 'blocking plateau (plateau 0 in `summary.txt`), so those errors are the\n'
+        printf 'errors at the last level with 16 blocks, lower bounds.'
+    else
+        printf 'every flow-curve average reached its blocking plateau.'
+    fi
+    printf ' The Herschel–Bulkley χ²/dof is %s (SS) and %s (SRF-CPV),\n' \
+        "$(printf '%.3g' "$(key "$OUT/ss/fit.txt" hb_chi2_per_dof)")" \
+        "$(printf '%.3g' "$(key "$OUT/srf-cpv/fit.txt" hb_chi2_per_dof)")"
+    printf 'with p = %s and %s; the scatter between packings, which the paper'"'"'s\n' \
+        "$(printf '%.2g' "$(key "$OUT/ss/fit.txt" hb_chi2_p)")" "$(printf '%.2g' "$(key "$OUT/srf-cpv/fit.txt" hb_chi2_p)")"
+    printf 'averages include, is not in these errors.\n\n'
+
+    # SS: beta and its windows.
+    b_ss=$(key "$OUT/ss/fit.txt" hb_beta); bb_ss=$(boot "$OUT/ss/fit.txt" hb_beta)
+    sc_ss=$(key "$OUT/ss/fit.txt" hb_sigma_c)
+    read -r wmin wmax emin emax <<< "$(cat "$OUT"/ss/hb-*.txt | { grep -v -e '^#' -e '^failed' || true; } |
+        awk 'NR == 1 { a = b = $1; c = d = $2 } { if ($1 < a) a = $1; if ($1 > b) b = $1; if ($2 < c) c = $2; if ($2 > d) d = $2 }
+             END { if (NR) printf "%.3g %.3g %.2g %.2g\n", a, b, c, d; else print "nan nan nan nan" }')"
+    if [ "$ss_n" -ge "$PAPER_SS_N" ]; then
+        printf '**SS at N = %s is at least the paper'"'"'s largest size (%s)**, so finite size\n' "$ss_n" "$PAPER_SS_N"
+        printf 'enters the SS numbers no more than it enters the paper'"'"'s. '
+    else
+        printf '**SS at N = %s is 1/%s of the paper'"'"'s largest size (%s).** ' "$ss_n" \
+            "$(awk -v n="$ss_n" -v p="$PAPER_SS_N" 'BEGIN { printf "%.3g", p / n }')" "$PAPER_SS_N"
+    fi
+    printf 'The window fits give β from %s to %s\n' "$wmin" "$wmax"
+    printf 'whichever end of the curve is left out, with cov errors %s–%s; the full\n' "$emin" "$emax"
+    printf 'curve gives β = %s, %s the paper'"'"'s %s' "$(printf '%.3g' "$b_ss")" \
+        "$(calc 'b - p' -v b="$b_ss" -v p="$PAPER_BETA_SS" | awk '{ print ($1 < 0 ? -$1 " below" : $1 " above") }')" "$PAPER_BETA_SS"
+    if [ "$bb_ss" != n/a ] && [ "$bb_ss" != nan ]; then
+        printf ' (%s bootstrap errors).' "$(calc '(b - p) / e' -v b="$b_ss" -v p="$PAPER_BETA_SS" -v e="$bb_ss" | tr -d -)"
+    else
+        printf ' (no bootstrap error: %s).' "$(sed -n 's/^hb_bootstrap_ok .*(\(.*\))/\1/p' "$OUT/ss/fit.txt")"
+    fi
+    perf_row=$(awk -F'|' -v dt="$(param "$ssf" dt)" -v ig="$(param "$ssf" integrator)" \
+        '{ for (i = 1; i <= NF; i++) gsub(/^ +| +$/, "", $i) } $2 == "ss" && $3 == ig && $4 + 0 == dt + 0 { split($12, r, " "); print $11, r[1]; exit }' docs/performance.md)
+    if [ -n "$perf_row" ]; then
+        read -r p0perf rel <<< "$perf_row"
+        rel=${rel#+}
+        printf ' The time step is not the cause: %s at Δt = %s moved σ̄ by %s of\n' "$(param "$ssf" integrator)" "$(param "$ssf" dt)" "$rel"
+        printf 'itself (σ̄ = %s at γ̇ = 1e-4, docs/performance.md), %s %% of σ − σ_c at\n' "$p0perf" \
+            "$(awk -v r="$rel" -v m="$p0perf" -v sc="$sc_ss" 'NR == 1 { printf "%.2g", 100 * r * m / ($2 - sc) }' "$ssr")"
+        printf 'the slowest rate.'
+    else
+        die "docs/performance.md has no row 'ss | $(param "$ssf" integrator) | $(param "$ssf" dt)': the time-step claim of the findings has no source"
+    fi
+    printf ' Each rate averages a strain of %s, and the slowest rate'"'"'s G2(t)\n' "$(awk -v a="$ss_strain" -v b="$ss_tr" 'BEGIN { print a - b }')"
+    printf 'lifetime is γ̇ t* = %s, so each window holds about %s lifetimes.\n\n' "$ts_ss_lo" \
+        "$(awk -v a="$ss_strain" -v b="$ss_tr" -v t="$ts_ss_lo" 'BEGIN { printf "%.2g", (a - b) / t }')"
+
+    # SRF: size, averages, beta, f_c.
+    b_srf=$(key "$OUT/srf-cpv/fit.txt" hb_beta); bb_srf=$(boot "$OUT/srf-cpv/fit.txt" hb_beta)
+    printf '**SRF-CPV at N = %s is %s the paper'"'"'s %s**, and each rate\n' "$srf_n" \
+        "$(awk -v n="$srf_n" -v p="$PAPER_SRF_N" 'BEGIN { if (n >= p) printf "%.3g times", n / p; else printf "1/%.3g of", p / n }')" "$PAPER_SRF_N"
+    printf 'averages an equivalent strain of %s (travel %s r0). β = %s' \
+        "$(awk -v k="$srf_k" -v a="$srf_travel" -v b="$srf_tr" 'BEGIN { printf "%.2g", k * (a - b) }')" \
+        "$(awk -v a="$srf_travel" -v b="$srf_tr" 'BEGIN { print a - b }')" "$(printf '%.3g' "$b_srf")"
+    printf ' (the paper: %s; SS here %s)' "$PAPER_BETA_SRF" "$(printf '%.3g' "$b_ss")"
+    if [ "$bb_srf" != n/a ] && [ "$bb_srf" != nan ] && [ "$bb_ss" != n/a ] && [ "$bb_ss" != nan ]; then
+        printf '; its bootstrap error is %s times that of SS, and the SS–SRF\n' "$(calc 'a / b' -v a="$bb_srf" -v b="$bb_ss")"
+        printf 'difference is %s combined bootstrap errors' "$(calc '(s - r) / sqrt(a * a + b * b)' -v s="$b_ss" -v r="$b_srf" -v a="$bb_srf" -v b="$bb_ss" | tr -d -)"
+    fi
+    printf '. The fitted f_c/(p0 r0) = %s is %s times the paper'"'"'s %s;\n' \
+        "$(awk -v f="$fc" -v p="$p0_srf" 'BEGIN { if (f == "nan") print "–"; else printf "%.3g", f / p }')" \
+        "$(awk -v f="$fc" -v p="$p0_srf" -v q="$PAPER_FC" 'BEGIN { if (f == "nan") print "–"; else printf "%.2g", f / p / q }')" "$PAPER_FC"
+    printf 'SPEC §9 explains why the paper'"'"'s f scale cannot be matched (compare\n'
+    printf 'the CSF sweep of `softdisk fc-sweep`, docs/sweep.md). '
+    awk 'NR <= 2 { f[NR] = $2; e[NR] = $3 } END { d = (f[2] - f[1]) / sqrt(e[1] * e[1] + e[2] * e[2]); if (d < 0) d = -d
+         printf "The two slowest rates give f = %.4g ± %.2g and %.4g ± %.2g ε/r0, %.2g combined errors apart%s\n",
+                f[1], e[1], f[2], e[2], d, d < 2 ? ": the curve flattens onto f_c there, which pins f_c and makes β sensitive to the slowest points." : "." }' "$srfr"
+    if [ "$srf_over" -eq 0 ]; then
+        printf 'No SRF run reached p/p0 = 1.05 (largest: %s), so none of these points\n' "$(awk 'NR == 1 || $13 > m { m = $13 } END { print m }' "$srfr")"
+        printf 'is in the phase-separated branch the paper excludes.\n\n'
+    else
+        printf '**%s SRF run(s) reached p/p0 ≥ 1.05: phase separation by SPEC §10'"'"'s\n' "$srf_over"
+        printf 'criterion; those points are in the branch the paper excludes.**\n\n'
+    fi
+
+    # xi: the window of softdisk corr and the box.
+    printf '**ξ and the measuring window.** `softdisk corr` sums G2(r) to r_max =\n'
+    printf 'min(%s r0, L/2) (here %s r0 for SS, %s r0 for SRF). At the slowest SS rate\n' "$R_MAX_DEFAULT" \
+        "$(awk 'NR == 1 { print $22 }' "$ssr")" "$(awk 'NR == 1 { print $22 }' "$srfr")"
+    printf 'ξ = %s r0, at the two slowest SRF rates %s and %s r0.' \
+        "$(awk 'NR == 1 { printf "%.2g", $7 }' "$ssr")" "$(awk 'NR == 1 { printf "%.2g", $7 }' "$srfr")" "$(awk 'NR == 2 { printf "%.2g", $7 }' "$srfr")"
+    for name in ss srf-cpv; do
+        awk -v name="$name" -v dr=0.5 '$21 != "nan" && $21 + dr >= $22 { k++; r = r (r ? ", " : "") sprintf("%.3g", $4) }
+             END { if (k) printf " In %s the fit range of %d rate(s) (rate %s) runs to the last bin: G2 is still above the fit floor at r_max, and those ξ are the decay length of the first r_max of the decay.", (name == "ss" ? "SS" : "SRF"), k, r }' "$OUT/$name/rates.tsv"
+    done
+    printf ' With that caveat, SS gives ξ ~ γ̇^%s (the paper: −%s) and SRF\n' "$(pexp ss xi)" "$PAPER_XI_SS"
+    printf 'ξ^R ~ (γ̇^R)^%s (the paper: −%s), ' "$(pexp srf-cpv xi)" "$PAPER_XI_SRF"
+    awk -v a="$(powb ss xi)" -v b="$(powb srf-cpv xi)" 'BEGIN { if (a == "nan" || b == "nan") print "one of the fits failed;";
+         else if (-a > -b) print "ξ growing faster towards slow rates in SS, the ordering of the paper;"; else print "ξ growing faster in SRF, the reverse of the paper'"'"'s ordering;" }'
+    printf 'against s − s_c the exponents (%s and %s) inherit the uncertainty of s_c.\n' \
+        "$(pexp ss xi_stress)" "$(pexp srf-cpv xi_stress)"
+    printf 'The SRF box is L = %s r0 wide, %s times the largest SRF ξ (%s r0),\n' \
+        "$(awk 'NR == 1 { printf "%.4g", $20 }' "$srfr")" \
+        "$(awk 'NR == 1 || $7 > m { m = $7; L = $20 } END { printf "%.2g", L / m }' "$srfr")" \
+        "$(awk 'NR == 1 || $7 > m { m = $7 } END { printf "%.3g", m }' "$srfr")"
+    printf 'and the SS box L = %s r0, %s times its largest ξ. ' \
+        "$(awk 'NR == 1 { printf "%.4g", $20 }' "$ssr")" "$(awk 'NR == 1 || $7 > m { m = $7; L = $20 } END { printf "%.2g", L / m }' "$ssr")"
+    for name in ss srf-cpv; do
+        printf '%s: the G2(r) fit warns of χ²/dof ≫ 1 at %s of %s rates. ' "$([ $name = ss ] && echo SS || echo SRF)" \
+            "$(grep -l '^warning xi: chi2' "$OUT/$name"/rate-*/corr.txt 2>/dev/null | wc -l)" "$(wc -l < "$OUT/$name/rates.tsv")"
+    done
+    printf '\n\n'
+
+    # t*: snapshot spacing against t*.
+    printf '**t* needs snapshots closer than t*.** The flow-curve runs took snapshots\n'
+    printf 'every %s strain (SS) and %s r0 of travel (SRF); ' "$(param "$ssf" snapshot_spacing)" "$(param "$srff" snapshot_spacing)"
+    for name in ss srf-cpv; do
+        awk -v name="$name" '$26 == 0 { k++ } END { printf "in %s their G2(t) is below 1/e at the first lag at %d of %d rates%s", (name == "ss" ? "SS" : "SRF"), k, NR, (name == "ss" ? "; " : " ") }' "$OUT/$name/rates.tsv"
+    done
+    printf '(there the crossing interpolates between lag 0 and one lag). The t* of the\n'
+    printf 'tables and of the exponents come from the fine runs, whose spacing'
+    for name in ss srf-cpv; do
+        awk -v name="$name" '$9 != "nan" && $16 != "nan" { r = $9 / $16; if (!k || r < m) { m = r; at = $1 }; k++; if (r < 8) { b++; l = l (l ? ", " : "") sprintf("%.3g (t*/%.2g)", $1, r) } }
+             END { printf " in %s is ", (name == "ss" ? "SS" : "SRF");
+                   if (!b) printf "below t*/8 at every rate (at most t*/%.2g)", m;
+                   else printf "below t*/8 except at rate %s", l
+                   printf "%s", (name == "ss" ? ";" : ".") }' "$OUT/$name/rates.tsv"
+    done
+    awk '$26 != "nan" && $26 > 0 && $9 != "nan" { d = ($14 - $9) / $9; if (d < 0) d = -d; if (d > m) m = d; k++ }
+         NR == 1 { lo = ($14 - $9) / $9; r0 = $1 }
+         END { printf " In SS the flow and fine runs agree within %.2g %% at the %d rates where the flow run resolves t*, and at the slowest rate (γ̇ = %.3g) the flow run'"'"'s t* is %.2g %% %s.", 100 * m, k, r0, 100 * (lo < 0 ? -lo : lo), (lo > 0 ? "longer" : "shorter") }' "$ssr"
+    printf ' SS gives t* ~ γ̇^%s (the paper: −%s); γ̇ t* runs from %s to %s\n' "$(pexp ss tstar_1e)" "$PAPER_ETA" \
+        "$(awk 'NR == 1 { printf "%.2g", $9 * $4 }' "$ssr")" "$(awk '{ v = $9 * $4 } END { printf "%.2g", v }' "$ssr")"
+    printf 'from the slowest to the fastest rate. The exponential fits differ from the\n'
+    printf 'crossings by at most %s %% in SS and %s %% in SRF.\n\n' \
+        "$(awk '$9 != "nan" && $11 != "nan" { d = ($11 - $9) / $9; if (d < 0) d = -d; if (d > m) m = d } END { printf "%.3g", 100 * m }' "$ssr")" \
+        "$(awk '$9 != "nan" && $11 != "nan" { d = ($11 - $9) / $9; if (d < 0) d = -d; if (d > m) m = d } END { printf "%.3g", 100 * m }' "$srfr")"
+
+    # SRF G2(t): the tail.
+    printf '**The tail of G2(t) in SRF.** At the last kept lag of the fine runs\n'
+    awk '{ if (NR == 1 || $24 < lo) lo = $24; if (NR == 1 || $24 > hi) hi = $24; if (NR == 1 || $23 < tl) tl = $23; if ($23 > th) th = $23 }
+         END { printf "(t = %.4g … %.4g t0) SRF G2(t) is still %.2g … %.2g", tl, th, lo, hi;
+               if (lo > 0.1) printf ": it does not decay to zero in the window, and with a tail near 1/e the crossing lands on the fast drop or on the slow tail depending on noise."; else printf "." }' "$srfr"
+    awk '$9 != "nan" { if (k && $9 > prev) up = 1; prev = $9; k++ }
+         END { if (up) printf " The SRF t* are not monotonic in the rate, so neither SRF t* exponent means much; a lasting part of the direction of δv = v − v∥ n̂ (the directions n̂ are quenched) would do this, and t* of G2(t) minus its plateau, over longer windows, is not measured.\n\n";
+               else printf " The SRF t* fall monotonically with the rate.\n\n" }' "$srfr"
+
+    # Shear reversal.
+    printf '**Shear reversal measures a different time.** t_f − t_i is the time for\n'
+    printf 'σ to travel from +σ̄ to −σ̄, so γ̇ t* (%s) is the strain the reversed flow\n' \
+        "$(awk 'NR == 1 || $1 * $2 < lo { lo = $1 * $2 } $1 * $2 > hi { hi = $1 * $2 } END { printf "%.2g–%.2g", lo, hi }' "$OUT/reversal/tstar.tsv")"
+    printf 'needs to rebuild the opposite stress, against G2(t) lifetimes γ̇ t* of %s in SS.\n' \
+        "$(awk 'NR == 1 || $9 * $4 < lo { lo = $9 * $4 } $9 * $4 > hi { hi = $9 * $4 } END { printf "%.2g–%.2g", lo, hi }' "$ssr")"
+    printf 'It gives t* ~ γ̇^%s ± %.2g (cov) ± %.2g %s with χ²/dof = %.3g/%s, against γ̇^%s for\n' \
+        "$(pexp reversal tstar)" "$(powf reversal tstar 2)" "$(powf reversal tstar 3)" "$SCALED" \
+        "$(powf reversal tstar 7)" "$(powf reversal tstar 8)" "$(pexp ss tstar_1e)"
+    printf 'the G2(t) crossing (the paper: −%s). At the fastest rate the reversed leg needs\n' "$PAPER_ETA"
+    printf '%s of the %s unit(s) of strain it has, and carries memory of the previous\n' \
+        "$(awk '{ v = $1 * $2 } END { printf "%.2g", v }' "$OUT/reversal/tstar.tsv")" "$(param "$revf" reverse_every)"
+    printf 'legs (docs/reversal.md).\n\n'
+
+    # rms dv.
+    printf '**rms δv** against the rate: b = %s (SS, the paper: %s) and %s (SRF, the\n' \
+        "$(printf '%.3g' "$(key "$OUT/ss/fit.txt" dv_b)")" "$PAPER_DV_SS" "$(printf '%.3g' "$(key "$OUT/srf-cpv/fit.txt" dv_b)")"
+    printf 'paper: %s), with χ²/dof = %s and %s for errors of at most %s %% and %s %%.' "$PAPER_DV_SRF" \
+        "$(calc 'c / d' -v c="$(key "$OUT/ss/fit.txt" dv_chi2)" -v d="$(key "$OUT/ss/fit.txt" dv_dof)")" \
+        "$(calc 'c / d' -v c="$(key "$OUT/srf-cpv/fit.txt" dv_chi2)" -v d="$(key "$OUT/srf-cpv/fit.txt" dv_dof)")" \
+        "$(awk '$6 / $5 > m { m = $6 / $5 } END { printf "%.2g", 100 * m }' "$ssr")" \
+        "$(awk '$6 / $5 > m { m = $6 / $5 } END { printf "%.2g", 100 * m }' "$srfr")"
+    printf ' The slope between neighbouring rates goes from %s at the slow end to %s at\n' \
+        "$(awk 'NR == 1 { x = $4; y = $5 } NR == 2 { printf "%.2g", log($5 / y) / log($4 / x) }' "$ssr")" \
+        "$(awk '{ px = x; py = y; x = $4; y = $5 } END { printf "%.2g", log(y / py) / log(x / px) }' "$ssr")"
+    printf 'the fast end in SS, and from %s to %s in SRF, so one exponent depends on\n' \
+        "$(awk 'NR == 1 { x = $4; y = $5 } NR == 2 { printf "%.2g", log($5 / y) / log($4 / x) }' "$srfr")" \
+        "$(awk '{ px = x; py = y; x = $4; y = $5 } END { printf "%.2g", log(y / py) / log(x / px) }' "$srfr")"
+    printf 'the window of rates.\n'
+}
+
 tmp=$DOC.tmp
 {
 cat <<EOF
@@ -396,9 +658,9 @@ cat <<EOF
 Generated by \`make reproduce-small\` (tools/reproduce_small.sh) from the
 parameter files \`docs/examples/reproduce-ss.ini\` and
 \`docs/examples/reproduce-srf-cpv.ini\` (and \`reproduce-reversal.ini\`);
-every number in the tables is read from the run folders under \`$OUT\`
-by that script, nothing is typed in (the closing prose was written after
-reading them). The
+every number in the tables and in the closing findings is read from the
+run folders under \`$OUT\` by that script, nothing is typed in but the
+paper's numbers. The
 commands behind it: \`softdisk flowcurve\` (docs/flowcurve.md: one FIRE
 packing, one run per rate, Herschel–Bulkley fit, docs/fit.md),
 \`softdisk corr\` on every rate (docs/corr.md: G2(r), ξ, G2(t), t*) and the
@@ -421,21 +683,30 @@ fine runs for G2(t) (below) with their \`softdisk corr\`: $(wall fine).
 
 ## Exponents beside the paper's
 
-Errors are 1σ: the covariance error of the fit and, for β, the bootstrap
-over points (200 resamples); χ²/dof says how well the model describes the
-points with their block-averaging errors.
+Errors are 1σ in the convention of docs/fit.md: $COV is the covariance
+error with the errors of the points taken as known, $SCALED the same
+scaled to the scatter of the points, and for the Herschel–Bulkley fits
+the bootstrap over points (200 resamples; n/a when the resamples cannot
+differ from the data, docs/fit.md). χ²/dof and its p-value say how well
+the model describes the points with their block-averaging errors; a fit
+with p < 0.01 is marked **χ²/dof ≫ 1**, and then only the scaled error
+means anything.$([ -n "$(hbwarn ss)" ] && printf '\n**SS Herschel–Bulkley fit: %s.**' "$(hbwarn ss)")$([ -n "$(hbwarn srf-cpv)" ] && printf '\n**SRF-CPV Herschel–Bulkley fit: %s.**' "$(hbwarn srf-cpv)")
 
 | quantity | SS here | SS paper | SRF-CPV here | SRF paper |
 |---|---|---|---|---|
 | HB exponent β | $(hbcell ss hb_beta) | ≈ 2.3 | $(hbcell srf-cpv hb_beta) | ≈ 1.7 |
 | yield stress σ_c [ε/r0²] / yield force f_c [ε/r0] | $(hbcell ss hb_sigma_c) | – | $(hbcell srf-cpv hb_f_c) | f_c^∞ = 0.071 p0 r0 |
-| HB fit χ²/dof | $(printf '%.3g' "$(key "$OUT/ss/fit.txt" hb_chi2_per_dof)") | | $(printf '%.3g' "$(key "$OUT/srf-cpv/fit.txt" hb_chi2_per_dof)") | |
-| rms δv ~ rate^b | $(pm "$(key "$OUT/ss/fit.txt" dv_b)" "$(err "$OUT/ss/fit.txt" dv_b)") | 0.67 | $(pm "$(key "$OUT/srf-cpv/fit.txt" dv_b)" "$(err "$OUT/srf-cpv/fit.txt" dv_b)") | 0.75 |
+| HB fit χ²/dof, p | $(printf '%.3g, p = %.2g' "$(key "$OUT/ss/fit.txt" hb_chi2_per_dof)" "$(key "$OUT/ss/fit.txt" hb_chi2_p)") | | $(printf '%.3g, p = %.2g' "$(key "$OUT/srf-cpv/fit.txt" hb_chi2_per_dof)" "$(key "$OUT/srf-cpv/fit.txt" hb_chi2_p)") | |
+| HB bootstrap | $(sed -n 's/^hb_bootstrap_ok //p' "$OUT/ss/fit.txt") | | $(sed -n 's/^hb_bootstrap_ok //p' "$OUT/srf-cpv/fit.txt") | |
+| rms δv ~ rate^b | $(pm "$(key "$OUT/ss/fit.txt" dv_b)" "$(err "$OUT/ss/fit.txt" dv_b)" "$(errs "$OUT/ss/fit.txt" dv_b)") | 0.67 | $(pm "$(key "$OUT/srf-cpv/fit.txt" dv_b)" "$(err "$OUT/srf-cpv/fit.txt" dv_b)" "$(errs "$OUT/srf-cpv/fit.txt" dv_b)") | 0.75 |
 | ξ ~ rate^−a: −a | $(powcell ss xi) | −0.26 | $(powcell srf-cpv xi) | −0.11 |
 | ξ ~ (s − s_c)^−ν: −ν (s_c of the HB fit) | $(powcell ss xi_stress) | −0.6 | $(powcell srf-cpv xi_stress) | −0.19 |
 | t* (1/e) ~ rate^−η: −η | $(powcell ss tstar_1e) | −0.93 | $(powcell srf-cpv tstar_1e) | −0.93 |
 | t* (exponential fit) ~ rate^−η: −η | $(powcell ss tstar_fit) | −0.93 | $(powcell srf-cpv tstar_fit) | −0.93 |
 | t* (shear reversal, N = $rev_n) ~ γ̇^−η: −η | $(powcell reversal tstar) | −0.93 | – | – |
+
+The power laws weight each point by its cov error (the ξ and t* columns
+of the per-rate tables).
 
 The rate is γ̇ for SS and γ̇^R = 2√N v∥/L for SRF. Scales of the SS
 packing: $scales. SRF packing: p0 = $p0_srf ε/r0², so the fitted
@@ -496,11 +767,7 @@ G2(r) at every rate (flow-curve runs, r_max = 15) and G2(t) (fine runs, time sca
 ![lengths and times](rheology/lengths-times.png)
 
 EOF
-cat "${FINDINGS:-tools/reproduce_small.md}" | sed \
-    -e "s/@SS_N@/$ss_n/g" -e "s/@SRF_N@/$srf_n/g" \
-    -e "s/@TS_SS_LO@/$ts_ss_lo/g" -e "s/@TS_SRF_LO@/$ts_srf_lo/g" \
-    -e "s/@SS_AVG@/$(awk -v a="$ss_strain" -v b="$ss_tr" 'BEGIN { print a - b }')/g" \
-    -e "s/@SRF_AVG@/$(awk -v k="$srf_k" -v a="$srf_travel" -v b="$srf_tr" 'BEGIN { printf "%.2g", k * (a - b) }')/g"
+findings
 } > "$tmp"
 mv "$tmp" "$DOC"
 say "wrote $DOC and the plots in $DOCDIR"
