@@ -715,7 +715,7 @@ static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
             "if (!exists('suffix')) suffix = ''\n"
             "set terminal pngcairo noenhanced size 900,650 font ',11'\n"
             "set datafile separator ','\n"
-            "set grid\nset logscale y\nset format y '%%g'\n"
+            "set grid\nset samples 2000\nset logscale y\nset format y '%%g'\n"
             "set yrange [1e-3:1.5]\n"
             "set output '%s'.suffix\n"
             "set xlabel 'r [r0]'\nset ylabel 'G2(r)'\n",
