@@ -899,7 +899,6 @@ static int cmd_flowcurve(int argc, char **argv)
     struct sd_flowcurve_control ctl;
     struct sd_flowcurve_result res;
     const char *file = NULL;
-    const char *stress;
     int k;
     size_t jobs = 0;
     enum sd_status st;
@@ -986,31 +985,7 @@ static int cmd_flowcurve(int argc, char **argv)
         sd_params_free(&p);
         return st == SD_EINVAL ? EXIT_USAGE : EXIT_FAILURE;
     }
-    stress = strcmp(p.scene, "ss") == 0 ? "sigma" : "f";
-    printf("rates %zu (%zu run, %zu resumed, %zu finished already)\n",
-           res.n, res.ran, res.resumed, res.skipped);
-    if (res.hb_ok) {
-        printf("beta = %.4g +- %.2g (covariance), +- %.2g (bootstrap), "
-               "chi2/dof = %.3g\n",
-               res.hb.beta, res.hb.beta_err, res.hb.beta_boot,
-               res.hb.dof > 0 ? res.hb.chi2 / res.hb.dof : (double)NAN);
-        printf("%s_c = %.6g +- %.2g (covariance), +- %.2g (bootstrap)\n",
-               stress, res.hb.sc, res.hb.sc_err, res.hb.sc_boot);
-    } else {
-        printf("beta: no fit (%s)\n", res.hb_msg);
-    }
-    if (res.hb_fixed_ok)
-        printf("beta = %.4g +- %.2g (covariance), +- %.2g (bootstrap), "
-               "chi2/dof = %.3g with %s_c fixed at %g\n",
-               res.hb_fixed.beta, res.hb_fixed.beta_err,
-               res.hb_fixed.beta_boot,
-               res.hb_fixed.dof > 0 ? res.hb_fixed.chi2 / res.hb_fixed.dof
-                                    : (double)NAN,
-               stress, res.hb_fixed.sc);
-    if (res.dv_ok)
-        printf("rms_nonaffine_speed ~ %s^b: b = %.3g +- %.2g\n",
-               strcmp(p.scene, "ss") == 0 ? "gdot" : "gdot_R", res.dv_fit.b,
-               res.dv_fit.b_err);
+    sd_flowcurve_print(stdout, &p, &res);
     printf("files %s/{flowcurve.csv,fit.txt%s}\n", p.out,
            res.plots ? ",flowcurve.png,hb.png" : "");
     sd_params_free(&p);
@@ -1131,9 +1106,13 @@ static const char *usage_corr =
     "Correlations of the non-affine velocity (docs/corr.md) from the\n"
     "snapshots of a run made with snapshot_every > 0: G2(r) of |dv| in bins\n"
     "of width D (default 0.5 r0) up to R (default min(15, L/2) r0), with xi\n"
-    "from an exponential fit, and G2(t) of the directions of dv with t* from\n"
-    "its 1/e crossing and from an exponential fit. Writes RUNDIR/corr_r.csv,\n"
-    "corr_t.csv, corr.txt and, with gnuplot, corr_r.png and corr_t.png.\n";
+    "from an exponential fit, and G2(t) of the directions of dv (lags with at\n"
+    "least 10 time origins) with t* from its 1/e crossing and from an\n"
+    "exponential fit. Errors: cov and cov*sqrt(chi2/dof) (docs/fit.md); a\n"
+    "'warning' line follows a fit with chi2 p < 0.01 or fewer than 2 dof,\n"
+    "and t* estimates that differ by more than 20 %. Writes\n"
+    "RUNDIR/corr_r.csv, corr_t.csv, corr.txt and, with gnuplot, corr_r.png\n"
+    "and corr_t.png.\n";
 
 static int cmd_corr(int argc, char **argv)
 {
@@ -1176,20 +1155,7 @@ static int cmd_corr(int argc, char **argv)
     }
     if (sd_corr_analyse(dir, rmax, dr, stderr, &res, &err) != SD_OK)
         return fail("corr", &err);
-    printf("snapshots %zu\n", res.snapshots);
-    if (res.xi_ok)
-        printf("xi %.6g +- %.2g r0\n", res.xi.scale, res.xi.scale_err);
-    else
-        printf("xi none (see %s/corr.txt)\n", dir);
-    if (res.tcross_ok)
-        printf("tstar_1e %.6g +- %.2g t0\n", res.tcross, res.tcross_err);
-    else
-        printf("tstar_1e none (see %s/corr.txt)\n", dir);
-    if (res.tau_ok)
-        printf("tstar_fit %.6g +- %.2g t0\n", res.tau.scale,
-               res.tau.scale_err);
-    else
-        printf("tstar_fit none (see %s/corr.txt)\n", dir);
+    sd_corr_print(stdout, &res);
     printf("files %s/{corr_r.csv,corr_t.csv,corr.txt%s}\n", dir,
            res.plots ? ",corr_r.png,corr_t.png" : "");
     return EXIT_SUCCESS;
