@@ -9,7 +9,8 @@ static char *write_sample(const char *dir, struct sd_state **sp,
     static char path[512];
     struct sd_state *s = sd_test_random_state(100, 0.9137,
                                               SD_POTENTIAL_HERTZIAN, 1, 97);
-    struct sd_checkpoint_meta m = {0x0123456789abcdefu, 4242u, 1.2521606, 1};
+    struct sd_checkpoint_meta m = {0x0123456789abcdefu, 4242u, 1.2521606, 1,
+                                  SD_CHECKPOINT_VERSION};
     struct sd_error err;
     s->box.gamma = 3.1415926535897931;
     s->box.offset = 0.1234567890123 * s->box.L;
@@ -118,7 +119,7 @@ static void test_checkpoint_refuses_nonfinite_state(void **state)
     char path[512];
     struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
                                               1, 98);
-    struct sd_checkpoint_meta m = {1, 2, 3.0, 0};
+    struct sd_checkpoint_meta m = {1, 2, 3.0, 0, SD_CHECKPOINT_VERSION};
     struct sd_error err;
     FILE *fp;
     (void)state;
@@ -140,7 +141,7 @@ static void test_checkpoint_refuses_a_box_out_of_range(void **state)
     struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
                                               1, 99);
     struct sd_state *t = NULL;
-    struct sd_checkpoint_meta m = {1, 2, 3.0, 0};
+    struct sd_checkpoint_meta m = {1, 2, 3.0, 0, SD_CHECKPOINT_VERSION};
     struct sd_error err;
     (void)state;
     snprintf(path, sizeof path, "%s/c.bin", dir);
