@@ -254,11 +254,37 @@ static const struct bad_case bad_cases[] = {
      "S 1 1 0 1\n",
      SD_EFORMAT, "is not a whole number"},
     {"3 disks\n" HDR "S 1 1 0 1\n", SD_EFORMAT, ":1: '3 disks' is not"},
+    /* Files of other kinds say what a state file is. */
+    {"softdisk\x02\x00\x00\x00\x04\x03\x02\x01", SD_EFORMAT,
+     "is a softdisk checkpoint, not a state file: continue its run with "
+     "softdisk run --resume RUNDIR"},
+    {"step,t[t0],strain\n0,0,0\n", SD_EFORMAT,
+     ":1: 'step,t[t0],strain' is not a positive number of disks (an "
+     "extended XYZ state file has the number of disks on line 1"},
+    {"4\nsome comment line\nH 0 0 0\n", SD_EFORMAT,
+     ":2: header is not a list of key=value pairs (an extended XYZ state "
+     "file"},
+    {"1\nProperties=species:S:1:pos:R:3:radius:R:1\nS 1 1 0 1\n", SD_EFORMAT,
+     "see docs/io.md"},
     {"1\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"
      "radius:R:1 potential=harmonic offset=nan boundary=lees-edwards\n"
      "S 1 1 0 1\n",
      SD_EFORMAT, "offset=nan is not a finite number"},
 };
+
+/* docs/io.md states how many malformed files the table provokes. */
+static void test_io_doc_counts_the_provoked_errors(void **state)
+{
+    char *doc = sd_test_slurp("docs/io.md", NULL), *at;
+    unsigned long n = 0;
+    (void)state;
+    assert_non_null(doc);
+    at = strstr(doc, "`tests/test_io.c` provokes ");
+    assert_non_null(at);
+    assert_int_equal(sscanf(at, "`tests/test_io.c` provokes %lu", &n), 1);
+    assert_int_equal(n, sizeof bad_cases / sizeof bad_cases[0]);
+    free(doc);
+}
 
 static void test_io_malformed_files_name_file_and_line(void **state)
 {
@@ -297,6 +323,7 @@ int main(void)
         cmocka_unit_test(test_io_reads_minimal_files_of_other_codes),
         cmocka_unit_test(test_io_reads_the_shortest_lines),
         cmocka_unit_test(test_io_malformed_files_name_file_and_line),
+        cmocka_unit_test(test_io_doc_counts_the_provoked_errors),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);
 }
