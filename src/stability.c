@@ -1,4 +1,4 @@
-/* lambda_max by power iteration on Hessian-vector products (SPEC §8). */
+/* lambda_max by Lanczos iteration on Hessian-vector products (SPEC §8). */
 #include "softdisk/stability.h"
 
 #include <math.h>
@@ -43,13 +43,61 @@ void sd_stability_hessian_apply(const struct sd_state *s,
     }
 }
 
-static double norm2(const double *x, const double *y, size_t n)
+static double dot(const double *ax, const double *ay, const double *bx,
+                  const double *by, size_t n)
 {
     double q = 0.0;
     size_t i;
     for (i = 0; i < n; i++)
-        q += x[i] * x[i] + y[i] * y[i];
-    return sqrt(q);
+        q += ax[i] * bx[i] + ay[i] * by[i];
+    return q;
+}
+
+/* The number of eigenvalues below x of the symmetric tridiagonal matrix
+ * with diagonal a[0..m-1] and off-diagonal b[0..m-2] (Sturm sequence of
+ * the LDL^T factorisation of T - x I). */
+static size_t count_below(const double *a, const double *b, size_t m,
+                          double x)
+{
+    size_t i, c = 0;
+    double q = a[0] - x;
+    for (i = 0;; i++) {
+        if (q < 0.0)
+            c++;
+        if (i + 1 == m)
+            break;
+        /* A zero pivot is moved off zero by the smallest amount that
+         * keeps the count right (the standard guard). */
+        if (q == 0.0)
+            q = 1e-300;
+        q = a[i + 1] - x - b[i] * b[i] / q;
+    }
+    return c;
+}
+
+/* The largest eigenvalue of that matrix, by bisection between its
+ * Gershgorin bounds to the last bit. */
+static double tridiag_max(const double *a, const double *b, size_t m)
+{
+    double lo = a[0], hi = a[0];
+    size_t i;
+    int it;
+    for (i = 0; i < m; i++) {
+        const double r = (i > 0 ? fabs(b[i - 1]) : 0.0) +
+                         (i + 1 < m ? fabs(b[i]) : 0.0);
+        lo = fmin(lo, a[i] - r);
+        hi = fmax(hi, a[i] + r);
+    }
+    for (it = 0; it < 200; it++) {
+        const double mid = 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi))
+            break;
+        if (count_below(a, b, m, mid) == m)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return hi;
 }
 
 enum sd_status sd_stability_estimate(const struct sd_state *s,
@@ -57,14 +105,18 @@ enum sd_status sd_stability_estimate(const struct sd_state *s,
                                      size_t max_iter, struct sd_stability *out,
                                      struct sd_error *err)
 {
-    const size_t N = s->N, n = N ? N : 1;
+    const size_t N = s->N, n = N ? N : 1, kmax = max_iter ? max_iter : 1;
     double *vx = malloc(n * sizeof *vx), *vy = malloc(n * sizeof *vy);
     double *wx = malloc(n * sizeof *wx), *wy = malloc(n * sizeof *wy);
-    double lambda = 0.0, prev = 0.0, nv;
-    size_t i, it = 0;
+    double *px = calloc(n, sizeof *px), *py = calloc(n, sizeof *py);
+    double *alpha = malloc(kmax * sizeof *alpha);
+    double *beta = malloc(kmax * sizeof *beta);
+    double theta = 0.0, prev = 0.0, nv;
+    size_t i, k = 0;
     enum sd_status st = SD_OK;
     uint64_t z = 0x9E3779B97F4A7C15u;
-    if (vx == NULL || vy == NULL || wx == NULL || wy == NULL) {
+    if (vx == NULL || vy == NULL || wx == NULL || wy == NULL || px == NULL ||
+        py == NULL || alpha == NULL || beta == NULL) {
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                           "no memory for the stability estimate");
         goto out;
@@ -77,31 +129,56 @@ enum sd_status sd_stability_estimate(const struct sd_state *s,
         z = z * 6364136223846793005u + 1442695040888963407u;
         vy[i] = (double)(z >> 11) * 0x1p-53 - 0.5;
     }
-    nv = norm2(vx, vy, N);
-    for (it = 1; it <= max_iter && nv > 0.0; it++) {
-        for (i = 0; i < N; i++) {
-            vx[i] /= nv;
-            vy[i] /= nv;
-        }
-        sd_stability_hessian_apply(s, pairs, vx, vy, wx, wy);
-        /* Rayleigh quotient of the unit vector v. */
-        lambda = 0.0;
-        for (i = 0; i < N; i++)
-            lambda += vx[i] * wx[i] + vy[i] * wy[i];
-        nv = norm2(wx, wy, N);
-        memcpy(vx, wx, N * sizeof *vx);
-        memcpy(vy, wy, N * sizeof *vy);
-        if (it > 10 && fabs(lambda - prev) <= 1e-6 * fabs(lambda))
-            break;
-        prev = lambda;
+    nv = sqrt(dot(vx, vy, vx, vy, N));
+    for (i = 0; i < N && nv > 0.0; i++) {
+        vx[i] /= nv;
+        vy[i] /= nv;
     }
-    out->lambda_max = lambda;
-    out->iterations = it > max_iter ? max_iter : it;
-    out->margin = 0.5 * dt * lambda;
+    /* Lanczos: T_k = V^T H V on the Krylov space of the start vector.
+     * Its largest eigenvalue (Ritz value) rises to lambda_max and never
+     * exceeds it, whatever the negative eigenvalues of H (power iteration
+     * would find the eigenvalue of largest magnitude, which can be
+     * negative away from a minimum). No reorthogonalisation: its loss
+     * only repeats converged Ritz values. */
+    for (k = 0; k < kmax && nv > 0.0; k++) {
+        sd_stability_hessian_apply(s, pairs, vx, vy, wx, wy);
+        if (k > 0)
+            for (i = 0; i < N; i++) {
+                wx[i] -= beta[k - 1] * px[i];
+                wy[i] -= beta[k - 1] * py[i];
+            }
+        alpha[k] = dot(vx, vy, wx, wy, N);
+        for (i = 0; i < N; i++) {
+            wx[i] -= alpha[k] * vx[i];
+            wy[i] -= alpha[k] * vy[i];
+        }
+        beta[k] = sqrt(dot(wx, wy, wx, wy, N));
+        theta = tridiag_max(alpha, beta, k + 1);
+        /* An invariant subspace (beta = 0) gives the exact eigenvalue. */
+        if (beta[k] <= 1e-14 * fabs(theta) ||
+            (k >= 10 && fabs(theta - prev) <= 1e-10 * fabs(theta))) {
+            k++;
+            break;
+        }
+        prev = theta;
+        for (i = 0; i < N; i++) {
+            px[i] = vx[i];
+            py[i] = vy[i];
+            vx[i] = wx[i] / beta[k];
+            vy[i] = wy[i] / beta[k];
+        }
+    }
+    out->lambda_max = theta;
+    out->iterations = k;
+    out->margin = 0.5 * dt * theta;
 out:
     free(vx);
     free(vy);
     free(wx);
     free(wy);
+    free(px);
+    free(py);
+    free(alpha);
+    free(beta);
     return st;
 }

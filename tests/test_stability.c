@@ -5,6 +5,9 @@
 #include "softdisk/packing.h"
 #include "softdisk/stability.h"
 
+#include <gsl/gsl_eigen.h>
+#include <gsl/gsl_matrix.h>
+
 static void test_stability_two_disks_closed_form(void **state)
 {
     /* Two harmonic disks, d = 2: the relative normal mode has eigenvalue
@@ -84,6 +87,93 @@ static void test_stability_hessian_product_is_force_derivative(void **state)
     }
 }
 
+/* The largest eigenvalue of the dense Hessian of s (GSL's symmetric
+ * eigensolver on the 2N x 2N matrix built column by column from
+ * Hessian-vector products), and its smallest one. */
+static void exact_extremes(const struct sd_state *s,
+                           const struct sd_pairs *p, double *lmax,
+                           double *lmin)
+{
+    const size_t N = s->N, M = 2 * N;
+    gsl_matrix *H = gsl_matrix_alloc(M, M);
+    gsl_vector *ev = gsl_vector_alloc(M);
+    gsl_eigen_symm_workspace *w = gsl_eigen_symm_alloc(M);
+    double *vx = calloc(N, sizeof *vx), *vy = calloc(N, sizeof *vy);
+    double *wx = malloc(N * sizeof *wx), *wy = malloc(N * sizeof *wy);
+    size_t c, i;
+    for (c = 0; c < M; c++) {
+        (c % 2 ? vy : vx)[c / 2] = 1.0;
+        sd_stability_hessian_apply(s, p, vx, vy, wx, wy);
+        (c % 2 ? vy : vx)[c / 2] = 0.0;
+        for (i = 0; i < N; i++) {
+            gsl_matrix_set(H, 2 * i, c, wx[i]);
+            gsl_matrix_set(H, 2 * i + 1, c, wy[i]);
+        }
+    }
+    assert_int_equal(gsl_eigen_symm(H, ev, w), GSL_SUCCESS);
+    *lmax = gsl_vector_max(ev);
+    *lmin = gsl_vector_min(ev);
+    gsl_eigen_symm_free(w);
+    gsl_vector_free(ev);
+    gsl_matrix_free(H);
+    free(vx);
+    free(vy);
+    free(wx);
+    free(wy);
+}
+
+/* How reliable the estimate is: against the exact largest eigenvalue of
+ * the dense Hessian, on jammed packings of both potentials, periodic and
+ * strained affinely by 0.37 without relaxation (a state far from a
+ * minimum, whose Hessian has negative eigenvalues down to -1.36), N = 64
+ * and 256. The largest Ritz value never exceeds lambda_max; measured, it
+ * is within 3e-11 of it in 14 to 33 Lanczos steps in every case here.
+ * Power iteration, used before, converged to the eigenvalue of largest
+ * magnitude: -1.09 for the sheared Hertzian N = 64 state, whose
+ * lambda_max is 0.557, a negative "margin" for an unstable dt. */
+static void test_stability_estimate_against_dense_eigensolver(void **state)
+{
+    static const size_t Ns[] = {64, 256};
+    int pot;
+    size_t q;
+    (void)state;
+    for (q = 0; q < 2; q++)
+        for (pot = 0; pot < 2; pot++) {
+            int sheared;
+            for (sheared = 0; sheared < 2; sheared++) {
+                struct sd_state *s = sd_test_packing(
+                    Ns[q], 0.9137, (enum sd_potential)pot, 40 + (uint64_t)q, 0);
+                struct sd_error err;
+                struct sd_pairs p;
+                struct sd_stability st;
+                double lmax, lmin;
+                if (sheared) {
+                    s->box.lees_edwards = 1;
+                    assert_int_equal(sd_box_set_shear(&s->box, 0.37,
+                                                      0.37 * s->box.L, &err),
+                                     SD_OK);
+                }
+                sd_cells_pairs_init(&p);
+                assert_int_equal(sd_cells_pairs_brute(s, 0.0, &p, &err),
+                                 SD_OK);
+                assert_int_equal(
+                    sd_stability_estimate(s, &p, 0.85, 1000, &st, &err),
+                    SD_OK);
+                exact_extremes(s, &p, &lmax, &lmin);
+                print_message("N %zu %s%s: lambda_max %.6g exact %.6g "
+                              "(rel %.2g, %zu iterations), lambda_min %.3g\n",
+                              Ns[q], pot ? "hertzian" : "harmonic",
+                              sheared ? " sheared" : "", st.lambda_max, lmax,
+                              (lmax - st.lambda_max) / lmax, st.iterations,
+                              lmin);
+                assert_true(st.lambda_max <= lmax * (1.0 + 1e-12));
+                sd_assert_close(st.lambda_max, lmax, 1e-9, 0);
+                sd_cells_pairs_free(&p);
+                sd_state_free(s);
+            }
+        }
+}
+
 static void test_stability_huge_step_stops_on_overlap(void **state)
 {
     /* Euler at dt = 30 shears a packing by gdot y dt ~ 1 r0 in one step:
@@ -123,6 +213,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stability_two_disks_closed_form),
         cmocka_unit_test(test_stability_hessian_product_is_force_derivative),
+        cmocka_unit_test(test_stability_estimate_against_dense_eigensolver),
         cmocka_unit_test(test_stability_huge_step_stops_on_overlap),
     };
     return cmocka_run_group_tests_name("stability", tests, NULL, NULL);
