@@ -633,7 +633,7 @@ static enum sd_status stability_now(const struct sd_state *s, double dt,
 {
     struct sd_pairs pairs;
     struct sd_state *copy;
-    /* In label order: the power iteration's sums are plain doubles. */
+    /* In label order: the Lanczos sums are plain doubles. */
     const struct sd_state *ls = sd_state_in_label_order(s, &copy, err);
     enum sd_status st;
     if (ls == NULL)

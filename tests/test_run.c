@@ -354,6 +354,34 @@ static void test_run_drift_warns_of_overshoot_and_relaxation(void **state)
     sd_assert_close(res.phi, 0.925, 1e-12, 0);
 }
 
+/* The sign convention of the stress: sigma = -P_xy is positive for
+ * gdot > 0 and negative for gdot < 0 (docs/integrate.md), by many
+ * standard errors, from the same packing. */
+static void test_run_shear_stress_has_the_sign_of_gdot(void **state)
+{
+    const char *w[] = {"scene=ss",     "n=128",      "phi=0.9137",
+                       "seed=8",       "gdot=3.7e-3", "dt=0.1",
+                       "strain=0.4",   "transient=0.1", "sample_every=5"};
+    struct sd_run_result res;
+    int sign, k;
+    (void)state;
+    for (sign = 1; sign >= -1; sign -= 2) {
+        double sigma = (double)NAN, e = 0.0;
+        w[4] = sign > 0 ? "gdot=3.7e-3" : "gdot=-3.7e-3";
+        assert_int_equal(sd_test_run_words(w, 9, sign > 0 ? "pos" : "neg", 0,
+                                           &res),
+                         SD_OK);
+        for (k = 0; k < res.navg; k++)
+            if (strcmp(res.avg_name[k], "sigma[eps/r0^2]") == 0) {
+                sigma = res.avg_mean[k];
+                e = res.avg_err[k];
+            }
+        print_message("gdot %+g: sigma %.4g +- %.2g\n", sign * 3.7e-3, sigma,
+                      e);
+        assert_true(sign * sigma > 10.0 * e);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -363,6 +391,7 @@ int main(void)
         cmocka_unit_test(test_run_resumes_a_format_1_checkpoint),
         cmocka_unit_test(test_run_refuses_existing_folder_and_unstable_dt),
         cmocka_unit_test(test_run_drift_warns_of_overshoot_and_relaxation),
+        cmocka_unit_test(test_run_shear_stress_has_the_sign_of_gdot),
     };
     return cmocka_run_group_tests_name("run", tests, setup, sd_test_base_teardown);
 }
