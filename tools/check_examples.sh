@@ -27,6 +27,7 @@ mkdir -p "$OUT"
 # name: the command words after softdisk (the scene file and out= added)
 examples=(
     "srf-cpv run"
+    "srf-csf run"
     "fc-sweep fc-sweep"
     "flowcurve-ss flowcurve"
     "reversal-ss run"
