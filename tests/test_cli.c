@@ -308,6 +308,19 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "usage: softdisk run"));
     assert_int_equal(run("demo --print"), 0);
     assert_non_null(strstr(out_text, "scene=ss"));
+    assert_int_equal(run("demo --help"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk demo"));
+    assert_null(strstr(out_text, "scene=ss"));
+    assert_int_equal(run("--version"), 0);
+    assert_non_null(strstr(out_text, "softdisk "));
+    assert_non_null(strstr(out_text, "checkpoint format 2"));
+    /* --key=value wherever --key value is accepted. */
+    assert_int_equal(run("init --n=64 --phi=0.9 --potential=harmonic "
+                         "--seed=2 --quiet -o kv.xyz"),
+                     0);
+    assert_int_equal(run("eval kv.xyz --offset=0.5"), 0);
+    assert_int_equal(run("modulus kv.xyz --dgamma=0"), 2);
+    assert_non_null(strstr(err_text, "--dgamma: 0 must be in (0, 0.1]"));
     assert_int_equal(run("fc-sweep --help"), 0);
     assert_non_null(strstr(out_text, "usage: softdisk fc-sweep"));
     assert_int_equal(run("fc-sweep s.ini"), 2);
