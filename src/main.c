@@ -938,13 +938,17 @@ static int cmd_flowcurve(int argc, char **argv)
 }
 
 static const char *usage_modulus =
-    "usage: softdisk modulus FILE.xyz [--dgamma D] [--ftol F]\n"
+    "usage: softdisk modulus FILE.xyz [--dgamma D] [--dgamma-min M]\n"
+    "                        [--ftol F]\n"
     "\n"
     "Static shear modulus of a packing (SPEC 5, docs/modulus.md): the state\n"
     "(a periodic one as Lees-Edwards at offset 0) is relaxed with FIRE to\n"
     "max |F_i| < F (default 1e-13, eps/r0), then strained affinely by +-D\n"
     "and +-D/2 (x += D y, offset += D L; default D = 1e-5, at most 0.1),\n"
-    "each step relaxed again at fixed strain. Prints name-value lines:\n"
+    "each step relaxed again at fixed strain. If the moduli from +-D and\n"
+    "+-D/2, relaxed or affine, differ by more than 2% (a contact change or\n"
+    "plastic event within the step), D is halved and the steps measured\n"
+    "again, while D/2 >= M (default 1e-8). Prints name-value-unit lines:\n"
     "  G0             (sigma(+D) - sigma(-D))/(2D), relaxed, eps/r0^2\n"
     "  G0_half        the same from +-D/2, eps/r0^2\n"
     "  G_affine       the same without relaxation, eps/r0^2\n"
@@ -954,12 +958,19 @@ static const char *usage_modulus =
     "  pressure       contact pressure (P_xx + P_yy)/2 of it, eps/r0^2\n"
     "  rho            number density N/L^2 (unit mass per disk), r0^-2\n"
     "  V_s            transverse sound speed sqrt(G0/rho), r0/t0\n"
-    "  linearity      |G0 - G0_half| / max(|G0|, |G0_half|)\n"
-    "  linear         yes, or no when linearity > 0.02: a contact change\n"
-    "                 or plastic event within the step (try a smaller D)\n"
-    "  iterations     FIRE iterations, all five minimisations\n"
-    "  iterations_reference  of them, relaxing the input state\n"
-    "  dgamma         D\n";
+    "  linearity      |G0 - G0_half| / max(|G0|, |G0_half|), dimensionless\n"
+    "  affine_linearity  the same of G_affine and G_affine_half\n"
+    "  linear         yes, or no when a linearity > 0.02 at every step\n"
+    "                 tried down to M (G0 and V_s then say so on their\n"
+    "                 lines)\n"
+    "  try            one line per step tried: D, G0, G0_half, both\n"
+    "                 linearities\n"
+    "  dgamma         the step D used (the first linear one, else the\n"
+    "                 smallest tried), dimensionless\n"
+    "  dgamma_requested  the first D, dimensionless\n"
+    "  retries        halvings of D after a nonlinear step\n"
+    "  iterations     FIRE iterations, all minimisations\n"
+    "  iterations_reference  of them, relaxing the input state\n";
 
 static int cmd_modulus(int argc, char **argv)
 {
@@ -969,6 +980,8 @@ static int cmd_modulus(int argc, char **argv)
     struct sd_modulus m;
     struct sd_state *s = NULL;
     struct sd_error err;
+    const char *caveat;
+    size_t q;
     int k;
     sd_error_clear(&err);
     sd_modulus_defaults(&par);
@@ -982,6 +995,8 @@ static int cmd_modulus(int argc, char **argv)
             double *dst;
             if (strcmp(a, "--dgamma") == 0) {
                 dst = &par.dgamma;
+            } else if (strcmp(a, "--dgamma-min") == 0) {
+                dst = &par.dgamma_min;
             } else if (strcmp(a, "--ftol") == 0) {
                 dst = &par.ftol;
             } else {
@@ -994,9 +1009,9 @@ static int cmd_modulus(int argc, char **argv)
             v = flag_value(cmd, argc, argv, &k);
             if (v == NULL || !parse_real(cmd, a, v, dst))
                 return EXIT_USAGE;
-            if (!(*dst > 0.0) || (dst == &par.dgamma && *dst > 0.1)) {
+            if (!(*dst > 0.0) || (dst != &par.ftol && *dst > 0.1)) {
                 fprintf(stderr, "softdisk modulus: %s: %s must be %s\n", a, v,
-                        dst == &par.dgamma ? "in (0, 0.1]" : "positive");
+                        dst != &par.ftol ? "in (0, 0.1]" : "positive");
                 return EXIT_USAGE;
             }
         } else if (file == NULL) {
@@ -1021,26 +1036,54 @@ static int cmd_modulus(int argc, char **argv)
         sd_state_free(s);
         return fail(cmd, &err);
     }
-    printf("G0 %.17g\n", m.G0);
-    printf("G0_half %.17g\n", m.G0_half);
-    printf("G_affine %.17g\n", m.G_affine);
-    printf("G_affine_half %.17g\n", m.G_affine_half);
-    printf("sigma0 %.17g\n", m.sigma0);
-    printf("pressure %.17g\n", m.p);
-    printf("rho %.17g\n", m.rho);
+    /* A nonlinear G0 is not the linear response: every number made from
+     * it says so where it is printed. */
+    caveat = m.nonlinear ? " (nonlinear at every step tried: not the "
+                           "linear response)"
+                         : "";
+    printf("G0 %.17g eps/r0^2%s\n", m.G0, caveat);
+    printf("G0_half %.17g eps/r0^2%s\n", m.G0_half, caveat);
+    printf("G_affine %.17g eps/r0^2\n", m.G_affine);
+    printf("G_affine_half %.17g eps/r0^2\n", m.G_affine_half);
+    printf("sigma0 %.17g eps/r0^2\n", m.sigma0);
+    printf("pressure %.17g eps/r0^2\n", m.p);
+    printf("rho %.17g r0^-2\n", m.rho);
     if (isfinite(m.V_s))
-        printf("V_s %.17g\n", m.V_s);
+        printf("V_s %.17g r0/t0%s\n", m.V_s,
+               m.nonlinear ? " (from a nonlinear G0: not the linear "
+                             "response)"
+                           : "");
     else
         printf("V_s undefined (G0 <= 0)\n");
-    printf("linearity %.3g\n", m.linearity);
-    printf("linear %s\n",
-           m.nonlinear ? "no (the +-D and +-D/2 steps disagree: a contact "
-                         "change or plastic event within the step)"
-                       : "yes");
-    printf("iterations %llu\n", (unsigned long long)m.iterations);
-    printf("iterations_reference %llu\n",
+    printf("linearity %.3g (dimensionless; linear up to %g)\n", m.linearity,
+           par.linear_tol);
+    printf("affine_linearity %.3g (dimensionless; linear up to %g)\n",
+           m.affine_linearity, par.linear_tol);
+    if (m.nonlinear)
+        printf("linear no (the +-D and +-D/2 steps disagree at every D "
+               "from %g down to %g: a contact change or plastic event "
+               "within the step)\n",
+               m.dgamma_requested, m.dgamma);
+    else
+        printf("linear yes\n");
+    for (q = 0; q < m.tries; q++)
+        printf("try %zu dgamma %.6g G0 %.10g eps/r0^2 G0_half %.10g "
+               "eps/r0^2 linearity %.3g affine_linearity %.3g %s\n",
+               q + 1, m.tried[q].dgamma, m.tried[q].G0, m.tried[q].G0_half,
+               m.tried[q].linearity, m.tried[q].affine_linearity,
+               m.tried[q].linearity > par.linear_tol ||
+                       m.tried[q].affine_linearity > par.linear_tol
+                   ? "nonlinear"
+                   : "linear");
+    printf("dgamma %.17g (strain, dimensionless: the step used)\n", m.dgamma);
+    printf("dgamma_requested %.17g (strain, dimensionless)\n",
+           m.dgamma_requested);
+    printf("retries %zu (halvings of the step while D/2 >= %g)\n", m.retries,
+           par.dgamma_min);
+    printf("iterations %llu (FIRE iterations)\n",
+           (unsigned long long)m.iterations);
+    printf("iterations_reference %llu (FIRE iterations)\n",
            (unsigned long long)m.iterations_reference);
-    printf("dgamma %.17g\n", m.dgamma);
     sd_state_free(s);
     return EXIT_SUCCESS;
 }

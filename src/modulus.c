@@ -18,6 +18,7 @@ void sd_modulus_defaults(struct sd_modulus_params *par)
     par->dgamma = 1e-5;
     par->ftol = 1e-13;
     par->linear_tol = 0.02;
+    par->dgamma_min = 1e-8;
     par->max_iter = 10000000u;
     sd_fire_defaults(&par->fire);
 }
@@ -165,6 +166,13 @@ static enum sd_status relaxed_sigma(const struct sd_state *ref, double dg,
     return stresses(t, pairs, f, sigma, NULL, err);
 }
 
+/* The linearity of a pair of moduli: their relative difference. */
+static double linearity(double G, double Gh)
+{
+    const double big = fmax(fabs(G), fabs(Gh));
+    return big > 0.0 ? fabs(G - Gh) / big : 0.0;
+}
+
 enum sd_status sd_modulus_measure(const struct sd_state *s,
                                   const struct sd_modulus_params *par,
                                   struct sd_modulus *out, struct sd_error *err)
@@ -173,8 +181,9 @@ enum sd_status sd_modulus_measure(const struct sd_state *s,
     struct sd_fire *fire = NULL;
     struct sd_forces *f = NULL;
     struct sd_pairs pairs;
-    double h, sp, sm, hp, hm, G, Gh, big;
+    double h, sp, sm, hp, hm;
     const double L = s->box.L;
+    struct sd_modulus_try *tr;
     enum sd_status st;
     SD_ASSERT(s != NULL && par != NULL && out != NULL);
     sd_cells_pairs_init(&pairs);
@@ -191,6 +200,11 @@ enum sd_status sd_modulus_measure(const struct sd_state *s,
                         "linearity tolerance linear_tol = %.17g must be "
                         "finite and positive",
                         par->linear_tol);
+    if (!(isfinite(par->dgamma_min) && par->dgamma_min > 0.0))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "smallest strain step dgamma_min = %.17g must be "
+                        "finite and positive",
+                        par->dgamma_min);
     if (par->max_iter == 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "FIRE iteration limit max_iter = 0 must be positive");
@@ -212,7 +226,9 @@ enum sd_status sd_modulus_measure(const struct sd_state *s,
         st = err != NULL && err->code != SD_OK ? err->code : SD_ENOMEM;
         goto out;
     }
-    out->dgamma = h;
+    out->dgamma_requested = h;
+    out->retries = 0;
+    out->tries = 0;
     out->iterations = 0;
     /* The reference: the input relaxed at its own strain. */
     if ((st = relax(fire, ref, par, 0.0, &out->iterations, err)) != SD_OK)
@@ -224,30 +240,49 @@ enum sd_status sd_modulus_measure(const struct sd_state *s,
     if ((st = relaxed_sigma(ref, h, par, t, fire, &pairs, f, &sp,
                             &out->iterations, err)) != SD_OK ||
         (st = relaxed_sigma(ref, -h, par, t, fire, &pairs, f, &sm,
-                            &out->iterations, err)) != SD_OK ||
-        (st = relaxed_sigma(ref, 0.5 * h, par, t, fire, &pairs, f, &hp,
-                            &out->iterations, err)) != SD_OK ||
-        (st = relaxed_sigma(ref, -0.5 * h, par, t, fire, &pairs, f, &hm,
                             &out->iterations, err)) != SD_OK)
         goto out;
-    G = (sp - sm) / (2.0 * h);
-    Gh = (hp - hm) / h;
+    for (;;) {
+        if ((st = relaxed_sigma(ref, 0.5 * h, par, t, fire, &pairs, f, &hp,
+                                &out->iterations, err)) != SD_OK ||
+            (st = relaxed_sigma(ref, -0.5 * h, par, t, fire, &pairs, f, &hm,
+                                &out->iterations, err)) != SD_OK)
+            goto out;
+        if ((st = sd_modulus_affine(ref, h, &out->G_affine, NULL, err)) !=
+                SD_OK ||
+            (st = sd_modulus_affine(ref, 0.5 * h, &out->G_affine_half, NULL,
+                                    err)) != SD_OK)
+            goto out;
+        tr = &out->tried[out->tries++];
+        tr->dgamma = h;
+        tr->G0 = (sp - sm) / (2.0 * h);
+        tr->G0_half = (hp - hm) / h;
+        /* Linearity: a contact change or plastic event within +-h makes
+         * the two steps disagree, relaxed or affine. */
+        tr->linearity = linearity(tr->G0, tr->G0_half);
+        tr->affine_linearity = linearity(out->G_affine, out->G_affine_half);
+        out->nonlinear = tr->linearity > par->linear_tol ||
+                         tr->affine_linearity > par->linear_tol;
+        if (!out->nonlinear || !(0.5 * h >= par->dgamma_min) ||
+            out->tries == SD_MODULUS_TRIES_MAX)
+            break;
+        /* Halve the step: the relaxed +-h/2 states are the new +-h ones
+         * (the same strains from the same reference, so the same bits). */
+        h *= 0.5;
+        sp = hp;
+        sm = hm;
+        out->retries++;
+    }
+    out->dgamma = h;
     out->sigma_plus = sp;
     out->sigma_minus = sm;
-    out->G0 = G;
-    out->G0_half = Gh;
-    if ((st = sd_modulus_affine(ref, h, &out->G_affine, NULL, err)) != SD_OK ||
-        (st = sd_modulus_affine(ref, 0.5 * h, &out->G_affine_half, NULL,
-                                err)) != SD_OK)
-        goto out;
-    /* Linearity: a contact change or plastic event within +-h makes the
-     * two steps disagree. */
-    big = fmax(fabs(G), fabs(Gh));
-    out->linearity = big > 0.0 ? fabs(G - Gh) / big : 0.0;
-    out->nonlinear = out->linearity > par->linear_tol;
+    out->G0 = tr->G0;
+    out->G0_half = tr->G0_half;
+    out->linearity = tr->linearity;
+    out->affine_linearity = tr->affine_linearity;
     /* V_s = sqrt(G0 / rho), rho = N / L^2 for unit mass per disk. */
     out->rho = (double)s->N / (L * L);
-    out->V_s = G > 0.0 ? sqrt(G / out->rho) : (double)NAN;
+    out->V_s = out->G0 > 0.0 ? sqrt(out->G0 / out->rho) : (double)NAN;
     SD_ASSERT(isfinite(out->G0) && isfinite(out->G_affine));
 out:
     sd_cells_pairs_free(&pairs);

@@ -170,13 +170,76 @@ static void test_modulus_jammed_packing_relaxes(void **state)
     }
     assert_int_equal(s->box.lees_edwards, 0);
     /* A step of 0.02 is far outside the linear range of this packing:
-     * contacts change and the two steps disagree. */
+     * contacts change and the two steps disagree; with no smaller step
+     * allowed (0.01 < dgamma_min) it stays so, and says so. */
     par.dgamma = 0.02;
+    par.dgamma_min = 0.02;
     assert_int_equal(sd_modulus_measure(s, &par, &m, &err), SD_OK);
     printf("dgamma 0.02: G0 %.6g, half step %.6g, linearity %.3g\n", m.G0,
            m.G0_half, m.linearity);
     assert_int_equal(m.nonlinear, 1);
+    assert_int_equal(m.retries, 0);
+    assert_int_equal(m.tries, 1);
+    sd_assert_bits_equal(m.dgamma, 0.02);
     sd_state_free(copy);
+    sd_state_free(s);
+}
+
+/* A nonlinear step is halved until linear: from 0.02 (far outside the
+ * linear range of this packing, see above) the result is the linear
+ * response: G0 within linear_tol (2%) of that of the default step 1e-5
+ * (here 1.6%: the accepted step 6.25e-4 has linearity 0.016). Each retry
+ * reuses the +-h/2 relaxations as +-h, so a try's G0 is the previous try's
+ * G0_half bit for bit. The old code returned the nonlinear G0 of 0.02. */
+static void test_modulus_nonlinear_step_is_halved_until_linear(void **state)
+{
+    struct sd_state *s = sd_test_packing(256, 0.9, SD_POTENTIAL_HARMONIC, 7, 0);
+    struct sd_modulus_params par;
+    struct sd_modulus m, ref;
+    struct sd_error err;
+    size_t k;
+    (void)state;
+    sd_modulus_defaults(&par);
+    assert_int_equal(sd_modulus_measure(s, &par, &ref, &err), SD_OK);
+    assert_int_equal(ref.retries, 0);
+    assert_int_equal(ref.tries, 1);
+    sd_assert_bits_equal(ref.dgamma, 1e-5);
+    sd_assert_bits_equal(ref.dgamma_requested, 1e-5);
+    sd_assert_bits_equal(ref.tried[0].G0, ref.G0);
+    par.dgamma = 0.02;
+    assert_int_equal(sd_modulus_measure(s, &par, &m, &err), SD_OK);
+    for (k = 0; k < m.tries; k++)
+        printf("try %zu: dgamma %.6g G0 %.8g G0_half %.8g linearity %.3g\n",
+               k + 1, m.tried[k].dgamma, m.tried[k].G0, m.tried[k].G0_half,
+               m.tried[k].linearity);
+    assert_int_equal(m.nonlinear, 0);
+    assert_true(m.retries >= 1);
+    assert_int_equal(m.tries, m.retries + 1);
+    sd_assert_bits_equal(m.dgamma_requested, 0.02);
+    sd_assert_bits_equal(m.dgamma, ldexp(0.02, -(int)m.retries));
+    assert_true(m.tried[0].linearity > par.linear_tol);
+    for (k = 0; k + 1 < m.tries; k++) {
+        assert_true(m.tried[k].linearity > par.linear_tol);
+        sd_assert_bits_equal(m.tried[k + 1].dgamma, 0.5 * m.tried[k].dgamma);
+        sd_assert_bits_equal(m.tried[k + 1].G0, m.tried[k].G0_half);
+    }
+    assert_true(m.linearity <= par.linear_tol);
+    sd_assert_bits_equal(m.G0, m.tried[m.tries - 1].G0);
+    sd_assert_bits_equal(m.linearity, m.tried[m.tries - 1].linearity);
+    sd_assert_close(m.G0, (m.sigma_plus - m.sigma_minus) / (2.0 * m.dgamma),
+                    1e-15, 0.0);
+    /* The linear response, and the old answer was not. */
+    sd_assert_close(m.G0, ref.G0, par.linear_tol, 0.0);
+    assert_false(sd_test_close(m.tried[0].G0, ref.G0, 0.05, 0.0));
+    sd_assert_close(m.V_s, sqrt(m.G0 / m.rho), 1e-15, 0.0);
+    /* Halving stops at dgamma_min: from 0.02 with dgamma_min 0.006 the
+     * steps 0.02, 0.01 (0.005 < 0.006), both nonlinear here. */
+    par.dgamma_min = 0.006;
+    assert_int_equal(sd_modulus_measure(s, &par, &m, &err), SD_OK);
+    assert_int_equal(m.tries, 2);
+    assert_int_equal(m.retries, 1);
+    sd_assert_bits_equal(m.dgamma, 0.01);
+    assert_int_equal(m.nonlinear, 1);
     sd_state_free(s);
 }
 
@@ -221,6 +284,13 @@ static void test_modulus_bad_input_errors(void **state)
     par.linear_tol = -1.0;
     expect_error(s, &par, SD_EINVAL, "linear_tol = -1");
     sd_modulus_defaults(&par);
+    par.dgamma_min = 0.0;
+    expect_error(s, &par, SD_EINVAL,
+                 "dgamma_min = 0 must be finite and "
+                 "positive");
+    par.dgamma_min = (double)NAN;
+    expect_error(s, &par, SD_EINVAL, "dgamma_min = nan");
+    sd_modulus_defaults(&par);
     par.max_iter = 0;
     expect_error(s, &par, SD_EINVAL, "max_iter = 0");
     /* FIRE cannot reach 1e-30 (forces are multiples of ~1e-17) within 50
@@ -246,6 +316,7 @@ int main(void)
         cmocka_unit_test(test_modulus_crystal_matches_closed_form),
         cmocka_unit_test(test_modulus_affine_is_second_energy_derivative),
         cmocka_unit_test(test_modulus_jammed_packing_relaxes),
+        cmocka_unit_test(test_modulus_nonlinear_step_is_halved_until_linear),
         cmocka_unit_test(test_modulus_bad_input_errors),
     };
     return cmocka_run_group_tests_name("modulus", tests, NULL, NULL);
