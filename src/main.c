@@ -726,21 +726,37 @@ static const char *usage_mips =
     "usage: softdisk mips RUNDIR... [--area-error E]\n"
     "\n"
     "Phase separation of SRF run folders (docs/mips.md), after each run's\n"
-    "transient: the mean speed's distribution P(|v|) (Sarle's bimodality\n"
-    "coefficient; > 5/9 hints at two modes), the weight of the fast mode\n"
-    "above Otsu's threshold of all runs' speeds pooled, f* where that\n"
-    "weight crosses 1/2 across the runs, the pressure test (separated if\n"
-    "p/p0 > 1.05 at any sample) and the liquid area A_eff of final.xyz\n"
-    "(gas: disks with < 3 contacts; power-cell area on pixels, error at\n"
-    "most E of A_eff, default 0.015).\n";
+    "transient. Each run's state: a CSF run stopped by stop_speed is\n"
+    "stagnated, one whose mean speed decays as t^b across the window with\n"
+    "b < -0.1 (3 standard errors below 0) is relaxing: both are solids, and\n"
+    "get no P(|v|) statistics. Of a flowing run: the mean speed's\n"
+    "distribution P(|v|) (Sarle's bimodality coefficient; > 5/9 hints at\n"
+    "two modes). Over the flowing runs, if there are 2 or more and their\n"
+    "pooled ln speeds are bimodal: Otsu's threshold, each run's fast-mode\n"
+    "weight above it and f* where that weight crosses 1/2. For every run:\n"
+    "the pressure test (separated if p/p0 > 1.05 at any sample) and the\n"
+    "liquid area A_eff of final.xyz (gas: disks with < 3 contacts;\n"
+    "power-cell area on pixels, error at most E of A_eff, default 0.015).\n";
+
+/* A number, or "-" where it does not apply (NaN). */
+static void print_or_dash(const char *fmt, double v)
+{
+    if (isnan(v))
+        fputs(" -", stdout);
+    else
+        printf(fmt, v);
+}
 
 static int cmd_mips(int argc, char **argv)
 {
+    static const char *const state_name[] = {"flowing", "relaxing",
+                                             "stagnated"};
     const char *dirs[64];
     struct sd_mips_run runs[64];
+    struct sd_mips_pool pool;
     struct sd_error err;
-    double rel = 0.015, thr, fstar;
-    size_t n = 0, r;
+    double rel = 0.015;
+    size_t n = 0, r, arrested = 0;
     int k;
     sd_error_clear(&err);
     for (k = 1; k < argc; k++) {
@@ -773,24 +789,84 @@ static int cmd_mips(int argc, char **argv)
                         "--help)\n");
         return EXIT_USAGE;
     }
-    if (sd_mips_runs(dirs, n, rel, runs, &thr, &fstar, &err) != SD_OK)
+    if (sd_mips_runs(dirs, n, rel, runs, &pool, &err) != SD_OK)
         return fail("mips", &err);
-    printf("# run f[eps/r0] f_over_p0 samples mean_speed[r0/t0] bimodality "
-           "fast_weight max_p_over_p0 separated_by_pressure A_eff_fraction "
-           "A_eff_error_bound[r0^2] gas_disks\n");
-    for (r = 0; r < n; r++)
-        printf("%s %.6g %.4g %zu %.4g %.3f %.3f %.4f %d %.4f %.3g %zu\n",
-               dirs[r], runs[r].f, runs[r].f_over_p0, runs[r].samples,
-               runs[r].mean_speed, runs[r].bimodality, runs[r].fast_weight,
-               runs[r].max_p_over_p0, runs[r].separated,
-               runs[r].area.fraction, runs[r].area.bound,
-               runs[r].area.gas_disks);
-    printf("speed_threshold %.4g r0/t0\n", thr);
-    if (isnan(fstar))
-        printf("f_star none (the fast-mode weight does not cross 1/2 across "
-               "these runs)\n");
+    printf("# run f[eps/r0] f_over_p0 samples mean_speed[r0/t0] state "
+           "speed_decay_b bimodality fast_weight max_p_over_p0 "
+           "separated_by_pressure A_eff_fraction A_eff_error_bound[r0^2] "
+           "gas_disks\n"
+           "# columns without [unit] are dimensionless (speed_decay_b: "
+           "mean speed ~ t^b across the window); -: does not apply, see "
+           "the lines below\n");
+    for (r = 0; r < n; r++) {
+        printf("%s", dirs[r]);
+        print_or_dash(" %.6g", runs[r].f);
+        print_or_dash(" %.4g", runs[r].f_over_p0);
+        printf(" %zu", runs[r].samples);
+        print_or_dash(" %.4g", runs[r].mean_speed);
+        printf(" %s", state_name[runs[r].state]);
+        print_or_dash(" %.3f", runs[r].decay);
+        print_or_dash(" %.3f", runs[r].bimodality);
+        print_or_dash(" %.3f", runs[r].fast_weight);
+        print_or_dash(" %.4f", runs[r].max_p_over_p0);
+        printf(" %d %.4f %.3g %zu\n", runs[r].separated, runs[r].area.fraction,
+               runs[r].area.bound, runs[r].area.gas_disks);
+    }
+    /* A solid is no mode of a flow: it is named and left out. */
+    for (r = 0; r < n; r++) {
+        if (runs[r].state == SD_MIPS_FLOWING)
+            continue;
+        arrested++;
+        if (runs[r].state == SD_MIPS_STAGNATED)
+            printf("arrested %s: stagnated at step %llu (mean speed %.3g < "
+                   "stop_speed %g r0/t0): a solid",
+                   dirs[r], (unsigned long long)runs[r].stagnated_step,
+                   runs[r].last_speed, runs[r].stop_speed);
+        else
+            printf("arrested %s: relaxing (mean speed ~ t^b across the "
+                   "window, b = %.3f +- %.2g < %g): a solid still relaxing",
+                   dirs[r], runs[r].decay, runs[r].decay_err,
+                   SD_MIPS_DECAY_EXPONENT);
+        printf("; no P(|v|) statistics, left out of the speed threshold and "
+               "f_star\n");
+    }
+    if (isnan(pool.bimodality))
+        printf("pooled_bimodality - (%zu flowing run%s)\n", pool.flowing,
+               pool.flowing == 1 ? "" : "s");
     else
-        printf("f_star %.6g eps/r0\n", fstar);
+        printf("pooled_bimodality %.3f (Sarle's coefficient of ln mean "
+               "speed, %zu samples of %zu flowing runs, dimensionless; > "
+               "5/9 hints at two modes)\n",
+               pool.bimodality, pool.samples, pool.flowing);
+    switch (pool.verdict) {
+    case SD_MIPS_POOL_SPLIT:
+        printf("speed_threshold %.4g r0/t0 (Otsu's split of the pooled "
+               "speeds of the flowing runs)\n",
+               pool.threshold);
+        break;
+    case SD_MIPS_POOL_NO_FLOWING:
+        printf("speed_threshold none (no run flows: %zu arrested)\n", arrested);
+        break;
+    case SD_MIPS_POOL_ONE_RUN:
+        printf("speed_threshold none (one flowing run: Otsu's method splits "
+               "any sample in two, so a split of one run's speeds is no "
+               "evidence of two modes; no fast_weight)\n");
+        break;
+    case SD_MIPS_POOL_UNIMODAL:
+        printf("speed_threshold none (the pooled ln speeds are not bimodal, "
+               "%.3f <= 5/9: no fast mode to weigh)\n",
+               pool.bimodality);
+        break;
+    }
+    if (!isnan(pool.fstar))
+        printf("f_star %.6g eps/r0 (fast-mode weight 1/2, interpolated "
+               "between the flowing runs that bracket it)\n",
+               pool.fstar);
+    else if (pool.verdict == SD_MIPS_POOL_SPLIT)
+        printf("f_star none (the fast-mode weight does not cross 1/2 across "
+               "the flowing runs)\n");
+    else
+        printf("f_star none (no speed threshold, see above)\n");
     return EXIT_SUCCESS;
 }
 

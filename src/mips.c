@@ -5,6 +5,7 @@
 #include "softdisk/io.h"
 #include "softdisk/params.h"
 #include "softdisk/run.h"
+#include "softdisk/stats.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -278,122 +279,279 @@ double sd_mips_fstar(const double *f, const double *w, size_t n)
     return (double)NAN;
 }
 
-/* Mean speeds of all runs, pooled for one threshold. */
-enum sd_status sd_mips_runs(const char *const *dirs, size_t n,
-                            double rel_error, struct sd_mips_run *runs,
-                            double *threshold, double *fstar,
-                            struct sd_error *err)
+enum sd_status sd_mips_speed_decay(const double *t, const double *v, size_t n,
+                                   double *b, double *b_err,
+                                   struct sd_error *err)
 {
-    static const char *const names[] = {"f[eps/r0]", "mean_speed[r0/t0]",
-                                        "p_over_p0", "f_over_p0"};
-    double **speed = calloc(n ? n : 1, sizeof *speed);
-    double *pool = NULL, *fs = NULL, *ws = NULL;
-    size_t *order = NULL, total = 0, r, i;
+    double *lt = malloc((n ? n : 1) * sizeof *lt);
+    double *lv = malloc((n ? n : 1) * sizeof *lv);
+    double mx = 0.0, my = 0.0, sxx = 0.0, sxy = 0.0, ss = 0.0, g = 1.0;
+    size_t i, m = 0;
     enum sd_status st = SD_OK;
-    *threshold = *fstar = (double)NAN;
-    if (speed == NULL)
-        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory");
-    for (r = 0; r < n && st == SD_OK; r++) {
-        struct sd_params p;
-        struct sd_state *s = NULL;
-        double *cols[4];
-        char path[4200];
-        size_t m;
-        memset(&runs[r], 0, sizeof runs[r]);
-        st = sd_params_init(&p, err);
-        snprintf(path, sizeof path, "%s/params.ini", dirs[r]);
-        if (st == SD_OK)
-            st = sd_params_read_file(&p, path, err);
-        if (st == SD_OK && strncmp(p.scene, "srf", 3) != 0)
-            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                              "%s: scene %s is not an SRF scene", dirs[r],
-                              p.scene);
-        if (st == SD_OK)
-            st = sd_run_read_columns(dirs[r], names, 4,
-                                     sd_run_transient_steps(&p), cols, &m,
-                                     err);
+    *b = *b_err = (double)NAN;
+    if (lt == NULL || lv == NULL) {
+        free(lt);
+        free(lv);
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu samples", n);
+    }
+    for (i = 0; i < n; i++)
+        if (t[i] > 0.0 && v[i] > 0.0) {
+            lt[m] = log(t[i]);
+            lv[m] = log(v[i]);
+            mx += lt[m];
+            my += lv[m];
+            m++;
+        }
+    if (m >= 4) {
+        mx /= (double)m;
+        my /= (double)m;
+        for (i = 0; i < m; i++) {
+            sxx += (lt[i] - mx) * (lt[i] - mx);
+            sxy += (lt[i] - mx) * (lv[i] - my);
+        }
+    }
+    if (m >= 4 && sxx > 0.0) {
+        struct sd_stats_block blk;
+        /* b = Sxy / Sxx; the residuals, in time order, carry the
+         * correlation that widens its error. */
+        *b = sxy / sxx;
+        for (i = 0; i < m; i++) {
+            lv[i] -= my + *b * (lt[i] - mx);
+            ss += lv[i] * lv[i];
+        }
+        st = sd_stats_block(lv, m, &blk, err);
+        if (st == SD_OK) {
+            if (2.0 * blk.tau_int > g)
+                g = 2.0 * blk.tau_int;
+            *b_err = sqrt(ss / (double)(m - 2)) * sqrt(g / sxx);
+        }
+    }
+    free(lt);
+    free(lv);
+    return st;
+}
+
+/* The columns mips reads; "step" and "t[t0]" split and time the rows. */
+static const char *const columns[] = {"step",      "t[t0]",
+                                      "f[eps/r0]", "mean_speed[r0/t0]",
+                                      "p_over_p0", "f_over_p0"};
+enum { C_STEP, C_T, C_F, C_V, C_P, C_FP, NCOL };
+
+/* One run folder: its statistics and, if it flows, its speeds after the
+ * transient in *speed (owned by the caller). */
+static enum sd_status measure_run(const char *dir, double rel_error,
+                                  struct sd_mips_run *run, double **speed,
+                                  struct sd_error *err)
+{
+    struct sd_params p;
+    struct sd_state *s = NULL;
+    double *cols[NCOL] = {NULL};
+    char path[4200];
+    size_t m = 0, i, k, first_row = 0;
+    uint64_t first;
+    int csf;
+    enum sd_status st;
+    memset(run, 0, sizeof *run);
+    *speed = NULL;
+    st = sd_params_init(&p, err);
+    snprintf(path, sizeof path, "%s/params.ini", dir);
+    if (st == SD_OK)
+        st = sd_params_read_file(&p, path, err);
+    if (st == SD_OK && strncmp(p.scene, "srf", 3) != 0)
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "%s: scene %s is not an SRF scene", dir, p.scene);
+    if (st != SD_OK) {
         sd_params_free(&p);
+        return st;
+    }
+    csf = strcmp(p.scene, "srf-csf") == 0;
+    first = sd_run_transient_steps(&p);
+    run->stop_speed = p.stop_speed;
+    run->f = p.f;
+    /* Every row: the last one tells a stagnated run, those from the
+     * transient on are the window. */
+    st = sd_run_read_columns(dir, columns, NCOL, 0, cols, &m, err);
+    if (st == SD_OK && (cols[C_STEP] == NULL || cols[C_T] == NULL ||
+                        cols[C_F] == NULL || cols[C_V] == NULL))
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s/series.csv has no step, t[t0], f[eps/r0] or "
+                          "mean_speed[r0/t0] column",
+                          dir);
+    if (st != SD_OK)
+        goto out;
+    while (first_row < m && cols[C_STEP][first_row] < (double)first)
+        first_row++;
+    run->samples = m - first_row;
+    run->last_speed = m > 0 ? cols[C_V][m - 1] : (double)NAN;
+    run->mean_speed = run->f_over_p0 = run->max_p_over_p0 = (double)NAN;
+    run->bimodality = run->fast_weight = (double)NAN;
+    run->decay = run->decay_err = (double)NAN;
+    /* Stagnation as the run decides it (run.c): a CSF sample below
+     * stop_speed ends the run, so it is the last row. */
+    if (csf && p.stop_speed > 0.0 && m > 0 && cols[C_V][m - 1] < p.stop_speed) {
+        run->state = SD_MIPS_STAGNATED;
+        run->stagnated_step = (uint64_t)cols[C_STEP][m - 1];
+    }
+    if (run->samples > 0) {
+        const size_t n = run->samples;
+        double fm = 0.0, vm = 0.0, fp = 0.0, pmax = -(double)INFINITY;
+        for (i = first_row; i < m; i++) {
+            fm += cols[C_F][i];
+            vm += cols[C_V][i];
+            if (cols[C_P] != NULL)
+                pmax = fmax(pmax, cols[C_P][i]);
+            if (cols[C_FP] != NULL)
+                fp += cols[C_FP][i];
+        }
+        run->f = fm / (double)n;
+        run->mean_speed = vm / (double)n;
+        if (cols[C_FP] != NULL)
+            run->f_over_p0 = fp / (double)n;
+        if (cols[C_P] != NULL) {
+            run->max_p_over_p0 = pmax;
+            run->separated = pmax > 1.05;
+        }
+    }
+    if (csf && run->state != SD_MIPS_STAGNATED) {
+        st = sd_mips_speed_decay(cols[C_T] + first_row, cols[C_V] + first_row,
+                                 run->samples, &run->decay, &run->decay_err,
+                                 err);
         if (st != SD_OK)
-            break;
-        if (m < 4 || cols[0] == NULL || cols[1] == NULL) {
+            goto out;
+        if (run->decay < SD_MIPS_DECAY_EXPONENT &&
+            run->decay + SD_MIPS_DECAY_SIGMAS * run->decay_err < 0.0)
+            run->state = SD_MIPS_RELAXING;
+    }
+    if (run->state == SD_MIPS_FLOWING) {
+        if (run->samples < 4) {
             st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
                               "%s: %zu samples after the transient (4 or "
                               "more needed)",
-                              dirs[r], m);
-        } else {
-            double fm = 0.0, vm = 0.0, pmax = -(double)INFINITY, fp = 0.0;
-            for (i = 0; i < m; i++) {
-                fm += cols[0][i];
-                vm += cols[1][i];
-                if (cols[2] != NULL)
-                    pmax = fmax(pmax, cols[2][i]);
-                if (cols[3] != NULL)
-                    fp += cols[3][i];
-            }
-            runs[r].f = fm / (double)m;
-            runs[r].mean_speed = vm / (double)m;
-            runs[r].f_over_p0 = cols[3] ? fp / (double)m : (double)NAN;
-            runs[r].max_p_over_p0 = cols[2] ? pmax : (double)NAN;
-            runs[r].separated = cols[2] != NULL && pmax > 1.05;
-            runs[r].samples = m;
-            runs[r].bimodality = sd_mips_bimodality(cols[1], m);
-            speed[r] = cols[1];
-            cols[1] = NULL;
-            total += m;
+                              dir, run->samples);
+            goto out;
         }
-        free(cols[0]);
-        free(cols[1]);
-        free(cols[2]);
-        free(cols[3]);
-        if (st != SD_OK)
-            break;
-        snprintf(path, sizeof path, "%s/final.xyz", dirs[r]);
-        st = sd_io_read_xyz(path, -1, &s, err);
-        if (st == SD_OK)
-            st = sd_mips_area(s, rel_error, &runs[r].area, err);
-        sd_state_free(s);
+        run->bimodality =
+            sd_mips_bimodality(cols[C_V] + first_row, run->samples);
+        *speed = malloc(run->samples * sizeof **speed);
+        if (*speed == NULL) {
+            st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory");
+            goto out;
+        }
+        for (i = 0; i < run->samples; i++)
+            (*speed)[i] = cols[C_V][first_row + i];
     }
-    if (st != SD_OK)
-        goto out;
-    pool = malloc((total ? total : 1) * sizeof *pool);
-    fs = malloc((n ? n : 1) * sizeof *fs);
-    ws = malloc((n ? n : 1) * sizeof *ws);
-    order = malloc((n ? n : 1) * sizeof *order);
-    if (pool == NULL || fs == NULL || ws == NULL || order == NULL) {
+    snprintf(path, sizeof path, "%s/final.xyz", dir);
+    st = sd_io_read_xyz(path, -1, &s, err);
+    if (st == SD_OK)
+        st = sd_mips_area(s, rel_error, &run->area, err);
+    sd_state_free(s);
+out:
+    for (k = 0; k < NCOL; k++)
+        free(cols[k]);
+    sd_params_free(&p);
+    if (st != SD_OK) {
+        free(*speed);
+        *speed = NULL;
+    }
+    return st;
+}
+
+/* The pooled threshold, weights and f* of the flowing runs. */
+static enum sd_status pool_runs(struct sd_mips_run *runs, size_t n,
+                                double *const *speed, struct sd_mips_pool *pool,
+                                struct sd_error *err)
+{
+    double *all = NULL, *fs = NULL, *ws = NULL;
+    size_t *order = NULL, r, i, q;
+    enum sd_status st = SD_OK;
+    for (r = 0; r < n; r++)
+        if (speed[r] != NULL) {
+            pool->flowing++;
+            pool->samples += runs[r].samples;
+        }
+    if (pool->flowing == 0) {
+        pool->verdict = SD_MIPS_POOL_NO_FLOWING;
+        return SD_OK;
+    }
+    if (pool->flowing == 1) {
+        pool->verdict = SD_MIPS_POOL_ONE_RUN;
+        return SD_OK;
+    }
+    all = malloc(pool->samples * sizeof *all);
+    fs = malloc(pool->flowing * sizeof *fs);
+    ws = malloc(pool->flowing * sizeof *ws);
+    order = malloc(pool->flowing * sizeof *order);
+    if (all == NULL || fs == NULL || ws == NULL || order == NULL) {
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory");
         goto out;
     }
-    total = 0;
-    for (r = 0; r < n; r++)
-        for (i = 0; i < runs[r].samples; i++)
-            pool[total++] = speed[r][i];
-    *threshold = sd_mips_threshold(pool, total);
-    for (r = 0; r < n; r++) {
-        double w = 0.0;
-        for (i = 0; i < runs[r].samples; i++)
-            w += speed[r][i] > *threshold;
-        runs[r].fast_weight = w / (double)runs[r].samples;
-        order[r] = r;
+    /* Bimodality of ln |v|: the modes differ by an order of magnitude,
+     * and on a log scale a skewed single mode is not taken for two. */
+    for (r = 0, q = 0; r < n; r++)
+        for (i = 0; speed[r] != NULL && i < runs[r].samples; i++)
+            all[q++] = speed[r][i] > 0.0 ? log(speed[r][i]) : -HUGE_VAL;
+    for (i = 0; i < q; i++)
+        if (!isfinite(all[i])) {
+            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                              "a flowing run has a mean speed <= 0");
+            goto out;
+        }
+    pool->bimodality = sd_mips_bimodality(all, q);
+    if (!(pool->bimodality > SD_MIPS_BIMODAL)) {
+        pool->verdict = SD_MIPS_POOL_UNIMODAL;
+        goto out;
     }
-    /* Runs by mean f (insertion sort: a handful of runs). */
-    for (r = 1; r < n; r++)
+    for (r = 0, q = 0; r < n; r++)
+        for (i = 0; speed[r] != NULL && i < runs[r].samples; i++)
+            all[q++] = speed[r][i];
+    pool->verdict = SD_MIPS_POOL_SPLIT;
+    pool->threshold = sd_mips_threshold(all, q);
+    for (r = 0, q = 0; r < n; r++) {
+        double w = 0.0;
+        if (speed[r] == NULL)
+            continue;
+        for (i = 0; i < runs[r].samples; i++)
+            w += speed[r][i] > pool->threshold;
+        runs[r].fast_weight = w / (double)runs[r].samples;
+        order[q++] = r;
+    }
+    /* Flowing runs by mean f (insertion sort: a handful of runs). */
+    for (r = 1; r < q; r++)
         for (i = r; i > 0 && runs[order[i]].f < runs[order[i - 1]].f; i--) {
             size_t t = order[i];
             order[i] = order[i - 1];
             order[i - 1] = t;
         }
-    for (r = 0; r < n; r++) {
+    for (r = 0; r < q; r++) {
         fs[r] = runs[order[r]].f;
         ws[r] = runs[order[r]].fast_weight;
     }
-    *fstar = sd_mips_fstar(fs, ws, n);
+    pool->fstar = sd_mips_fstar(fs, ws, q);
 out:
-    for (r = 0; r < n; r++)
-        free(speed[r]);
-    free(speed);
-    free(pool);
+    free(all);
     free(fs);
     free(ws);
     free(order);
+    return st;
+}
+
+enum sd_status sd_mips_runs(const char *const *dirs, size_t n, double rel_error,
+                            struct sd_mips_run *runs, struct sd_mips_pool *pool,
+                            struct sd_error *err)
+{
+    double **speed = calloc(n ? n : 1, sizeof *speed);
+    enum sd_status st = SD_OK;
+    size_t r;
+    memset(pool, 0, sizeof *pool);
+    pool->bimodality = pool->threshold = pool->fstar = (double)NAN;
+    if (speed == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory");
+    for (r = 0; r < n && st == SD_OK; r++)
+        st = measure_run(dirs[r], rel_error, &runs[r], &speed[r], err);
+    if (st == SD_OK)
+        st = pool_runs(runs, n, speed, pool, err);
+    for (r = 0; r < n; r++)
+        free(speed[r]);
+    free(speed);
     return st;
 }
