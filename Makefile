@@ -25,7 +25,7 @@ DEB_PACKAGES := libgsl-dev libcmocka-dev
 MODULES := error par accum box potential state rng cells force observe fire \
            packing io fit corr integrate stability stats params reversal \
            checkpoint \
-           run sweep mips flowcurve modulus
+           run sweep mips flowcurve modulus plot
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk
@@ -34,7 +34,8 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error par accum box potential state rng cells force observe \
          fire packing io fit stats integrate stability checkpoint params \
-         run srf sweep mips flowcurve modulus corr reversal hard golden cli
+         run srf sweep mips flowcurve modulus plot corr reversal hard golden \
+         cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm
@@ -229,13 +230,14 @@ docs-check: $(BIN)
 	    { echo "docs-check: docs/params.md is stale: run make docs"; exit 1; }
 	@echo "docs-check: docs/params.md matches the parameter table"
 
-# The main job: the built-in simple-shear scene, then a plot of it.
+# The main job: the built-in simple-shear scene; the run plots itself
+# (series.png, panels chosen by column name: softdisk plot) when gnuplot
+# is there, which ensure-deps installs when it can.
 demo: $(BIN)
 	@mkdir -p $(BUILD)
+	@scripts/ensure-deps.sh gnuplot-nox || \
+	    echo "demo: no gnuplot: the run goes on without series.png"
 	$(BIN) demo out=$(BUILD)/demo
-	@scripts/ensure-deps.sh gnuplot-nox && \
-	    gnuplot -e "dir='$(BUILD)/demo'" scripts/plot_series.gp && \
-	    echo "plot: $(BUILD)/demo/series.png"
 
 format:
 	clang-format -i src/*.c include/softdisk/*.h tests/*.c tests/*.h

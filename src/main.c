@@ -10,6 +10,7 @@
 #include "softdisk/observe.h"
 #include "softdisk/packing.h"
 #include "softdisk/params.h"
+#include "softdisk/plot.h"
 #include "softdisk/run.h"
 #include "softdisk/sweep.h"
 #include "softdisk/mips.h"
@@ -43,6 +44,7 @@ static const char *usage_main =
     "  flowcurve  runs at several rates, the flow curve and its\n"
     "             Herschel-Bulkley fit\n"
     "  corr   G2(r), xi, G2(t) and t* from a run's velocity snapshots\n"
+    "  plot   (re)make a run folder's series.png with gnuplot\n"
     "\n"
     "'softdisk COMMAND --help' describes each command.\n";
 
@@ -445,6 +447,7 @@ static int cmd_params(int argc, char **argv)
 
 static int run_with(struct sd_params *pp, const char *resume, int force,
                     int quiet);
+static void plot_after_run(const char *dir, int quiet);
 
 static int cmd_demo(int argc, char **argv)
 {
@@ -628,6 +631,7 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
     printf("files %s/{params.ini,series.csv,final.xyz,checkpoint.bin,"
            "summary.txt%s}\n",
            res.dir, res.reversals > 0 ? ",reversal.csv" : "");
+    plot_after_run(res.dir, quiet);
     return rc;
 }
 
@@ -1234,6 +1238,79 @@ static int cmd_corr(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
+static const char *usage_plot =
+    "usage: softdisk plot RUNDIR\n"
+    "\n"
+    "(Re)makes RUNDIR/series.png from RUNDIR/series.csv with gnuplot\n"
+    "(docs/run.md; softdisk run and demo do it at the end of a run). The\n"
+    "panels are columns found by their names in series.csv's header, for\n"
+    "the scene of RUNDIR/params.ini: ss sigma (and gdot with reversals),\n"
+    "pressure, energy per disk, z, rms non-affine speed against strain (t\n"
+    "with reversals); srf-cpv f, sigma_R, pressure, p/p0, z, rms speed;\n"
+    "srf-csf gdot_R, mean speed, sigma_R, pressure, p/p0, z against t.\n"
+    "A dashed line marks the end of the transient (params.ini), a line and\n"
+    "a band the mean and its block-averaging standard error\n"
+    "(summary.txt). The script is kept as RUNDIR/series.gp. Exit status: 0\n"
+    "plotted, 1 no plot (a missing file, or no gnuplot: the message says\n"
+    "how to install it), 2 bad usage.\n";
+
+/* Plot a run folder; 0 if no plot was made. */
+static int plot_folder(const char *cmd, const char *dir)
+{
+    struct sd_error err;
+    int plotted = 0;
+    sd_error_clear(&err);
+    if (sd_plot_run(dir, stderr, &plotted, &err) != SD_OK) {
+        fprintf(stderr, "softdisk %s: no plot: %s\n", cmd, err.msg);
+        return 0;
+    }
+    return plotted;
+}
+
+/* After a run: series.png when gnuplot is there. A missing plot is said
+ * on stderr and never fails the run, whose files are all written. */
+static void plot_after_run(const char *dir, int quiet)
+{
+    if (plot_folder("run", dir) && !quiet)
+        fprintf(stderr, "softdisk run: plot %s/series.png\n", dir);
+}
+
+static int cmd_plot(int argc, char **argv)
+{
+    const char *dir = NULL;
+    int k;
+    for (k = 1; k < argc; k++) {
+        if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
+            fputs(usage_plot, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (argv[k][0] == '-') {
+            fprintf(stderr,
+                    "softdisk plot: unknown option '%s' (see "
+                    "softdisk plot --help)\n",
+                    argv[k]);
+            return EXIT_USAGE;
+        }
+        if (dir != NULL) {
+            fprintf(stderr,
+                    "softdisk plot: one RUNDIR only ('%s' and '%s' "
+                    "given)\n",
+                    dir, argv[k]);
+            return EXIT_USAGE;
+        }
+        dir = argv[k];
+    }
+    if (dir == NULL) {
+        fprintf(stderr, "softdisk plot: missing RUNDIR (see softdisk plot "
+                        "--help)\n");
+        return EXIT_USAGE;
+    }
+    if (!plot_folder("plot", dir))
+        return EXIT_FAILURE;
+    printf("plot %s/series.png\n", dir);
+    return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -1266,9 +1343,12 @@ int main(int argc, char **argv)
         return cmd_modulus(argc - 1, argv + 1);
     if (strcmp(argv[1], "corr") == 0)
         return cmd_corr(argc - 1, argv + 1);
+    if (strcmp(argv[1], "plot") == 0)
+        return cmd_plot(argc - 1, argv + 1);
     fprintf(stderr,
             "softdisk: unknown command '%s' (commands: init, eval, "
-            "run, params, demo, fc-sweep, mips, flowcurve, modulus, corr)\n",
+            "run, params, demo, fc-sweep, mips, flowcurve, modulus, corr, "
+            "plot)\n",
             argv[1]);
     return EXIT_USAGE;
 }

@@ -319,6 +319,55 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "| `gdot` |"));
 }
 
+/* softdisk plot: usage, a folder without series.csv named, and a run
+ * that does not fail without gnuplot. softdisk modulus: a unit on every
+ * value line, and a nonlinear G0 (no smaller step allowed) said on the
+ * G0 and V_s lines. */
+static void test_cli_plot_and_modulus_caveats(void **state)
+{
+    char path[600];
+    FILE *fp;
+    (void)state;
+    assert_int_equal(run("plot"), 2);
+    assert_non_null(strstr(err_text, "missing RUNDIR"));
+    assert_int_equal(run("plot a b"), 2);
+    assert_non_null(strstr(err_text, "one RUNDIR only"));
+    assert_int_equal(run("plot --help"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk plot RUNDIR"));
+    assert_int_equal(run("--help"), 0);
+    assert_non_null(strstr(out_text, "\n  plot "));
+    assert_int_equal(run("plot ."), 1);
+    assert_non_null(strstr(err_text, "cannot open ./series.csv"));
+    write_file("s.ini", "scene = srf-csf\nf = 0.01\nn = 64\nsteps = 50\n"
+                        "transient = 10\nout = o\n");
+    assert_int_equal(run("run s.ini --quiet"), 0);
+    snprintf(path, sizeof path, "%s/o/series.png", dir_path);
+    fp = fopen(path, "r");
+    if (fp != NULL)
+        fclose(fp);
+    else
+        assert_non_null(strstr(err_text, "gnuplot-nox, then run gnuplot "
+                                         "o/series.gp"));
+    assert_int_equal(run("plot o"), fp != NULL ? 0 : 1);
+    assert_int_equal(run("init --n 128 --phi 0.9137 --potential hertzian "
+                         "--seed 5 --quiet -o p.xyz"),
+                     0);
+    assert_int_equal(run("modulus p.xyz"), 0);
+    assert_non_null(strstr(out_text, " eps/r0^2\nG0_half "));
+    assert_non_null(strstr(out_text, " r0^-2\nV_s "));
+    assert_non_null(strstr(out_text, " r0/t0\nlinearity "));
+    assert_non_null(strstr(out_text, "\nretries 0 "));
+    assert_non_null(strstr(out_text, "\ntry 1 dgamma 1e-05 G0 "));
+    assert_int_equal(run("modulus p.xyz --dgamma 0.05 --dgamma-min 0.05"), 0);
+    assert_non_null(strstr(out_text, "\nlinear no "));
+    assert_non_null(strstr(out_text, " eps/r0^2 (nonlinear at every step "
+                                     "tried: not the linear response)\n"));
+    assert_non_null(strstr(out_text, " r0/t0 (from a nonlinear G0: not the "
+                                     "linear response)\n"));
+    assert_int_equal(run("modulus p.xyz --dgamma-min 0"), 2);
+    assert_non_null(strstr(err_text, "--dgamma-min: 0 must be in (0, 0.1]"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -329,6 +378,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_cli_init_then_eval_round_trip,
                                         setup, teardown),
         cmocka_unit_test_setup_teardown(test_cli_run_errors_and_folder_rules,
+                                        setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cli_plot_and_modulus_caveats,
                                         setup, teardown),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);

@@ -1,0 +1,401 @@
+/* The plot of a run folder: series.gp and series.png
+ * (include/softdisk/plot.h). */
+#include "softdisk/plot.h"
+
+#include "softdisk/io.h"
+#include "softdisk/params.h"
+#include "softdisk/run.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* The quantities each scene's plot shows, in panel order. The scene's
+ * rate is fixed by its key (gdot, f or v_par), so its response comes
+ * first: sigma for ss, f for srf-cpv, gdot_R for srf-csf. The gdot column
+ * exists only in runs with reversals, where the rate changes sign. */
+static const char *const ss_panels[] = {"gdot[1/t0]",
+                                        "sigma[eps/r0^2]",
+                                        "pressure[eps/r0^2]",
+                                        "energy_per_disk[eps]",
+                                        "z",
+                                        "rms_nonaffine_speed[r0/t0]"};
+static const char *const cpv_panels[] = {
+    "f[eps/r0]", "sigma_R[eps/r0^2]",         "pressure[eps/r0^2]", "p_over_p0",
+    "z",         "rms_nonaffine_speed[r0/t0]"};
+static const char *const csf_panels[] = {
+    "gdot_R[1/t0]",       "mean_speed[r0/t0]", "sigma_R[eps/r0^2]",
+    "pressure[eps/r0^2]", "p_over_p0",         "z"};
+
+/* The 1-based position of @p name among the comma-separated names of
+ * @p header (a line, maybe ending in a newline); 0 if absent. */
+static int column_of(const char *header, const char *name)
+{
+    const size_t len = strlen(name);
+    const char *p = header;
+    int k = 1;
+    for (;;) {
+        const size_t w = strcspn(p, ",\r\n");
+        if (w == len && strncmp(p, name, len) == 0)
+            return k;
+        if (p[w] != ',')
+            return 0;
+        p += w + 1;
+        k++;
+    }
+}
+
+enum sd_status sd_plot_panels(const char *header, const char *scene,
+                              struct sd_plot_layout *out, struct sd_error *err)
+{
+    const char *const *want;
+    size_t nwant, k;
+    int fixed_rate;
+    SD_ASSERT(header != NULL && scene != NULL && out != NULL);
+    memset(out, 0, sizeof *out);
+    if (strcmp(scene, "ss") == 0) {
+        want = ss_panels;
+        nwant = sizeof ss_panels / sizeof ss_panels[0];
+    } else if (strcmp(scene, "srf-cpv") == 0) {
+        want = cpv_panels;
+        nwant = sizeof cpv_panels / sizeof cpv_panels[0];
+    } else if (strcmp(scene, "srf-csf") == 0) {
+        want = csf_panels;
+        nwant = sizeof csf_panels / sizeof csf_panels[0];
+    } else
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "scene '%s' is not one of ss, srf-csf, srf-cpv", scene);
+    /* Strain is a monotonic x only while the rate keeps its sign. */
+    fixed_rate = column_of(header, "gdot[1/t0]") == 0;
+    out->xname =
+        (want == ss_panels && fixed_rate && column_of(header, "strain") > 0)
+            ? "strain"
+            : "t[t0]";
+    out->x = column_of(header, out->xname);
+    if (out->x == 0)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "the header has no column %s for the x axis",
+                        out->xname);
+    SD_ASSERT(nwant <= SD_PLOT_PANELS_MAX);
+    for (k = 0; k < nwant; k++) {
+        const int c = column_of(header, want[k]);
+        if (c == 0)
+            continue;
+        out->col[out->panels] = c;
+        out->name[out->panels] = want[k];
+        out->panels++;
+    }
+    if (out->panels == 0)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "the header has none of the %s columns (%s, ...)",
+                        scene, want[1]);
+    return SD_OK;
+}
+
+/* The header line of dir/series.csv into buf. */
+static enum sd_status read_header(const char *dir, char *buf, size_t len,
+                                  struct sd_error *err)
+{
+    char path[4200];
+    FILE *fp;
+    snprintf(path, sizeof path, "%s/series.csv", dir);
+    fp = fopen(path, "r");
+    if (fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
+                        strerror(errno));
+    if (fgets(buf, (int)len, fp) == NULL || strchr(buf, '\n') == NULL) {
+        fclose(fp);
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s: no complete header line (a run writes it "
+                        "with its first row)",
+                        path);
+    }
+    fclose(fp);
+    return SD_OK;
+}
+
+/* N from the count line of dir/initial.xyz; 0 if unreadable (the title
+ * then leaves it out). */
+static unsigned long long disks_of(const char *dir)
+{
+    char path[4200];
+    unsigned long long n = 0;
+    FILE *fp;
+    snprintf(path, sizeof path, "%s/initial.xyz", dir);
+    fp = fopen(path, "r");
+    if (fp == NULL)
+        return 0;
+    if (fscanf(fp, "%llu", &n) != 1)
+        n = 0;
+    fclose(fp);
+    return n;
+}
+
+/* The scene and its rate for the title. */
+static void make_title(const char *dir, const struct sd_params *p, char *buf,
+                       size_t len)
+{
+    char size[96] = "", rate[160];
+    const unsigned long long n = disks_of(dir);
+    if (n > 0 && p->init[0] == '\0')
+        snprintf(size, sizeof size, ", N = %llu, phi = %.6g", n, p->phi);
+    else if (n > 0)
+        snprintf(size, sizeof size, ", N = %llu", n);
+    if (strcmp(p->scene, "ss") == 0 && p->reverse_every > 0.0)
+        snprintf(rate, sizeof rate,
+                 "gdot = %.6g 1/t0, sign reversed every strain %.6g", p->gdot,
+                 p->reverse_every);
+    else if (strcmp(p->scene, "ss") == 0)
+        snprintf(rate, sizeof rate, "gdot = %.6g 1/t0", p->gdot);
+    else if (strcmp(p->scene, "srf-cpv") == 0)
+        snprintf(rate, sizeof rate, "vpar = %.6g r0/t0", p->vpar);
+    else
+        snprintf(rate, sizeof rate, "f = %.6g eps/r0", p->f);
+    snprintf(buf, len, "softdisk run %s: %s, %s%s, %s", dir, p->scene,
+             p->potential, size, rate);
+}
+
+/* The means of summary.txt for the panels; its first line must average
+ * from step first. A missing summary (a stopped run) leaves no means. */
+static enum sd_status read_summary(const char *dir, struct sd_plot_series *ps,
+                                   struct sd_error *err)
+{
+    char path[4200], line[1024];
+    const char *at;
+    unsigned long long from;
+    FILE *fp;
+    size_t k;
+    snprintf(path, sizeof path, "%s/summary.txt", dir);
+    fp = fopen(path, "r");
+    if (fp == NULL)
+        return SD_OK;
+    if (fgets(line, sizeof line, fp) == NULL ||
+        (at = strstr(line, "step >= ")) == NULL ||
+        sscanf(at + 8, "%llu", &from) != 1) {
+        fclose(fp);
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:1: no 'rows with step >= N' (not a summary of "
+                        "softdisk run)",
+                        path);
+    }
+    if ((uint64_t)from != ps->first) {
+        fclose(fp);
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:1: averages from step %llu, but the transient "
+                        "of params.ini ends at step %llu (a summary of "
+                        "other parameters)",
+                        path, from, (unsigned long long)ps->first);
+    }
+    while (fgets(line, sizeof line, fp) != NULL) {
+        char name[128];
+        double mean, se, tau;
+        size_t n;
+        unsigned long long block;
+        int plateau;
+        if (line[0] == '#' ||
+            sscanf(line, "%127s %lf %lf %zu %lf %llu %d", name, &mean, &se, &n,
+                   &tau, &block, &plateau) != 7)
+            continue;
+        for (k = 0; k < ps->layout.panels; k++)
+            if (strcmp(name, ps->layout.name[k]) == 0) {
+                ps->has_mean[k] = 1;
+                ps->mean[k] = mean;
+                ps->err[k] = se;
+                ps->plateau[k] = plateau;
+            }
+    }
+    fclose(fp);
+    return SD_OK;
+}
+
+enum sd_status sd_plot_series_read(const char *dir, struct sd_plot_series *out,
+                                   struct sd_error *err)
+{
+    struct sd_params p;
+    char path[4200], header[4096];
+    const char *names[1];
+    double *cols[1] = {NULL};
+    size_t n = 0;
+    enum sd_status st;
+    memset(out, 0, sizeof *out);
+    /* series.csv first: it is what a plot needs and what a folder of a
+     * run that never started lacks. */
+    st = read_header(dir, header, sizeof header, err);
+    if (st != SD_OK)
+        return st;
+    st = sd_params_init(&p, err);
+    if (st != SD_OK)
+        return st;
+    snprintf(path, sizeof path, "%s/params.ini", dir);
+    st = sd_params_read_file(&p, path, err);
+    if (st == SD_OK) {
+        st = sd_plot_panels(header, p.scene, &out->layout, err);
+        if (st != SD_OK)
+            sd_error_prefix(err, "%s/series.csv", dir);
+    }
+    if (st != SD_OK)
+        goto out;
+    make_title(dir, &p, out->title, sizeof out->title);
+    /* The first averaged step, from the transient in the unit of the run
+     * length (sd_run_transient_steps, as the summary uses). */
+    out->first = sd_run_transient_steps(&p);
+    names[0] = out->layout.xname;
+    st = sd_run_read_columns(dir, names, 1, out->first, cols, &n, err);
+    if (st != SD_OK)
+        goto out;
+    if (n > 0 && cols[0] != NULL) {
+        out->window = 1;
+        out->x_first = cols[0][0];
+        out->x_last = cols[0][n - 1];
+    }
+    st = read_summary(dir, out, err);
+out:
+    free(cols[0]);
+    sd_params_free(&p);
+    return st;
+}
+
+/* An axis label from a column name: "sigma[eps/r0^2]" -> "sigma
+ * [eps/r0^2]"; names without a unit are dimensionless. */
+static void label_of(const char *name, char *buf, size_t len)
+{
+    const char *b = strchr(name, '[');
+    if (strcmp(name, "z") == 0)
+        snprintf(buf, len, "z (contacts per disk, dimensionless)");
+    else if (strcmp(name, "p_over_p0") == 0)
+        snprintf(buf, len, "p/p0 (dimensionless)");
+    else if (b == NULL)
+        snprintf(buf, len, "%s (dimensionless)", name);
+    else
+        snprintf(buf, len, "%.*s %s", (int)(b - name), name, b);
+}
+
+/* The unit of a column name for numbers in a title ("" if none). */
+static void unit_of(const char *name, char *buf, size_t len)
+{
+    const char *b = strchr(name, '[');
+    if (b == NULL)
+        snprintf(buf, len, "%s", "");
+    else
+        snprintf(buf, len, " %.*s", (int)strcspn(b + 1, "]"), b + 1);
+}
+
+void sd_plot_series_script(FILE *fp, const char *dir,
+                           const struct sd_plot_series *ps)
+{
+    const struct sd_plot_layout *lay = &ps->layout;
+    const double x0 = fmin(ps->x_first, ps->x_last);
+    const double x1 = fmax(ps->x_first, ps->x_last);
+    char xlabel[96];
+    size_t k;
+    label_of(lay->xname, xlabel, sizeof xlabel);
+    if (strcmp(lay->xname, "strain") == 0)
+        snprintf(xlabel, sizeof xlabel, "strain gamma (dimensionless)");
+    fprintf(fp,
+            "# The plot of run folder %s: gnuplot %s/series.gp (written by "
+            "softdisk plot).\n"
+            "# Columns of series.csv by their header names: x = %s "
+            "(column %d)",
+            dir, dir, lay->xname, lay->x);
+    for (k = 0; k < lay->panels; k++)
+        fprintf(fp, ", %s (column %d)", lay->name[k], lay->col[k]);
+    fprintf(fp,
+            ".\n"
+            "if (!exists('suffix')) suffix = ''\n"
+            "set terminal pngcairo noenhanced size 1200,1050 font ',10'\n"
+            "set output '%s/series.png'.suffix\n"
+            "set datafile separator ','\n"
+            "set grid\n"
+            "set multiplot layout 3,2 title '%s'\n"
+            "set xlabel '%s'\n",
+            dir, ps->title, xlabel);
+    for (k = 0; k < lay->panels; k++) {
+        char ylabel[96], unit[64];
+        label_of(lay->name[k], ylabel, sizeof ylabel);
+        unit_of(lay->name[k], unit, sizeof unit);
+        fprintf(fp,
+                "# panel %zu: %s\n"
+                "unset object\nunset arrow\nunset label\n"
+                "set ylabel '%s'\n",
+                k + 1, lay->name[k], ylabel);
+        if (ps->first > 0 && ps->window)
+            fprintf(fp,
+                    "set arrow from first %.17g, graph 0 to first %.17g, "
+                    "graph 1 nohead dt 2 lc rgb 'black'\n"
+                    "set label 'transient' at first %.17g, graph 0.92 right "
+                    "offset -0.5, 0\n",
+                    ps->x_first, ps->x_first, ps->x_first);
+        if (ps->has_mean[k] && ps->window) {
+            const double m = ps->mean[k], e = ps->err[k];
+            fprintf(fp,
+                    "set title 'mean %.6g +- %.2g%s from step %llu%s'\n"
+                    "set object rect from first %.17g, first %.17g to "
+                    "first %.17g, first %.17g behind fc rgb '#f4a582' "
+                    "fs solid 0.5 noborder\n"
+                    "set arrow from first %.17g, first %.17g to first "
+                    "%.17g, first %.17g nohead lw 2 lc rgb '#b2182b'\n",
+                    m, e, unit, (unsigned long long)ps->first,
+                    ps->plateau[k] ? "" : " (stderr a lower bound)", x0, m - e,
+                    x1, m + e, x0, m, x1, m);
+        } else {
+            fprintf(fp, "set title 'no mean (%s)'\n",
+                    ps->window ? "not in summary.txt"
+                               : "no rows after the transient");
+        }
+        fprintf(fp,
+                "plot '%s/series.csv' using %d:%d with lines lw 1 "
+                "lc rgb '#2166ac' notitle\n",
+                dir, lay->x, lay->col[k]);
+    }
+    fprintf(fp, "unset multiplot\n");
+}
+
+/* 1 if path exists and was modified before ref (to the nanosecond). */
+static int older_than(const char *path, const char *ref)
+{
+    struct stat a, b;
+    if (stat(path, &a) != 0 || stat(ref, &b) != 0)
+        return 0;
+    return a.st_mtim.tv_sec < b.st_mtim.tv_sec ||
+           (a.st_mtim.tv_sec == b.st_mtim.tv_sec &&
+            a.st_mtim.tv_nsec < b.st_mtim.tv_nsec);
+}
+
+enum sd_status sd_plot_run(const char *dir, FILE *log, int *plotted,
+                           struct sd_error *err)
+{
+    struct sd_plot_series ps;
+    struct sd_io_atomic a;
+    char gp[4200], csv[4200], png[1][4200];
+    enum sd_status st;
+    *plotted = 0;
+    if (strchr(dir, '\'') != NULL)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s has a quote, which the gnuplot script cannot "
+                        "hold",
+                        dir);
+    st = sd_plot_series_read(dir, &ps, err);
+    if (st != SD_OK)
+        return st;
+    snprintf(gp, sizeof gp, "%s/series.gp", dir);
+    snprintf(csv, sizeof csv, "%s/series.csv", dir);
+    snprintf(png[0], sizeof png[0], "%s/series.png", dir);
+    st = sd_io_atomic_open(&a, gp, err);
+    if (st != SD_OK)
+        return st;
+    sd_plot_series_script(a.fp, dir, &ps);
+    st = sd_io_atomic_commit(&a, err);
+    if (st != SD_OK)
+        return st;
+    st = sd_io_gnuplot(gp, png, 1, 1, log, "plot",
+                       "series.csv, summary.txt and series.gp", plotted, err);
+    if (st == SD_OK && !*plotted && older_than(png[0], csv)) {
+        remove(png[0]);
+        if (log != NULL)
+            fprintf(log, "plot: removed %s: it is older than %s\n", png[0],
+                    csv);
+    }
+    return st;
+}
