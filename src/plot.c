@@ -308,6 +308,9 @@ void sd_plot_series_script(FILE *fp, const char *dir,
             "set output '%s/series.png'.suffix\n"
             "set datafile separator ','\n"
             "set grid\n"
+            "# Room above and below, so a constant rate is not hidden on "
+            "the border.\n"
+            "set offsets 0, 0, graph 0.08, graph 0.08\n"
             "set multiplot layout 3,2 title '%s'\n"
             "set xlabel '%s'\n",
             dir, ps->title, xlabel);
