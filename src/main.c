@@ -11,6 +11,7 @@
 #include "softdisk/observe.h"
 #include "softdisk/packing.h"
 #include "softdisk/params.h"
+#include "softdisk/plot.h"
 #include "softdisk/run.h"
 #include "softdisk/sweep.h"
 #include "softdisk/mips.h"
@@ -49,6 +50,7 @@ static const char *usage_main =
     "  flowcurve  runs at several rates, the flow curve and its\n"
     "             Herschel-Bulkley fit\n"
     "  corr   G2(r), xi, G2(t) and t* from a run's velocity snapshots\n"
+    "  plot   (re)make a run folder's series.png with gnuplot\n"
     "\n"
     "'softdisk COMMAND --help' describes each command; 'softdisk\n"
     "--version' prints the version. Flags take '--key value' or\n"
@@ -487,6 +489,7 @@ static int cmd_params(int argc, char **argv)
 
 static int run_with(struct sd_params *pp, const char *resume, int force,
                     int quiet);
+static void plot_after_run(const char *dir, int quiet);
 
 static int cmd_demo(int argc, char **argv)
 {
@@ -707,6 +710,7 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
     printf("files %s/{params.ini,series.csv,final.xyz,checkpoint.bin,"
            "summary.txt%s}\n",
            res.dir, res.reversals > 0 ? ",reversal.csv" : "");
+    plot_after_run(res.dir, quiet);
     return rc;
 }
 
@@ -805,21 +809,37 @@ static const char *usage_mips =
     "usage: softdisk mips RUNDIR... [--area-error E]\n"
     "\n"
     "Phase separation of SRF run folders (docs/mips.md), after each run's\n"
-    "transient: the mean speed's distribution P(|v|) (Sarle's bimodality\n"
-    "coefficient; > 5/9 hints at two modes), the weight of the fast mode\n"
-    "above Otsu's threshold of all runs' speeds pooled, f* where that\n"
-    "weight crosses 1/2 across the runs, the pressure test (separated if\n"
-    "p/p0 > 1.05 at any sample) and the liquid area A_eff of final.xyz\n"
-    "(gas: disks with < 3 contacts; power-cell area on pixels, error at\n"
-    "most E of A_eff, default 0.015).\n";
+    "transient. Each run's state: a CSF run stopped by stop_speed is\n"
+    "stagnated, one whose mean speed decays as t^b across the window with\n"
+    "b < -0.1 (3 standard errors below 0) is relaxing: both are solids, and\n"
+    "get no P(|v|) statistics. Of a flowing run: the mean speed's\n"
+    "distribution P(|v|) (Sarle's bimodality coefficient; > 5/9 hints at\n"
+    "two modes). Over the flowing runs, if there are 2 or more and their\n"
+    "pooled ln speeds are bimodal: Otsu's threshold, each run's fast-mode\n"
+    "weight above it and f* where that weight crosses 1/2. For every run:\n"
+    "the pressure test (separated if p/p0 > 1.05 at any sample) and the\n"
+    "liquid area A_eff of final.xyz (gas: disks with < 3 contacts;\n"
+    "power-cell area on pixels, error at most E of A_eff, default 0.015).\n";
+
+/* A number, or "-" where it does not apply (NaN). */
+static void print_or_dash(const char *fmt, double v)
+{
+    if (isnan(v))
+        fputs(" -", stdout);
+    else
+        printf(fmt, v);
+}
 
 static int cmd_mips(int argc, char **argv)
 {
+    static const char *const state_name[] = {"flowing", "relaxing",
+                                             "stagnated"};
     const char *dirs[64];
     struct sd_mips_run runs[64];
+    struct sd_mips_pool pool;
     struct sd_error err;
-    double rel = 0.015, thr, fstar;
-    size_t n = 0, r;
+    double rel = 0.015;
+    size_t n = 0, r, arrested = 0;
     int k;
     sd_error_clear(&err);
     for (k = 1; k < argc; k++) {
@@ -852,24 +872,84 @@ static int cmd_mips(int argc, char **argv)
                         "--help)\n");
         return EXIT_USAGE;
     }
-    if (sd_mips_runs(dirs, n, rel, runs, &thr, &fstar, &err) != SD_OK)
+    if (sd_mips_runs(dirs, n, rel, runs, &pool, &err) != SD_OK)
         return fail("mips", &err);
-    printf("# run f[eps/r0] f_over_p0 samples mean_speed[r0/t0] bimodality "
-           "fast_weight max_p_over_p0 separated_by_pressure A_eff_fraction "
-           "A_eff_error_bound[r0^2] gas_disks\n");
-    for (r = 0; r < n; r++)
-        printf("%s %.6g %.4g %zu %.4g %.3f %.3f %.4f %d %.4f %.3g %zu\n",
-               dirs[r], runs[r].f, runs[r].f_over_p0, runs[r].samples,
-               runs[r].mean_speed, runs[r].bimodality, runs[r].fast_weight,
-               runs[r].max_p_over_p0, runs[r].separated,
-               runs[r].area.fraction, runs[r].area.bound,
-               runs[r].area.gas_disks);
-    printf("speed_threshold %.4g r0/t0\n", thr);
-    if (isnan(fstar))
-        printf("f_star none (the fast-mode weight does not cross 1/2 across "
-               "these runs)\n");
+    printf("# run f[eps/r0] f_over_p0 samples mean_speed[r0/t0] state "
+           "speed_decay_b bimodality fast_weight max_p_over_p0 "
+           "separated_by_pressure A_eff_fraction A_eff_error_bound[r0^2] "
+           "gas_disks\n"
+           "# columns without [unit] are dimensionless (speed_decay_b: "
+           "mean speed ~ t^b across the window); -: does not apply, see "
+           "the lines below\n");
+    for (r = 0; r < n; r++) {
+        printf("%s", dirs[r]);
+        print_or_dash(" %.6g", runs[r].f);
+        print_or_dash(" %.4g", runs[r].f_over_p0);
+        printf(" %zu", runs[r].samples);
+        print_or_dash(" %.4g", runs[r].mean_speed);
+        printf(" %s", state_name[runs[r].state]);
+        print_or_dash(" %.3f", runs[r].decay);
+        print_or_dash(" %.3f", runs[r].bimodality);
+        print_or_dash(" %.3f", runs[r].fast_weight);
+        print_or_dash(" %.4f", runs[r].max_p_over_p0);
+        printf(" %d %.4f %.3g %zu\n", runs[r].separated, runs[r].area.fraction,
+               runs[r].area.bound, runs[r].area.gas_disks);
+    }
+    /* A solid is no mode of a flow: it is named and left out. */
+    for (r = 0; r < n; r++) {
+        if (runs[r].state == SD_MIPS_FLOWING)
+            continue;
+        arrested++;
+        if (runs[r].state == SD_MIPS_STAGNATED)
+            printf("arrested %s: stagnated at step %llu (mean speed %.3g < "
+                   "stop_speed %g r0/t0): a solid",
+                   dirs[r], (unsigned long long)runs[r].stagnated_step,
+                   runs[r].last_speed, runs[r].stop_speed);
+        else
+            printf("arrested %s: relaxing (mean speed ~ t^b across the "
+                   "window, b = %.3f +- %.2g < %g): a solid still relaxing",
+                   dirs[r], runs[r].decay, runs[r].decay_err,
+                   SD_MIPS_DECAY_EXPONENT);
+        printf("; no P(|v|) statistics, left out of the speed threshold and "
+               "f_star\n");
+    }
+    if (isnan(pool.bimodality))
+        printf("pooled_bimodality - (%zu flowing run%s)\n", pool.flowing,
+               pool.flowing == 1 ? "" : "s");
     else
-        printf("f_star %.6g eps/r0\n", fstar);
+        printf("pooled_bimodality %.3f (Sarle's coefficient of ln mean "
+               "speed, %zu samples of %zu flowing runs, dimensionless; > "
+               "5/9 hints at two modes)\n",
+               pool.bimodality, pool.samples, pool.flowing);
+    switch (pool.verdict) {
+    case SD_MIPS_POOL_SPLIT:
+        printf("speed_threshold %.4g r0/t0 (Otsu's split of the pooled "
+               "speeds of the flowing runs)\n",
+               pool.threshold);
+        break;
+    case SD_MIPS_POOL_NO_FLOWING:
+        printf("speed_threshold none (no run flows: %zu arrested)\n", arrested);
+        break;
+    case SD_MIPS_POOL_ONE_RUN:
+        printf("speed_threshold none (one flowing run: Otsu's method splits "
+               "any sample in two, so a split of one run's speeds is no "
+               "evidence of two modes; no fast_weight)\n");
+        break;
+    case SD_MIPS_POOL_UNIMODAL:
+        printf("speed_threshold none (the pooled ln speeds are not bimodal, "
+               "%.3f <= 5/9: no fast mode to weigh)\n",
+               pool.bimodality);
+        break;
+    }
+    if (!isnan(pool.fstar))
+        printf("f_star %.6g eps/r0 (fast-mode weight 1/2, interpolated "
+               "between the flowing runs that bracket it)\n",
+               pool.fstar);
+    else if (pool.verdict == SD_MIPS_POOL_SPLIT)
+        printf("f_star none (the fast-mode weight does not cross 1/2 across "
+               "the flowing runs)\n");
+    else
+        printf("f_star none (no speed threshold, see above)\n");
     return EXIT_SUCCESS;
 }
 
@@ -993,13 +1073,17 @@ static int cmd_flowcurve(int argc, char **argv)
 }
 
 static const char *usage_modulus =
-    "usage: softdisk modulus FILE.xyz [--dgamma D] [--ftol F]\n"
+    "usage: softdisk modulus FILE.xyz [--dgamma D] [--dgamma-min M]\n"
+    "                        [--ftol F]\n"
     "\n"
     "Static shear modulus of a packing (SPEC 5, docs/modulus.md): the state\n"
     "(a periodic one as Lees-Edwards at offset 0) is relaxed with FIRE to\n"
     "max |F_i| < F (default 1e-13, eps/r0), then strained affinely by +-D\n"
     "and +-D/2 (x += D y, offset += D L; default D = 1e-5, at most 0.1),\n"
-    "each step relaxed again at fixed strain. Prints name-value lines:\n"
+    "each step relaxed again at fixed strain. If the moduli from +-D and\n"
+    "+-D/2, relaxed or affine, differ by more than 2% (a contact change or\n"
+    "plastic event within the step), D is halved and the steps measured\n"
+    "again, while D/2 >= M (default 1e-8). Prints name-value-unit lines:\n"
     "  G0             (sigma(+D) - sigma(-D))/(2D), relaxed, eps/r0^2\n"
     "  G0_half        the same from +-D/2, eps/r0^2\n"
     "  G_affine       the same without relaxation, eps/r0^2\n"
@@ -1009,12 +1093,19 @@ static const char *usage_modulus =
     "  pressure       contact pressure (P_xx + P_yy)/2 of it, eps/r0^2\n"
     "  rho            number density N/L^2 (unit mass per disk), r0^-2\n"
     "  V_s            transverse sound speed sqrt(G0/rho), r0/t0\n"
-    "  linearity      |G0 - G0_half| / max(|G0|, |G0_half|)\n"
-    "  linear         yes, or no when linearity > 0.02: a contact change\n"
-    "                 or plastic event within the step (try a smaller D)\n"
-    "  iterations     FIRE iterations, all five minimisations\n"
-    "  iterations_reference  of them, relaxing the input state\n"
-    "  dgamma         D\n";
+    "  linearity      |G0 - G0_half| / max(|G0|, |G0_half|), dimensionless\n"
+    "  affine_linearity  the same of G_affine and G_affine_half\n"
+    "  linear         yes, or no when a linearity > 0.02 at every step\n"
+    "                 tried down to M (G0 and V_s then say so on their\n"
+    "                 lines)\n"
+    "  try            one line per step tried: D, G0, G0_half, both\n"
+    "                 linearities\n"
+    "  dgamma         the step D used (the first linear one, else the\n"
+    "                 smallest tried), dimensionless\n"
+    "  dgamma_requested  the first D, dimensionless\n"
+    "  retries        halvings of D after a nonlinear step\n"
+    "  iterations     FIRE iterations, all minimisations\n"
+    "  iterations_reference  of them, relaxing the input state\n";
 
 static int cmd_modulus(int argc, char **argv)
 {
@@ -1024,6 +1115,8 @@ static int cmd_modulus(int argc, char **argv)
     struct sd_modulus m;
     struct sd_state *s = NULL;
     struct sd_error err;
+    const char *caveat;
+    size_t q;
     int k;
     sd_error_clear(&err);
     sd_modulus_defaults(&par);
@@ -1037,6 +1130,8 @@ static int cmd_modulus(int argc, char **argv)
             double *dst;
             if (strcmp(a, "--dgamma") == 0) {
                 dst = &par.dgamma;
+            } else if (strcmp(a, "--dgamma-min") == 0) {
+                dst = &par.dgamma_min;
             } else if (strcmp(a, "--ftol") == 0) {
                 dst = &par.ftol;
             } else {
@@ -1049,9 +1144,9 @@ static int cmd_modulus(int argc, char **argv)
             v = flag_value(cmd, argc, argv, &k);
             if (v == NULL || !parse_real(cmd, a, v, dst))
                 return EXIT_USAGE;
-            if (!(*dst > 0.0) || (dst == &par.dgamma && *dst > 0.1)) {
+            if (!(*dst > 0.0) || (dst != &par.ftol && *dst > 0.1)) {
                 fprintf(stderr, "softdisk modulus: %s: %s must be %s\n", a, v,
-                        dst == &par.dgamma ? "in (0, 0.1]" : "positive");
+                        dst != &par.ftol ? "in (0, 0.1]" : "positive");
                 return EXIT_USAGE;
             }
         } else if (file == NULL) {
@@ -1076,26 +1171,54 @@ static int cmd_modulus(int argc, char **argv)
         sd_state_free(s);
         return fail(cmd, &err);
     }
-    printf("G0 %.17g\n", m.G0);
-    printf("G0_half %.17g\n", m.G0_half);
-    printf("G_affine %.17g\n", m.G_affine);
-    printf("G_affine_half %.17g\n", m.G_affine_half);
-    printf("sigma0 %.17g\n", m.sigma0);
-    printf("pressure %.17g\n", m.p);
-    printf("rho %.17g\n", m.rho);
+    /* A nonlinear G0 is not the linear response: every number made from
+     * it says so where it is printed. */
+    caveat = m.nonlinear ? " (nonlinear at every step tried: not the "
+                           "linear response)"
+                         : "";
+    printf("G0 %.17g eps/r0^2%s\n", m.G0, caveat);
+    printf("G0_half %.17g eps/r0^2%s\n", m.G0_half, caveat);
+    printf("G_affine %.17g eps/r0^2\n", m.G_affine);
+    printf("G_affine_half %.17g eps/r0^2\n", m.G_affine_half);
+    printf("sigma0 %.17g eps/r0^2\n", m.sigma0);
+    printf("pressure %.17g eps/r0^2\n", m.p);
+    printf("rho %.17g r0^-2\n", m.rho);
     if (isfinite(m.V_s))
-        printf("V_s %.17g\n", m.V_s);
+        printf("V_s %.17g r0/t0%s\n", m.V_s,
+               m.nonlinear ? " (from a nonlinear G0: not the linear "
+                             "response)"
+                           : "");
     else
         printf("V_s undefined (G0 <= 0)\n");
-    printf("linearity %.3g\n", m.linearity);
-    printf("linear %s\n",
-           m.nonlinear ? "no (the +-D and +-D/2 steps disagree: a contact "
-                         "change or plastic event within the step)"
-                       : "yes");
-    printf("iterations %llu\n", (unsigned long long)m.iterations);
-    printf("iterations_reference %llu\n",
+    printf("linearity %.3g (dimensionless; linear up to %g)\n", m.linearity,
+           par.linear_tol);
+    printf("affine_linearity %.3g (dimensionless; linear up to %g)\n",
+           m.affine_linearity, par.linear_tol);
+    if (m.nonlinear)
+        printf("linear no (the +-D and +-D/2 steps disagree at every D "
+               "from %g down to %g: a contact change or plastic event "
+               "within the step)\n",
+               m.dgamma_requested, m.dgamma);
+    else
+        printf("linear yes\n");
+    for (q = 0; q < m.tries; q++)
+        printf("try %zu dgamma %.6g G0 %.10g eps/r0^2 G0_half %.10g "
+               "eps/r0^2 linearity %.3g affine_linearity %.3g %s\n",
+               q + 1, m.tried[q].dgamma, m.tried[q].G0, m.tried[q].G0_half,
+               m.tried[q].linearity, m.tried[q].affine_linearity,
+               m.tried[q].linearity > par.linear_tol ||
+                       m.tried[q].affine_linearity > par.linear_tol
+                   ? "nonlinear"
+                   : "linear");
+    printf("dgamma %.17g (strain, dimensionless: the step used)\n", m.dgamma);
+    printf("dgamma_requested %.17g (strain, dimensionless)\n",
+           m.dgamma_requested);
+    printf("retries %zu (halvings of the step while D/2 >= %g)\n", m.retries,
+           par.dgamma_min);
+    printf("iterations %llu (FIRE iterations)\n",
+           (unsigned long long)m.iterations);
+    printf("iterations_reference %llu (FIRE iterations)\n",
            (unsigned long long)m.iterations_reference);
-    printf("dgamma %.17g\n", m.dgamma);
     sd_state_free(s);
     return EXIT_SUCCESS;
 }
@@ -1158,6 +1281,79 @@ static int cmd_corr(int argc, char **argv)
     sd_corr_print(stdout, &res);
     printf("files %s/{corr_r.csv,corr_t.csv,corr.txt%s}\n", dir,
            res.plots ? ",corr_r.png,corr_t.png" : "");
+    return EXIT_SUCCESS;
+}
+
+static const char *usage_plot =
+    "usage: softdisk plot RUNDIR\n"
+    "\n"
+    "(Re)makes RUNDIR/series.png from RUNDIR/series.csv with gnuplot\n"
+    "(docs/run.md; softdisk run and demo do it at the end of a run). The\n"
+    "panels are columns found by their names in series.csv's header, for\n"
+    "the scene of RUNDIR/params.ini: ss sigma (and gdot with reversals),\n"
+    "pressure, energy per disk, z, rms non-affine speed against strain (t\n"
+    "with reversals); srf-cpv f, sigma_R, pressure, p/p0, z, rms speed;\n"
+    "srf-csf gdot_R, mean speed, sigma_R, pressure, p/p0, z against t.\n"
+    "A dashed line marks the end of the transient (params.ini), a line and\n"
+    "a band the mean and its block-averaging standard error\n"
+    "(summary.txt). The script is kept as RUNDIR/series.gp. Exit status: 0\n"
+    "plotted, 1 no plot (a missing file, or no gnuplot: the message says\n"
+    "how to install it), 2 bad usage.\n";
+
+/* Plot a run folder; 0 if no plot was made. */
+static int plot_folder(const char *cmd, const char *dir)
+{
+    struct sd_error err;
+    int plotted = 0;
+    sd_error_clear(&err);
+    if (sd_plot_run(dir, stderr, &plotted, &err) != SD_OK) {
+        fprintf(stderr, "softdisk %s: no plot: %s\n", cmd, err.msg);
+        return 0;
+    }
+    return plotted;
+}
+
+/* After a run: series.png when gnuplot is there. A missing plot is said
+ * on stderr and never fails the run, whose files are all written. */
+static void plot_after_run(const char *dir, int quiet)
+{
+    if (plot_folder("run", dir) && !quiet)
+        fprintf(stderr, "softdisk run: plot %s/series.png\n", dir);
+}
+
+static int cmd_plot(int argc, char **argv)
+{
+    const char *dir = NULL;
+    int k;
+    for (k = 1; k < argc; k++) {
+        if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
+            fputs(usage_plot, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (argv[k][0] == '-') {
+            fprintf(stderr,
+                    "softdisk plot: unknown option '%s' (see "
+                    "softdisk plot --help)\n",
+                    argv[k]);
+            return EXIT_USAGE;
+        }
+        if (dir != NULL) {
+            fprintf(stderr,
+                    "softdisk plot: one RUNDIR only ('%s' and '%s' "
+                    "given)\n",
+                    dir, argv[k]);
+            return EXIT_USAGE;
+        }
+        dir = argv[k];
+    }
+    if (dir == NULL) {
+        fprintf(stderr, "softdisk plot: missing RUNDIR (see softdisk plot "
+                        "--help)\n");
+        return EXIT_USAGE;
+    }
+    if (!plot_folder("plot", dir))
+        return EXIT_FAILURE;
+    printf("plot %s/series.png\n", dir);
     return EXIT_SUCCESS;
 }
 
@@ -1225,9 +1421,12 @@ int main(int argc, char **argv)
         return cmd_modulus(argc - 1, argv + 1);
     if (strcmp(argv[1], "corr") == 0)
         return cmd_corr(argc - 1, argv + 1);
+    if (strcmp(argv[1], "plot") == 0)
+        return cmd_plot(argc - 1, argv + 1);
     fprintf(stderr,
             "softdisk: unknown command '%s' (commands: init, eval, "
-            "run, params, demo, fc-sweep, mips, flowcurve, modulus, corr)\n",
+            "run, params, demo, fc-sweep, mips, flowcurve, modulus, corr, "
+            "plot)\n",
             argv[1]);
     return EXIT_USAGE;
 }
