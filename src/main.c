@@ -635,14 +635,68 @@ static const char *usage_sweep =
     "usage: softdisk fc-sweep SCENE.ini [key=value ...] [--force] [--quiet]\n"
     "\n"
     "The yield force f_c of SRF-CSF (scene = srf-csf; the keys of 'softdisk\n"
-    "run', see docs/params.md). From a packing, f is raised quasi-\n"
-    "statically, each f from the state that stagnated at the previous one:\n"
-    "with bracket = 1 doubled from f_start until the flow persists, then by\n"
-    "df from the last stagnating f. A run stagnates when a sample's mean\n"
-    "speed falls below stop_speed within time. f_c is the largest f that\n"
-    "stagnates. ns = and seeds = take comma-separated lists; with 4 sizes or\n"
-    "more f_c(N) = f_inf + a N^-b is fitted. Writes out/sweep.csv (every\n"
-    "relaxation) and out/summary.txt, and prints f_c and f_c/p0.\n";
+    "run', see docs/params.md). From a packing (or init), f is raised\n"
+    "quasi-statically, each f from the state that stagnated at the previous\n"
+    "one: with bracket = 1 doubled from f_start until a run does not\n"
+    "stagnate within time, then by df from the last stagnating f. A run\n"
+    "stagnates when a sample's mean speed falls below stop_speed. f_c is the\n"
+    "largest f that stagnates. The first f that does not stagnate within\n"
+    "time is continued on the same trajectory to 4, 16, ... times time, up\n"
+    "to time_max (default 16 time); f_c is given at each limit, and it is\n"
+    "converged in the time limit when the last 4-fold longer limit changed\n"
+    "nothing (else it is a lower bound). ns = and seeds = take comma-\n"
+    "separated lists; with 4 sizes or more f_c(N) = f_inf + a N^-b is\n"
+    "fitted. Writes out/sweep.csv (every relaxation), out/summary.txt and\n"
+    "out/states/ (the last state of each f), and prints f_c and f_c/p0.\n";
+
+/* One (N, seed) of a sweep: f_c, f_c at each time limit, then what
+ * bounds its error. */
+static void print_sweep_case(const struct sd_sweep_case *c, double df,
+                             double stop_speed)
+{
+    const size_t L = c->levels;
+    const double T = c->limit[L - 1];
+    size_t j;
+    if (c->found)
+        printf("f_c N=%zu seed=%llu %.10g eps/r0  f_c/p0 %.6g  (the first "
+               "flowing f %.10g flowed over %.10g t0, mean speed >= %.3g "
+               "r0/t0 = %.3g stop_speed)\n",
+               c->N, (unsigned long long)c->seed, c->fc, c->fc / c->p0,
+               c->f_flow, T, c->flow_min_speed, c->flow_min_speed / stop_speed);
+    else
+        printf("f_c N=%zu seed=%llu < %.10g eps/r0  f_c/p0 < %.6g  "
+               "(nothing stagnated: the first f flowed over %.10g t0, mean "
+               "speed >= %.3g r0/t0 = %.3g stop_speed)\n",
+               c->N, (unsigned long long)c->seed, c->f_first,
+               c->f_first / c->p0, T, c->flow_min_speed,
+               c->flow_min_speed / stop_speed);
+    printf("  f_c at each time limit:");
+    for (j = 0; j < L; j++)
+        printf("%s %.10g t0: %s%.10g", j > 0 ? ";" : "", c->limit[j],
+               c->found_at[j] ? "" : "< ",
+               c->found_at[j] ? c->fc_at[j] : c->f_first);
+    printf(" eps/r0\n");
+    printf("  error: resolution +%.10g eps/r0 (df: the threshold lies in "
+           "[f_c, f_c + df)); ",
+           df);
+    if (L < 2)
+        printf("time limit not tested (time_max < 4 time): f_c may rise "
+               "with a longer limit\n");
+    else if (c->converged)
+        printf("time limit %.10g -> %.10g t0 changed nothing: converged in "
+               "the time limit; the resolution bounds the error\n",
+               c->limit[L - 2], T);
+    else if (c->found_at[L - 2])
+        printf("time limit %.10g -> %.10g t0 raised f_c by %.10g eps/r0: "
+               "NOT converged in the time limit, f_c is a lower bound; the "
+               "time limit bounds the error\n",
+               c->limit[L - 2], T, c->fc_at[L - 1] - c->fc_at[L - 2]);
+    else
+        printf("time limit %.10g -> %.10g t0 raised f_c from < %.10g to "
+               "%.10g eps/r0: NOT converged in the time limit, f_c is a "
+               "lower bound; the time limit bounds the error\n",
+               c->limit[L - 2], T, c->f_first, c->fc);
+}
 
 static int cmd_sweep(int argc, char **argv)
 {
@@ -708,16 +762,18 @@ static int cmd_sweep(int argc, char **argv)
         return err.code == SD_EINVAL ? EXIT_USAGE : EXIT_FAILURE;
     }
     for (i = 0; i < res.n; i++)
-        printf("f_c N=%zu seed=%llu %.10g eps/r0  f_c/p0 %.6g  (first "
-               "flowing f %.10g)\n",
-               res.N[i], (unsigned long long)res.seed[i], res.fc[i],
-               res.fc[i] / res.p0[i], res.f_flow[i]);
+        print_sweep_case(&res.c[i], p.df, p.stop_speed);
     if (res.fit_ok)
         printf("f_c_inf %.6g +- %.2g eps/r0  (f_c(N) = f_inf + a N^-b, b = "
-               "%.3g +- %.2g)\n",
-               res.fit.xc, res.fit.xc_err, res.fit.beta, res.fit.beta_err);
-    printf("relaxations %zu\nfiles %s/{sweep.csv,summary.txt}\n", res.runs,
-           p.out);
+               "%.3g +- %.2g; %zu sizes%s)\n",
+               res.fit.xc, res.fit.xc_err, res.fit.beta, res.fit.beta_err,
+               res.fit_sizes,
+               res.fit_unconverged > 0
+                   ? "; from f_c not converged in the time limit, a lower "
+                     "bound"
+                   : "");
+    printf("relaxations %zu\nfiles %s/{sweep.csv,summary.txt,%s/}\n", res.runs,
+           p.out, SD_SWEEP_STATES_DIR);
     sd_params_free(&p);
     return EXIT_SUCCESS;
 }

@@ -403,7 +403,7 @@ void sd_params_markdown(FILE *fp)
 static int added_later(int k)
 {
     return k == SD_PARAM_reverse_every || k == SD_PARAM_travel ||
-           k == SD_PARAM_snapshot_spacing;
+           k == SD_PARAM_snapshot_spacing || k == SD_PARAM_time_max;
 }
 
 uint64_t sd_params_hash(const struct sd_params *p)

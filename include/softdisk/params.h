@@ -89,6 +89,11 @@
       "fc-sweep: comma-separated seeds (empty: seed)")                       \
     X(ns, STR, "", "disks", 0, 0, 0, 0, "", 0,                               \
       "fc-sweep: comma-separated sizes N (empty: n)")                        \
+    X(time_max, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0,                       \
+      "fc-sweep: longest time limit: the first f that does not stagnate "    \
+      "within `time` is continued on its trajectory to 4, 16, ... times "    \
+      "`time` while <= time_max, the sweep going on where it stagnates; "    \
+      "f_c is converged if the last limit changed nothing; 0: 16 time")      \
     X(rates, STR, "", "rate key unit", 0, 0, 0, 0, "", 0,                 \
       "flowcurve: comma-separated rates, values of gdot (ss), vpar "          \
       "(srf-cpv) or f (srf-csf), each > 0")                                  \

@@ -1,13 +1,21 @@
 /**
  * @file sweep.h
  * `softdisk fc-sweep`: the yield force f_c of SRF-CSF (SPEC §9). From a
- * packing, f is raised quasi-statically, each f starting from the state
- * that stagnated at the previous one; a run at f stagnates when a sample's
- * mean speed falls below stop_speed before the time limit `time`. f_c is
- * the largest f that stagnates. With bracket = 1, f is first doubled from
- * f_start until the flow persists, then raised by df from the last
- * stagnating f. Several sizes and seeds give f_c(N) and the fit
- * f_c(N) = f_c^inf + a N^-b.
+ * packing (or the state in `init`), f is raised quasi-statically, each f
+ * starting from the state that stagnated at the previous one; a run at f
+ * stagnates when a sample's mean speed falls below stop_speed before the
+ * time limit. f_c is the largest f that stagnates. With bracket = 1, f is
+ * first doubled from f_start until a run does not stagnate within `time`;
+ * the df stage then raises f by df from the last stagnating f.
+ *
+ * The time limit: the first f of the df stage that does not stagnate
+ * within `time` is continued on the same trajectory to 4, 16, ... times
+ * `time` (up to time_max); where it stagnates, the df stage goes on with
+ * the longer limit. So f_c is known at each limit, each value the f_c of a
+ * sweep with that limit from the start (the bracket aside); f_c is
+ * converged in the time limit when the last limit, 4 times the one
+ * before, changed nothing, else it is a lower bound. Several sizes and
+ * seeds give f_c(N) and the fit f_c(N) = f_c^inf + a N^-b.
  */
 #ifndef SOFTDISK_SWEEP_H
 #define SOFTDISK_SWEEP_H
@@ -23,25 +31,65 @@
 /** Most (N, seed) combinations of one sweep. */
 #define SD_SWEEP_MAX 64
 
+/** Most time limits time * 4^k, k = 0, 1, ... of one sweep. */
+#define SD_SWEEP_LEVELS 12
+
+/** Folder of the state files, inside the sweep's folder. */
+#define SD_SWEEP_STATES_DIR "states"
+
+/** What the sweep found for one size and seed. */
+struct sd_sweep_case {
+    size_t N;              /**< size */
+    uint64_t seed;         /**< seed (directions; positions of a packing) */
+    double p0;             /**< pressure of the packing, eps/r0^2 */
+    double f_first;        /**< the first f of the sweep, eps/r0 */
+    int found;             /**< 1 if some f stagnated within the last limit;
+                                0: nothing did, f_c < f_first */
+    double fc;             /**< largest f that stagnated within the last
+                                limit, eps/r0 (0 when found = 0) */
+    double f_flow;         /**< the f that kept flowing over the last limit */
+    double flow_min_speed; /**< the smallest sampled mean speed of that
+                                run, r0/t0 (near stop_speed: it almost
+                                stagnated) */
+    size_t levels;         /**< time limits used, 1..SD_SWEEP_LEVELS */
+    double limit[SD_SWEEP_LEVELS]; /**< the limits time * 4^k, t0 */
+    int found_at[SD_SWEEP_LEVELS]; /**< found, with limit[k] */
+    double fc_at[SD_SWEEP_LEVELS]; /**< f_c with limit[k], eps/r0 */
+    int converged; /**< 1 if levels >= 2 and the last limit, 4 times
+                        the one before, left the verdict unchanged */
+};
+
 /** What a sweep found. */
 struct sd_sweep_result {
-    size_t n;                      /**< (N, seed) combinations */
-    size_t N[SD_SWEEP_MAX];        /**< size */
-    uint64_t seed[SD_SWEEP_MAX];   /**< seed */
-    double p0[SD_SWEEP_MAX];       /**< pressure of the packing, eps/r0^2 */
-    double fc[SD_SWEEP_MAX];       /**< largest stagnating f, eps/r0 */
-    double f_flow[SD_SWEEP_MAX];   /**< the first f that kept flowing */
-    size_t runs;                   /**< relaxation runs in all */
-    int fit_ok;                    /**< 1 if f_c(N) was fitted */
-    struct sd_fit_power fit;       /**< xc = f_c^inf, A = a, beta = b */
+    size_t n;                             /**< (N, seed) combinations */
+    struct sd_sweep_case c[SD_SWEEP_MAX]; /**< one per combination */
+    size_t runs;             /**< relaxations (rows of sweep.csv) */
+    int fit_ok;              /**< 1 if f_c(N) was fitted */
+    size_t fit_sizes;        /**< sizes in the fit */
+    size_t fit_unconverged;  /**< of their f_c, not converged in
+                                  the time limit (lower bounds) */
+    struct sd_fit_power fit; /**< xc = f_c^inf, A = a, beta = b */
 };
 
 /**
- * Run the sweep of parameters @p p (scene srf-csf, stop_speed > 0) into
- * the folder p->out: sweep.csv (every relaxation) and summary.txt.
+ * Run the sweep of parameters @p p (scene srf-csf, stop_speed > 0,
+ * time > 0) into the folder p->out: sweep.csv (every relaxation),
+ * summary.txt, and states/ with the last state of every f (file names
+ * N<N>-seed<S>-f<f>.xyz for the df stage, N<N>-seed<S>-bracket-f<f>.xyz
+ * for the doubling; f with %.10g).
+ * @return SD_EINVAL for meaningless keys (named) before any work, else
+ *         the first error of a relaxation or a file
  */
 enum sd_status sd_sweep_run(const struct sd_params *p,
                             const struct sd_run_control *ctl,
                             struct sd_sweep_result *res, struct sd_error *err);
+
+/**
+ * The number of time limits of a sweep: time * 4^k for k = 0, 1, ...
+ * while the limit in steps stays within time_max (0: 16 time).
+ * @return 0 with err set if time_max is below time or asks for more than
+ *         SD_SWEEP_LEVELS limits
+ */
+size_t sd_sweep_levels(const struct sd_params *p, struct sd_error *err);
 
 #endif
