@@ -302,6 +302,14 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "usage: softdisk fc-sweep"));
     assert_int_equal(run("fc-sweep s.ini"), 2);
     assert_non_null(strstr(err_text, "needs scene = srf-csf"));
+    /* Nothing stagnates: an upper bound, not f_c 0; an ignored key. */
+    write_file("w.ini", "scene = srf-csf\nn = 16\nphi = 0.925\ntime = 20\n"
+                        "f_start = 0.05\nstop_speed = 1e-5\nout = w\n");
+    assert_int_equal(run("fc-sweep w.ini"), 0);
+    assert_non_null(strstr(out_text, "f_c N=16 seed=1 < 0.05 eps/r0"));
+    assert_non_null(strstr(out_text, "20 t0: < 0.05; 80 t0: < 0.05; 320 t0"));
+    assert_int_equal(run("fc-sweep w.ini transient=5 --force"), 2);
+    assert_non_null(strstr(err_text, "does not use transient"));
     /* mips on SRF runs: a table and f*; on an SS run: refused. */
     write_file("a.ini", "scene = srf-csf\nn = 128\nphi = 0.925\ntime = 300\n"
                         "transient = 50\nsample_every = 5\n");

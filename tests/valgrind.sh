@@ -26,4 +26,9 @@ if grep -q "definitely lost\|ERROR SUMMARY: [1-9]" "$dir/b.err"; then
     cat "$dir/b.err" >&2
     exit 1
 fi
-echo "valgrind: init, eval, run, resume and a failing run clean (no errors, no leaks)"
+# fc-sweep with its time limits and state files, then from one of them.
+printf "scene = srf-csf\nn = 64\nphi = 0.925\nseed = 2\ntime = 20\ndf = 1e-3\nstop_speed = 1e-5\nout = %s/sweep\n" "$dir" >"$dir/w.ini"
+$vg "$bin" fc-sweep "$dir/w.ini" --quiet >/dev/null
+$vg "$bin" fc-sweep "$dir/w.ini" init="$dir/sweep/states/N64-seed2-f0.001.xyz" \
+    out="$dir/sweep2" --quiet >/dev/null
+echo "valgrind: init, eval, run, resume, a failing run and fc-sweep clean (no errors, no leaks)"
