@@ -60,10 +60,9 @@ static uint64_t first_limit(const struct sd_params *p)
 
 size_t sd_sweep_levels(const struct sd_params *p, struct sd_error *err)
 {
-    const uint64_t n0 = first_limit(p);
     const double tmax = p->time_max > 0.0 ? p->time_max : 16.0 * p->time;
     const double nmax = ceil(tmax / p->dt - 1e-9);
-    uint64_t n = n0;
+    uint64_t n;
     size_t k = 1;
     if (p->time_max > 0.0 && p->time_max < p->time) {
         sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
@@ -72,6 +71,15 @@ size_t sd_sweep_levels(const struct sd_params *p, struct sd_error *err)
                      p->time_max, p->time);
         return 0;
     }
+    /* At most 2^62 steps, so every limit is an exact whole number. */
+    if (!(nmax < 4611686018427387904.0)) {
+        sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                     "the longest time limit %g t0 is %g steps of dt = %g, "
+                     "more than 2^62",
+                     tmax, nmax, p->dt);
+        return 0;
+    }
+    n = first_limit(p);
     /* Limits in whole steps, each LIMIT_FACTOR times the one before, so
      * the k-th limit of a sweep is the first limit of a sweep with time
      * LIMIT_FACTOR^k times longer. */

@@ -453,6 +453,11 @@ static void test_sweep_levels_are_whole_multiples(void **state)
     p.time_max = 4000.0 * 1e9;
     assert_int_equal(sd_sweep_levels(&p, &err), 0);
     assert_non_null(strstr(err.msg, "asks for more than"));
+    /* Steps beyond 2^62 would not be exact. */
+    p.time_max = 0.0;
+    p.dt = 1e-15;
+    assert_int_equal(sd_sweep_levels(&p, &err), 0);
+    assert_non_null(strstr(err.msg, "more than 2^62"));
     sd_params_free(&p);
 }
 
