@@ -383,7 +383,8 @@ static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
     k->last_name[0] = '\0';
     /* The bracket: double f while the runs stagnate within the first
      * limit. It only chooses the state the df stage starts from (the
-     * last that stagnated), which stays below f_c at any longer limit. */
+     * last that stagnated, kept in `keep`), which stays below f_c at any
+     * longer limit. */
     while (p->bracket && st == SD_OK) {
         double start;
         st = sd_state_copy(keep, s, err);
@@ -417,11 +418,9 @@ static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
      * with that limit from the start. */
     while (st == SD_OK) {
         if (!reuse) {
-            st = sd_state_copy(keep, s, err);
             s->step = 0;
             vmin = HUGE_VAL;
-            if (st == SD_OK)
-                st = relax(p, s, f, limit, &stag, &speed, &vmin, err);
+            st = relax(p, s, f, limit, &stag, &speed, &vmin, err);
             if (st == SD_OK)
                 st = record(k, s, seed, 0, 0, f, limit, stag, speed, vmin, err);
             if (st != SD_OK)
