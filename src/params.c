@@ -347,6 +347,7 @@ static void scope_of(int k, unsigned *scenes, unsigned *uses)
         *uses = USE_RUN | USE_FLOW;
         break;
     case SD_PARAM_df:
+    case SD_PARAM_time_max:
     case SD_PARAM_f_start:
     case SD_PARAM_bracket:
     case SD_PARAM_seeds:
@@ -802,7 +803,8 @@ void sd_params_markdown(FILE *fp)
 static int added_later(int k)
 {
     return k == SD_PARAM_reverse_every || k == SD_PARAM_travel ||
-           k == SD_PARAM_snapshot_spacing || k == SD_PARAM_relax;
+           k == SD_PARAM_snapshot_spacing || k == SD_PARAM_relax ||
+           k == SD_PARAM_time_max;
 }
 
 /* 1 if a numeric key holds 0. */
