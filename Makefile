@@ -39,7 +39,7 @@ TESTS := testlib error par accum box potential state rng cells force observe \
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
 # Modules of the simulation path: they may call no transcendental libm
-# function (SPEC §6), only + - * / and sqrt.
+# function (physics.md §6), only + - * / and sqrt.
 LIBM_CLEAN := box cells potential force integrate
 LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
@@ -93,6 +93,7 @@ check: $(BIN) $(TESTBINS)
 	    -- "check-names:$(MAKE) -s --no-print-directory check-names" \
 	       "check-libm:$(MAKE) -s --no-print-directory check-libm" \
 	       "docs-check:$(MAKE) -s --no-print-directory docs-check" \
+	       "check-refs:sh tools/check_refs.sh" \
 	       "kill-resume:sh tests/kill_resume.sh $(BIN)"
 
 # Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule).

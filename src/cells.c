@@ -1,4 +1,4 @@
-/* Neighbour search: cell list, Verlet list, brute-force oracle (SPEC §4). */
+/* Neighbour search: cell list, Verlet list, brute-force oracle (physics.md §4). */
 #include "softdisk/cells.h"
 
 #include "softdisk/par.h"

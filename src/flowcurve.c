@@ -567,7 +567,7 @@ static void put_exact(FILE *fp, double v)
     fputs(buf, fp);
 }
 
-/* The scales of the packing the rates ran from (SPEC §5): p0, and for SS
+/* The scales of the packing the rates ran from (physics.md §5): p0, and for SS
  * G0 and V_s from relaxed strain steps. A packing whose G0 cannot be
  * measured (not jammed, or FIRE fails) leaves them NaN and says why. */
 static void scales(const char *packing, const struct scene *sc,
@@ -631,7 +631,7 @@ static enum sd_status write_csv(const struct sd_params *p,
         fprintf(a.fp, "gdot_R[1/t0],gdot_R_err[1/t0],");
     fprintf(a.fp,
             "rms_nonaffine_speed[r0/t0],rms_nonaffine_speed_err[r0/t0]");
-    /* Scaled columns (SPEC §5), when the scales are known. */
+    /* Scaled columns (physics.md §5), when the scales are known. */
     if (sc->ss && isfinite(res->G0))
         fprintf(a.fp, ",sigma_over_G0,sigma_err_over_G0,gdot_r0_over_V_s");
     else if (!sc->ss && isfinite(res->p0) && res->p0 > 0.0)

@@ -1,4 +1,4 @@
-/* Forces, energy, contact virial in fixed point (SPEC §2, §5, §6). */
+/* Forces, energy, contact virial in fixed point (physics.md §2, §5, §6). */
 #include "softdisk/force.h"
 
 #include "softdisk/par.h"
@@ -111,7 +111,7 @@ static inline void pair_loop(const struct sd_state *s,
         }
         r = sqrt(r2);
         inv_d = 1.0 / d;
-        /* x = 1 - r/d_ij, the overlap (SPEC §2). */
+        /* x = 1 - r/d_ij, the overlap (physics.md §2). */
         x = 1.0 - r * inv_d;
         if (x > pt->xmax) {
             pt->xmax = x;

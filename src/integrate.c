@@ -1,4 +1,4 @@
-/* Euler and Heun steps (SPEC §3). */
+/* Euler and Heun steps (physics.md §3). */
 #include "softdisk/integrate.h"
 
 #include "softdisk/par.h"
@@ -292,7 +292,7 @@ enum sd_status sd_integrate_forces(struct sd_integrate *in,
     st = eval(in, s, drive, 1, flags, in->f1, err);
     if (st != SD_OK)
         return st;
-    /* k1 = v(r^n, t^n) = D F_i + c_i with D = 1 (SPEC §3). */
+    /* k1 = v(r^n, t^n) = D F_i + c_i with D = 1 (physics.md §3). */
     sd_integrate_velocities(drive, s, in->f1, in->k1x, in->k1y, &in->fself1);
     in->have_k1 = 1;
     return SD_OK;

@@ -1155,7 +1155,7 @@ static const char *usage_modulus =
     "usage: softdisk modulus FILE.xyz [--dgamma D] [--dgamma-min M]\n"
     "                        [--ftol F]\n"
     "\n"
-    "Static shear modulus of a packing (SPEC 5, docs/modulus.md): the state\n"
+    "Static shear modulus of a packing (physics.md §5, docs/modulus.md): the state\n"
     "(a periodic one as Lees-Edwards at offset 0) is relaxed with FIRE to\n"
     "max |F_i| < F (default 1e-13, eps/r0), then strained affinely by +-D\n"
     "and +-D/2 (x += D y, offset += D L; default D = 1e-5, at most 0.1),\n"

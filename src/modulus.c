@@ -1,4 +1,4 @@
-/* The static shear modulus G0 and the sound speed V_s (SPEC §5). */
+/* The static shear modulus G0 and the sound speed V_s (physics.md §5). */
 #include "softdisk/modulus.h"
 
 #include "softdisk/cells.h"

@@ -1,4 +1,4 @@
-/* Measured quantities (SPEC §5). */
+/* Measured quantities (physics.md §5). */
 #include "softdisk/observe.h"
 
 #include <stdlib.h>

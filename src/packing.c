@@ -1,4 +1,4 @@
-/* Jammed packings (SPEC §7). */
+/* Jammed packings (physics.md §7). */
 #include "softdisk/packing.h"
 
 #include "softdisk/cells.h"

@@ -768,7 +768,7 @@ void sd_params_markdown(FILE *fp)
                 "`make docs`; CI fails if this file is stale.\n\n"
                 "A parameter file has `key = value` lines; `#` starts a "
                 "comment. `key=value` words after the file on the command "
-                "line override it. Units are code units (SPEC 1): r0 = 1, "
+                "line override it. Units are code units (physics.md §1): r0 = 1, "
                 "eps = 1, D = 1, t0 = 1.\n\n"
                 "A key is used by the scenes and commands its `used by` "
                 "column names; given anywhere else it is refused (a "

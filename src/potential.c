@@ -1,4 +1,4 @@
-/* Pair potential names and exponents (SPEC §2); kernels are inline in the
+/* Pair potential names and exponents (physics.md §2); kernels are inline in the
  * header so the force loop is specialised for each. */
 #include "softdisk/potential.h"
 

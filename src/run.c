@@ -120,7 +120,7 @@ static double now_seconds(void)
 }
 
 /* The columns of series.csv: names with units, and the values of one
- * sample (SPEC §5). Which columns a run has depends on its scene and on
+ * sample (physics.md §5). Which columns a run has depends on its scene and on
  * whether p0 is known; the header is written from the same function. */
 #define MAXCOL 24
 struct row {
@@ -190,7 +190,7 @@ static void measure(const struct sd_state *s, const struct sd_integrate *in,
             col(r, "gdot[1/t0]", d->gdot);
     } else {
         /* gdot_R = 2 sqrt(N) v_par / L; sigma_R = -(1/(2 L sqrt(N)))
-         * sum F_i.n_i (SPEC §5). */
+         * sum F_i.n_i (physics.md §5). */
         const double sq = sqrt(dN);
         col(r, "f[eps/r0]", in->fself1);
         col(r, "vpar[r0/t0]", vpar);
@@ -786,7 +786,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                 "stability margin dt*lambda_max/2 = %.3f\n",
                 p->scene, s->N, p->integrator, p->dt, stab.lambda_max,
                 stab.margin);
-    /* Linear stability of the starting state (SPEC §8): refuse before a
+    /* Linear stability of the starting state (physics.md §8): refuse before a
      * single row is written, since beyond it the run produces garbage that
      * need not blow up (contacts opening bound the growing mode). */
     if (stab.margin >= 1.0) {

@@ -1,4 +1,4 @@
-/* lambda_max by Lanczos iteration on Hessian-vector products (SPEC §8). */
+/* lambda_max by Lanczos iteration on Hessian-vector products (physics.md §8). */
 #include "softdisk/stability.h"
 
 #include <math.h>

@@ -1,4 +1,4 @@
-/* The system and its state (SPEC §1). */
+/* The system and its state (physics.md §1). */
 #include "softdisk/state.h"
 
 #include <math.h>

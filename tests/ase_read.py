@@ -2,7 +2,7 @@
 ASE sees what softdisk wrote: N, the Lees-Edwards lattice (L, 0, 0),
 (offset, L, 0), periodicity, positions, radii and the header keys; and that
 ASE's own minimum-image distances on that lattice equal the Lees-Edwards
-minimum image of SPEC section 4 for every pair in contact.
+minimum image of docs/physics.md §4 for every pair in contact.
 
     /usr/bin/python3 tests/ase_read.py FILE.xyz
 """
@@ -31,7 +31,7 @@ def main(path):
     assert np.array_equal(atoms.arrays["radius"], rad)
     assert atoms.info["potential"] in ("harmonic", "hertzian"), atoms.info
     assert float(atoms.info["offset"]) == D
-    # Contacts by the SPEC's Lees-Edwards minimum image.
+    # Contacts by the Lees-Edwards minimum image.
     checked = 0
     for i in range(n):
         dx = xy[i, 0] - xy[:, 0]

@@ -1,5 +1,5 @@
 """Check every row of an SRF-CPV run: v_par equals the target and sigma_R
-meets sigma_R = sqrt(N)/(2L) f - gdot_R/(4D) (SPEC section 5), from the
+meets sigma_R = sqrt(N)/(2L) f - gdot_R/(4D) (docs/physics.md §5), from the
 run's own files only (params.ini, series.csv, final.xyz).
 
     python3 tests/check_srf_rows.py RUNDIR

@@ -1,4 +1,4 @@
-/* Fixed-point accumulators (SPEC §6). */
+/* Fixed-point accumulators (physics.md §6). */
 #include "testlib.h"
 
 #include "softdisk/accum.h"

@@ -1,4 +1,4 @@
-/* Periodic and Lees–Edwards boxes (SPEC §4). */
+/* Periodic and Lees–Edwards boxes (physics.md §4). */
 #include "testlib.h"
 
 #include "softdisk/box.h"

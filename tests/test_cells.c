@@ -1,4 +1,4 @@
-/* Neighbour search against the brute-force oracle (SPEC §4). */
+/* Neighbour search against the brute-force oracle (physics.md §4). */
 #include "testlib.h"
 
 #include "softdisk/cells.h"

@@ -476,7 +476,7 @@ static void test_corr_snapshot_spacing_in_travel(void **state)
 }
 
 /* In SS the snapshot velocity is D F_i, whose sum is exactly zero (the
- * integer force sum, SPEC §6); positions are those of a disk of the run. */
+ * integer force sum, physics.md §6); positions are those of a disk of the run. */
 static void test_corr_snapshot_ss_velocity_sums_to_zero(void **state)
 {
     struct sd_corr_snapshot s;

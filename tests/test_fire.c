@@ -1,4 +1,4 @@
-/* FIRE 2.0 minimisation (SPEC §7). */
+/* FIRE 2.0 minimisation (physics.md §7). */
 #include "testlib.h"
 
 #include "softdisk/fire.h"

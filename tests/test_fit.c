@@ -102,7 +102,7 @@ static void test_fit_offset_power_recovers_finite_size_law(void **state)
 }
 
 /* A synthetic SS flow curve: gdot = A (sigma - sc)^beta with A = 2.0,
- * sc = 1.5e-3, beta = 2.3 (SPEC §10's SS exponent) at HB_N rates spaced
+ * sc = 1.5e-3, beta = 2.3 (physics.md §10's SS exponent) at HB_N rates spaced
  * evenly in log over 2.5 decades, 1e-6 .. 3.16e-4, so sigma - sc runs
  * from 1.8e-3 to 2.2e-2. The error of each sigma is 1.5 % of it; with
  * `rng`, sigma gets Gaussian noise of that standard deviation. */
@@ -402,7 +402,7 @@ static void test_fit_hb_flags_doubtful_fits(void **state)
     gsl_rng_free(rng);
 }
 
-/* rms dv ~ gdot^0.67 (SPEC §10): y = 0.37 x^0.67 at 9 x spaced evenly in
+/* rms dv ~ gdot^0.67 (physics.md §10): y = 0.37 x^0.67 at 9 x spaced evenly in
  * log over 3 decades, 1e-5 .. 1e-2, y_err 3 % of y. */
 #define POW_N 9
 static void pow_curve(gsl_rng *rng, double x[POW_N], double y[POW_N],

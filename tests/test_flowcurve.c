@@ -151,7 +151,7 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
         sd_assert_close(sge, se / res.G0, 1e-15, 0);
         sd_assert_close(gv, rate / res.V_s, 1e-15, 0);
         {
-            /* V_s^2 = G0 / rho, rho = N / L^2 (SPEC §5). */
+            /* V_s^2 = G0 / rho, rho = N / L^2 (physics.md §5). */
             const double L = sd_box_side_mixture(64, 0.9137);
             sd_assert_close(res.V_s * res.V_s, res.G0 * L * L / 64.0, 1e-12,
                             0);

@@ -1,4 +1,4 @@
-/* Forces, energy and virial (SPEC §2, §5, §6): gradients, exact identities,
+/* Forces, energy and virial (physics.md §2, §5, §6): gradients, exact identities,
  * oracles and invariance. */
 #include "testlib.h"
 
@@ -74,7 +74,7 @@ static void check_stress(enum sd_potential pot)
     s->box.offset = 0.123 * s->box.L;
     f = sd_test_forces_brute(s, SD_FORCE_ALL);
     dUdg = (sd_test_strained_energy(s, dg) - sd_test_strained_energy(s, -dg)) / (2.0 * dg);
-    /* sigma = -P_xy = (1/L^2) dU/dgamma (SPEC §5). */
+    /* sigma = -P_xy = (1/L^2) dU/dgamma (physics.md §5). */
     sd_assert_close(-f->pxy, dUdg / L2, 1e-7, 0);
     /* Central forces: P_xy = P_yx to rounding. */
     sd_assert_close(f->pyx, f->pxy, 1e-12, 0);

@@ -1,4 +1,4 @@
-/* Euler and Heun (SPEC §3) with the simple-shear driving. */
+/* Euler and Heun (physics.md §3) with the simple-shear driving. */
 #include "testlib.h"
 
 #include "softdisk/integrate.h"

@@ -1,4 +1,4 @@
-/* The static shear modulus (SPEC §5): a crystal against its closed form,
+/* The static shear modulus (physics.md §5): a crystal against its closed form,
  * the affine modulus against the second strain derivative of the energy,
  * relaxation in a jammed packing, and the errors. */
 #include "testlib.h"
@@ -24,7 +24,7 @@
  * d^2|r|/dgamma^2 = r_y^2/r - r_x^2 r_y^2/r^3, so for U = sum phi(|r|)
  *   d^2U/dgamma^2 = sum_bonds [(k - t) r_x^2 r_y^2 / r^2 + t r_y^2],
  * with the bond stiffness k = phi''(r) and tension t = phi'(r)/r. Since
- * sigma = -P_xy = (1/L^2) dU/dgamma (the contact virial, SPEC §5), the
+ * sigma = -P_xy = (1/L^2) dU/dgamma (the contact virial, physics.md §5), the
  * affine modulus is G = (1/L^2) d^2U/dgamma^2; the bond (a_x, 0) adds
  * nothing (r_y = 0), and the two others add equal terms:
  *   G = (N/L^2) 2 [(k - t) a_x^2 b^2 / (4 r^2) + t b^2].

@@ -1,4 +1,4 @@
-/* Contacts and rattlers (SPEC §5). */
+/* Contacts and rattlers (physics.md §5). */
 #include "testlib.h"
 
 #include "softdisk/observe.h"

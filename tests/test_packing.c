@@ -1,4 +1,4 @@
-/* Jammed packings (SPEC §7). */
+/* Jammed packings (physics.md §7). */
 #include "testlib.h"
 
 #include "softdisk/packing.h"

@@ -1,4 +1,4 @@
-/* Pair potentials (SPEC §2): closed forms on two disks. */
+/* Pair potentials (physics.md §2): closed forms on two disks. */
 #include "testlib.h"
 
 #include "softdisk/force.h"

@@ -1,4 +1,4 @@
-/* The RNG and its seed derivation (SPEC §6, docs/rng.md). */
+/* The RNG and its seed derivation (physics.md §6, docs/rng.md). */
 #include "testlib.h"
 
 #include "softdisk/rng.h"

@@ -1,4 +1,4 @@
-/* Self random force scenes (SPEC §3, §5, §6): directions, CSF and CPV. */
+/* Self random force scenes (physics.md §3, §5, §6): directions, CSF and CPV. */
 #include "testlib.h"
 
 #include "softdisk/integrate.h"
@@ -168,7 +168,7 @@ static size_t read_column(const char *out, const char *name, double *v,
 
 static void check_identity(const char *out, double L, size_t N)
 {
-    /* sigma_R = sqrt(N)/(2L) f - gdot_R/(4D) in every row (SPEC §5). */
+    /* sigma_R = sqrt(N)/(2L) f - gdot_R/(4D) in every row (physics.md §5). */
     static double f[4096], g[4096], sr[4096];
     size_t n = read_column(out, "f[eps/r0]", f, 4096), k;
     double scale = 0.0;

@@ -1,4 +1,4 @@
-/* lambda_max and the step-size margin (SPEC §8). */
+/* lambda_max and the step-size margin (physics.md §8). */
 #include "testlib.h"
 
 #include "softdisk/integrate.h"

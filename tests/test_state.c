@@ -1,4 +1,4 @@
-/* The standard mixture and state validation (SPEC §1). */
+/* The standard mixture and state validation (physics.md §1). */
 #include "testlib.h"
 
 #include "softdisk/state.h"

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Speed against error (SPEC §8): the body of `make bench-accuracy`.
+# Speed against error (physics.md §8): the body of `make bench-accuracy`.
 #
 #   tools/bench_accuracy.sh            (BIN=build/softdisk OUT=build/bench)
 #
@@ -134,7 +134,7 @@ key() { awk -v k="$2" '$1 == k { print $2; exit }' "$1"; }
 
 # posdiff A B CHECK: the rms over disks of the minimum-image difference
 # B - A of two state files (file order = disk order), in r0. Lees-Edwards
-# (SPEC §4) with the box side and offset of B: dy beyond L/2 moves by L
+# (physics.md §4) with the box side and offset of B: dy beyond L/2 moves by L
 # and dx by the offset, then dx by L. With CHECK = 1 both files must have
 # the same box and offset (the same strain).
 POSDIFF='

@@ -19,7 +19,7 @@
 #    take about 0.8 GB per rate).
 # 3. Power laws (tools/powfit.c, sd_fit_pow) of xi and t* against the rate
 #    (gdot for SS, gdot_R for SRF) and of xi against s - s_c with s_c from
-#    the Herschel-Bulkley fit; the largest p/p0 of every SRF run (SPEC 10:
+#    the Herschel-Bulkley fit; the largest p/p0 of every SRF run (physics.md §10:
 #    no phase separation while p/p0 < 1.05).
 # 4. The plots into DOCDIR (default docs/rheology/) and DOC, written under a
 #    temporary name and renamed. Errors everywhere in the convention of
@@ -440,7 +440,7 @@ fc=$(key "$OUT/srf-cpv/fit.txt" hb_f_c)
 # chosen by the numbers (each "if" below), so a rerun with other
 # parameter files cannot leave a claim standing that its tables deny.
 # Numbers typed in are the paper's (PAPER_*: critical-yielding-rheology.tex,
-# SPEC 10) or the code's constants (R_MAX_DEFAULT: softdisk corr's r_max).
+# physics.md §10) or the code's constants (R_MAX_DEFAULT: softdisk corr's r_max).
 PAPER_SS_N=65536        # the largest SS size of the paper
 PAPER_SRF_N=16384       # the SRF size of the paper
 PAPER_BETA_SS=2.3; PAPER_BETA_SRF=1.7
@@ -544,7 +544,7 @@ findings() {
     printf '. The fitted f_c/(p0 r0) = %s is %s times the paper'"'"'s %s;\n' \
         "$(awk -v f="$fc" -v p="$p0_srf" 'BEGIN { if (f == "nan") print "–"; else printf "%.3g", f / p }')" \
         "$(awk -v f="$fc" -v p="$p0_srf" -v q="$PAPER_FC" 'BEGIN { if (f == "nan") print "–"; else printf "%.2g", f / p / q }')" "$PAPER_FC"
-    printf 'SPEC §9 explains why the paper'"'"'s f scale cannot be matched (compare\n'
+    printf 'physics.md §9 explains why the paper'"'"'s f scale cannot be matched (compare\n'
     printf 'the CSF sweep of `softdisk fc-sweep`, docs/sweep.md). '
     awk 'NR <= 2 { f[NR] = $2; e[NR] = $3 } END { d = (f[2] - f[1]) / sqrt(e[1] * e[1] + e[2] * e[2]); if (d < 0) d = -d
          printf "The two slowest rates give f = %.4g ± %.2g and %.4g ± %.2g ε/r0, %.2g combined errors apart%s\n",
@@ -553,7 +553,7 @@ findings() {
         printf 'No SRF run reached p/p0 = 1.05 (largest: %s), so none of these points\n' "$(awk 'NR == 1 || $13 > m { m = $13 } END { print m }' "$srfr")"
         printf 'is in the phase-separated branch the paper excludes.\n\n'
     else
-        printf '**%s SRF run(s) reached p/p0 ≥ 1.05: phase separation by SPEC §10'"'"'s\n' "$srf_over"
+        printf '**%s SRF run(s) reached p/p0 ≥ 1.05: phase separation by physics.md §10'"'"'s\n' "$srf_over"
         printf 'criterion; those points are in the branch the paper excludes.**\n\n'
     fi
 
@@ -711,7 +711,7 @@ of the per-rate tables).
 The rate is γ̇ for SS and γ̇^R = 2√N v∥/L for SRF. Scales of the SS
 packing: $scales. SRF packing: p0 = $p0_srf ε/r0², so the fitted
 f_c = $(awk -v f="$fc" -v p="$p0_srf" 'BEGIN { if (f == "nan") print "–"; else printf "%.3g", f / p }') p0 r0 (paper, N → ∞: 0.071).
-$([ "$srf_over" -eq 0 ] && echo "Every SRF run stayed below p/p0 = 1.05 at every sample (no phase separation by SPEC §10's criterion)." || echo "**$srf_over SRF run(s) reached p/p0 ≥ 1.05 (phase separation by SPEC §10's criterion); see the table.**")
+$([ "$srf_over" -eq 0 ] && echo "Every SRF run stayed below p/p0 = 1.05 at every sample (no phase separation by physics.md §10's criterion)." || echo "**$srf_over SRF run(s) reached p/p0 ≥ 1.05 (phase separation by physics.md §10's criterion); see the table.**")
 
 ### β over windows of rates
 

@@ -7,7 +7,7 @@ implementation in exact arithmetic.
 It parses the extended XYZ file itself, finds the overlapping pairs by a
 float prefilter (all pairs within d_ij + 1e-6), then evaluates every
 candidate pair exactly (fractions.Fraction, with the 60-digit square roots
-of oracle.py) under the Lees-Edwards minimum image of SPEC section 4. It
+of oracle.py) under the Lees-Edwards minimum image of docs/physics.md §4. It
 runs `softdisk eval FILE --forces` and compares:
   energy                      1e-14 relative
   pxx, pyy, pxy, pressure,    1e-14 of max(|pxx|, |pyy|, |pxy|)
@@ -72,7 +72,7 @@ def read_xyz(path):
 
 
 def min_image(dx, dy, L, D):
-    """SPEC section 4, on exact or float numbers alike."""
+    """docs/physics.md §4, on exact or float numbers alike."""
     if dy > L / 2:
         dy -= L
         dx -= D

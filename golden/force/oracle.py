@@ -1,11 +1,11 @@
 """Golden-value oracle for softdisk pair forces, energy and contact stress.
 
-What it computes (SPEC.md sections 1, 2, 4, 5; code units, eps = 1):
+What it computes (docs/physics.md §1, §2, §4, §5; code units, eps = 1):
   overlap     x_ij = 1 - |r_ij| / d_ij,  d_ij = a_i + a_j,  contact iff x_ij > 0
   energy      U = sum_{i<j} (1/alpha) x_ij^alpha,  alpha = 2 (harmonic) or 5/2 (hertzian)
   force       f_ij = (1/d_ij) x_ij^(alpha-1) r_ij/|r_ij|,  f_ji = -f_ij,  F_i = sum_j f_ij
   stress      P_ab = (1/L^2) sum_{i<j} r_ij,a f_ij,b ; pressure (Pxx+Pyy)/2 ; shear -Pxy
-with r_ij = r_i - r_j under the (Lees-Edwards) minimum image of SPEC section 4.
+with r_ij = r_i - r_j under the (Lees-Edwards) minimum image of docs/physics.md §4.
 
 Independence: written from the equations only; it reads no C source and shares
 no code with softdisk. It generates its own configurations (fixed seeds and

@@ -1,7 +1,7 @@
 /**
  * @file accum.h
  * Fixed-point accumulators that make sums independent of their order
- * (SPEC §6).
+ * (physics.md §6).
  *
  * Every pair term is rounded once to an integer multiple of 2^-k and added in
  * integer arithmetic, which is associative, so any order of pairs (brute

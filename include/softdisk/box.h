@@ -1,6 +1,6 @@
 /**
  * @file box.h
- * The square box: periodic or Lees–Edwards (SPEC §4).
+ * The square box: periodic or Lees–Edwards (physics.md §4).
  *
  * Lees–Edwards: the image of the box above is shifted by the offset Delta in
  * x. The accumulated strain gamma is kept for output; the offset is advanced
@@ -48,7 +48,7 @@ void sd_box_shear(struct sd_box *box, double dgamma);
 void sd_box_wrap(const struct sd_box *box, double *x, double *y);
 
 /**
- * Minimum image of a separation (SPEC §4), in place:
+ * Minimum image of a separation (physics.md §4), in place:
  * dy > L/2: dy -= L, dx -= Delta; dy < -L/2: dy += L, dx += Delta;
  * then dx into [-L/2, L/2]. Exactly antisymmetric: the image of (-dx, -dy)
  * is minus the image of (dx, dy), bit for bit.
@@ -79,7 +79,7 @@ static inline void sd_box_min_image(const struct sd_box *box, double *dx,
 
 /**
  * Side of the square box holding N disks of the standard mixture at packing
- * fraction phi (SPEC §1): L = sqrt(N pi (1 + 1.4^2) / (2 phi)).
+ * fraction phi (physics.md §1): L = sqrt(N pi (1 + 1.4^2) / (2 phi)).
  */
 double sd_box_side_mixture(size_t N, double phi);
 

@@ -1,6 +1,6 @@
 /**
  * @file cells.h
- * Neighbour search (SPEC §4): pair lists from an O(N) cell list, a Verlet
+ * Neighbour search (physics.md §4): pair lists from an O(N) cell list, a Verlet
  * list with a skin and a rebuild criterion safe under Lees–Edwards shear,
  * and the O(N^2) brute-force oracle.
  *
@@ -52,7 +52,7 @@ void sd_cells_pairs_free(struct sd_pairs *p);
 
 /**
  * Allocate a cell workspace for the disks of @p s with Verlet skin @p skin.
- * The box must be at least 2 (d_max + skin) wide (SPEC §4).
+ * The box must be at least 2 (d_max + skin) wide (physics.md §4).
  * @return NULL with err set (SD_EBOX, SD_EINVAL, SD_ENOMEM)
  */
 struct sd_cells *sd_cells_alloc(const struct sd_state *s, double skin,

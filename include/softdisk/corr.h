@@ -1,7 +1,7 @@
 /**
  * @file corr.h
  * Velocity snapshots and the correlations of the non-affine velocity
- * (SPEC §5, §9; docs/corr.md): the spatial correlation G2(r) of the
+ * (physics.md §5, §9; docs/corr.md): the spatial correlation G2(r) of the
  * activity |dv_i| with its length xi, and the time correlation G2(t) of
  * the directions dv_i/|dv_i| with its time t*.
  *
@@ -102,7 +102,7 @@ enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s,
 size_t sd_corr_nbins(double rmax, double dr);
 
 /**
- * G2(r) = <d_i d_j>_{r_ij in bin} / <d^2> (SPEC §9: the correlation of
+ * G2(r) = <d_i d_j>_{r_ij in bin} / <d^2> (physics.md §9: the correlation of
  * |dv| normalised by its r -> 0 value), from each snapshot, then averaged
  * over the snapshots; the error of a bin is the standard error of its
  * per-snapshot values. Bins with pairs in fewer than 2 snapshots get
@@ -164,7 +164,7 @@ enum sd_status sd_corr_fit_exp(const double *x, const double *y,
 
 /**
  * G2(t) = <dv_i(t0).dv_i(t0+t) / (|dv_i(t0)| |dv_i(t0+t)|)> over disks and
- * time origins t0 (SPEC §9), from snapshots in step order at uniform step
+ * time origins t0 (physics.md §9), from snapshots in step order at uniform step
  * spacing. Lag k pairs snapshots o and o + k; a disk with dv_i = 0 in
  * either is left out. The error of lag k is the standard error of the
  * per-origin disk means over its origins. Lags are returned from 0 up to

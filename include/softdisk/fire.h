@@ -1,6 +1,6 @@
 /**
  * @file fire.h
- * FIRE 2.0 energy minimisation (SPEC §7; Bitzek et al., PRL 97, 170201
+ * FIRE 2.0 energy minimisation (physics.md §7; Bitzek et al., PRL 97, 170201
  * (2006); Guénolé et al., Comput. Mater. Sci. 175, 109584 (2020)), in the
  * shape of GSL's multimin: _alloc, _set, _iterate, _test.
  *

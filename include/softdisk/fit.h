@@ -2,7 +2,7 @@
  * @file fit.h
  * Power law with a threshold, y = A (x - xc)^beta for x > xc, by weighted
  * nonlinear least squares (GSL multifit_nlinear, trust-region
- * Levenberg–Marquardt), minimising chi^2 (SPEC §9).
+ * Levenberg–Marquardt), minimising chi^2 (physics.md §9).
  *
  * The fit is done on log y, with residuals
  *   r_i = (ln y_i - ln A - beta ln(x_i - xc)) / (sigma_i / y_i),
@@ -10,7 +10,7 @@
  * for p0 against phi (p ~ (phi - phi_J)^(alpha - 1)).
  *
  * Herschel–Bulkley flow curves, rate = A (s - sc)^beta, are fitted by
- * sd_fit_hb with the errors on s (SPEC §9, §10), and plain power laws
+ * sd_fit_hb with the errors on s (physics.md §9, §10), and plain power laws
  * y = A x^b by sd_fit_pow; see docs/fit.md for the residuals, the error
  * estimates and their measured coverage.
  */

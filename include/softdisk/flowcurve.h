@@ -2,7 +2,7 @@
  * @file flowcurve.h
  * `softdisk flowcurve`: one run per rate from one packing, the flow curve
  * of mean stress against rate, and its Herschel-Bulkley fit
- * rate = A (s - s_c)^beta (SPEC §9, §10; docs/flowcurve.md).
+ * rate = A (s - s_c)^beta (physics.md §9, §10; docs/flowcurve.md).
  *
  * The rate key is gdot (scene ss), vpar (srf-cpv) or f (srf-csf). Every
  * rate runs from the same state (OUT/packing.xyz, made once, or `init`)

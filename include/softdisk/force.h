@@ -1,8 +1,8 @@
 /**
  * @file force.h
- * Forces, energy and the contact pressure tensor (SPEC §2, §5), accumulated
+ * Forces, energy and the contact pressure tensor (physics.md §2, §5), accumulated
  * in fixed point so that the result does not depend on the order of pairs
- * (SPEC §6).
+ * (physics.md §6).
  *
  * For each pair in the list with x = 1 - r/d_ij > 0 the force on i from j,
  * f_ij = (eps/d_ij) x^(alpha-1) r_ij/|r_ij| with r_ij = r_i - r_j, is rounded

@@ -1,6 +1,6 @@
 /**
  * @file integrate.h
- * Overdamped integrators (SPEC §3): explicit Euler and Heun (RK2).
+ * Overdamped integrators (physics.md §3): explicit Euler and Heun (RK2).
  *
  *   Euler: r^{n+1} = r^n + dt v(r^n, t^n)
  *   Heun:  k1 = v(r^n, t^n); r* = r^n + dt k1; k2 = v(r*, t^{n+1});
@@ -116,7 +116,7 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
                                     struct sd_error *err);
 
 /**
- * Velocities k_i = D F_i + c_i of one force evaluation (SPEC §3), D = 1.
+ * Velocities k_i = D F_i + c_i of one force evaluation (physics.md §3), D = 1.
  * In CPV the self-force is solved first:
  *   f = (vpar - (1/N) sum F_i.n_i) / ((1/N) sum |n_i|^2),
  * so that (1/N) sum k_i.n_i = vpar to rounding.

@@ -1,10 +1,10 @@
 /**
  * @file modulus.h
- * The static shear modulus G0 of a packing (SPEC §5): affine strain steps
+ * The static shear modulus G0 of a packing (physics.md §5): affine strain steps
  * +-dgamma of a Lees–Edwards copy, each re-minimised with FIRE at fixed
  * strain, and the transverse sound speed V_s = sqrt(G0/rho).
  *
- * Conventions (SPEC §2, §4, §5): an affine step x += dgamma y with the
+ * Conventions (physics.md §2, §4, §5): an affine step x += dgamma y with the
  * Lees–Edwards offset advanced by dgamma L (sd_box_shear); the contact
  * shear stress sigma = -P_xy, so that sigma = (1/L^2) dU/dgamma and the
  * affine modulus is (1/L^2) d^2U/dgamma^2. A periodic packing is treated as
@@ -108,7 +108,7 @@ enum sd_status sd_modulus_affine(const struct sd_state *s, double dgamma,
                                  struct sd_error *err);
 
 /**
- * Measure G0 (SPEC §5). A Lees–Edwards copy of @p s is first relaxed with
+ * Measure G0 (physics.md §5). A Lees–Edwards copy of @p s is first relaxed with
  * FIRE to max |F_i| < ftol at its own strain (no iterations if @p s is
  * already a packing at that tolerance): the reference, with sigma0 and p.
  * From it, for a step h and h/2, affine steps +-h each followed by FIRE at

@@ -1,6 +1,6 @@
 /**
  * @file observe.h
- * Measured quantities (SPEC §5): pressure, shear stress, contact numbers
+ * Measured quantities (physics.md §5): pressure, shear stress, contact numbers
  * and rattlers.
  */
 #ifndef SOFTDISK_OBSERVE_H
@@ -29,7 +29,7 @@ double sd_observe_shear_stress(const struct sd_forces *f);
 /**
  * Contacts (pairs with r < d_ij) and rattlers: disks with fewer than 3
  * contacts are removed, their contacts taken from their neighbours, until
- * none is left with fewer than 3 (SPEC §5).
+ * none is left with fewer than 3 (physics.md §5).
  * @param[in] pairs any list containing every overlapping pair
  * @param[out] rattler optional (may be NULL): 1 for a rattler, else 0
  * @return SD_ENOMEM

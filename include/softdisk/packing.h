@@ -1,6 +1,6 @@
 /**
  * @file packing.h
- * Jammed packings (SPEC §7): random positions from the seed, then FIRE to
+ * Jammed packings (physics.md §7): random positions from the seed, then FIRE to
  * max_i |F_i| < ftol, and the report of the result.
  */
 #ifndef SOFTDISK_PACKING_H

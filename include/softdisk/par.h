@@ -3,7 +3,7 @@
  * Threads (OpenMP) that change no bit.
  *
  * Work is split into contiguous chunks, one per thread; every quantity that
- * crosses chunks is an integer sum (fixed point, SPEC §6) or a maximum,
+ * crosses chunks is an integer sum (fixed point, physics.md §6) or a maximum,
  * both independent of how the work was split. So the results are the same
  * for any number of threads. Without OpenMP (built with OPENMP=) everything
  * runs in one thread.

@@ -23,9 +23,9 @@
     X(scene, CHOICE, "", "-", 0, 0, 0, 0, "ss|srf-csf|srf-cpv", 1,           \
       "the driving: ss = simple shear (Lees-Edwards); srf-csf = self random " \
       "force at constant f; srf-cpv = at constant parallel velocity "        \
-      "(SPEC 3)")                                                            \
+      "(physics.md §3)")                                                            \
     X(potential, CHOICE, "harmonic", "-", 0, 0, 0, 0, "harmonic|hertzian", 0, \
-      "pair potential (SPEC 2)")                                             \
+      "pair potential (physics.md §2)")                                             \
     X(n, INT, "1024", "disks", 2, 1073741824, 0, 0, "", 0,                   \
       "number of disks, even (a fresh packing; ignored with init)")          \
     X(phi, REAL, "0.9", "-", 0, 1, 1, 1, "", 0,                              \
@@ -51,7 +51,7 @@
       "vpar = 0 in srf-cpv), a plain relaxation; 0: such a run is refused")  \
     X(dt, REAL, "0.1", "t0", 0, 10, 1, 0, "", 0, "time step")                \
     X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,          \
-      "overdamped integrator (SPEC 3)")                                      \
+      "overdamped integrator (physics.md §3)")                                      \
     X(steps, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,                        \
       "run length in steps (give exactly one of steps, strain, time, "       \
       "travel)")                                                             \

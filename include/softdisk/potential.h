@@ -1,6 +1,6 @@
 /**
  * @file potential.h
- * The two pair potentials (SPEC §2), one specialised kernel each.
+ * The two pair potentials (physics.md §2), one specialised kernel each.
  *
  * U_ij = (eps/alpha) x^alpha with x = 1 - r/d_ij > 0, alpha = 2 (harmonic)
  * or 5/2 (Hertzian); the force on i from j has magnitude

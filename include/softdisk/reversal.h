@@ -1,6 +1,6 @@
 /**
  * @file reversal.h
- * Shear reversal (SPEC 9, the paper's Supplemental Material): after steady
+ * Shear reversal (physics.md §9, the paper's Supplemental Material): after steady
  * shear at gdot the rate flips, gdot -> -gdot, at t_i; t_f is the first
  * time sigma reaches -sigma_bar, and t* = t_f - t_i (docs/reversal.md).
  *

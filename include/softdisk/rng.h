@@ -1,6 +1,6 @@
 /**
  * @file rng.h
- * The one random number generator (SPEC §6): GSL's mt19937, seeded from the
+ * The one random number generator (physics.md §6): GSL's mt19937, seeded from the
  * run's seed through a fixed, documented derivation per stream.
  *
  * Derivation (docs/rng.md): for stream s and seed S,
@@ -44,7 +44,7 @@ gsl_rng *sd_rng_alloc(uint64_t seed, enum sd_rng_stream stream,
 void sd_rng_positions(gsl_rng *r, struct sd_state *s);
 
 /**
- * Quenched directions n_i for SRF scenes (SPEC §3, §6), uniform in angle,
+ * Quenched directions n_i for SRF scenes (physics.md §3, §6), uniform in angle,
  * with sum_i n_i = 0 exactly and |n_i| = 1 to a few ulps:
  * 1. Marsaglia: (u, v) = 2 U - 1 from gsl_rng_uniform until
  *    0 < s = u^2 + v^2 < 1, then n = (u, v)/sqrt(s) (no cos or sin);

@@ -1,6 +1,6 @@
 /**
  * @file stability.h
- * Step-size stability (SPEC §8): explicit Euler and Heun on
+ * Step-size stability (physics.md §8): explicit Euler and Heun on
  * dr/dt = -D grad U are stable while dt D lambda_max < 2, with lambda_max
  * the largest eigenvalue of the Hessian of U. lambda_max comes from
  * Lanczos iteration on Hessian-vector products built from the contacts.

@@ -1,6 +1,6 @@
 /**
  * @file state.h
- * The system and its state: disks, radii, box, potential (SPEC §1).
+ * The system and its state: disks, radii, box, potential (physics.md §1).
  *
  * Everything a bit-exact continuation needs lives here; workspaces (cells,
  * forces, FIRE) are derived and can be rebuilt from it without changing a
@@ -85,7 +85,7 @@ void sd_state_free(struct sd_state *s);
 
 /**
  * Make the standard 50:50 mixture at packing fraction phi: disks 0..N/2-1
- * have radius 1, N/2..N-1 radius 1.4, and L follows from phi (SPEC §1).
+ * have radius 1, N/2..N-1 radius 1.4, and L follows from phi (physics.md §1).
  * Positions are set to zero.
  * @return SD_EINVAL for N odd or zero, or phi outside (0, 1)
  */

@@ -1,6 +1,6 @@
 /**
  * @file sweep.h
- * `softdisk fc-sweep`: the yield force f_c of SRF-CSF (SPEC §9). From a
+ * `softdisk fc-sweep`: the yield force f_c of SRF-CSF (physics.md §9). From a
  * packing (or the state in `init`), f is raised quasi-statically, each f
  * starting from the state that stagnated at the previous one; a run at f
  * stagnates when a sample's mean speed falls below stop_speed before the
