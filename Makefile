@@ -22,10 +22,20 @@ LDLIBS := -lgsl -lgslcblas -lm
 
 DEB_PACKAGES := libgsl-dev libcmocka-dev
 
-MODULES := error par accum box potential state rng cells force observe fire \
-           packing io fit corr integrate stability stats params reversal \
-           checkpoint \
-           run sweep mips flowcurve modulus plot
+# The library in layers, lowest first (docs/architecture.md): a module may
+# include the headers of its own layer and of the layers below it, which
+# make check-layers checks. The application (src/app) is above them all.
+LAYERS := core io dynamics analysis workflow
+MODULES_core := error par accum params box potential state rng cells force \
+                observe
+MODULES_io := io checkpoint
+MODULES_dynamics := integrate stability fire packing
+MODULES_analysis := stats fit corr reversal modulus mips
+MODULES_workflow := run sweep flowcurve plot
+MODULES := $(foreach l,$(LAYERS),$(MODULES_$(l)))
+SRCS := $(foreach l,$(LAYERS),$(MODULES_$(l):%=src/$(l)/%.c))
+APP_SRCS := $(wildcard src/app/*.c)
+vpath %.c $(LAYERS:%=src/%)
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk
@@ -57,11 +67,11 @@ deps:
 # leave an object built against its old layout.
 HEADERS := $(wildcard include/softdisk/*.h)
 
-$(BUILD)/%.o: src/%.c $(HEADERS) | deps
+$(BUILD)/%.o: %.c $(HEADERS) | deps
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
-$(BUILD)/test/%.o: src/%.c $(HEADERS) | deps
+$(BUILD)/test/%.o: %.c $(HEADERS) | deps
 	@mkdir -p $(@D)
 	$(CC) $(CPPFLAGS) -DUNIT_TESTING $(CFLAGS) -c $< -o $@
 
@@ -73,8 +83,9 @@ $(TLIB): $(TOBJS)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BIN): src/main.c $(LIB)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $< $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
+$(BIN): $(APP_SRCS) $(LIB) $(HEADERS)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(APP_SRCS) $(LIB) -o $@ $(EXTRA_LDFLAGS) \
+	    $(LDLIBS)
 
 $(BUILD)/test/testlib.o: tests/testlib.c tests/testlib.h $(HEADERS) | deps
 	@mkdir -p $(@D)
@@ -94,6 +105,7 @@ check: $(BIN) $(TESTBINS)
 	       "check-libm:$(MAKE) -s --no-print-directory check-libm" \
 	       "docs-check:$(MAKE) -s --no-print-directory docs-check" \
 	       "check-refs:sh tools/check_refs.sh" \
+	       "check-layers:sh tools/check_layers.sh" \
 	       "kill-resume:sh tests/kill_resume.sh $(BIN)"
 
 # Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule).
@@ -192,10 +204,10 @@ FUZZ_TARGETS := params xyz checkpoint
 FUZZ_CFLAGS := -std=c99 -ffp-contract=off -O1 -g $(WARNINGS) \
     -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
 $(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h \
-                      $(MODULES:%=src/%.c) $(wildcard include/softdisk/*.h)
+                      $(SRCS) $(wildcard include/softdisk/*.h)
 	@scripts/ensure-deps.sh clang libclang-rt-14-dev
 	@mkdir -p $(@D)
-	clang $(CPPFLAGS) -Itests/fuzz $(FUZZ_CFLAGS) $< $(MODULES:%=src/%.c) \
+	clang $(CPPFLAGS) -Itests/fuzz $(FUZZ_CFLAGS) $< $(SRCS) \
 	    -o $@ $(LDLIBS)
 
 fuzz: $(FUZZ_TARGETS:%=$(BUILD)/fuzz/fuzz_%)
@@ -241,10 +253,11 @@ demo: $(BIN)
 	$(BIN) demo out=$(BUILD)/demo
 
 format:
-	clang-format -i src/*.c include/softdisk/*.h tests/*.c tests/*.h
+	clang-format -i $(SRCS) $(APP_SRCS) include/softdisk/*.h tests/*.c tests/*.h
 
 format-check:
-	clang-format --dry-run --Werror src/*.c include/softdisk/*.h tests/*.c tests/*.h
+	clang-format --dry-run --Werror $(SRCS) $(APP_SRCS) include/softdisk/*.h \
+	    tests/*.c tests/*.h
 
 lint:
 	cppcheck --quiet --enable=warning,performance,portability --std=c99 \

@@ -168,8 +168,8 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
             uint64_t last, first;
             params(&q, "fc");
             q.gdot = rate;
-            last = sd_run_steps(&q);
-            first = sd_run_transient_steps(&q);
+            last = sd_params_steps(&q);
+            first = sd_params_transient_steps(&q);
             assert_int_equal(n, last / 5 - (first + 4) / 5 + 1);
             sd_params_free(&q);
         }

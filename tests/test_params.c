@@ -193,17 +193,17 @@ static void test_params_travel_run_length(void **state)
     assert_int_equal(sd_params_set_arg(&p, "travel=0.5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "transient=0.1", &err), SD_OK);
     assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_OK);
-    assert_true(sd_run_steps(&p) == 1000u);
-    assert_true(sd_run_transient_steps(&p) == 200u);
+    assert_true(sd_params_steps(&p) == 1000u);
+    assert_true(sd_params_transient_steps(&p) == 200u);
     /* Spacing 0.013 travel = 26 steps: the nearest multiple of
      * sample_every = 10 is 30; a tiny spacing is one interval. */
-    assert_true(sd_run_snapshot_steps(&p) == 0u);
+    assert_true(sd_params_snapshot_steps(&p) == 0u);
     assert_int_equal(sd_params_set_arg(&p, "snapshot_spacing=0.013", &err),
                      SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "sample_every=10", &err), SD_OK);
-    assert_true(sd_run_snapshot_steps(&p) == 30u);
+    assert_true(sd_params_snapshot_steps(&p) == 30u);
     p.snapshot_spacing = 1e-9;
-    assert_true(sd_run_snapshot_steps(&p) == 10u);
+    assert_true(sd_params_snapshot_steps(&p) == 10u);
     p.snapshot_every = 7;
     assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "not both"));

@@ -9,7 +9,7 @@
 #include <sys/stat.h>
 #include <utime.h>
 
-/* The headers series.csv has (src/run.c, measure()): SS, SS with
+/* The headers series.csv has (src/workflow/run.c, measure()): SS, SS with
  * reversals (a gdot column after strain), and SRF (CSF and CPV alike)
  * with p0 known. */
 static const char ss_header[] =

@@ -2,6 +2,7 @@
  * gdot column and strain, resume across a reversal, refusals. */
 #include "testlib.h"
 
+#include "softdisk/io.h"
 #include "softdisk/reversal.h"
 
 static void test_reversal_step_is_first_step_reaching_the_strain(void **state)
@@ -129,7 +130,7 @@ static void test_reversal_run_flips_at_the_steps(void **state)
     (void)state;
     ensure_baseline();
     snprintf(dir, sizeof dir, "%s/a", sd_test_base);
-    assert_int_equal(sd_run_read_columns(dir, names, 3, 0, c, &n, &err),
+    assert_int_equal(sd_io_read_columns(dir, names, 3, 0, c, &n, &err),
                      SD_OK);
     assert_non_null(c[2]);
     assert_int_equal(n, 221);

@@ -173,7 +173,7 @@ posdiff() { awk -v check="$3" "$POSDIFF" "$1" "$2"; }
 # Prints the mean of d = run - ref (the reference interpolated linearly
 # to the run's sample times) and its error, then the mean and error of
 # the run and of the reference; errors are block averages computed as
-# src/stats.c does (Flyvbjerg-Petersen: pair blocks while at least 32,
+# src/analysis/stats.c does (Flyvbjerg-Petersen: pair blocks while at least 32,
 # stop at the first level with B^3 > 2n(e_B/e_0)^4), which reproduces
 # summary.txt.
 PAIRED='

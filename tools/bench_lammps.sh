@@ -13,7 +13,7 @@
 #      each, alternating, with OMP_NUM_THREADS=1; medians of the times;
 #   4. time averages of sigma after the same transient with block-averaging
 #      errors (softdisk: its summary.txt; LAMMPS: the same Flyvbjerg-Petersen
-#      estimator as src/stats.c, in awk below).
+#      estimator as src/analysis/stats.c, in awk below).
 # Before that, a check on N = 1024 that the LAMMPS scene is our Euler step:
 # the contact pressure tensor of a sheared state and 100 steps at gdot = 0
 # must agree with softdisk to rounding, or the script stops.
@@ -200,7 +200,7 @@ run_lammps() {
 }
 
 # block_avg: mean and block-averaging standard error of the numbers on
-# stdin, as src/stats.c (Flyvbjerg-Petersen; pairs of neighbours, an odd
+# stdin, as src/analysis/stats.c (Flyvbjerg-Petersen; pairs of neighbours, an odd
 # last sample dropped; the first level k >= 1 with at least 16 blocks whose
 # block length B = 2^k meets B^3 > 2 n (e_k/e_0)^4, else the last level with
 # at least 16 blocks). Prints "mean err n".

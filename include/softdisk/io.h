@@ -91,4 +91,18 @@ enum sd_status sd_io_gnuplot(const char *script, char (*png)[4200],
                              const char *who, const char *kept,
                              int *plotted, struct sd_error *err);
 
+/** Most columns of a series.csv that sd_io_read_columns reads. */
+#define SD_IO_MAX_COLUMNS 24
+
+/**
+ * Read columns of DIR/series.csv by header name, rows with step >= first
+ * (at most SD_IO_MAX_COLUMNS columns in the file and asked for).
+ * @param[out] cols k arrays (caller frees each); a column missing from the
+ *             header gives NULL
+ * @param[out] n rows read
+ */
+enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
+                                   size_t k, uint64_t first, double **cols,
+                                   size_t *n, struct sd_error *err);
+
 #endif

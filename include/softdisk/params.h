@@ -239,4 +239,21 @@ uint64_t sd_params_hash(const struct sd_params *p);
  */
 uint64_t sd_params_hash_v1(const struct sd_params *p);
 
+/** Runs longer than this many steps are refused; the step counts below
+ * return UINT64_MAX beyond it. */
+#define SD_PARAMS_MAX_STEPS 1e15
+
+/** The number of steps a run length asks for (ceil, to 1e-9 relative). */
+uint64_t sd_params_steps(const struct sd_params *p);
+
+/** The first step inside the averaging window (after the transient). */
+uint64_t sd_params_transient_steps(const struct sd_params *p);
+
+/**
+ * Steps between velocity snapshots: snapshot_every, or snapshot_spacing
+ * (in the unit of the run length key) as the nearest whole number of
+ * sample_every intervals, at least one; 0: no snapshots.
+ */
+uint64_t sd_params_snapshot_steps(const struct sd_params *p);
+
 #endif

@@ -105,27 +105,7 @@ enum sd_status sd_run_resolve_init(struct sd_params *p, const char *source,
 enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
                              struct sd_run_result *res, struct sd_error *err);
 
-/**
- * Read columns of DIR/series.csv by header name, rows with step >= first.
- * @param[out] cols k arrays (caller frees each); a column missing from the
- *             header gives NULL
- * @param[out] n rows read
- */
-enum sd_status sd_run_read_columns(const char *dir, const char *const *names,
-                                   size_t k, uint64_t first, double **cols,
-                                   size_t *n, struct sd_error *err);
 
-/** The number of steps a run length asks for (ceil, to 1e-9 relative). */
-uint64_t sd_run_steps(const struct sd_params *p);
 
-/** The first step inside the averaging window (after the transient). */
-uint64_t sd_run_transient_steps(const struct sd_params *p);
-
-/**
- * Steps between velocity snapshots: snapshot_every, or snapshot_spacing
- * (in the unit of the run length key) as the nearest whole number of
- * sample_every intervals, at least one; 0: no snapshots.
- */
-uint64_t sd_run_snapshot_steps(const struct sd_params *p);
 
 #endif

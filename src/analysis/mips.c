@@ -4,7 +4,7 @@
 #include "softdisk/cells.h"
 #include "softdisk/io.h"
 #include "softdisk/params.h"
-#include "softdisk/run.h"
+#include "softdisk/io.h"
 #include "softdisk/stats.h"
 
 #include <math.h>
@@ -365,12 +365,12 @@ static enum sd_status measure_run(const char *dir, double rel_error,
         return st;
     }
     csf = strcmp(p.scene, "srf-csf") == 0;
-    first = sd_run_transient_steps(&p);
+    first = sd_params_transient_steps(&p);
     run->stop_speed = p.stop_speed;
     run->f = p.f;
     /* Every row: the last one tells a stagnated run, those from the
      * transient on are the window. */
-    st = sd_run_read_columns(dir, columns, NCOL, 0, cols, &m, err);
+    st = sd_io_read_columns(dir, columns, NCOL, 0, cols, &m, err);
     if (st == SD_OK && (cols[C_STEP] == NULL || cols[C_T] == NULL ||
                         cols[C_F] == NULL || cols[C_V] == NULL))
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,

@@ -869,3 +869,68 @@ uint64_t sd_params_hash_v1(const struct sd_params *p)
 {
     return hash_from(p, 1469598103934665603u, 1);
 }
+
+/* Runs longer than this many steps are refused (sd_run_start). */
+#define MAX_STEPS SD_PARAMS_MAX_STEPS
+
+static uint64_t count_steps(double length, double per_step)
+{
+    double q = length / per_step;
+    if (!(q <= MAX_STEPS))
+        return UINT64_MAX;
+    double r = floor(q + 0.5);
+    /* A length that is a whole number of steps up to rounding is that
+     * number; otherwise the run covers at least the length. */
+    if (fabs(q - r) <= 1e-9 * (q > 1.0 ? q : 1.0))
+        return (uint64_t)r;
+    return (uint64_t)ceil(q);
+}
+
+/* How much of the run length key one step covers: strain |gdot| dt,
+ * travel vpar dt, time dt (steps: 1). */
+static double length_per_step(const struct sd_params *p)
+{
+    if (p->strain > 0.0)
+        return fabs(p->gdot) * p->dt;
+    if (p->travel > 0.0)
+        return p->vpar * p->dt;
+    return p->dt;
+}
+
+uint64_t sd_params_steps(const struct sd_params *p)
+{
+    if (p->steps > 0)
+        return p->steps;
+    if (p->strain > 0.0)
+        return count_steps(p->strain, length_per_step(p));
+    if (p->travel > 0.0)
+        return count_steps(p->travel, length_per_step(p));
+    return count_steps(p->time, length_per_step(p));
+}
+
+uint64_t sd_params_transient_steps(const struct sd_params *p)
+{
+    if (p->transient <= 0.0)
+        return 0;
+    if (p->steps > 0)
+        return (uint64_t)ceil(p->transient);
+    return count_steps(p->transient, length_per_step(p));
+}
+
+uint64_t sd_params_snapshot_steps(const struct sd_params *p)
+{
+    double q, k;
+    if (p->snapshot_every > 0)
+        return p->snapshot_every;
+    if (!(p->snapshot_spacing > 0.0))
+        return 0;
+    q = p->steps > 0 ? p->snapshot_spacing
+                     : p->snapshot_spacing / length_per_step(p);
+    /* The nearest whole number of sample intervals, at least one. */
+    k = floor(q / (double)p->sample_every + 0.5);
+    if (!(k >= 1.0))
+        k = 1.0;
+    if (k > MAX_STEPS / (double)p->sample_every)
+        return UINT64_MAX;
+    return (uint64_t)k * p->sample_every;
+}

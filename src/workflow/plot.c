@@ -239,10 +239,10 @@ enum sd_status sd_plot_series_read(const char *dir, struct sd_plot_series *out,
         goto out;
     make_title(dir, &p, out->title, sizeof out->title);
     /* The first averaged step, from the transient in the unit of the run
-     * length (sd_run_transient_steps, as the summary uses). */
-    out->first = sd_run_transient_steps(&p);
+     * length (sd_params_transient_steps, as the summary uses). */
+    out->first = sd_params_transient_steps(&p);
     names[0] = out->layout.xname;
-    st = sd_run_read_columns(dir, names, 1, out->first, cols, &n, err);
+    st = sd_io_read_columns(dir, names, 1, out->first, cols, &n, err);
     if (st != SD_OK)
         goto out;
     if (n > 0 && cols[0] != NULL) {

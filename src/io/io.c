@@ -686,3 +686,74 @@ enum sd_status sd_io_gnuplot(const char *script, char (*png)[4200],
     *plotted = nkeep > 0;
     return SD_OK;
 }
+
+enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
+                                   size_t k, uint64_t first, double **cols,
+                                   size_t *n, struct sd_error *err)
+{
+    char path[4200], *line = NULL;
+    size_t cap = 0, alloc = 0, q;
+    int where[SD_IO_MAX_COLUMNS], ncol = 0, c;
+    FILE *fp;
+    enum sd_status st = SD_OK;
+    *n = 0;
+    SD_ASSERT(k <= SD_IO_MAX_COLUMNS);
+    for (q = 0; q < k; q++) {
+        cols[q] = NULL;
+        where[q] = -1;
+    }
+    snprintf(path, sizeof path, "%s/series.csv", dir);
+    fp = fopen(path, "r");
+    if (fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
+                        strerror(errno));
+    if (getline(&line, &cap, fp) > 0) {
+        char *tok, *save = NULL;
+        line[strcspn(line, "\r\n")] = '\0';
+        for (tok = strtok_r(line, ",", &save); tok != NULL;
+             tok = strtok_r(NULL, ",", &save), ncol++)
+            for (q = 0; q < k; q++)
+                if (strcmp(tok, names[q]) == 0)
+                    where[q] = ncol;
+    }
+    while (getline(&line, &cap, fp) >= 0) {
+        double v[SD_IO_MAX_COLUMNS];
+        char *p = line, *end;
+        if (line[0] < '0' || line[0] > '9')
+            continue;
+        for (c = 0; c < ncol && c < SD_IO_MAX_COLUMNS; c++) {
+            v[c] = strtod(p, &end);
+            p = end + (*end == ',');
+        }
+        if ((uint64_t)v[0] < first)
+            continue;
+        if (*n == alloc) {
+            alloc = alloc ? 2 * alloc : 1024;
+            for (q = 0; q < k; q++) {
+                double *m;
+                if (where[q] < 0)
+                    continue;
+                m = realloc(cols[q], alloc * sizeof *m);
+                if (m == NULL) {
+                    st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                                      "no memory for %s", path);
+                    goto out;
+                }
+                cols[q] = m;
+            }
+        }
+        for (q = 0; q < k; q++)
+            if (where[q] >= 0)
+                cols[q][*n] = v[where[q]];
+        (*n)++;
+    }
+out:
+    fclose(fp);
+    free(line);
+    if (st != SD_OK)
+        for (q = 0; q < k; q++) {
+            free(cols[q]);
+            cols[q] = NULL;
+        }
+    return st;
+}

@@ -30,85 +30,20 @@ static void path_in(char *buf, size_t len, const char *dir, const char *name)
     snprintf(buf, len, "%s/%s", dir, name);
 }
 
-/* Runs longer than this many steps are refused (check_length). */
-#define MAX_STEPS 1e15
-
-static uint64_t count_steps(double length, double per_step)
-{
-    double q = length / per_step;
-    if (!(q <= MAX_STEPS))
-        return UINT64_MAX;
-    double r = floor(q + 0.5);
-    /* A length that is a whole number of steps up to rounding is that
-     * number; otherwise the run covers at least the length. */
-    if (fabs(q - r) <= 1e-9 * (q > 1.0 ? q : 1.0))
-        return (uint64_t)r;
-    return (uint64_t)ceil(q);
-}
-
-/* How much of the run length key one step covers: strain |gdot| dt,
- * travel vpar dt, time dt (steps: 1). */
-static double length_per_step(const struct sd_params *p)
-{
-    if (p->strain > 0.0)
-        return fabs(p->gdot) * p->dt;
-    if (p->travel > 0.0)
-        return p->vpar * p->dt;
-    return p->dt;
-}
-
-uint64_t sd_run_steps(const struct sd_params *p)
-{
-    if (p->steps > 0)
-        return p->steps;
-    if (p->strain > 0.0)
-        return count_steps(p->strain, length_per_step(p));
-    if (p->travel > 0.0)
-        return count_steps(p->travel, length_per_step(p));
-    return count_steps(p->time, length_per_step(p));
-}
-
-uint64_t sd_run_transient_steps(const struct sd_params *p)
-{
-    if (p->transient <= 0.0)
-        return 0;
-    if (p->steps > 0)
-        return (uint64_t)ceil(p->transient);
-    return count_steps(p->transient, length_per_step(p));
-}
-
-uint64_t sd_run_snapshot_steps(const struct sd_params *p)
-{
-    double q, k;
-    if (p->snapshot_every > 0)
-        return p->snapshot_every;
-    if (!(p->snapshot_spacing > 0.0))
-        return 0;
-    q = p->steps > 0 ? p->snapshot_spacing
-                     : p->snapshot_spacing / length_per_step(p);
-    /* The nearest whole number of sample intervals, at least one. */
-    k = floor(q / (double)p->sample_every + 0.5);
-    if (!(k >= 1.0))
-        k = 1.0;
-    if (k > MAX_STEPS / (double)p->sample_every)
-        return UINT64_MAX;
-    return (uint64_t)k * p->sample_every;
-}
-
 /* The run length in steps must fit: a tiny dt or gdot could ask for more
  * steps than any run can make (and than a uint64 holds). */
 static enum sd_status check_length(const struct sd_params *p,
                                    struct sd_error *err)
 {
-    if (sd_run_steps(p) == UINT64_MAX ||
-        sd_run_transient_steps(p) == UINT64_MAX ||
-        sd_run_snapshot_steps(p) == UINT64_MAX)
+    if (sd_params_steps(p) == UINT64_MAX ||
+        sd_params_transient_steps(p) == UINT64_MAX ||
+        sd_params_snapshot_steps(p) == UINT64_MAX)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "the run length (steps %llu, strain %g, time %g, "
                         "travel %g with dt %g, gdot %g, vpar %g) needs more "
                         "than %g steps",
                         (unsigned long long)p->steps, p->strain, p->time,
-                        p->travel, p->dt, p->gdot, p->vpar, MAX_STEPS);
+                        p->travel, p->dt, p->gdot, p->vpar, SD_PARAMS_MAX_STEPS);
     return SD_OK;
 }
 
@@ -122,7 +57,7 @@ static double now_seconds(void)
 /* The columns of series.csv: names with units, and the values of one
  * sample (physics.md §5). Which columns a run has depends on its scene and on
  * whether p0 is known; the header is written from the same function. */
-#define MAXCOL 24
+#define MAXCOL SD_IO_MAX_COLUMNS
 struct row {
     int n;
     const char *name[MAXCOL];
@@ -348,77 +283,6 @@ static enum sd_status drift_of(const double *x, size_t n, double *z,
     return SD_OK;
 }
 
-enum sd_status sd_run_read_columns(const char *dir, const char *const *names,
-                                   size_t k, uint64_t first, double **cols,
-                                   size_t *n, struct sd_error *err)
-{
-    char path[4200], *line = NULL;
-    size_t cap = 0, alloc = 0, q;
-    int where[MAXCOL], ncol = 0, c;
-    FILE *fp;
-    enum sd_status st = SD_OK;
-    *n = 0;
-    SD_ASSERT(k <= MAXCOL);
-    for (q = 0; q < k; q++) {
-        cols[q] = NULL;
-        where[q] = -1;
-    }
-    path_in(path, sizeof path, dir, "series.csv");
-    fp = fopen(path, "r");
-    if (fp == NULL)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
-                        strerror(errno));
-    if (getline(&line, &cap, fp) > 0) {
-        char *tok, *save = NULL;
-        line[strcspn(line, "\r\n")] = '\0';
-        for (tok = strtok_r(line, ",", &save); tok != NULL;
-             tok = strtok_r(NULL, ",", &save), ncol++)
-            for (q = 0; q < k; q++)
-                if (strcmp(tok, names[q]) == 0)
-                    where[q] = ncol;
-    }
-    while (getline(&line, &cap, fp) >= 0) {
-        double v[MAXCOL];
-        char *p = line, *end;
-        if (line[0] < '0' || line[0] > '9')
-            continue;
-        for (c = 0; c < ncol && c < MAXCOL; c++) {
-            v[c] = strtod(p, &end);
-            p = end + (*end == ',');
-        }
-        if ((uint64_t)v[0] < first)
-            continue;
-        if (*n == alloc) {
-            alloc = alloc ? 2 * alloc : 1024;
-            for (q = 0; q < k; q++) {
-                double *m;
-                if (where[q] < 0)
-                    continue;
-                m = realloc(cols[q], alloc * sizeof *m);
-                if (m == NULL) {
-                    st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                                      "no memory for %s", path);
-                    goto out;
-                }
-                cols[q] = m;
-            }
-        }
-        for (q = 0; q < k; q++)
-            if (where[q] >= 0)
-                cols[q][*n] = v[where[q]];
-        (*n)++;
-    }
-out:
-    fclose(fp);
-    free(line);
-    if (st != SD_OK)
-        for (q = 0; q < k; q++) {
-            free(cols[q]);
-            cols[q] = NULL;
-        }
-    return st;
-}
-
 /* The reversals of the run (steps n_k <= its last step) and their
  * lifetimes from series.csv; reversal.csv, and the mean t* on the summary
  * stream. Everything comes from params and rows, so a resumed run writes
@@ -436,7 +300,7 @@ static enum sd_status reversals(const char *dir, const struct sd_params *p,
     uint64_t k, nk;
     enum sd_status st;
     SD_ASSERT(p->reverse_every > 0.0);
-    st = sd_run_read_columns(dir, names, 2, 0, colv, &n, err);
+    st = sd_io_read_columns(dir, names, 2, 0, colv, &n, err);
     if (st != SD_OK)
         return st;
     if (colv[0] == NULL || colv[1] == NULL) {
@@ -501,13 +365,13 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
                                 struct sd_run_result *res,
                                 struct sd_error *err)
 {
-    const uint64_t first = sd_run_transient_steps(p);
+    const uint64_t first = sd_params_transient_steps(p);
     char path[4200];
     size_t n = 0, q;
     double *colv[NAVG];
     struct sd_io_atomic a;
     enum sd_status st;
-    st = sd_run_read_columns(dir, averaged, NAVG, first, colv, &n, err);
+    st = sd_io_read_columns(dir, averaged, NAVG, first, colv, &n, err);
     if (st != SD_OK)
         return st;
     res->samples = n;
@@ -690,15 +554,15 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     struct sd_stability stab;
     struct sd_checkpoint_meta meta;
     enum sd_integrator method;
-    const uint64_t nsteps = sd_run_steps(p);
+    const uint64_t nsteps = sd_params_steps(p);
     const uint64_t start = s->step;
     char ckpt[4200], final[4200];
     double t0 = now_seconds(), last = t0;
     long stagnation_row = 0;
     uint32_t *slot = NULL;
     struct sd_corr_snapshot snap;
-    const uint64_t first_avg = sd_run_transient_steps(p);
-    const uint64_t snap_every = sd_run_snapshot_steps(p);
+    const uint64_t first_avg = sd_params_transient_steps(p);
+    const uint64_t snap_every = sd_params_snapshot_steps(p);
     enum sd_status st;
     uint64_t n, krev = 0, next_rev = UINT64_MAX;
     memset(&snap, 0, sizeof snap);
@@ -1312,12 +1176,12 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
     if (ctl->log != NULL && ctl->verbose)
         fprintf(ctl->log, "softdisk run: resuming %s at step %llu of %llu\n",
                 dir, (unsigned long long)s->step,
-                (unsigned long long)sd_run_steps(&p));
+                (unsigned long long)sd_params_steps(&p));
     if (meta.finished) {
         /* Finished already: nothing to integrate; redo the summary. */
         res->lambda_max = meta.lambda_max;
         res->margin = 0.5 * p.dt * meta.lambda_max;
-        res->steps = sd_run_steps(&p);
+        res->steps = sd_params_steps(&p);
         res->step = s->step;
         st = describe_state(s, res, err);
     } else {
