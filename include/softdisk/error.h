@@ -28,6 +28,16 @@ enum sd_status {
     SD_EMAXITER = 9    /**< an iteration limit was reached */
 };
 
+/**
+ * Room for a path, a file or folder name with its NUL, in bytes: every
+ * path buffer of softdisk has this size, and a longer path is refused
+ * where it is made.
+ */
+#define SD_PATH_MAX 4200
+
+/** Room for a path joined with a name inside it (DIR/NAME). */
+#define SD_PATH_JOIN_MAX (SD_PATH_MAX + 400)
+
 /** Length of the message buffer in struct sd_error, including the NUL. */
 #define SD_ERROR_MSG_LEN 640
 

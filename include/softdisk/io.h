@@ -24,8 +24,8 @@
 /** An output file being written under a temporary name. */
 struct sd_io_atomic {
     FILE *fp;          /**< stream to write to */
-    char path[4096];   /**< final name */
-    char tmp[4096];    /**< temporary name in the same folder */
+    char path[SD_PATH_MAX];   /**< final name */
+    char tmp[SD_PATH_MAX];    /**< temporary name in the same folder */
 };
 
 /**
@@ -86,7 +86,7 @@ enum sd_status sd_io_xyz_potential(const char *path, int *potential,
  * @param[out] plotted 1 if the plots were written
  * @return SD_EIO if gnuplot cannot be started or a rename fails
  */
-enum sd_status sd_io_gnuplot(const char *script, char (*png)[4200],
+enum sd_status sd_io_gnuplot(const char *script, char (*png)[SD_PATH_MAX],
                              size_t npng, size_t nkeep, FILE *log,
                              const char *who, const char *kept,
                              int *plotted, struct sd_error *err);

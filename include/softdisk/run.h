@@ -75,7 +75,7 @@ struct sd_run_result {
     size_t reversals_reached; /**< of them, reaching -sigma_bar */
     double t_star;       /**< mean t* over those, t0 (docs/reversal.md) */
     double t_star_err;   /**< its standard error (0 with fewer than 2) */
-    char dir[4096];      /**< the run folder */
+    char dir[SD_PATH_MAX];      /**< the run folder */
 };
 
 /**

@@ -183,7 +183,7 @@ enum sd_status sd_corr_snapshots_read(const char *dir,
                                       struct sd_corr_snapshot **out,
                                       size_t *n, struct sd_error *err)
 {
-    char folder[4200], path[4400];
+    char folder[SD_PATH_MAX], path[SD_PATH_JOIN_MAX];
     char **names = NULL;
     size_t count = 0, cap = 0, k;
     struct dirent *ent;
@@ -694,7 +694,7 @@ static void put_range(FILE *fp, const struct sd_corr_fit *f)
 static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
                            FILE *log, int *ok, struct sd_error *err)
 {
-    char gp[4200], png[2][4200], doubt[200];
+    char gp[SD_PATH_MAX], png[2][SD_PATH_MAX], doubt[200];
     struct sd_io_atomic a;
     enum sd_status st;
     *ok = 0;
@@ -845,7 +845,7 @@ static enum sd_status write_files(const char *dir,
                                   const struct work *w, size_t nbins,
                                   struct sd_error *err)
 {
-    char path[4200];
+    char path[SD_PATH_MAX];
     struct sd_io_atomic a;
     enum sd_status st;
     size_t b;

@@ -346,7 +346,7 @@ static enum sd_status measure_run(const char *dir, double rel_error,
     struct sd_params p;
     struct sd_state *s = NULL;
     double *cols[NCOL] = {NULL};
-    char path[4200];
+    char path[SD_PATH_MAX];
     size_t m = 0, i, k, first_row = 0;
     uint64_t first;
     int csf;

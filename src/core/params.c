@@ -232,7 +232,7 @@ enum sd_status sd_params_read_file(struct sd_params *p, const char *path,
         SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
                         strerror(errno));
     while (getline(&buf, &cap, fp) >= 0) {
-        char where[4200], *s, *eq, *hash;
+        char where[SD_PATH_MAX], *s, *eq, *hash;
         line++;
         snprintf(where, sizeof where, "%s:%d", path, line);
         hash = strchr(buf, '#');
@@ -283,7 +283,7 @@ enum sd_status sd_params_set_derived(struct sd_params *p, const char *word,
 enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
                                  struct sd_error *err)
 {
-    char buf[4096], *eq, where[4200];
+    char buf[4096], *eq, where[SD_PATH_MAX];
     if (strlen(word) >= sizeof buf)
         SD_RETURN_ERROR(err, SD_EINVAL, "command line: argument too long");
     strcpy(buf, word);
@@ -475,7 +475,7 @@ static enum sd_status check_scope(const struct sd_params *p,
     static const char *const use_names[] = {
         "softdisk run", "softdisk flowcurve", "softdisk fc-sweep"};
     int k;
-    char where[4200], which[128];
+    char where[SD_PATH_MAX], which[128];
     for (k = 0; k < SD_PARAM_COUNT; k++) {
         unsigned scenes, uses;
         if (!p->set[k] || sd_params_applies(p, (enum sd_param_key)k, use))
@@ -515,7 +515,7 @@ static int run_lengths(const struct sd_params *p, const char *source,
     const int given[] = {p->steps > 0, p->strain > 0.0, p->time > 0.0,
                          p->travel > 0.0};
     int q, n = 0;
-    char where[4200];
+    char where[SD_PATH_MAX];
     buf[0] = '\0';
     for (q = 0; q < 4; q++) {
         size_t used = strlen(buf);
@@ -550,7 +550,7 @@ static enum sd_status check_driving(const struct sd_params *p,
 {
     double v;
     const int k = driving_key(p, &v);
-    char where[4200], wr[4200];
+    char where[SD_PATH_MAX], wr[SD_PATH_MAX];
     sd_params_origin(p, (enum sd_param_key)k, source, where, sizeof where);
     sd_params_origin(p, (enum sd_param_key)SD_PARAM_relax, source, wr, sizeof wr);
     if (v == 0.0 && p->relax == 0)
@@ -577,7 +577,7 @@ static enum sd_status check_transient(const struct sd_params *p,
                                SD_PARAM_travel};
     const double length[] = {(double)p->steps, p->strain, p->time,
                              p->travel};
-    char wt[4200], wl[4200];
+    char wt[SD_PATH_MAX], wl[SD_PATH_MAX];
     int q;
     for (q = 0; q < 4; q++)
         if (length[q] > 0.0 && p->transient >= length[q])
@@ -601,7 +601,7 @@ enum sd_status sd_params_validate(const struct sd_params *p,
      * rules of its version: a resume applies only the rules every version
      * had, so no run that could start is refused its resume. */
     const int fresh = use != SD_PARAMS_RESUME;
-    char where[4200], other[4200], lengths_text[4200];
+    char where[SD_PATH_MAX], other[SD_PATH_MAX], lengths_text[SD_PATH_MAX];
     enum sd_status st;
     int k, lengths;
     for (k = 0; k < SD_PARAM_COUNT; k++)

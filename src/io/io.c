@@ -636,12 +636,12 @@ enum sd_status sd_io_xyz_potential(const char *path, int *potential,
     return st;
 }
 
-enum sd_status sd_io_gnuplot(const char *script, char (*png)[4200],
+enum sd_status sd_io_gnuplot(const char *script, char (*png)[SD_PATH_MAX],
                              size_t npng, size_t nkeep, FILE *log,
                              const char *who, const char *kept,
                              int *plotted, struct sd_error *err)
 {
-    char tmp[4300];
+    char tmp[SD_PATH_JOIN_MAX];
     pid_t pid;
     int status = 0;
     size_t k;
@@ -691,7 +691,7 @@ enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
                                    size_t k, uint64_t first, double **cols,
                                    size_t *n, struct sd_error *err)
 {
-    char path[4200], *line = NULL;
+    char path[SD_PATH_MAX], *line = NULL;
     size_t cap = 0, alloc = 0, q;
     int where[SD_IO_MAX_COLUMNS], ncol = 0, c;
     FILE *fp;

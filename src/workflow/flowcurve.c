@@ -177,7 +177,7 @@ static enum sd_status check_folder(const struct sd_params *p,
                                    const struct scene *sc, int force,
                                    struct sd_error *err)
 {
-    char path[4200];
+    char path[SD_PATH_MAX];
     struct stat sb;
     struct sd_params old, a, b;
     struct sd_io_atomic at;
@@ -274,7 +274,7 @@ static int child_work(const struct sd_params *q, enum mode m, const char *dir,
 struct job {
     size_t k;       /* rate index (SIZE_MAX: the packing) */
     enum mode m;
-    char dir[4200]; /* its folder (the packing: its file) */
+    char dir[SD_PATH_MAX]; /* its folder (the packing: its file) */
     pid_t pid;
     int fd;         /* read end of its message pipe */
     double t0;
@@ -358,7 +358,7 @@ static enum sd_status read_summary(const char *dir, const char *const *names,
                                    size_t k, double *mean, double *serr,
                                    size_t *samples, struct sd_error *err)
 {
-    char path[4300], *line = NULL;
+    char path[SD_PATH_JOIN_MAX], *line = NULL;
     size_t cap = 0, q;
     FILE *fp;
     snprintf(path, sizeof path, "%s/summary.txt", dir);
@@ -391,7 +391,7 @@ static enum sd_status read_summary(const char *dir, const char *const *names,
 static enum sd_status plan(const char *dir, const struct sd_params *q,
                            int force, enum mode *m, struct sd_error *err)
 {
-    char path[4300], prev[4300];
+    char path[SD_PATH_JOIN_MAX], prev[SD_PATH_JOIN_MAX];
     struct stat sb;
     struct sd_state *s = NULL;
     struct sd_checkpoint_meta meta;
@@ -436,7 +436,7 @@ static enum sd_status run_jobs(struct job *jobs, size_t njobs,
     size_t nrun = 0, next = 0, J = ctl->jobs;
     enum sd_status st = SD_OK;
     int stopped = 0, signalled = 0;
-    char first_msg[SD_ERROR_MSG_LEN + 4400] = "";
+    char first_msg[SD_ERROR_MSG_LEN + SD_PATH_JOIN_MAX] = "";
     enum sd_status first_st = SD_OK;
     if (J == 0) {
         long c = sysconf(_SC_NPROCESSORS_ONLN);
@@ -526,7 +526,7 @@ static enum sd_status collect(const struct sd_params *p,
     size_t k;
     for (k = 0; k < res->n; k++) {
         struct sd_flowcurve_point *pt = &res->pt[k];
-        char dir[4200];
+        char dir[SD_PATH_MAX];
         double m[3], e[3];
         enum sd_status st;
         rate_dir(dir, sizeof dir, p->out, rates[k]);
@@ -606,7 +606,7 @@ static enum sd_status write_csv(const struct sd_params *p,
                                 const struct sd_flowcurve_result *res,
                                 struct sd_error *err)
 {
-    char path[4200];
+    char path[SD_PATH_MAX];
     struct sd_io_atomic a;
     size_t k;
     enum sd_status st;
@@ -851,7 +851,7 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
     const int fixed = sc->ss ? p->set[SD_PARAM_sigma_c] : p->set[SD_PARAM_f_c];
     const double sc_fixed = sc->ss ? p->sigma_c : p->f_c;
     const char *rate_name = sc->ss ? "gdot" : "gdot_R";
-    char path[4200];
+    char path[SD_PATH_MAX];
     char fixed_msg[SD_ERROR_MSG_LEN] = "", dv_msg[SD_ERROR_MSG_LEN] = "";
     struct sd_io_atomic a;
     struct sd_error e2;
@@ -971,7 +971,7 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
                            const struct sd_flowcurve_control *ctl,
                            struct sd_error *err)
 {
-    char gp[4200], csv[4200], png[2][4200], fit_title[2 * SD_ERROR_MSG_LEN];
+    char gp[SD_PATH_MAX], csv[SD_PATH_MAX], png[2][SD_PATH_MAX], fit_title[2 * SD_ERROR_MSG_LEN];
     const char *rate_label = sc->ss ? "gdot [1/t0]" : "gdot_R [1/t0]";
     /* The columns of flowcurve.csv: rate, s, their errors, by scene. */
     const char *using_fc = sc->ss    ? "1:2:3 with yerrorbars"
@@ -1065,7 +1065,7 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
 struct work {
     struct sd_params qs[SD_FLOWCURVE_MAX];
     struct job jobs[SD_FLOWCURVE_MAX];
-    char dirs[SD_FLOWCURVE_MAX][4200];
+    char dirs[SD_FLOWCURVE_MAX][SD_PATH_MAX];
 };
 
 /* Refuse what a flow curve cannot use, before anything is written. */
@@ -1102,7 +1102,7 @@ enum sd_status sd_flowcurve_run(const struct sd_params *p,
     struct sd_params def, base;
     struct scene sc;
     double rates[SD_FLOWCURVE_MAX];
-    char where[4200], packing[4200];
+    char where[SD_PATH_MAX], packing[SD_PATH_MAX];
     size_t k, j, njobs = 0;
     struct stat sb;
     enum sd_status st;

@@ -98,7 +98,7 @@ enum sd_status sd_plot_panels(const char *header, const char *scene,
 static enum sd_status read_header(const char *dir, char *buf, size_t len,
                                   struct sd_error *err)
 {
-    char path[4200];
+    char path[SD_PATH_MAX];
     FILE *fp;
     snprintf(path, sizeof path, "%s/series.csv", dir);
     fp = fopen(path, "r");
@@ -120,7 +120,7 @@ static enum sd_status read_header(const char *dir, char *buf, size_t len,
  * then leaves it out). */
 static unsigned long long disks_of(const char *dir)
 {
-    char path[4200];
+    char path[SD_PATH_MAX];
     unsigned long long n = 0;
     FILE *fp;
     snprintf(path, sizeof path, "%s/initial.xyz", dir);
@@ -162,7 +162,7 @@ static void make_title(const char *dir, const struct sd_params *p, char *buf,
 static enum sd_status read_summary(const char *dir, struct sd_plot_series *ps,
                                    struct sd_error *err)
 {
-    char path[4200], line[1024];
+    char path[SD_PATH_MAX], line[1024];
     const char *at;
     unsigned long long from;
     FILE *fp;
@@ -214,7 +214,7 @@ enum sd_status sd_plot_series_read(const char *dir, struct sd_plot_series *out,
                                    struct sd_error *err)
 {
     struct sd_params p;
-    char path[4200], header[4096];
+    char path[SD_PATH_MAX], header[4096];
     const char *names[1];
     double *cols[1] = {NULL};
     size_t n = 0;
@@ -371,7 +371,7 @@ enum sd_status sd_plot_run(const char *dir, FILE *log, int *plotted,
 {
     struct sd_plot_series ps;
     struct sd_io_atomic a;
-    char gp[4200], csv[4200], png[1][4200];
+    char gp[SD_PATH_MAX], csv[SD_PATH_MAX], png[1][SD_PATH_MAX];
     enum sd_status st;
     *plotted = 0;
     if (strchr(dir, '\'') != NULL)

@@ -169,7 +169,7 @@ static enum sd_status write_snapshot(const char *dir,
 {
     const struct sd_forces *f = in->f1;
     const int srf = d->scene != SD_SCENE_SS;
-    char path[4200];
+    char path[SD_PATH_MAX];
     double vpar = 0.0;
     size_t k;
     SD_ASSERT(snap->N == s->N);
@@ -295,7 +295,7 @@ static enum sd_status reversals(const char *dir, const struct sd_params *p,
     double *colv[2] = {NULL, NULL}, mean, se;
     struct sd_reversal *rev = NULL;
     struct sd_io_atomic a;
-    char path[4200];
+    char path[SD_PATH_MAX];
     size_t n = 0, m = 0, cap = 0, reached, q;
     uint64_t k, nk;
     enum sd_status st;
@@ -366,7 +366,7 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
                                 struct sd_error *err)
 {
     const uint64_t first = sd_params_transient_steps(p);
-    char path[4200];
+    char path[SD_PATH_MAX];
     size_t n = 0, q;
     double *colv[NAVG];
     struct sd_io_atomic a;
@@ -480,7 +480,7 @@ static enum sd_status write_checkpoint(const char *dir, const char *ckpt,
                                        const struct sd_checkpoint_meta *meta,
                                        struct sd_error *err)
 {
-    char prev[4200];
+    char prev[SD_PATH_MAX];
     struct stat sb;
     path_in(prev, sizeof prev, dir, "checkpoint.prev.bin");
     if (stat(ckpt, &sb) == 0 && rename(ckpt, prev) != 0)
@@ -556,7 +556,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     enum sd_integrator method;
     const uint64_t nsteps = sd_params_steps(p);
     const uint64_t start = s->step;
-    char ckpt[4200], final[4200];
+    char ckpt[SD_PATH_MAX], final[SD_PATH_MAX];
     double t0 = now_seconds(), last = t0;
     long stagnation_row = 0;
     uint32_t *slot = NULL;
@@ -618,7 +618,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         goto out;
     }
     if (snap_every > 0) {
-        char folder[4200];
+        char folder[SD_PATH_MAX];
         struct stat sb;
         path_in(folder, sizeof folder, dir, SD_CORR_SNAPSHOT_DIR);
         if (stat(folder, &sb) != 0 && mkdir(folder, 0777) != 0) {
@@ -835,7 +835,7 @@ static void remove_snapshots(const char *folder)
 {
     DIR *d = opendir(folder);
     struct dirent *e;
-    char path[4608];
+    char path[SD_PATH_JOIN_MAX];
     if (d == NULL)
         return;
     while ((e = readdir(d)) != NULL)
@@ -853,7 +853,7 @@ static enum sd_status prepare_dir(const char *dir, struct sd_error *err)
 {
     struct stat sb;
     size_t k;
-    char path[4200];
+    char path[SD_PATH_MAX];
     if (stat(dir, &sb) == 0) {
         for (k = 0; k < sizeof run_files / sizeof run_files[0]; k++) {
             path_in(path, sizeof path, dir, run_files[k]);
@@ -875,7 +875,7 @@ static void clean_folder(const char *dir)
 {
     DIR *d = opendir(dir);
     struct dirent *e;
-    char path[4608];
+    char path[SD_PATH_JOIN_MAX];
     if (d == NULL)
         return;
     while ((e = readdir(d)) != NULL)
@@ -889,7 +889,7 @@ static void clean_folder(const char *dir)
 /* The run folder and its snapshots folder. */
 static void clean_temporaries(const char *dir)
 {
-    char folder[4200];
+    char folder[SD_PATH_MAX];
     clean_folder(dir);
     path_in(folder, sizeof folder, dir, SD_CORR_SNAPSHOT_DIR);
     clean_folder(folder);
@@ -899,7 +899,7 @@ static enum sd_status write_params(const char *dir, const struct sd_params *p,
                                    struct sd_error *err)
 {
     struct sd_io_atomic a;
-    char path[4200];
+    char path[SD_PATH_MAX];
     enum sd_status st;
     path_in(path, sizeof path, dir, "params.ini");
     st = sd_io_atomic_open(&a, path, err);
@@ -943,7 +943,7 @@ static enum sd_status check_init_potential(const struct sd_params *p,
     if (file_pot < 0 || file_pot == (int)pot)
         return SD_OK;
     {
-        char where[4200];
+        char where[SD_PATH_MAX];
         sd_params_origin(p, SD_PARAM_potential, source, where, sizeof where);
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "init = %s: its header says potential=%s, but the "
@@ -1055,7 +1055,7 @@ enum sd_status sd_run_start(const struct sd_params *p,
 {
     struct sd_state *s = NULL;
     FILE *series = NULL;
-    char path[4200];
+    char path[SD_PATH_MAX];
     enum sd_status st;
     memset(res, 0, sizeof *res);
     snprintf(res->dir, sizeof res->dir, "%s", p->out);
@@ -1103,7 +1103,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
     struct sd_state *s = NULL;
     struct sd_checkpoint_meta meta;
     FILE *series = NULL;
-    char path[4200];
+    char path[SD_PATH_MAX];
     enum sd_status st;
     memset(res, 0, sizeof *res);
     snprintf(res->dir, sizeof res->dir, "%s", dir);
@@ -1132,7 +1132,7 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
     if (st != SD_OK) {
         /* A damaged checkpoint is refused, and the previous good one used;
          * so is a missing one (a kill between the two renames). */
-        char prev[4200];
+        char prev[SD_PATH_MAX];
         struct sd_error e2;
         path_in(prev, sizeof prev, dir, "checkpoint.prev.bin");
         if (sd_checkpoint_read(prev, &s, &meta, &e2) == SD_OK) {

@@ -346,9 +346,9 @@ struct sink {
     const struct sd_params *p;
     const struct sd_run_control *ctl;
     FILE *csv;            /* sweep.csv being written */
-    char states[4200];    /* the states folder */
+    char states[SD_PATH_MAX];    /* the states folder */
     size_t runs;          /* rows written */
-    char last_name[4300]; /* the previous df-stage state file */
+    char last_name[SD_PATH_JOIN_MAX]; /* the previous df-stage state file */
 };
 
 /* Write the state of a finished (or paused) run at f and its row. */
@@ -358,7 +358,7 @@ static enum sd_status record(struct sink *k, const struct sd_state *s,
                              double vmin, struct sd_error *err)
 {
     const struct sd_params *p = k->p;
-    char name[256], path[4500];
+    char name[256], path[SD_PATH_JOIN_MAX];
     enum sd_status st;
     snprintf(name, sizeof name, "N%zu-seed%llu-%sf%.10g.xyz", s->N,
              (unsigned long long)seed, bracket ? "bracket-" : "", f);
@@ -535,7 +535,7 @@ static enum sd_status prepare_states(const char *dir, struct sd_error *err)
     struct stat sb;
     DIR *d;
     struct dirent *e;
-    char path[4608];
+    char path[SD_PATH_JOIN_MAX];
     if (stat(dir, &sb) != 0) {
         if (mkdir(dir, 0777) != 0)
             SD_RETURN_ERROR(err, SD_EIO, "cannot create %s: %s", dir,
@@ -568,7 +568,7 @@ static enum sd_status summarize(const struct sd_params *p, const uint64_t *ns,
                                 struct sd_error *err)
 {
     double x[SD_SWEEP_MAX], y[SD_SWEEP_MAX], e[SD_SWEEP_MAX];
-    char path[4200];
+    char path[SD_PATH_MAX];
     struct sd_io_atomic sum;
     size_t a, b, m = 0;
     enum sd_status st;
@@ -703,7 +703,7 @@ enum sd_status sd_sweep_run(const struct sd_params *p,
 {
     uint64_t ns[SD_SWEEP_MAX], seeds[SD_SWEEP_MAX];
     size_t nn, nseed, a, b, levels;
-    char path[4200];
+    char path[SD_PATH_MAX];
     struct sd_io_atomic csv;
     struct sd_state *init = NULL;
     struct stat sb;
