@@ -55,7 +55,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: all bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: check-lib all bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -83,7 +83,7 @@ $(TLIB): $(TOBJS)
 	rm -f $@
 	$(AR) rcs $@ $^
 
-$(BIN): $(APP_SRCS) $(LIB) $(HEADERS)
+$(BIN): $(APP_SRCS) $(wildcard src/app/*.h) $(LIB) $(HEADERS)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(APP_SRCS) $(LIB) -o $@ $(EXTRA_LDFLAGS) \
 	    $(LDLIBS)
 
@@ -106,6 +106,7 @@ check: $(BIN) $(TESTBINS)
 	       "docs-check:$(MAKE) -s --no-print-directory docs-check" \
 	       "check-refs:sh tools/check_refs.sh" \
 	       "check-layers:sh tools/check_layers.sh" \
+	       "check-lib:$(MAKE) -s --no-print-directory check-lib" \
 	       "kill-resume:sh tests/kill_resume.sh $(BIN)"
 
 # Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule).
@@ -115,6 +116,29 @@ check-names: $(OBJS)
 	        case $$s in sd_$${m}_*) ;; *) echo "check-names: $$m.o exports $$s"; bad=1 ;; esac; \
 	    done; \
 	done; test $$bad = 0 && echo "check-names: every symbol has its module's prefix"
+
+# The library reports and its caller decides (docs/architecture.md): no
+# object of libsoftdisk starts, waits for or signals a process, changes
+# the environment, exits, or writes to stdout or stderr by itself. The one
+# exception is the assert handler of error.o, which flushes stdout, names
+# the broken invariant on stderr and aborts.
+LIB_FORBIDDEN := fork vfork execl execlp execle execv execvp execvpe \
+                 posix_spawn posix_spawnp wait waitpid wait3 wait4 waitid \
+                 setenv putenv unsetenv clearenv popen system exit _exit \
+                 _Exit printf vprintf puts putchar kill signal sigaction \
+                 stdout stderr abort
+ASSERT_ONLY := stdout stderr abort
+check-lib: $(OBJS)
+	@bad=0; for o in $(OBJS); do \
+	    for s in $$(nm -u $$o | awk '{print $$2}' | sed 's/@.*//'); do \
+	        for f in $(LIB_FORBIDDEN); do \
+	            [ "$$s" = "$$f" ] || continue; \
+	            case " $(ASSERT_ONLY) " in *" $$f "*) \
+	                [ "$$(basename $$o)" = error.o ] && continue ;; esac; \
+	            echo "check-lib: $$o references $$s"; bad=1; \
+	        done; \
+	    done; \
+	done; test $$bad = 0 && echo "check-lib: no library object starts, waits for or signals a process, changes the environment, exits or prints by itself"
 
 # The simulation path calls no transcendental libm function.
 check-libm: $(OBJS)

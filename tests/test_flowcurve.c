@@ -293,18 +293,17 @@ static void test_flowcurve_refuses_other_parameters_and_wrong_keys(void **state)
     sd_params_free(&p);
 }
 
-static void test_flowcurve_without_gnuplot_keeps_table_and_fit(void **state)
+static void test_flowcurve_writes_table_fit_and_plot_script(void **state)
 {
     struct sd_params p;
     struct sd_flowcurve_control ctl;
     struct sd_flowcurve_result res;
     struct sd_error err;
-    char *path = getenv("PATH"), *saved = NULL, *csv, *fit;
-    char log_path[700], *log_text;
+    char *csv, *fit;
+    char log_path[700];
     FILE *log;
     struct stat sb;
     (void)state;
-    saved = path ? strdup(path) : NULL;
     snprintf(log_path, sizeof log_path, "%s/log", sd_test_base);
     log = fopen(log_path, "w");
     assert_non_null(log);
@@ -313,15 +312,17 @@ static void test_flowcurve_without_gnuplot_keeps_table_and_fit(void **state)
     ctl.plot = 1;
     ctl.log = log;
     params(&p, "ng");
-    /* No gnuplot on the path. */
-    setenv("PATH", "/nonexistent", 1);
     assert_int_equal(sd_flowcurve_run(&p, &ctl, &res, &err), SD_OK);
-    if (saved != NULL)
-        setenv("PATH", saved, 1);
-    free(saved);
     sd_params_free(&p);
     fclose(log);
+    /* The library starts no program: the script and its PNGs are in
+     * res.plot for the caller's gnuplot, and no PNG is made. */
     assert_int_equal(res.plots, 0);
+    assert_int_equal(res.plot.ready, 1);
+    assert_int_equal(res.plot.npng, 2);
+    assert_int_equal(res.plot.nkeep, 2);
+    assert_non_null(strstr(res.plot.script, "ng/flowcurve.gp"));
+    assert_non_null(strstr(res.plot.png[1], "ng/hb.png"));
     csv = slurp_in("ng", "flowcurve.csv");
     fit = slurp_in("ng", "fit.txt");
     assert_non_null(csv);
@@ -379,13 +380,10 @@ static void test_flowcurve_without_gnuplot_keeps_table_and_fit(void **state)
         assert_true(strstr(gp, "DOUBTFUL FIT: ") < hb);
         free(gp);
     }
-    log_text = sd_test_slurp(log_path, NULL);
-    assert_non_null(strstr(log_text, "gnuplot not found: no plots"));
     snprintf(log_path, sizeof log_path, "%s/ng/flowcurve.png", sd_test_base);
     assert_int_not_equal(stat(log_path, &sb), 0);
     free(csv);
     free(fit);
-    free(log_text);
 }
 
 int main(void)
@@ -405,7 +403,7 @@ int main(void)
             test_flowcurve_refuses_other_parameters_and_wrong_keys,
             sd_test_base_setup, sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
-            test_flowcurve_without_gnuplot_keeps_table_and_fit,
+            test_flowcurve_writes_table_fit_and_plot_script,
             sd_test_base_setup, sd_test_base_teardown),
     };
     return cmocka_run_group_tests_name("flowcurve", tests, NULL, NULL);

@@ -302,8 +302,9 @@ static void test_plot_script_of_real_runs(void **state)
 }
 
 /* sd_plot_run: a folder without series.csv is an error naming the file;
- * with one, series.gp is written and the run is plotted if gnuplot is
- * there, else a series.png older than series.csv is removed. */
+ * with one, series.gp is written and the job names series.png; without a
+ * plot, sd_plot_remove_stale removes a series.png older than series.csv
+ * and keeps a newer one. */
 static void test_plot_run_files_and_errors(void **state)
 {
     const char *words[] = {"scene=ss",        "n=64",
@@ -314,7 +315,7 @@ static void test_plot_run_files_and_errors(void **state)
     struct utimbuf old = {1000000000, 1000000000};
     char dir[600], path[700];
     struct stat sb;
-    int plotted = -1;
+    struct sd_io_plot job;
     FILE *fp;
     (void)state;
     snprintf(dir, sizeof dir, "%s/empty", sd_test_base);
@@ -324,11 +325,11 @@ static void test_plot_run_files_and_errors(void **state)
     assert_non_null(fp);
     fputs("scene = ss\nsteps = 10\nout = x\n", fp);
     fclose(fp);
-    assert_int_equal(sd_plot_run(dir, NULL, &plotted, &err), SD_EIO);
+    assert_int_equal(sd_plot_run(dir, &job, &err), SD_EIO);
     assert_non_null(strstr(err.msg, "empty/series.csv"));
-    assert_int_equal(plotted, 0);
+    assert_int_equal(job.ready, 0);
     snprintf(dir, sizeof dir, "%s/no'quote", sd_test_base);
-    assert_int_equal(sd_plot_run(dir, NULL, &plotted, &err), SD_EINVAL);
+    assert_int_equal(sd_plot_run(dir, &job, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "quote"));
     sd_test_run_words(words, 6, "ok", 0, &res);
     snprintf(dir, sizeof dir, "%s/ok", sd_test_base);
@@ -338,16 +339,25 @@ static void test_plot_run_files_and_errors(void **state)
     fputs("a stale plot of an earlier run", fp);
     fclose(fp);
     assert_int_equal(utime(path, &old), 0);
+    assert_int_equal(sd_plot_run(dir, &job, &err), SD_OK);
+    assert_int_equal(job.ready, 1);
+    assert_int_equal(job.npng, 1);
+    assert_string_equal(job.png[0], path);
+    assert_non_null(strstr(job.script, "ok/series.gp"));
+    assert_int_equal(stat(job.script, &sb), 0);
+    /* The stale PNG stays until the caller knows there is no new one. */
+    assert_int_equal(stat(path, &sb), 0);
     fp = tmpfile();
     assert_non_null(fp);
-    assert_int_equal(sd_plot_run(dir, fp, &plotted, &err), SD_OK);
+    sd_plot_remove_stale(dir, fp);
     fclose(fp);
-    print_message("gnuplot %s\n", plotted ? "made series.png" : "missing");
-    assert_int_equal(stat(path, &sb) == 0, plotted);
-    snprintf(path, sizeof path, "%s/series.gp", dir);
-    assert_int_equal(stat(path, &sb), 0);
-    snprintf(path, sizeof path, "%s/series.png.tmp", dir);
     assert_int_not_equal(stat(path, &sb), 0);
+    /* A PNG newer than series.csv is the run's own and is kept. */
+    fp = fopen(path, "w");
+    assert_non_null(fp);
+    fclose(fp);
+    sd_plot_remove_stale(dir, NULL);
+    assert_int_equal(stat(path, &sb), 0);
 }
 
 int main(void)

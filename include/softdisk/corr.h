@@ -18,6 +18,7 @@
 
 #include "softdisk/box.h"
 #include "softdisk/error.h"
+#include "softdisk/io.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -221,7 +222,11 @@ struct sd_corr_result {
     char xi_why[SD_ERROR_MSG_LEN];    /**< why there is no xi */
     char cross_why[SD_ERROR_MSG_LEN]; /**< why there is no crossing */
     char tau_why[SD_ERROR_MSG_LEN];   /**< why there is no tau */
-    int plots;                /**< 1 if gnuplot made both PNGs */
+    struct sd_io_plot plot;   /**< corr.gp and its PNGs, for the caller
+                                   to run gnuplot on (ready = 0: no
+                                   script) */
+    int plots;                /**< 1 if the caller's gnuplot made both
+                                   PNGs (sd_corr_analyse leaves 0) */
 };
 
 /** Smallest r of the fit of xi by default: contact of two small disks. */
@@ -231,10 +236,10 @@ struct sd_corr_result {
  * `softdisk corr RUNDIR`: read the snapshots, write RUNDIR/corr_r.csv
  * (r, G2, error, pairs; with the r = 0 row G2 = 1), corr_t.csv (t, C,
  * error, origins; the lags with at least SD_CORR_MIN_ORIGINS origins),
- * corr.txt (the lines of sd_corr_print) and, when gnuplot is there,
- * corr_r.png and corr_t.png (a missing or failing gnuplot is reported on
- * @p log and loses no other file). A fit or crossing that cannot be made
- * is reported in corr.txt, not as an error.
+ * corr.txt (the lines of sd_corr_print) and the gnuplot script corr.gp
+ * of corr_r.png and corr_t.png, described in res->plot for the caller to
+ * run (the library starts no program). A fit or crossing that cannot be
+ * made is reported in corr.txt, not as an error.
  * @param[in] rmax largest r, r0; <= 0: min(15, L/2)
  * @param[in] dr bin width, r0
  * @return SD_EINVAL (too few snapshots, bad rmax or dr), SD_EIO, ...

@@ -17,6 +17,7 @@
 
 #include "softdisk/error.h"
 #include "softdisk/fit.h"
+#include "softdisk/io.h"
 #include "softdisk/params.h"
 
 #include <signal.h>
@@ -42,7 +43,8 @@ struct sd_flowcurve_control {
     int verbose;        /**< a progress line per rate on log */
     FILE *log;          /**< where messages go (stderr) or NULL */
     size_t jobs;        /**< runs at a time; 0: the online CPUs */
-    int plot;           /**< 1: flowcurve.png and hb.png with gnuplot */
+    int plot;           /**< 1: write flowcurve.gp (flowcurve.png and
+                             hb.png) for the caller's gnuplot */
     const char *source; /**< the parameter file, for messages (or NULL) */
     volatile sig_atomic_t *stop; /**< set by a signal handler: the runs
                                      checkpoint and stop; may be NULL */
@@ -80,7 +82,54 @@ struct sd_flowcurve_result {
                                      (sd_modulus_measure), eps/r0^2; NaN if
                                      not measured or not > 0 */
     double V_s;                 /**< ss: sqrt(G0/rho), r0/t0, or NaN */
-    int plots;                  /**< 1 if both PNGs were written */
+    struct sd_io_plot plot;     /**< flowcurve.gp and its PNGs, for the
+                                     caller to run gnuplot on (ready = 0:
+                                     no script) */
+    int plots;                  /**< 1 if the caller's gnuplot wrote both
+                                     PNGs (the library leaves 0) */
+};
+
+/** What a flow curve does with one folder. */
+enum sd_flowcurve_mode {
+    SD_FLOWCURVE_START,   /**< a new run */
+    SD_FLOWCURVE_RESTART, /**< a run again (--force, or stopped before its
+                               first checkpoint) */
+    SD_FLOWCURVE_RESUME,  /**< continue from its checkpoint */
+    SD_FLOWCURVE_SKIP,    /**< finished already */
+    SD_FLOWCURVE_PACK     /**< make the packing */
+};
+
+/** One job of a flow curve: the packing, or one rate's run. */
+struct sd_flowcurve_job {
+    size_t k;                     /**< rate index; SIZE_MAX: the packing */
+    enum sd_flowcurve_mode mode;  /**< what to do */
+    char dir[SD_PATH_MAX];        /**< the rate's folder (the packing: its
+                                       file) */
+};
+
+/**
+ * The work of a flow curve, planned before any of it is done: the rates,
+ * each rate's parameters and folder and what to do with it, and the jobs
+ * in order (the packing first when it is to be made). Large: allocate it
+ * with sd_flowcurve_plan_alloc. The parameters are shallow copies of the
+ * ones planned from, which must outlive the plan.
+ */
+struct sd_flowcurve_plan {
+    size_t n;                               /**< rates */
+    double rates[SD_FLOWCURVE_MAX];         /**< values of the rate key */
+    const char *key;                        /**< the rate key's name */
+    struct sd_params def;                   /**< the defaults (owned) */
+    struct sd_params base;                  /**< the parameters without
+                                                 what differs by rate */
+    struct sd_params qs[SD_FLOWCURVE_MAX];  /**< each rate's run */
+    char dirs[SD_FLOWCURVE_MAX][SD_PATH_MAX]; /**< OUT/rate-<r> */
+    enum sd_flowcurve_mode mode[SD_FLOWCURVE_MAX]; /**< per rate */
+    char packing[SD_PATH_MAX];              /**< the state every rate
+                                                 starts from */
+    int make_packing;                       /**< 1: jobs[0] makes it */
+    struct sd_flowcurve_job jobs[SD_FLOWCURVE_MAX + 1]; /**< to do, in
+                                                 order */
+    size_t njobs;                           /**< of them */
 };
 
 /**
@@ -96,12 +145,70 @@ enum sd_status sd_flowcurve_parse_rates(const char *text, const char *where,
 /** The rate key of a scene: "gdot", "vpar" or "f"; NULL if unknown. */
 const char *sd_flowcurve_rate_key(const char *scene);
 
+/** A plan with its defaults, or NULL (no memory). */
+struct sd_flowcurve_plan *sd_flowcurve_plan_alloc(void);
+
+/** Free a plan; NULL is allowed. */
+void sd_flowcurve_plan_free(struct sd_flowcurve_plan *plan);
+
 /**
- * Run the flow curve of validated parameters @p p (keys of `softdisk run`
- * plus rates, sigma_c, f_c) into p->out: packing.xyz, rate-<r>/,
- * params.ini, flowcurve.csv, fit.txt, flowcurve.gp and, with gnuplot,
- * flowcurve.png and hb.png. A failing fit or a missing gnuplot is
- * reported in @p res and on the log, not as an error.
+ * Plan the flow curve of validated parameters @p p (keys of `softdisk
+ * run` plus rates, sigma_c, f_c) into p->out, before any run: parse and
+ * check the rates and keys, make p->out with params.ini (refusing a
+ * folder of other parameters without ctl->force), decide whether the
+ * packing is to be made, and for each rate its parameters and whether it
+ * is started, resumed or skipped (res: n, ran, resumed, skipped, status).
+ * @return SD_EINVAL for bad parameters or a folder of other parameters;
+ *         SD_EIO
+ */
+enum sd_status sd_flowcurve_plan_make(const struct sd_params *p,
+                                      const struct sd_flowcurve_control *ctl,
+                                      struct sd_flowcurve_plan *plan,
+                                      struct sd_flowcurve_result *res,
+                                      struct sd_error *err);
+
+/**
+ * Do one job of @p plan in this process: make the packing, or start or
+ * resume one rate's run (sd_run_start, sd_run_resume). The runs are
+ * independent, so the jobs may be done in separate processes at once
+ * (softdisk flowcurve does); nothing they write depends on it.
+ * @return SD_CONTINUE if the run stopped on ctl->stop (resumable); the
+ *         run's error, prefixed with its folder
+ */
+enum sd_status sd_flowcurve_job_do(const struct sd_flowcurve_plan *plan,
+                                   const struct sd_flowcurve_job *job,
+                                   const struct sd_flowcurve_control *ctl,
+                                   struct sd_error *err);
+
+/** The line of a job as it starts ("[k/n] gdot = r: running in DIR", or
+ * the packing's), on @p log (NULL: none). */
+void sd_flowcurve_job_note(const struct sd_flowcurve_plan *plan,
+                           const struct sd_flowcurve_job *job,
+                           const struct sd_params *p, FILE *log);
+
+/** The lines of the rates finished already, on @p log (NULL: none). */
+void sd_flowcurve_skip_notes(const struct sd_flowcurve_plan *plan,
+                             FILE *log);
+
+/**
+ * After every job: read each rate's summary, the packing's scales, and
+ * write flowcurve.csv, fit.txt and flowcurve.gp (res->plot, for the
+ * caller to run gnuplot on). A failing fit is reported in @p res and on
+ * the log, not as an error.
+ * @return SD_EIO, SD_EFORMAT (a summary without the averages)
+ */
+enum sd_status sd_flowcurve_finish(const struct sd_params *p,
+                                   const struct sd_flowcurve_plan *plan,
+                                   const struct sd_flowcurve_control *ctl,
+                                   struct sd_flowcurve_result *res,
+                                   struct sd_error *err);
+
+/**
+ * The whole flow curve in this process, one job after the other:
+ * sd_flowcurve_plan_make, sd_flowcurve_job_do for each job,
+ * sd_flowcurve_finish. packing.xyz, rate-<r>/, params.ini,
+ * flowcurve.csv, fit.txt and flowcurve.gp (no PNG: the library starts no
+ * program; res->plot says how).
  * @return SD_OK; SD_CONTINUE if stopped by a signal (resumable);
  *         SD_EINVAL for bad parameters or a folder of other parameters
  *         without force; the first failing run's error

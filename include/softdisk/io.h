@@ -76,20 +76,43 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
 enum sd_status sd_io_xyz_potential(const char *path, int *potential,
                                    struct sd_error *err);
 
+/** Most PNGs one gnuplot script writes. */
+#define SD_IO_PLOT_MAX 4
+
 /**
- * Run `gnuplot -e "suffix='.tmp'" SCRIPT`, a script that writes each
- * plot i to png[i] + ".tmp", and rename the first @p nkeep of the @p npng
- * plots into place (the rest, and all of them if gnuplot is missing or
- * fails, are removed). A missing or failing gnuplot is not an error: the
- * caller's data files stand; a line on @p log says so, naming @p who and
- * @p kept (the files that were written) and how to install gnuplot.
- * @param[out] plotted 1 if the plots were written
- * @return SD_EIO if gnuplot cannot be started or a rename fails
+ * A gnuplot script the library has written, for its caller to run (the
+ * library starts no program): `gnuplot -e "suffix='.tmp'" script` writes
+ * each png[i] + ".tmp"; sd_io_plot_finish then renames the first nkeep
+ * into place and removes the rest, so no half-written PNG is ever seen
+ * under its name.
  */
-enum sd_status sd_io_gnuplot(const char *script, char (*png)[SD_PATH_MAX],
-                             size_t npng, size_t nkeep, FILE *log,
-                             const char *who, const char *kept,
-                             int *plotted, struct sd_error *err);
+struct sd_io_plot {
+    int ready;                          /**< 1 if a script was written */
+    char script[SD_PATH_MAX];           /**< the script's path */
+    size_t npng;                        /**< PNGs it writes */
+    size_t nkeep;                       /**< of them, the first kept */
+    char png[SD_IO_PLOT_MAX][SD_PATH_MAX]; /**< their final paths */
+    const char *who;                    /**< the command, for messages */
+    const char *kept;                   /**< the data files that stand
+                                             without the plots */
+};
+
+/** Set up @p job for @p script and no PNG yet (ready = 1). */
+void sd_io_plot_init(struct sd_io_plot *job, const char *script,
+                     const char *who, const char *kept);
+
+/** Add the PNG @p png to @p job (at most SD_IO_PLOT_MAX; an assert). */
+void sd_io_plot_add(struct sd_io_plot *job, const char *png);
+
+/**
+ * After gnuplot ran on @p job's script: with @p ran_ok, rename the first
+ * nkeep PNGs from their temporary names into place; remove every other
+ * temporary PNG (all of them without @p ran_ok).
+ * @param[out] plotted 1 if the kept PNGs are in place
+ * @return SD_EIO if a rename fails
+ */
+enum sd_status sd_io_plot_finish(const struct sd_io_plot *job, int ran_ok,
+                                 int *plotted, struct sd_error *err);
 
 /** Most columns of a series.csv that sd_io_read_columns reads. */
 #define SD_IO_MAX_COLUMNS 24

@@ -13,6 +13,7 @@
 #define SOFTDISK_PLOT_H
 
 #include "softdisk/error.h"
+#include "softdisk/io.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -80,7 +81,7 @@ enum sd_status sd_plot_series_read(const char *dir, struct sd_plot_series *out,
 /**
  * Write the gnuplot script of @p ps for folder @p dir to @p fp: a 3 x 2
  * multiplot into dir/series.png + suffix (the script defines suffix = ''
- * unless given, sd_io_gnuplot gives '.tmp'), each panel with a dashed line
+ * unless given; app_gnuplot gives '.tmp'), each panel with a dashed line
  * at x_first labelled "transient" (when first > 0), the mean as a line and
  * mean +- stderr as a band over the averaged window, the numbers in the
  * panel's title, axes labelled with units.
@@ -89,19 +90,21 @@ void sd_plot_series_script(FILE *fp, const char *dir,
                            const struct sd_plot_series *ps);
 
 /**
- * (Re)make dir/series.png: sd_plot_series_read, dir/series.gp written
- * atomically, then gnuplot through sd_io_gnuplot (the PNG appears under
- * its name only when complete). A missing or failing gnuplot is not an
- * error: a line on @p log says how to install it and how to run the
- * script, *plotted is 0, and a series.png older than series.csv (from an
- * earlier run in the folder) is removed, so a PNG never shows other data
- * than its series.csv.
- * @param[out] plotted 1 if series.png was written
+ * The plot of run folder @p dir: sd_plot_series_read, then dir/series.gp
+ * written atomically, and @p job set up for the caller to run gnuplot on
+ * it (series.png; the library starts no program). After a gnuplot that
+ * did not make the plot, sd_plot_remove_stale.
  * @return SD_EINVAL if @p dir holds a quote (the script cannot quote it);
- *         errors of sd_plot_series_read, of writing the script and of
- *         sd_io_gnuplot
+ *         errors of sd_plot_series_read and of writing the script
  */
-enum sd_status sd_plot_run(const char *dir, FILE *log, int *plotted,
+enum sd_status sd_plot_run(const char *dir, struct sd_io_plot *job,
                            struct sd_error *err);
+
+/**
+ * Remove dir/series.png if it is older than dir/series.csv (an earlier
+ * run's plot in the folder), saying so on @p log: a PNG never shows other
+ * data than its series.csv.
+ */
+void sd_plot_remove_stale(const char *dir, FILE *log);
 
 #endif

@@ -685,19 +685,19 @@ static void put_range(FILE *fp, const struct sd_corr_fit *f)
             f->x_first, f->x_last);
 }
 
-/* corr.gp, then gnuplot on it, PNGs under temporary names renamed into
- * place (a failing gnuplot leaves no half-written PNG). G2(r) on a log
+/* corr.gp, for the caller to run gnuplot on (res->plot): PNGs under
+ * temporary names, renamed into place after. G2(r) on a log
  * axis (its exponential decay is a line; the title counts the bins at or
  * below 0 that it cannot show), G2(t) on a linear one, so that negative
  * values show; the fit ranges as dashed lines, the fits drawn over them,
  * and the doubts in the titles. */
-static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
-                           FILE *log, int *ok, struct sd_error *err)
+static enum sd_status plot(const char *dir, struct sd_corr_result *res,
+                           FILE *log, struct sd_error *err)
 {
     char gp[SD_PATH_MAX], png[2][SD_PATH_MAX], doubt[200];
     struct sd_io_atomic a;
     enum sd_status st;
-    *ok = 0;
+    res->plot.ready = 0;
     snprintf(gp, sizeof gp, "%s/corr.gp", dir);
     snprintf(png[0], sizeof png[0], "%s/corr_r.png", dir);
     snprintf(png[1], sizeof png[1], "%s/corr_t.png", dir);
@@ -767,8 +767,11 @@ static enum sd_status plot(const char *dir, const struct sd_corr_result *res,
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
         return st;
-    return sd_io_gnuplot(gp, png, 2, 2, log, "corr",
-                         "corr_r.csv, corr_t.csv and corr.txt", ok, err);
+    sd_io_plot_init(&res->plot, gp, "corr",
+                    "corr_r.csv, corr_t.csv and corr.txt");
+    sd_io_plot_add(&res->plot, png[0]);
+    sd_io_plot_add(&res->plot, png[1]);
+    return SD_OK;
 }
 
 /* The analysis proper; arrays are owned by sd_corr_analyse. */
@@ -1000,7 +1003,7 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
         res->tstar_diff = fabs(res->tau.scale - res->tcross) / res->tcross;
     st = write_files(dir, res, &w, nbins, err);
     if (st == SD_OK)
-        st = plot(dir, res, log, &res->plots, err);
+        st = plot(dir, res, log, err);
 out:
     for (k = 0; k < n; k++)
         sd_corr_snapshot_free(&snaps[k]);

@@ -1,5 +1,7 @@
 /* The softdisk command: argv, then parameters, then the work, then the exit
  * code (0 success, 1 failure at run time, 2 bad usage). */
+#include "app.h"
+
 #include "softdisk/cells.h"
 #include "softdisk/checkpoint.h"
 #include "softdisk/corr.h"
@@ -1051,6 +1053,30 @@ static const char *usage_flowcurve =
     "Exit status: 0 done, 1 failure, 2 bad parameters, 3 stopped by a\n"
     "signal (run the same command again to resume).\n";
 
+/* The flow curve's plan, its jobs as processes side by side, the
+ * finish, then gnuplot on its script. */
+static enum sd_status flowcurve_in_processes(const struct sd_params *p,
+                                             const struct sd_flowcurve_control *ctl,
+                                             struct sd_flowcurve_result *res,
+                                             struct sd_error *err)
+{
+    struct sd_flowcurve_plan *plan = sd_flowcurve_plan_alloc();
+    enum sd_status st;
+    int plotted = 0;
+    if (plan == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a flow curve");
+    st = sd_flowcurve_plan_make(p, ctl, plan, res, err);
+    if (st == SD_OK)
+        st = app_flowcurve_jobs(plan, p, ctl, err);
+    if (st == SD_OK)
+        st = sd_flowcurve_finish(p, plan, ctl, res, err);
+    if (st == SD_OK)
+        st = app_gnuplot(&res->plot, ctl->log, &plotted, err);
+    res->plots = plotted && res->hb_ok;
+    sd_flowcurve_plan_free(plan);
+    return st;
+}
+
 static int cmd_flowcurve(int argc, char **argv)
 {
     struct sd_params p;
@@ -1131,7 +1157,7 @@ static int cmd_flowcurve(int argc, char **argv)
     ctl.stop = &stop_flag;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    st = sd_flowcurve_run(&p, &ctl, &res, &err);
+    st = flowcurve_in_processes(&p, &ctl, &res, &err);
     if (st == SD_CONTINUE) {
         fprintf(stderr, "softdisk flowcurve: stopped by a signal; the runs "
                         "wrote checkpoints: run the same command again to "
@@ -1355,7 +1381,8 @@ static int cmd_corr(int argc, char **argv)
                         "--help)\n");
         return EXIT_USAGE;
     }
-    if (sd_corr_analyse(dir, rmax, dr, stderr, &res, &err) != SD_OK)
+    if (sd_corr_analyse(dir, rmax, dr, stderr, &res, &err) != SD_OK ||
+        app_gnuplot(&res.plot, stderr, &res.plots, &err) != SD_OK)
         return fail("corr", &err);
     sd_corr_print(stdout, &res);
     printf("files %s/{corr_r.csv,corr_t.csv,corr.txt%s}\n", dir,
@@ -1383,12 +1410,16 @@ static const char *usage_plot =
 static int plot_folder(const char *cmd, const char *dir)
 {
     struct sd_error err;
+    struct sd_io_plot job;
     int plotted = 0;
     sd_error_clear(&err);
-    if (sd_plot_run(dir, stderr, &plotted, &err) != SD_OK) {
+    if (sd_plot_run(dir, &job, &err) != SD_OK ||
+        app_gnuplot(&job, stderr, &plotted, &err) != SD_OK) {
         fprintf(stderr, "softdisk %s: no plot: %s\n", cmd, err.msg);
         return 0;
     }
+    if (!plotted)
+        sd_plot_remove_stale(dir, stderr);
     return plotted;
 }
 

@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 /* A disk line has at least 2 bytes per column (a digit and a separator or
@@ -636,51 +635,39 @@ enum sd_status sd_io_xyz_potential(const char *path, int *potential,
     return st;
 }
 
-enum sd_status sd_io_gnuplot(const char *script, char (*png)[SD_PATH_MAX],
-                             size_t npng, size_t nkeep, FILE *log,
-                             const char *who, const char *kept,
-                             int *plotted, struct sd_error *err)
+void sd_io_plot_init(struct sd_io_plot *job, const char *script,
+                     const char *who, const char *kept)
+{
+    memset(job, 0, sizeof *job);
+    snprintf(job->script, sizeof job->script, "%s", script);
+    job->who = who;
+    job->kept = kept;
+    job->ready = 1;
+}
+
+void sd_io_plot_add(struct sd_io_plot *job, const char *png)
+{
+    SD_ASSERT(job->npng < SD_IO_PLOT_MAX);
+    snprintf(job->png[job->npng], sizeof job->png[job->npng], "%s", png);
+    job->npng++;
+    job->nkeep = job->npng;
+}
+
+enum sd_status sd_io_plot_finish(const struct sd_io_plot *job, int ran_ok,
+                                 int *plotted, struct sd_error *err)
 {
     char tmp[SD_PATH_JOIN_MAX];
-    pid_t pid;
-    int status = 0;
+    const size_t nkeep = ran_ok ? job->nkeep : 0;
     size_t k;
-    SD_ASSERT(nkeep <= npng);
+    SD_ASSERT(job->nkeep <= job->npng);
     *plotted = 0;
-    if (log != NULL)
-        fflush(log);
-    fflush(stdout);
-    pid = fork();
-    if (pid < 0)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot start gnuplot: %s",
-                        strerror(errno));
-    if (pid == 0) {
-        execlp("gnuplot", "gnuplot", "-e", "suffix='.tmp'", script,
-               (char *)NULL);
-        _exit(127);
-    }
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
-        ;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        if (log != NULL)
-            fprintf(log,
-                    "%s: %s: no plots (%s are written); install it with "
-                    "scripts/ensure-deps.sh gnuplot-nox, then run gnuplot "
-                    "%s\n",
-                    who,
-                    WIFEXITED(status) && WEXITSTATUS(status) == 127
-                        ? "gnuplot not found"
-                        : "gnuplot failed",
-                    kept, script);
-        nkeep = 0;
-    }
-    for (k = 0; k < npng; k++) {
-        snprintf(tmp, sizeof tmp, "%s.tmp", png[k]);
+    for (k = 0; k < job->npng; k++) {
+        snprintf(tmp, sizeof tmp, "%s.tmp", job->png[k]);
         if (k >= nkeep) {
             remove(tmp);
-        } else if (rename(tmp, png[k]) != 0) {
+        } else if (rename(tmp, job->png[k]) != 0) {
             SD_RETURN_ERROR(err, SD_EIO, "cannot rename %s to %s: %s", tmp,
-                            png[k], strerror(errno));
+                            job->png[k], strerror(errno));
         }
     }
     *plotted = nkeep > 0;

@@ -15,18 +15,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
-#include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
-
-/* Exit codes of a child process: a failure with status st exits with
- * CHILD_FAILED + st. */
-#define CHILD_OK 0
-#define CHILD_STOPPED 3
-#define CHILD_FAILED 10
-
-/* What a child does. */
-enum mode { MODE_START, MODE_RESTART, MODE_RESUME, MODE_SKIP, MODE_PACK };
 
 static const char *const mode_word[] = {"running", "running again",
                                         "resuming", "finished already",
@@ -164,13 +153,6 @@ static void rate_dir(char *buf, size_t len, const char *out, double r)
     snprintf(buf, len, "%s/rate-%.10g", out, r);
 }
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* Refuse a folder made with other parameters; record ours in params.ini. */
 static enum sd_status check_folder(const struct sd_params *p,
                                    const struct sd_params *def,
@@ -219,139 +201,6 @@ static enum sd_status check_folder(const struct sd_params *p,
     return sd_io_atomic_commit(&at, err);
 }
 
-/* One child's work: the packing, or one rate's run. Returns the exit
- * code; a failure's message goes to @p fd. */
-static int child_work(const struct sd_params *q, enum mode m, const char *dir,
-                      const struct sd_flowcurve_control *ctl, int fd)
-{
-    struct sd_error err;
-    enum sd_status st;
-    sd_error_clear(&err);
-    /* One thread per process: the processes use the cores. */
-#ifdef _OPENMP
-    omp_set_num_threads(1);
-#endif
-    setenv("OMP_NUM_THREADS", "1", 1);
-    if (m == MODE_PACK) {
-        struct sd_packing_params pp;
-        struct sd_packing_report rep;
-        struct sd_state *s = NULL;
-        sd_packing_defaults(&pp);
-        pp.N = (size_t)q->n;
-        pp.phi = q->phi;
-        pp.seed = q->seed;
-        pp.ftol = q->ftol;
-        st = sd_potential_parse(q->potential, &pp.potential, &err);
-        if (st == SD_OK)
-            st = sd_packing_make(&pp, &s, &rep, NULL, &err);
-        if (st == SD_OK)
-            st = sd_io_write_xyz(dir, s, &err);
-        sd_state_free(s);
-    } else {
-        struct sd_run_control rc;
-        struct sd_run_result res;
-        memset(&rc, 0, sizeof rc);
-        rc.force = m == MODE_RESTART;
-        rc.log = ctl->log;
-        rc.stop = ctl->stop;
-        rc.progress_every = ctl->verbose ? SD_FLOWCURVE_PROGRESS_EVERY : 0.0;
-        st = m == MODE_RESUME ? sd_run_resume(dir, &rc, &res, &err)
-                              : sd_run_start(q, &rc, &res, &err);
-        if (st == SD_CONTINUE)
-            return CHILD_STOPPED;
-    }
-    if (st == SD_OK)
-        return CHILD_OK;
-    {
-        /* A message that cannot be passed on still leaves the status. */
-        ssize_t w = write(fd, err.msg, strlen(err.msg));
-        (void)w;
-    }
-    return CHILD_FAILED + (int)st;
-}
-
-/* A process at work. */
-struct job {
-    size_t k;       /* rate index (SIZE_MAX: the packing) */
-    enum mode m;
-    char dir[SD_PATH_MAX]; /* its folder (the packing: its file) */
-    pid_t pid;
-    int fd;         /* read end of its message pipe */
-    double t0;
-};
-
-static enum sd_status launch(struct job *j, const struct sd_params *q,
-                             const struct sd_flowcurve_control *ctl,
-                             struct sd_error *err)
-{
-    int fds[2];
-    if (pipe(fds) != 0)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot make a pipe: %s",
-                        strerror(errno));
-    if (ctl->log != NULL)
-        fflush(ctl->log);
-    fflush(stdout);
-    j->t0 = now_seconds();
-    j->pid = fork();
-    if (j->pid < 0) {
-        close(fds[0]);
-        close(fds[1]);
-        SD_RETURN_ERROR(err, SD_EIO, "cannot start a process for %s: %s",
-                        j->dir, strerror(errno));
-    }
-    if (j->pid == 0) {
-        /* The child ends here, never returning into the caller's code;
-         * _exit leaves the parent's stdio buffers alone. */
-        int code;
-        close(fds[0]);
-        code = child_work(q, j->m, j->dir, ctl, fds[1]);
-        close(fds[1]);
-        _exit(code);
-    }
-    close(fds[1]);
-    j->fd = fds[0];
-    return SD_OK;
-}
-
-/* Wait for one of the @p nrun jobs; it is moved to the end of the array.
- * @p code gets its exit code (or CHILD_FAILED) and @p msg its message. */
-static enum sd_status reap(struct job *run, size_t nrun, struct job *done,
-                           int *code, char *msg, size_t msglen,
-                           struct sd_error *err)
-{
-    for (;;) {
-        int status = 0;
-        size_t a;
-        ssize_t got;
-        pid_t pid = waitpid(-1, &status, 0);
-        if (pid < 0) {
-            if (errno == EINTR)
-                continue;
-            SD_RETURN_ERROR(err, SD_EIO, "waiting for the runs: %s",
-                            strerror(errno));
-        }
-        for (a = 0; a < nrun; a++)
-            if (run[a].pid == pid)
-                break;
-        if (a == nrun)
-            continue;
-        *done = run[a];
-        run[a] = run[nrun - 1];
-        got = read(done->fd, msg, msglen - 1);
-        msg[got > 0 ? (size_t)got : 0] = '\0';
-        close(done->fd);
-        if (WIFEXITED(status))
-            *code = WEXITSTATUS(status);
-        else {
-            *code = CHILD_FAILED + (int)SD_EIO;
-            if (msg[0] == '\0')
-                snprintf(msg, msglen, "the process was killed by signal %d",
-                         WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-        }
-        return SD_OK;
-    }
-}
-
 /* summary.txt: "name mean stderr samples tau_int" lines. Missing names
  * give NaN. */
 static enum sd_status read_summary(const char *dir, const char *const *names,
@@ -388,8 +237,8 @@ static enum sd_status read_summary(const char *dir, const char *const *names,
 }
 
 /* What to do with a rate's folder: start, resume or skip it. */
-static enum sd_status plan(const char *dir, const struct sd_params *q,
-                           int force, enum mode *m, struct sd_error *err)
+static enum sd_status folder_mode(const char *dir, const struct sd_params *q,
+                           int force, enum sd_flowcurve_mode *m, struct sd_error *err)
 {
     char path[SD_PATH_JOIN_MAX], prev[SD_PATH_JOIN_MAX];
     struct stat sb;
@@ -397,20 +246,20 @@ static enum sd_status plan(const char *dir, const struct sd_params *q,
     struct sd_checkpoint_meta meta;
     struct sd_error e2;
     if (stat(dir, &sb) != 0) {
-        *m = MODE_START;
+        *m = SD_FLOWCURVE_START;
         return SD_OK;
     }
     snprintf(path, sizeof path, "%s/checkpoint.bin", dir);
     snprintf(prev, sizeof prev, "%s/checkpoint.prev.bin", dir);
     /* Stopped before its first checkpoint: nothing to keep. */
     if (force || (stat(path, &sb) != 0 && stat(prev, &sb) != 0)) {
-        *m = MODE_RESTART;
+        *m = SD_FLOWCURVE_RESTART;
         return SD_OK;
     }
     /* A damaged checkpoint is the resume's to handle (it falls back to
      * the previous one or says why it cannot). */
     if (sd_checkpoint_read(path, &s, &meta, &e2) != SD_OK) {
-        *m = MODE_RESUME;
+        *m = SD_FLOWCURVE_RESUME;
         return SD_OK;
     }
     sd_state_free(s);
@@ -420,98 +269,7 @@ static enum sd_status plan(const char *dir, const struct sd_params *q,
                         "curve asks for: use --force to run it again",
                         dir);
     snprintf(path, sizeof path, "%s/summary.txt", dir);
-    *m = (meta.finished && stat(path, &sb) == 0) ? MODE_SKIP : MODE_RESUME;
-    return SD_OK;
-}
-
-/* Run the packing and the rates' jobs, at most ctl->jobs at a time. */
-static enum sd_status run_jobs(struct job *jobs, size_t njobs,
-                               const struct sd_params *qs,
-                               const struct sd_params *pack,
-                               const double *rates, const struct scene *sc,
-                               const struct sd_flowcurve_control *ctl,
-                               size_t total, struct sd_error *err)
-{
-    struct job run[SD_FLOWCURVE_MAX + 1];
-    size_t nrun = 0, next = 0, J = ctl->jobs;
-    enum sd_status st = SD_OK;
-    int stopped = 0, signalled = 0;
-    char first_msg[SD_ERROR_MSG_LEN + SD_PATH_JOIN_MAX] = "";
-    enum sd_status first_st = SD_OK;
-    if (J == 0) {
-        long c = sysconf(_SC_NPROCESSORS_ONLN);
-        J = c > 0 ? (size_t)c : 1;
-    }
-    if (J > SD_FLOWCURVE_MAX)
-        J = SD_FLOWCURVE_MAX;
-    while (next < njobs || nrun > 0) {
-        struct job done;
-        char msg[SD_ERROR_MSG_LEN];
-        int code = 0;
-        const int halt = stopped || first_msg[0] != '\0' ||
-                         (ctl->stop != NULL && *ctl->stop);
-        while (!halt && nrun < J && next < njobs) {
-            struct job *j = &jobs[next];
-            const struct sd_params *q =
-                j->k == SIZE_MAX ? pack : &qs[j->k];
-            st = launch(j, q, ctl, err);
-            if (st != SD_OK)
-                break;
-            if (ctl->verbose && ctl->log != NULL && j->k != SIZE_MAX)
-                fprintf(ctl->log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n",
-                        j->k + 1, total, sc->key, rates[j->k],
-                        mode_word[j->m], j->dir);
-            run[nrun++] = *j;
-            next++;
-        }
-        if (st != SD_OK || nrun == 0) {
-            if (halt || st != SD_OK)
-                break;
-            continue;
-        }
-        if (halt && !signalled && ctl->stop != NULL && *ctl->stop) {
-            size_t a;
-            /* Ask the running ones to checkpoint and stop. */
-            for (a = 0; a < nrun; a++)
-                kill(run[a].pid, SIGTERM);
-            signalled = 1;
-        }
-        st = reap(run, nrun, &done, &code, msg, sizeof msg, err);
-        if (st != SD_OK)
-            break;
-        nrun--;
-        if (code == CHILD_STOPPED) {
-            stopped = 1;
-        } else if (code != CHILD_OK) {
-            if (first_msg[0] == '\0') {
-                snprintf(first_msg, sizeof first_msg, "%s: %s", done.dir,
-                         msg[0] ? msg : "the run failed");
-                first_st = code > CHILD_FAILED && code <= CHILD_FAILED + 9
-                               ? (enum sd_status)(code - CHILD_FAILED)
-                               : SD_EIO;
-            }
-        } else if (ctl->verbose && ctl->log != NULL) {
-            fprintf(ctl->log, "flowcurve: %s done in %.1f s\n", done.dir,
-                    now_seconds() - done.t0);
-        }
-    }
-    /* Whatever happened, no child is left running. */
-    while (nrun > 0) {
-        struct job done;
-        char msg[SD_ERROR_MSG_LEN];
-        int code;
-        struct sd_error e2;
-        if (reap(run, nrun, &done, &code, msg, sizeof msg, &e2) != SD_OK)
-            break;
-        nrun--;
-    }
-    if (st != SD_OK)
-        return st;
-    if (first_msg[0] != '\0')
-        return sd_error_set(err, first_st, __FILE__, __LINE__, "%s",
-                            first_msg);
-    if (stopped || (ctl->stop != NULL && *ctl->stop))
-        return SD_CONTINUE;
+    *m = (meta.finished && stat(path, &sb) == 0) ? SD_FLOWCURVE_SKIP : SD_FLOWCURVE_RESUME;
     return SD_OK;
 }
 
@@ -987,7 +745,6 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
     struct sd_io_atomic a;
     enum sd_status st;
     size_t k, hidden = 0;
-    int plotted = 0;
     res->plots = 0;
     snprintf(gp, sizeof gp, "%s/flowcurve.gp", p->out);
     snprintf(csv, sizeof csv, "%s/flowcurve.csv", p->out);
@@ -1054,19 +811,12 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
     if (st != SD_OK)
         return st;
     /* hb.png only with a fit to draw. */
-    st = sd_io_gnuplot(gp, png, 2, res->hb_ok ? 2 : 1, ctl->log,
-                       "flowcurve", "flowcurve.csv and fit.txt", &plotted,
-                       err);
-    res->plots = plotted && res->hb_ok;
-    return st;
+    sd_io_plot_init(&res->plot, gp, "flowcurve", "flowcurve.csv and fit.txt");
+    sd_io_plot_add(&res->plot, png[0]);
+    sd_io_plot_add(&res->plot, png[1]);
+    res->plot.nkeep = res->hb_ok ? 2 : 1;
+    return SD_OK;
 }
-
-/* The per-rate data of one flow curve (too large for the stack). */
-struct work {
-    struct sd_params qs[SD_FLOWCURVE_MAX];
-    struct job jobs[SD_FLOWCURVE_MAX];
-    char dirs[SD_FLOWCURVE_MAX][SD_PATH_MAX];
-};
 
 /* Refuse what a flow curve cannot use, before anything is written. */
 static enum sd_status check_keys(const struct sd_params *p,
@@ -1093,130 +843,280 @@ static enum sd_status check_keys(const struct sd_params *p,
     return SD_OK;
 }
 
-enum sd_status sd_flowcurve_run(const struct sd_params *p,
-                                const struct sd_flowcurve_control *ctl,
-                                struct sd_flowcurve_result *res,
+struct sd_flowcurve_plan *sd_flowcurve_plan_alloc(void)
+{
+    struct sd_flowcurve_plan *plan = calloc(1, sizeof *plan);
+    if (plan != NULL && sd_params_init(&plan->def, NULL) != SD_OK) {
+        free(plan);
+        return NULL;
+    }
+    return plan;
+}
+
+void sd_flowcurve_plan_free(struct sd_flowcurve_plan *plan)
+{
+    if (plan == NULL)
+        return;
+    sd_params_free(&plan->def);
+    free(plan);
+}
+
+/* The rates and their folders, refused when two share one. */
+static enum sd_status plan_rates(const struct sd_params *p, const char *where,
+                                 struct sd_flowcurve_plan *plan,
+                                 struct sd_error *err)
+{
+    size_t k, j;
+    enum sd_status st = sd_flowcurve_parse_rates(
+        p->rates, where, plan->rates, SD_FLOWCURVE_MAX, &plan->n, err);
+    if (st != SD_OK)
+        return st;
+    for (k = 0; k < plan->n; k++) {
+        rate_dir(plan->dirs[k], sizeof plan->dirs[k], p->out, plan->rates[k]);
+        for (j = 0; j < k; j++)
+            if (strcmp(plan->dirs[j], plan->dirs[k]) == 0)
+                SD_RETURN_ERROR(err, SD_EINVAL,
+                                "%s: rates %.17g and %.17g share the folder "
+                                "%s (equal to 10 digits)",
+                                where, plan->rates[j], plan->rates[k],
+                                plan->dirs[k]);
+    }
+    return SD_OK;
+}
+
+/* Rate k's parameters and what to do with its folder. */
+static enum sd_status plan_rate(struct sd_flowcurve_plan *plan, size_t k,
+                                const struct scene *sc, const char *where,
+                                int force, struct sd_flowcurve_result *res,
                                 struct sd_error *err)
 {
-    struct work *w = NULL;
-    struct sd_params def, base;
+    struct sd_params *q = &plan->qs[k];
+    enum sd_flowcurve_mode m = SD_FLOWCURVE_START;
+    enum sd_status st;
+    *q = plan->base;
+    set_rate(q, sc, plan->rates[k]);
+    q->init = plan->packing;
+    /* The rate's run takes the packing from its file: the keys that made
+     * it, and those of the flow curve itself, are not its own. */
+    q->set[SD_PARAM_n] = q->set[SD_PARAM_phi] = 0;
+    q->set[SD_PARAM_ftol] = q->set[SD_PARAM_rates] = 0;
+    q->set[SD_PARAM_sigma_c] = q->set[SD_PARAM_f_c] = 0;
+    q->out = plan->dirs[k];
+    st = sd_params_validate(q, SD_PARAMS_RUN, where, err);
+    if (st == SD_OK)
+        st = folder_mode(plan->dirs[k], q, force, &m, err);
+    if (st != SD_OK)
+        return st;
+    plan->mode[k] = m;
+    res->pt[k].status = m == SD_FLOWCURVE_SKIP     ? 2
+                        : m == SD_FLOWCURVE_RESUME ? 1
+                                                   : 0;
+    if (m == SD_FLOWCURVE_SKIP) {
+        res->skipped++;
+    } else {
+        struct sd_flowcurve_job *jb = &plan->jobs[plan->njobs++];
+        if (m == SD_FLOWCURVE_RESUME)
+            res->resumed++;
+        else
+            res->ran++;
+        jb->k = k;
+        jb->mode = m;
+        memcpy(jb->dir, plan->dirs[k], sizeof jb->dir);
+    }
+    return SD_OK;
+}
+
+enum sd_status sd_flowcurve_plan_make(const struct sd_params *p,
+                                      const struct sd_flowcurve_control *ctl,
+                                      struct sd_flowcurve_plan *plan,
+                                      struct sd_flowcurve_result *res,
+                                      struct sd_error *err)
+{
     struct scene sc;
-    double rates[SD_FLOWCURVE_MAX];
-    char where[SD_PATH_MAX], packing[SD_PATH_MAX];
-    size_t k, j, njobs = 0;
+    char where[SD_PATH_MAX];
+    size_t k;
     struct stat sb;
     enum sd_status st;
     memset(res, 0, sizeof *res);
+    plan->n = plan->njobs = 0;
+    plan->make_packing = 0;
     if (!scene_of(p->scene, &sc))
         SD_RETURN_ERROR(err, SD_EINVAL, "flowcurve: unknown scene %s",
                         p->scene);
+    plan->key = sc.key;
     if (p->set_line[SD_PARAM_rates] > 0)
         snprintf(where, sizeof where, "%s:%d",
                  ctl->source ? ctl->source : "parameter file",
                  p->set_line[SD_PARAM_rates]);
     else
         snprintf(where, sizeof where, "command line");
-    st = sd_flowcurve_parse_rates(p->rates, where, rates, SD_FLOWCURVE_MAX,
-                                  &res->n, err);
+    st = plan_rates(p, where, plan, err);
     if (st == SD_OK)
         st = check_keys(p, &sc, err);
     if (st != SD_OK)
         return st;
-    st = sd_params_init(&def, err);
+    res->n = plan->n;
+    base_params(p, &plan->def, &sc, &plan->base);
+    st = check_folder(p, &plan->def, &sc, ctl->force, err);
     if (st != SD_OK)
         return st;
-    w = malloc(sizeof *w);
-    if (w == NULL) {
-        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                          "no memory for %zu rates", res->n);
-        goto out;
-    }
-    for (k = 0; k < res->n; k++) {
-        rate_dir(w->dirs[k], sizeof w->dirs[k], p->out, rates[k]);
-        for (j = 0; j < k; j++)
-            if (strcmp(w->dirs[j], w->dirs[k]) == 0) {
-                st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                                  "%s: rates %.17g and %.17g share the "
-                                  "folder %s (equal to 10 digits)",
-                                  where, rates[j], rates[k], w->dirs[k]);
-                goto out;
-            }
-    }
-    base_params(p, &def, &sc, &base);
-    st = check_folder(p, &def, &sc, ctl->force, err);
-    if (st != SD_OK)
-        goto out;
-    /* The packing, once: as `softdisk run` makes it, from the same seed. */
-    snprintf(packing, sizeof packing, "%s/packing.xyz", p->out);
+    /* The packing, once: as `softdisk run` makes it, from the same seed;
+     * its job comes first. */
+    snprintf(plan->packing, sizeof plan->packing, "%s/packing.xyz", p->out);
     if (p->init[0] != '\0') {
-        snprintf(packing, sizeof packing, "%s", p->init);
-    } else if (ctl->force || stat(packing, &sb) != 0) {
-        struct job pj;
-        memset(&pj, 0, sizeof pj);
-        pj.k = SIZE_MAX;
-        pj.m = MODE_PACK;
-        memcpy(pj.dir, packing, sizeof packing);
-        if (ctl->verbose && ctl->log != NULL)
-            fprintf(ctl->log, "flowcurve: FIRE packing N = %llu, phi = %g, "
-                              "seed %llu into %s\n",
-                    (unsigned long long)p->n, p->phi,
-                    (unsigned long long)p->seed, packing);
-        st = run_jobs(&pj, 1, w->qs, &base, rates, &sc, ctl, res->n, err);
-        if (st != SD_OK) {
-            sd_error_prefix(err, "flowcurve: packing");
-            goto out;
-        }
+        snprintf(plan->packing, sizeof plan->packing, "%s", p->init);
+    } else if (ctl->force || stat(plan->packing, &sb) != 0) {
+        struct sd_flowcurve_job *pj = &plan->jobs[plan->njobs++];
+        plan->make_packing = 1;
+        pj->k = SIZE_MAX;
+        pj->mode = SD_FLOWCURVE_PACK;
+        memcpy(pj->dir, plan->packing, sizeof pj->dir);
     }
-    for (k = 0; k < res->n; k++) {
-        enum mode m = MODE_START;
-        struct job *jb = &w->jobs[njobs];
-        w->qs[k] = base;
-        set_rate(&w->qs[k], &sc, rates[k]);
-        w->qs[k].init = packing;
-        /* The rate's run takes the packing from its file: the keys that
-         * made it, and those of the flow curve itself, are not its own. */
-        w->qs[k].set[SD_PARAM_n] = w->qs[k].set[SD_PARAM_phi] = 0;
-        w->qs[k].set[SD_PARAM_ftol] = w->qs[k].set[SD_PARAM_rates] = 0;
-        w->qs[k].set[SD_PARAM_sigma_c] = w->qs[k].set[SD_PARAM_f_c] = 0;
-        w->qs[k].out = w->dirs[k];
-        st = sd_params_validate(&w->qs[k], SD_PARAMS_RUN, where, err);
-        if (st == SD_OK)
-            st = plan(w->dirs[k], &w->qs[k], ctl->force, &m, err);
+    for (k = 0; k < plan->n && st == SD_OK; k++)
+        st = plan_rate(plan, k, &sc, where, ctl->force, res, err);
+    return st;
+}
+
+void sd_flowcurve_job_note(const struct sd_flowcurve_plan *plan,
+                           const struct sd_flowcurve_job *job,
+                           const struct sd_params *p, FILE *log)
+{
+    if (log == NULL)
+        return;
+    if (job->mode == SD_FLOWCURVE_PACK)
+        fprintf(log,
+                "flowcurve: FIRE packing N = %llu, phi = %g, seed %llu into "
+                "%s\n",
+                (unsigned long long)p->n, p->phi, (unsigned long long)p->seed,
+                plan->packing);
+    else
+        fprintf(log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n",
+                job->k + 1, plan->n, plan->key, plan->rates[job->k],
+                mode_word[job->mode], job->dir);
+}
+
+void sd_flowcurve_skip_notes(const struct sd_flowcurve_plan *plan,
+                             FILE *log)
+{
+    size_t k;
+    if (log == NULL)
+        return;
+    for (k = 0; k < plan->n; k++)
+        if (plan->mode[k] == SD_FLOWCURVE_SKIP)
+            fprintf(log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n",
+                    k + 1, plan->n, plan->key, plan->rates[k],
+                    mode_word[SD_FLOWCURVE_SKIP], plan->dirs[k]);
+}
+
+/* Make the packing of the plan's parameters into its file. */
+static enum sd_status make_packing(const struct sd_flowcurve_plan *plan,
+                                   struct sd_error *err)
+{
+    const struct sd_params *q = &plan->base;
+    struct sd_packing_params pp;
+    struct sd_packing_report rep;
+    struct sd_state *s = NULL;
+    enum sd_status st;
+    sd_packing_defaults(&pp);
+    pp.N = (size_t)q->n;
+    pp.phi = q->phi;
+    pp.seed = q->seed;
+    pp.ftol = q->ftol;
+    st = sd_potential_parse(q->potential, &pp.potential, err);
+    if (st == SD_OK)
+        st = sd_packing_make(&pp, &s, &rep, NULL, err);
+    if (st == SD_OK)
+        st = sd_io_write_xyz(plan->packing, s, err);
+    sd_state_free(s);
+    return st;
+}
+
+enum sd_status sd_flowcurve_job_do(const struct sd_flowcurve_plan *plan,
+                                   const struct sd_flowcurve_job *job,
+                                   const struct sd_flowcurve_control *ctl,
+                                   struct sd_error *err)
+{
+    struct sd_run_control rc;
+    struct sd_run_result res;
+    enum sd_status st;
+    if (job->mode == SD_FLOWCURVE_PACK) {
+        st = make_packing(plan, err);
         if (st != SD_OK)
-            goto out;
-        res->pt[k].status = m == MODE_SKIP ? 2 : m == MODE_RESUME ? 1 : 0;
-        if (m == MODE_SKIP) {
-            res->skipped++;
-            if (ctl->verbose && ctl->log != NULL)
-                fprintf(ctl->log, "flowcurve: [%zu/%zu] %s = %.10g: %s in "
-                                  "%s\n",
-                        k + 1, res->n, sc.key, rates[k], mode_word[m],
-                        w->dirs[k]);
-            continue;
-        }
-        if (m == MODE_RESUME)
-            res->resumed++;
-        else
-            res->ran++;
-        memset(jb, 0, sizeof *jb);
-        jb->k = k;
-        jb->m = m;
-        memcpy(jb->dir, w->dirs[k], sizeof jb->dir);
-        njobs++;
+            sd_error_prefix(err, "flowcurve: packing");
+        return st;
     }
-    st = run_jobs(w->jobs, njobs, w->qs, NULL, rates, &sc, ctl, res->n, err);
+    SD_ASSERT(job->k < plan->n && job->mode != SD_FLOWCURVE_SKIP);
+    memset(&rc, 0, sizeof rc);
+    rc.force = job->mode == SD_FLOWCURVE_RESTART;
+    rc.log = ctl->log;
+    rc.stop = ctl->stop;
+    rc.progress_every = ctl->verbose ? SD_FLOWCURVE_PROGRESS_EVERY : 0.0;
+    st = job->mode == SD_FLOWCURVE_RESUME
+             ? sd_run_resume(job->dir, &rc, &res, err)
+             : sd_run_start(&plan->qs[job->k], &rc, &res, err);
+    if (st != SD_OK && st != SD_CONTINUE)
+        sd_error_prefix(err, "%s", job->dir);
+    return st;
+}
+
+enum sd_status sd_flowcurve_finish(const struct sd_params *p,
+                                   const struct sd_flowcurve_plan *plan,
+                                   const struct sd_flowcurve_control *ctl,
+                                   struct sd_flowcurve_result *res,
+                                   struct sd_error *err)
+{
+    struct scene sc;
+    enum sd_status st;
+    if (!scene_of(p->scene, &sc))
+        SD_RETURN_ERROR(err, SD_EINVAL, "flowcurve: unknown scene %s",
+                        p->scene);
+    res->plot.ready = 0;
+    res->plots = 0;
+    st = collect(p, &sc, plan->rates, res, err);
     if (st == SD_OK)
-        st = collect(p, &sc, rates, res, err);
-    if (st == SD_OK)
-        scales(packing, &sc, ctl, res);
+        scales(plan->packing, &sc, ctl, res);
     if (st == SD_OK)
         st = write_csv(p, &sc, res, err);
     if (st == SD_OK)
         st = fit(p, &sc, res, ctl, err);
     if (st == SD_OK && ctl->plot)
         st = plot(p, &sc, res, ctl, err);
-out:
-    free(w);
-    sd_params_free(&def);
+    return st;
+}
+
+enum sd_status sd_flowcurve_run(const struct sd_params *p,
+                                const struct sd_flowcurve_control *ctl,
+                                struct sd_flowcurve_result *res,
+                                struct sd_error *err)
+{
+    struct sd_flowcurve_plan *plan = sd_flowcurve_plan_alloc();
+    enum sd_status st;
+    size_t j;
+    if (plan == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a flow curve");
+    st = sd_flowcurve_plan_make(p, ctl, plan, res, err);
+    /* One job after the other, in this process: the packing first, then
+     * the notes of the rates finished already, then the runs. */
+    j = 0;
+    if (st == SD_OK && plan->make_packing) {
+        if (ctl->verbose)
+            sd_flowcurve_job_note(plan, &plan->jobs[0], p, ctl->log);
+        st = sd_flowcurve_job_do(plan, &plan->jobs[0], ctl, err);
+        j = 1;
+    }
+    if (st == SD_OK && ctl->verbose)
+        sd_flowcurve_skip_notes(plan, ctl->log);
+    for (; j < plan->njobs && st == SD_OK; j++) {
+        if (ctl->verbose)
+            sd_flowcurve_job_note(plan, &plan->jobs[j], p, ctl->log);
+        st = sd_flowcurve_job_do(plan, &plan->jobs[j], ctl, err);
+        if (st == SD_OK && ctl->stop != NULL && *ctl->stop)
+            st = SD_CONTINUE;
+    }
+    if (st == SD_OK && ctl->stop != NULL && *ctl->stop)
+        st = SD_CONTINUE;
+    if (st == SD_OK)
+        st = sd_flowcurve_finish(p, plan, ctl, res, err);
+    sd_flowcurve_plan_free(plan);
     return st;
 }

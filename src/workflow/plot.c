@@ -366,14 +366,14 @@ static int older_than(const char *path, const char *ref)
             a.st_mtim.tv_nsec < b.st_mtim.tv_nsec);
 }
 
-enum sd_status sd_plot_run(const char *dir, FILE *log, int *plotted,
+enum sd_status sd_plot_run(const char *dir, struct sd_io_plot *job,
                            struct sd_error *err)
 {
     struct sd_plot_series ps;
     struct sd_io_atomic a;
-    char gp[SD_PATH_MAX], csv[SD_PATH_MAX], png[1][SD_PATH_MAX];
+    char gp[SD_PATH_MAX], png[SD_PATH_MAX];
     enum sd_status st;
-    *plotted = 0;
+    job->ready = 0;
     if (strchr(dir, '\'') != NULL)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s has a quote, which the gnuplot script cannot "
@@ -383,8 +383,7 @@ enum sd_status sd_plot_run(const char *dir, FILE *log, int *plotted,
     if (st != SD_OK)
         return st;
     snprintf(gp, sizeof gp, "%s/series.gp", dir);
-    snprintf(csv, sizeof csv, "%s/series.csv", dir);
-    snprintf(png[0], sizeof png[0], "%s/series.png", dir);
+    snprintf(png, sizeof png, "%s/series.png", dir);
     st = sd_io_atomic_open(&a, gp, err);
     if (st != SD_OK)
         return st;
@@ -392,13 +391,20 @@ enum sd_status sd_plot_run(const char *dir, FILE *log, int *plotted,
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
         return st;
-    st = sd_io_gnuplot(gp, png, 1, 1, log, "plot",
-                       "series.csv, summary.txt and series.gp", plotted, err);
-    if (st == SD_OK && !*plotted && older_than(png[0], csv)) {
-        remove(png[0]);
+    sd_io_plot_init(job, gp, "plot", "series.csv, summary.txt and series.gp");
+    sd_io_plot_add(job, png);
+    return SD_OK;
+}
+
+void sd_plot_remove_stale(const char *dir, FILE *log)
+{
+    char csv[SD_PATH_MAX], png[SD_PATH_MAX];
+    snprintf(csv, sizeof csv, "%s/series.csv", dir);
+    snprintf(png, sizeof png, "%s/series.png", dir);
+    if (older_than(png, csv)) {
+        remove(png);
         if (log != NULL)
-            fprintf(log, "plot: removed %s: it is older than %s\n", png[0],
+            fprintf(log, "plot: removed %s: it is older than %s\n", png,
                     csv);
     }
-    return st;
 }
