@@ -11,10 +11,14 @@ trap 'rm -rf "$dir"' EXIT
     -o "$dir/p.xyz" >/dev/null
 printf 'potential = harmonic\n' >"$dir/base.ini"
 for scene in ss srf-cpv; do
+    case $scene in
+    ss) rate=gdot=0.01 ;;
+    *) rate=vpar=0.01 ;;
+    esac
     for t in 1 2 4; do
         for r in 0 1; do
             OMP_NUM_THREADS=$t "$bin" run "$dir/base.ini" --quiet scene=$scene \
-                init="$dir/p.xyz" gdot=0.01 vpar=0.01 steps=400 \
+                init="$dir/p.xyz" "$rate" steps=400 \
                 sample_every=10 checkpoint_every=150 reorder_every=$r \
                 out="$dir/$scene-$t-$r" >/dev/null
             for f in series.csv final.xyz summary.txt; do
