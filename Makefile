@@ -277,10 +277,12 @@ demo: $(BIN)
 	$(BIN) demo out=$(BUILD)/demo
 
 format:
-	clang-format -i $(SRCS) $(APP_SRCS) include/softdisk/*.h tests/*.c tests/*.h
+	clang-format -i $(SRCS) $(APP_SRCS) $(wildcard src/*/*.h) include/softdisk/*.h \
+	    tests/*.c tests/*.h
 
 format-check:
-	clang-format --dry-run --Werror $(SRCS) $(APP_SRCS) include/softdisk/*.h \
+	clang-format --dry-run --Werror $(SRCS) $(APP_SRCS) $(wildcard src/*/*.h) \
+	    include/softdisk/*.h \
 	    tests/*.c tests/*.h
 
 lint:

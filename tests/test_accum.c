@@ -9,10 +9,10 @@ static void test_accum_force_shift_bounds_pair_force(void **state)
 {
     (void)state;
     /* fmax <= 2^e  =>  k = 52 - e. */
-    assert_int_equal(sd_accum_force_shift(0.5), 53);  /* 2^-1 exactly */
+    assert_int_equal(sd_accum_force_shift(0.5), 53); /* 2^-1 exactly */
     assert_int_equal(sd_accum_force_shift(1.0), 52);
-    assert_int_equal(sd_accum_force_shift(0.3), 53);  /* 0.3 <= 2^-1 */
-    assert_int_equal(sd_accum_force_shift(5.0), 49);  /* 5 <= 2^3 */
+    assert_int_equal(sd_accum_force_shift(0.3), 53); /* 0.3 <= 2^-1 */
+    assert_int_equal(sd_accum_force_shift(5.0), 49); /* 5 <= 2^3 */
     assert_int_equal(sd_accum_force_shift(0.25 + 1e-17), 54);
 }
 
@@ -67,9 +67,9 @@ static void test_accum_wide_matches_plain_sum_and_known_large(void **state)
     gsl_rng_set(r, 4242);
     sd_accum_wide_zero(&a);
     for (k = 0; k < 131072; k++) {
-        int64_t q = (int64_t)(((uint64_t)gsl_rng_get(r) << 8) ^
-                              gsl_rng_get(r)) -
-                    ((int64_t)1 << 39);
+        int64_t q =
+            (int64_t)(((uint64_t)gsl_rng_get(r) << 8) ^ gsl_rng_get(r)) -
+            ((int64_t)1 << 39);
         plain += q;
         sd_accum_wide_add(&a, q);
     }

@@ -160,8 +160,7 @@ static void test_box_set_shear_rejects_bad_values(void **state)
     box.lees_edwards = 1;
     assert_int_equal(sd_box_set_shear(&box, 0.0, 10.0, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "outside [0, L)"));
-    assert_int_equal(sd_box_set_shear(&box, (double)NAN, 1.0, &err),
-                     SD_EINVAL);
+    assert_int_equal(sd_box_set_shear(&box, (double)NAN, 1.0, &err), SD_EINVAL);
 }
 
 int main(void)

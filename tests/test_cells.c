@@ -17,8 +17,8 @@ static void assert_same_pairs(const struct sd_state *s, double skin)
     na = sd_test_pair_keys(&a, s->N, &ka);
     nb = sd_test_pair_keys(&b, s->N, &kb);
     if (na != nb)
-        print_error("cell list %zu pairs, brute force %zu (offset %.17g)\n",
-                    na, nb, s->box.offset);
+        print_error("cell list %zu pairs, brute force %zu (offset %.17g)\n", na,
+                    nb, s->box.offset);
     assert_int_equal(na, nb);
     for (k = 0; k < na; k++)
         assert_true(ka[k] == kb[k]);
@@ -38,8 +38,8 @@ static void test_cells_pairs_equal_brute_at_le_offsets(void **state)
         struct sd_state *s = sd_test_random_state(
             600, 0.9137, SD_POTENTIAL_HARMONIC, 1, seed + (uint64_t)rep);
         const double L = s->box.L;
-        const double offsets[] = {0.0, 0.5 * L, L - 1e-12, 1e-13,
-                                  0.37137 * L, 0.999 * L};
+        const double offsets[] = {0.0,   0.5 * L,     L - 1e-12,
+                                  1e-13, 0.37137 * L, 0.999 * L};
         size_t k;
         for (k = 0; k < sizeof offsets / sizeof offsets[0]; k++) {
             s->box.offset = offsets[k];
@@ -52,8 +52,8 @@ static void test_cells_pairs_equal_brute_at_le_offsets(void **state)
 
 static void test_cells_pairs_equal_brute_just_after_offset_wrap(void **state)
 {
-    struct sd_state *s = sd_test_random_state(400, 0.88,
-                                              SD_POTENTIAL_HERTZIAN, 1, 77);
+    struct sd_state *s =
+        sd_test_random_state(400, 0.88, SD_POTENTIAL_HERTZIAN, 1, 77);
     int k;
     (void)state;
     /* Shear until the reduced offset wraps past L, checking on the way. */
@@ -77,9 +77,8 @@ static void test_cells_pairs_equal_brute_across_corners(void **state)
     size_t k;
     (void)state;
     gsl_rng_set(r, 909);
-    assert_int_equal(sd_state_init_mixture(s, 0.3, SD_POTENTIAL_HARMONIC, 1,
-                                           &err),
-                     SD_OK);
+    assert_int_equal(
+        sd_state_init_mixture(s, 0.3, SD_POTENTIAL_HARMONIC, 1, &err), SD_OK);
     for (i = 0; i < s->N; i++) {
         double u = 3.0 * gsl_rng_uniform(r), v = 3.0 * gsl_rng_uniform(r);
         s->x[i] = (i % 2) ? u : s->box.L - u;
@@ -101,8 +100,8 @@ static void test_cells_pairs_equal_brute_in_smallest_boxes(void **state)
     size_t N;
     (void)state;
     for (N = 8; N <= 40; N += 8) {
-        struct sd_state *s = sd_test_random_state(
-            N, 0.85, SD_POTENTIAL_HARMONIC, 1, 1000 + N);
+        struct sd_state *s =
+            sd_test_random_state(N, 0.85, SD_POTENTIAL_HARMONIC, 1, 1000 + N);
         double skin = 0.5 * s->box.L - 2.8 - 1e-9;
         int k;
         if (skin > 1.0)
@@ -119,8 +118,8 @@ static void test_cells_verlet_list_covers_contacts_until_stale(void **state)
 {
     /* Move disks randomly by small steps and shear; while the list is not
      * stale every overlapping pair must be in it. */
-    struct sd_state *s = sd_test_random_state(500, 0.9,
-                                              SD_POTENTIAL_HARMONIC, 1, 31);
+    struct sd_state *s =
+        sd_test_random_state(500, 0.9, SD_POTENTIAL_HARMONIC, 1, 31);
     struct sd_error err;
     struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
     struct sd_pairs b;
@@ -168,8 +167,8 @@ static void test_cells_verlet_list_covers_contacts_until_stale(void **state)
 
 static void test_cells_stale_after_moving_half_the_skin(void **state)
 {
-    struct sd_state *s = sd_test_random_state(200, 0.9,
-                                              SD_POTENTIAL_HARMONIC, 1, 5);
+    struct sd_state *s =
+        sd_test_random_state(200, 0.9, SD_POTENTIAL_HARMONIC, 1, 5);
     struct sd_error err;
     struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
     (void)state;
@@ -199,8 +198,8 @@ static void test_cells_affine_flow_keeps_the_list(void **state)
      * of 0.02 (the top of the box moves by 0.02 L, far beyond the skin):
      * the list stays valid, since only (1 - sigma_min) rc ~ 0.03 counts,
      * and it covers every contact (checked by brute force). */
-    struct sd_state *s = sd_test_random_state(2000, 0.9,
-                                              SD_POTENTIAL_HARMONIC, 1, 8);
+    struct sd_state *s =
+        sd_test_random_state(2000, 0.9, SD_POTENTIAL_HARMONIC, 1, 8);
     struct sd_error err;
     struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
     struct sd_pairs b;
@@ -242,8 +241,8 @@ static void test_cells_affine_flow_keeps_the_list(void **state)
 
 static void test_cells_narrow_box_is_an_error(void **state)
 {
-    struct sd_state *s = sd_test_random_state(4, 0.7, SD_POTENTIAL_HARMONIC,
-                                              0, 1);
+    struct sd_state *s =
+        sd_test_random_state(4, 0.7, SD_POTENTIAL_HARMONIC, 0, 1);
     struct sd_error err;
     struct sd_pairs p;
     (void)state;
@@ -268,8 +267,8 @@ static void test_cells_memory_and_pairs_linear_in_n(void **state)
     int k = 0;
     (void)state;
     for (N = 1024; N <= 16384; N *= 4) {
-        struct sd_state *s = sd_test_random_state(
-            N, 0.9, SD_POTENTIAL_HARMONIC, 1, 3 + N);
+        struct sd_state *s =
+            sd_test_random_state(N, 0.9, SD_POTENTIAL_HARMONIC, 1, 3 + N);
         struct sd_error err;
         struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
         assert_int_equal(sd_cells_rebuild(c, s, &err), SD_OK);

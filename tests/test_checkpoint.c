@@ -3,14 +3,13 @@
 
 #include "softdisk/checkpoint.h"
 
-static char *write_sample(const char *dir, struct sd_state **sp,
-                          size_t *len)
+static char *write_sample(const char *dir, struct sd_state **sp, size_t *len)
 {
     static char path[512];
-    struct sd_state *s = sd_test_random_state(100, 0.9137,
-                                              SD_POTENTIAL_HERTZIAN, 1, 97);
+    struct sd_state *s =
+        sd_test_random_state(100, 0.9137, SD_POTENTIAL_HERTZIAN, 1, 97);
     struct sd_checkpoint_meta m = {0x0123456789abcdefu, 4242u, 1.2521606, 1,
-                                  SD_CHECKPOINT_VERSION};
+                                   SD_CHECKPOINT_VERSION};
     struct sd_error err;
     s->box.gamma = 3.1415926535897931;
     s->box.offset = 0.1234567890123 * s->box.L;
@@ -105,8 +104,7 @@ static void test_checkpoint_refuses_damaged_files(void **state)
         struct sd_state *t = NULL;
         struct sd_checkpoint_meta m;
         struct sd_error err;
-        assert_int_equal(sd_checkpoint_read("/nonexistent/c.bin", &t, &m,
-                                            &err),
+        assert_int_equal(sd_checkpoint_read("/nonexistent/c.bin", &t, &m, &err),
                          SD_EIO);
     }
     sd_state_free(s);
@@ -117,8 +115,8 @@ static void test_checkpoint_refuses_nonfinite_state(void **state)
 {
     const char *dir = sd_test_tmpdir();
     char path[512];
-    struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
-                                              1, 98);
+    struct sd_state *s =
+        sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC, 1, 98);
     struct sd_checkpoint_meta m = {1, 2, 3.0, 0, SD_CHECKPOINT_VERSION};
     struct sd_error err;
     FILE *fp;
@@ -138,8 +136,8 @@ static void test_checkpoint_refuses_a_box_out_of_range(void **state)
      * the reader refuse it (a NaN offset would silently drop pairs). */
     const char *dir = sd_test_tmpdir();
     char path[512];
-    struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
-                                              1, 99);
+    struct sd_state *s =
+        sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC, 1, 99);
     struct sd_state *t = NULL;
     struct sd_checkpoint_meta m = {1, 2, 3.0, 0, SD_CHECKPOINT_VERSION};
     struct sd_error err;

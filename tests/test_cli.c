@@ -132,8 +132,9 @@ static void write_file(const char *name, const char *text)
     fclose(fp);
 }
 
-#define HDR "Lattice=\"10 0 0 0 10 0 0 0 1\" " \
-            "Properties=species:S:1:pos:R:3:radius:R:1 potential=harmonic\n"
+#define HDR                                                                    \
+    "Lattice=\"10 0 0 0 10 0 0 0 1\" "                                         \
+    "Properties=species:S:1:pos:R:3:radius:R:1 potential=harmonic\n"
 
 static void test_cli_bad_files_exit_1_naming_file_and_line(void **state)
 {
@@ -188,12 +189,11 @@ static double value_of(const char *text, const char *name)
 
 static void test_cli_init_then_eval_round_trip(void **state)
 {
-    static const char *init_lines[] = {"p0", "energy_per_disk", "z",
-                                       "z_no_rattlers", "iterations",
-                                       "max_force"};
-    static const char *eval_lines[] = {"energy", "pxx", "pyy", "pxy",
-                                       "pressure", "shear_stress",
-                                       "contacts"};
+    static const char *init_lines[] = {"p0",         "energy_per_disk",
+                                       "z",          "z_no_rattlers",
+                                       "iterations", "max_force"};
+    static const char *eval_lines[] = {
+        "energy", "pxx", "pyy", "pxy", "pressure", "shear_stress", "contacts"};
     char *init_out, *eval_out;
     char path[512];
     size_t k, lines = 0;
@@ -383,9 +383,9 @@ static void test_cli_state_file_potential_is_respected(void **state)
     assert_non_null(series);
     row = strchr(series, '\n') + 1;
     /* step,t,strain,sigma,pressure,pxx_c,pyy_c,... of step 0 */
-    assert_int_equal(sscanf(row, "%*[^,],%*[^,],%*[^,],%*[^,],%*[^,],%lf,%lf",
-                            &pxx, &pyy),
-                     2);
+    assert_int_equal(
+        sscanf(row, "%*[^,],%*[^,],%*[^,],%*[^,],%*[^,],%lf,%lf", &pxx, &pyy),
+        2);
     sd_assert_close(0.5 * (pxx + pyy), p_h, 1e-15, 0);
     free(series);
     {
@@ -408,8 +408,7 @@ static void test_cli_state_file_potential_is_respected(void **state)
     /* Nothing was made for the refused runs. */
     assert_int_equal(run("run --resume hx --quiet"), 1);
     /* A checkpoint is not a state file, and says what to do. */
-    assert_int_equal(run("run h.ini init=hr/checkpoint.bin out=hz --quiet"),
-                     1);
+    assert_int_equal(run("run h.ini init=hr/checkpoint.bin out=hz --quiet"), 1);
     assert_non_null(strstr(err_text, "is a softdisk checkpoint, not a state "
                                      "file: continue its run with softdisk "
                                      "run --resume"));

@@ -19,8 +19,8 @@
 static void random_snapshot(struct sd_corr_snapshot *snap, size_t N,
                             uint64_t seed)
 {
-    struct sd_state *s = sd_test_random_state(N, 0.9137, SD_POTENTIAL_HARMONIC,
-                                              1, seed);
+    struct sd_state *s =
+        sd_test_random_state(N, 0.9137, SD_POTENTIAL_HARMONIC, 1, seed);
     struct sd_error err;
     size_t i;
     assert_int_equal(sd_corr_snapshot_init(snap, N, &err), SD_OK);
@@ -75,8 +75,7 @@ static void test_corr_space_recovers_known_xi(void **state)
     for (k = 0; k < M; k++) {
         double z[500];
         if (k > 0) {
-            assert_int_equal(sd_corr_snapshot_init(&snaps[k], N, &err),
-                             SD_OK);
+            assert_int_equal(sd_corr_snapshot_init(&snaps[k], N, &err), SD_OK);
             snaps[k].box = snaps[0].box;
             memcpy(snaps[k].x, snaps[0].x, N * sizeof *snaps[k].x);
             memcpy(snaps[k].y, snaps[0].y, N * sizeof *snaps[k].y);
@@ -96,16 +95,15 @@ static void test_corr_space_recovers_known_xi(void **state)
     }
     nb = sd_corr_nbins(12.0, 0.5);
     assert_int_equal(nb, 24);
-    assert_int_equal(sd_corr_space(snaps, M, 12.0, 0.5, r, g2, g2e, pairs,
-                                   nsnap, &err),
-                     SD_OK);
+    assert_int_equal(
+        sd_corr_space(snaps, M, 12.0, 0.5, r, g2, g2e, pairs, nsnap, &err),
+        SD_OK);
     for (k = 0; k < nb; k++)
         skip[k] = nsnap[k] < 2;
     assert_int_equal(sd_corr_fit_exp(r, g2, g2e, skip, nb, 0.5, &fit, &err),
                      SD_OK);
-    print_message("xi = %g +- %g (xi0 = %g), A = %g, r = %g..%g\n",
-                  fit.scale, fit.scale_err, xi0, fit.A, r[fit.first],
-                  r[fit.last]);
+    print_message("xi = %g +- %g (xi0 = %g), A = %g, r = %g..%g\n", fit.scale,
+                  fit.scale_err, xi0, fit.A, r[fit.first], r[fit.last]);
     assert_true(fit.last > fit.first + 3);
     assert_true(fabs(fit.scale - xi0) < 0.15 * xi0);
     assert_true(fabs(fit.scale - xi0) < 3.0 * fit.scale_err + 0.05 * xi0);
@@ -152,8 +150,8 @@ static void test_corr_pair_sums_cell_equals_brute(void **state)
     }
     assert_true(total > 10000);
     /* Beyond L/2 the minimum image misses pairs: refused. */
-    assert_int_equal(sd_corr_pair_sums(&snap, 0.51 * snap.box.L, 0.37, 0,
-                                       sum_c, cnt_c, &var_c, &err),
+    assert_int_equal(sd_corr_pair_sums(&snap, 0.51 * snap.box.L, 0.37, 0, sum_c,
+                                       cnt_c, &var_c, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "L/2"));
     sd_corr_snapshot_free(&snap);
@@ -203,11 +201,9 @@ static void test_corr_time_recovers_random_walk_tau(void **state)
     sd_assert_close(t[5], 5.0, 0.0, 1e-12);
     for (k = 1; k < nlag; k++)
         assert_true(isfinite(C[k]) && Ce[k] > 0.0);
-    assert_int_equal(sd_corr_fit_exp(t, C, Ce, NULL, nlag, t[1], &fit,
-                                     &err),
+    assert_int_equal(sd_corr_fit_exp(t, C, Ce, NULL, nlag, t[1], &fit, &err),
                      SD_OK);
-    assert_int_equal(sd_corr_crossing(t, C, Ce, nlag, &tc, &tce, &err),
-                     SD_OK);
+    assert_int_equal(sd_corr_crossing(t, C, Ce, nlag, &tc, &tce, &err), SD_OK);
     print_message("tau fit = %g +- %g, 1/e crossing = %g +- %g (tau = %g)\n",
                   fit.scale, fit.scale_err, tc, tce, tau);
     assert_true(fabs(fit.scale - tau) < 0.1 * tau);
@@ -215,8 +211,7 @@ static void test_corr_time_recovers_random_walk_tau(void **state)
     assert_true(tce > 0.0 && tce < 0.1 * tau);
     /* Every lag with 2 origins or more, as before the cut: 59 lags, the
      * last one from 2 origins; 1 origin gives no error and is refused. */
-    assert_int_equal(sd_corr_time(snaps, M, 2, t, C, Ce, origins, &nlag,
-                                  &err),
+    assert_int_equal(sd_corr_time(snaps, M, 2, t, C, Ce, origins, &nlag, &err),
                      SD_OK);
     assert_int_equal(nlag, M - 1);
     assert_int_equal(origins[M - 2], 2);
@@ -247,8 +242,7 @@ static void test_corr_fit_exp_known_line(void **state)
         y[i] = 0.8 * exp(-x[i] / 1.7);
         e[i] = 0.01 * y[i];
     }
-    assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 0.0, &fit, &err),
-                     SD_OK);
+    assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 0.0, &fit, &err), SD_OK);
     sd_assert_close(fit.scale, 1.7, 1e-12, 0.0);
     sd_assert_close(fit.A, 0.8, 1e-12, 0.0);
     /* y(3.5) = 0.102, y(4.5) = 0.057 < SD_CORR_FIT_FLOOR = 0.1. */
@@ -258,8 +252,7 @@ static void test_corr_fit_exp_known_line(void **state)
     sd_assert_bits_equal(fit.x_first, 0.5);
     sd_assert_bits_equal(fit.x_last, 3.5);
     /* Two points (x = 2.5, 3.5): A = 1 imposed, 1 dof, flagged. */
-    assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 2.0, &fit, &err),
-                     SD_OK);
+    assert_int_equal(sd_corr_fit_exp(x, y, e, NULL, 8, 2.0, &fit, &err), SD_OK);
     assert_int_equal(fit.fixed_A, 1);
     assert_int_equal(fit.dof, 1);
     assert_true(fit.flags & SD_FIT_DOUBT_DOF);
@@ -394,9 +387,8 @@ static void test_corr_analyse_warns_when_fits_do_not_apply(void **state)
 
 /* The snapshots of run folder A are at steps first, first + every, ...
  * (count of them), and run folder B has the same bytes in each. */
-static void assert_snapshots_same(const char *a, const char *b,
-                                  uint64_t first, uint64_t every,
-                                  size_t count)
+static void assert_snapshots_same(const char *a, const char *b, uint64_t first,
+                                  uint64_t every, size_t count)
 {
     struct sd_corr_snapshot *snaps = NULL;
     struct sd_error err;
@@ -420,13 +412,15 @@ static void assert_snapshots_same(const char *a, const char *b,
  * snapshot files, byte for byte, as a plain uninterrupted run. */
 static void test_corr_snapshots_resume_and_label_order(void **state)
 {
-    const char *plain[] = {"scene=ss", "n=128", "phi=0.9137", "gdot=3.7e-3",
-                           "steps=700", "transient=100", "sample_every=7",
-                           "checkpoint_every=100", "snapshot_every=35",
-                           "reorder_every=0"};
-    const char *sorted[] = {"scene=ss", "n=128", "phi=0.9137",
-                            "gdot=3.7e-3", "steps=700", "transient=100",
-                            "sample_every=7", "checkpoint_every=100",
+    const char *plain[] = {"scene=ss",          "n=128",
+                           "phi=0.9137",        "gdot=3.7e-3",
+                           "steps=700",         "transient=100",
+                           "sample_every=7",    "checkpoint_every=100",
+                           "snapshot_every=35", "reorder_every=0"};
+    const char *sorted[] = {"scene=ss",          "n=128",
+                            "phi=0.9137",        "gdot=3.7e-3",
+                            "steps=700",         "transient=100",
+                            "sample_every=7",    "checkpoint_every=100",
                             "snapshot_every=35", "reorder_every=1"};
     struct sd_run_result res;
     struct sd_run_control ctl;
@@ -455,14 +449,19 @@ static void test_corr_snapshots_resume_and_label_order(void **state)
  * as the run of time 300 (transient 100) with snapshot_every = 40. */
 static void test_corr_snapshot_spacing_in_travel(void **state)
 {
-    const char *travel[] = {"scene=srf-cpv", "n=64", "phi=0.925",
-                            "vpar=1e-3", "dt=0.5", "travel=0.3",
-                            "transient=0.1", "sample_every=10",
+    const char *travel[] = {"scene=srf-cpv",
+                            "n=64",
+                            "phi=0.925",
+                            "vpar=1e-3",
+                            "dt=0.5",
+                            "travel=0.3",
+                            "transient=0.1",
+                            "sample_every=10",
                             "snapshot_spacing=0.02"};
-    const char *time[] = {"scene=srf-cpv", "n=64", "phi=0.925",
-                          "vpar=1e-3", "dt=0.5", "time=300",
-                          "transient=100", "sample_every=10",
-                          "snapshot_every=40"};
+    const char *time[] = {
+        "scene=srf-cpv",    "n=64",     "phi=0.925",     "vpar=1e-3",
+        "dt=0.5",           "time=300", "transient=100", "sample_every=10",
+        "snapshot_every=40"};
     struct sd_run_result res;
     (void)state;
     assert_int_equal(sd_test_run_words(travel, 9, "snap_travel", 0, &res),
@@ -476,7 +475,8 @@ static void test_corr_snapshot_spacing_in_travel(void **state)
 }
 
 /* In SS the snapshot velocity is D F_i, whose sum is exactly zero (the
- * integer force sum, physics.md §6); positions are those of a disk of the run. */
+ * integer force sum, physics.md §6); positions are those of a disk of the run.
+ */
 static void test_corr_snapshot_ss_velocity_sums_to_zero(void **state)
 {
     struct sd_corr_snapshot s;

@@ -3,8 +3,7 @@
 
 #include "softdisk/fire.h"
 
-static void minimize(enum sd_potential pot, double phi, size_t N,
-                     uint64_t seed)
+static void minimize(enum sd_potential pot, double phi, size_t N, uint64_t seed)
 {
     struct sd_state *s = sd_test_random_state(N, phi, pot, 0, seed);
     struct sd_fire_params par;
@@ -60,8 +59,8 @@ static void test_fire_reaches_tolerance_from_huge_overlaps(void **state)
 
 static void test_fire_iteration_limit_is_reported(void **state)
 {
-    struct sd_state *s = sd_test_random_state(64, 0.9, SD_POTENTIAL_HARMONIC,
-                                              0, 54);
+    struct sd_state *s =
+        sd_test_random_state(64, 0.9, SD_POTENTIAL_HARMONIC, 0, 54);
     struct sd_fire_params par;
     struct sd_fire *fire;
     struct sd_error err;
@@ -78,8 +77,8 @@ static void test_fire_iteration_limit_is_reported(void **state)
 
 static void test_fire_box_too_small_for_skin(void **state)
 {
-    struct sd_state *s = sd_test_random_state(8, 0.9, SD_POTENTIAL_HARMONIC,
-                                              0, 55);
+    struct sd_state *s =
+        sd_test_random_state(8, 0.9, SD_POTENTIAL_HARMONIC, 0, 55);
     struct sd_fire_params par;
     struct sd_error err;
     (void)state;

@@ -96,8 +96,7 @@ static void test_fit_offset_power_recovers_finite_size_law(void **state)
                   r.xc_err, r.A, r.beta, r.beta_err);
     sd_assert_close(r.xc, 0.0123, 0, 3.0 * r.xc_err);
     sd_assert_close(r.beta, 0.6, 0, 3.0 * r.beta_err);
-    assert_int_equal(sd_fit_offset_power(x, y, s, 3, 1.0, &r, &err),
-                     SD_EINVAL);
+    assert_int_equal(sd_fit_offset_power(x, y, s, 3, 1.0, &r, &err), SD_EINVAL);
     gsl_rng_free(rng);
 }
 
@@ -196,10 +195,10 @@ static void test_fit_hb_fixed_sc_recovers_A_and_beta(void **state)
     (void)state;
     gsl_rng_set(rng, sd_test_seed(913));
     hb_curve(rng, rate, s, s_err);
-    assert_int_equal(
-        sd_fit_hb(rate, s, s_err, HB_N, 1, hb_sc, 0, 1, &r, &err), SD_OK);
-    print_message("fixed sc: A %.4g +- %.2g, beta %.4g +- %.2g\n", r.A,
-                  r.A_err, r.beta, r.beta_err);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, HB_N, 1, hb_sc, 0, 1, &r, &err),
+                     SD_OK);
+    print_message("fixed sc: A %.4g +- %.2g, beta %.4g +- %.2g\n", r.A, r.A_err,
+                  r.beta, r.beta_err);
     assert_int_equal(r.dof, HB_N - 2);
     assert_int_equal(r.fixed_sc, 1);
     sd_assert_bits_equal(r.sc, hb_sc);
@@ -232,8 +231,8 @@ static void test_fit_hb_bootstrap_matches_covariance(void **state)
     (void)state;
     gsl_rng_set(rng, sd_test_seed(4711));
     hb_curve(rng, rate, s, s_err);
-    assert_int_equal(
-        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 400, 99, &r, &err), SD_OK);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 400, 99, &r, &err),
+                     SD_OK);
     print_message("bootstrap %zu of 400: A %.2g (cov %.2g), sc %.2g (%.2g), "
                   "beta %.2g (%.2g)\n",
                   r.nboot_ok, r.A_boot, r.A_err, r.sc_boot, r.sc_err,
@@ -249,16 +248,14 @@ static void test_fit_hb_bootstrap_matches_covariance(void **state)
                 r.beta_boot < 2.0 * r.beta_err);
     /* The same seed gives the same bits; another seed other numbers. */
     assert_int_equal(
-        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 400, 99, &again, &err),
-        SD_OK);
+        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 400, 99, &again, &err), SD_OK);
     assert_true(again.nboot_ok == r.nboot_ok);
     sd_assert_bits_equal(again.A_boot, r.A_boot);
     sd_assert_bits_equal(again.sc_boot, r.sc_boot);
     sd_assert_bits_equal(again.beta_boot, r.beta_boot);
     sd_assert_bits_equal(again.beta, r.beta);
     assert_int_equal(
-        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 400, 100, &other, &err),
-        SD_OK);
+        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 400, 100, &other, &err), SD_OK);
     assert_false(sd_test_bits_equal(other.beta_boot, r.beta_boot));
     /* The bootstrap does not move the best fit. */
     sd_assert_bits_equal(other.beta, r.beta);
@@ -301,8 +298,7 @@ static void test_fit_hb_bootstrap_na_when_resamples_cannot_differ(void **state)
     (void)state;
     hb_curve5(rate, s, s_err);
     assert_int_equal(
-        sd_fit_hb(rate, s, s_err, 4, 0, 0.0, 200, 20240613u, &r, &err),
-        SD_OK);
+        sd_fit_hb(rate, s, s_err, 4, 0, 0.0, 200, 20240613u, &r, &err), SD_OK);
     print_message("4 points: %zu of %zu refitted, %zu differ, beta_boot %g\n",
                   r.nboot_ok, r.nboot, r.nboot_differ, r.beta_boot);
     assert_int_equal(r.boot, SD_FIT_BOOT_NO_FREEDOM);
@@ -320,8 +316,7 @@ static void test_fit_hb_bootstrap_na_when_resamples_cannot_differ(void **state)
     /* 5 points but only 60 resamples: about 20 refits, fewer than
      * SD_FIT_BOOT_MIN of them unlike the data (the old code gave 0.011). */
     assert_int_equal(
-        sd_fit_hb(rate, s, s_err, 5, 0, 0.0, 60, 20240613u, &r, &err),
-        SD_OK);
+        sd_fit_hb(rate, s, s_err, 5, 0, 0.0, 60, 20240613u, &r, &err), SD_OK);
     print_message("5 points, 60 resamples: %zu refitted, %zu differ\n",
                   r.nboot_ok, r.nboot_differ);
     assert_int_equal(r.boot, SD_FIT_BOOT_TOO_FEW);
@@ -331,8 +326,8 @@ static void test_fit_hb_bootstrap_na_when_resamples_cannot_differ(void **state)
     sd_fit_hb_boot_note(&r, note, sizeof note);
     assert_non_null(strstr(note, "at least 50 needed"));
     /* nboot = 0: not asked for. */
-    assert_int_equal(
-        sd_fit_hb(rate, s, s_err, 5, 0, 0.0, 0, 1, &r, &err), SD_OK);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, 5, 0, 0.0, 0, 1, &r, &err),
+                     SD_OK);
     assert_int_equal(r.boot, SD_FIT_BOOT_NONE);
 }
 
@@ -467,18 +462,18 @@ static void test_fit_hb_and_pow_reject_bad_input(void **state)
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "at least 3 points, got 2"));
     s_err[2] = 0.0;
-    assert_int_equal(
-        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err), SD_EINVAL);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "point 2: s_err = 0"));
     s_err[2] = 0.015 * s[2];
     rate[5] = -rate[5];
-    assert_int_equal(
-        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err), SD_EINVAL);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "point 5: rate = -"));
     rate[5] = -rate[5];
     s[6] = (double)NAN;
-    assert_int_equal(
-        sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err), SD_EINVAL);
+    assert_int_equal(sd_fit_hb(rate, s, s_err, HB_N, 0, 0.0, 0, 1, &r, &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "point 6: s = nan"));
     hb_curve(NULL, rate, s, s_err);
     assert_int_equal(

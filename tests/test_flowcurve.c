@@ -33,9 +33,9 @@ static void test_flowcurve_rates_bad_lists_name_the_token(void **state)
     (void)state;
     for (k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         sd_error_clear(&err);
-        assert_int_equal(sd_flowcurve_parse_rates(bad[k].text, "x.ini:4", r,
-                                                  8, &n, &err),
-                         SD_EINVAL);
+        assert_int_equal(
+            sd_flowcurve_parse_rates(bad[k].text, "x.ini:4", r, 8, &n, &err),
+            SD_EINVAL);
         if (strstr(err.msg, bad[k].message) == NULL ||
             strstr(err.msg, "x.ini:4") == NULL) {
             print_error("rates '%s': '%s' lacks '%s' or the source\n",
@@ -46,9 +46,9 @@ static void test_flowcurve_rates_bad_lists_name_the_token(void **state)
     assert_int_equal(sd_flowcurve_parse_rates("1,2,3", "cl", r, 2, &n, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "more than 2 rates"));
-    assert_int_equal(sd_flowcurve_parse_rates("3.7e-4,1e-3,0.0215", "cl", r,
-                                              8, &n, &err),
-                     SD_OK);
+    assert_int_equal(
+        sd_flowcurve_parse_rates("3.7e-4,1e-3,0.0215", "cl", r, 8, &n, &err),
+        SD_OK);
     assert_int_equal(n, 3);
     assert_true(r[0] == 3.7e-4 && r[1] == 1e-3 && r[2] == 0.0215);
     assert_string_equal(sd_flowcurve_rate_key("ss"), "gdot");
@@ -58,9 +58,9 @@ static void test_flowcurve_rates_bad_lists_name_the_token(void **state)
 
 /* A small SS flow curve: N = 64, short runs, four rates. */
 static const char *const ss_words[] = {
-    "scene=ss",       "n=64",          "phi=0.9137",
-    "seed=5",         "strain=0.4",    "transient=0.1",
-    "dt=0.1",         "sample_every=5", "rates=3.7e-3,1e-3,0.0215,6.1e-3"};
+    "scene=ss", "n=64",           "phi=0.9137",
+    "seed=5",   "strain=0.4",     "transient=0.1",
+    "dt=0.1",   "sample_every=5", "rates=3.7e-3,1e-3,0.0215,6.1e-3"};
 #define SS_NWORDS (sizeof ss_words / sizeof ss_words[0])
 
 static void params(struct sd_params *p, const char *out)
@@ -73,7 +73,8 @@ static void params(struct sd_params *p, const char *out)
         assert_int_equal(sd_params_set_arg(p, ss_words[k], &err), SD_OK);
     snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
-    assert_int_equal(sd_params_validate(p, SD_PARAMS_FLOWCURVE, "test", &err), SD_OK);
+    assert_int_equal(sd_params_validate(p, SD_PARAMS_FLOWCURVE, "test", &err),
+                     SD_OK);
 }
 
 static enum sd_status flowcurve(const char *out, size_t jobs,
@@ -132,18 +133,16 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
         if (line[0] == '#')
             continue;
         if (rows == 0 && strncmp(line, "gdot[1/t0],", 11) == 0) {
-            assert_string_equal(line,
-                                "gdot[1/t0],sigma[eps/r0^2],"
-                                "sigma_err[eps/r0^2],samples,"
-                                "rms_nonaffine_speed[r0/t0],"
-                                "rms_nonaffine_speed_err[r0/t0],"
-                                "sigma_over_G0,sigma_err_over_G0,"
-                                "gdot_r0_over_V_s");
+            assert_string_equal(line, "gdot[1/t0],sigma[eps/r0^2],"
+                                      "sigma_err[eps/r0^2],samples,"
+                                      "rms_nonaffine_speed[r0/t0],"
+                                      "rms_nonaffine_speed_err[r0/t0],"
+                                      "sigma_over_G0,sigma_err_over_G0,"
+                                      "gdot_r0_over_V_s");
             continue;
         }
         assert_int_equal(sscanf(line, "%lf,%lf,%lf,%lu,%lf,%lf,%lf,%lf,%lf",
-                                &rate, &s, &se, &n, &dv, &dve, &sg, &sge,
-                                &gv),
+                                &rate, &s, &se, &n, &dv, &dve, &sg, &sge, &gv),
                          9);
         /* The scaled columns: sigma/G0 and gdot r0/V_s of the packing. */
         assert_true(res.G0 > 0.0 && isfinite(res.V_s));
@@ -153,8 +152,7 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
         {
             /* V_s^2 = G0 / rho, rho = N / L^2 (physics.md §5). */
             const double L = sd_box_side_mixture(64, 0.9137);
-            sd_assert_close(res.V_s * res.V_s, res.G0 * L * L / 64.0, 1e-12,
-                            0);
+            sd_assert_close(res.V_s * res.V_s, res.G0 * L * L / 64.0, 1e-12, 0);
         }
         assert_true(rows < 4);
         /* In the given order, each from its own run. */
@@ -358,8 +356,8 @@ static void test_flowcurve_writes_table_fit_and_plot_script(void **state)
         warn = strstr(text, "\nchi2/dof = ");
         assert_non_null(warn);
         assert_true(strncmp(strchr(warn + 1, '\n'),
-                            "\nwarning Herschel-Bulkley fit: 1 degree", 39) ==
-                    0);
+                            "\nwarning Herschel-Bulkley fit: 1 degree",
+                            39) == 0);
         assert_non_null(strstr(text, "\nbootstrap_ok "));
         free(text);
     }
@@ -397,14 +395,14 @@ int main(void)
             test_flowcurve_resumes_an_unfinished_rate_bitwise,
             sd_test_base_setup, sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
-            test_flowcurve_one_or_two_processes_same_bytes,
-            sd_test_base_setup, sd_test_base_teardown),
+            test_flowcurve_one_or_two_processes_same_bytes, sd_test_base_setup,
+            sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
             test_flowcurve_refuses_other_parameters_and_wrong_keys,
             sd_test_base_setup, sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
-            test_flowcurve_writes_table_fit_and_plot_script,
-            sd_test_base_setup, sd_test_base_teardown),
+            test_flowcurve_writes_table_fit_and_plot_script, sd_test_base_setup,
+            sd_test_base_teardown),
     };
     return cmocka_run_group_tests_name("flowcurve", tests, NULL, NULL);
 }

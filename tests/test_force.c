@@ -1,5 +1,5 @@
-/* Forces, energy and virial (physics.md §2, §5, §6): gradients, exact identities,
- * oracles and invariance. */
+/* Forces, energy and virial (physics.md §2, §5, §6): gradients, exact
+ * identities, oracles and invariance. */
 #include "testlib.h"
 
 #include "softdisk/force.h"
@@ -13,8 +13,7 @@ static double energy_of(const struct sd_state *s)
 }
 
 /* U with disk i displaced by (dx, dy) (wrapped); the state is restored. */
-static double energy_moved(struct sd_state *s, size_t i, double dx,
-                           double dy)
+static double energy_moved(struct sd_state *s, size_t i, double dx, double dy)
 {
     const double x0 = s->x[i], y0 = s->y[i];
     double u;
@@ -39,10 +38,12 @@ static void check_gradient(enum sd_potential pot)
     fmax = sd_force_max(f);
     assert_true(fmax > 1e-2);
     for (i = 0; i < s->N; i += 3) {
-        const double gx = (energy_moved(s, i, h, 0.0) -
-                           energy_moved(s, i, -h, 0.0)) / (2.0 * h);
-        const double gy = (energy_moved(s, i, 0.0, h) -
-                           energy_moved(s, i, 0.0, -h)) / (2.0 * h);
+        const double gx =
+            (energy_moved(s, i, h, 0.0) - energy_moved(s, i, -h, 0.0)) /
+            (2.0 * h);
+        const double gy =
+            (energy_moved(s, i, 0.0, h) - energy_moved(s, i, 0.0, -h)) /
+            (2.0 * h);
         /* F = -grad U, to 1e-8 relative (the issue asks 1e-7; the central
          * difference with h = 1e-6 is good to ~3e-9 on this state). */
         sd_assert_close(f->fx[i], -gx, 1e-8, 1e-8 * fmax);
@@ -64,7 +65,6 @@ static void test_force_is_minus_energy_gradient_hertzian(void **state)
     check_gradient(SD_POTENTIAL_HERTZIAN);
 }
 
-
 static void check_stress(enum sd_potential pot)
 {
     struct sd_state *s = sd_test_random_state(80, 0.905, pot, 1, 43);
@@ -73,7 +73,8 @@ static void check_stress(enum sd_potential pot)
     double dUdg, L2 = s->box.L * s->box.L;
     s->box.offset = 0.123 * s->box.L;
     f = sd_test_forces_brute(s, SD_FORCE_ALL);
-    dUdg = (sd_test_strained_energy(s, dg) - sd_test_strained_energy(s, -dg)) / (2.0 * dg);
+    dUdg = (sd_test_strained_energy(s, dg) - sd_test_strained_energy(s, -dg)) /
+           (2.0 * dg);
     /* sigma = -P_xy = (1/L^2) dU/dgamma (physics.md §5). */
     sd_assert_close(-f->pxy, dUdg / L2, 1e-7, 0);
     /* Central forces: P_xy = P_yx to rounding. */
@@ -97,8 +98,8 @@ static void test_force_shear_stress_is_strain_derivative_hertzian(void **state)
 static void test_force_pair_is_antisymmetric_bits(void **state)
 {
     /* f_ij = -f_ji bit for bit: each contact alone in a list. */
-    struct sd_state *s = sd_test_random_state(200, 0.9, SD_POTENTIAL_HERTZIAN,
-                                              1, 44);
+    struct sd_state *s =
+        sd_test_random_state(200, 0.9, SD_POTENTIAL_HERTZIAN, 1, 44);
     struct sd_error err;
     struct sd_pairs all, one;
     struct sd_forces *f = sd_force_alloc(s, &err);
@@ -129,8 +130,8 @@ static void test_force_pair_is_antisymmetric_bits(void **state)
 
 static void test_force_sum_is_exactly_zero(void **state)
 {
-    struct sd_state *s = sd_test_random_state(1000, 0.93,
-                                              SD_POTENTIAL_HARMONIC, 1, 45);
+    struct sd_state *s =
+        sd_test_random_state(1000, 0.93, SD_POTENTIAL_HARMONIC, 1, 45);
     struct sd_forces *f;
     uint64_t sx = 0, sy = 0;
     size_t i, nonzero = 0;
@@ -171,8 +172,8 @@ static void test_force_brute_cell_verlet_same_bits(void **state)
     int p;
     (void)state;
     for (p = 0; p < 2; p++) {
-        struct sd_state *s = sd_test_random_state(700, 0.9137, pots[p], 1,
-                                                  46 + (uint64_t)p);
+        struct sd_state *s =
+            sd_test_random_state(700, 0.9137, pots[p], 1, 46 + (uint64_t)p);
         const double offs[] = {0.0, 0.5, 1.0 - 1e-12 / 80.0, 1e-14, 0.613};
         struct sd_error err;
         struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
@@ -213,8 +214,8 @@ static void test_force_brute_cell_verlet_same_bits(void **state)
 
 static void test_force_relabelling_permutes_forces_bits(void **state)
 {
-    struct sd_state *s = sd_test_random_state(500, 0.91, SD_POTENTIAL_HERTZIAN,
-                                              1, 47);
+    struct sd_state *s =
+        sd_test_random_state(500, 0.91, SD_POTENTIAL_HERTZIAN, 1, 47);
     struct sd_state *t = sd_state_alloc(500);
     struct sd_error err;
     struct sd_forces *fs, *ft;
@@ -258,8 +259,8 @@ static void test_force_relabelling_permutes_forces_bits(void **state)
 
 static void test_force_coincident_disks_name_the_pair(void **state)
 {
-    struct sd_state *s = sd_test_random_state(40, 0.8, SD_POTENTIAL_HARMONIC,
-                                              0, 49);
+    struct sd_state *s =
+        sd_test_random_state(40, 0.8, SD_POTENTIAL_HARMONIC, 0, 49);
     struct sd_error err;
     struct sd_pairs p;
     struct sd_forces *f = sd_force_alloc(s, &err);

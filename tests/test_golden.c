@@ -180,13 +180,15 @@ static void check_packing_golden(enum sd_potential pot, const char *name)
 static void test_golden_regression_packing_harmonic(void **state)
 {
     (void)state;
-    check_packing_golden(SD_POTENTIAL_HARMONIC, "n256_phi0.9137_harmonic_seed20261212");
+    check_packing_golden(SD_POTENTIAL_HARMONIC,
+                         "n256_phi0.9137_harmonic_seed20261212");
 }
 
 static void test_golden_regression_packing_hertzian(void **state)
 {
     (void)state;
-    check_packing_golden(SD_POTENTIAL_HERTZIAN, "n256_phi0.9137_hertzian_seed20261212");
+    check_packing_golden(SD_POTENTIAL_HERTZIAN,
+                         "n256_phi0.9137_hertzian_seed20261212");
 }
 
 /* 200 Heun steps of SS or SRF-CPV with the parameters of

@@ -26,8 +26,8 @@ static void test_hard_offset_after_a_million_strain_units(void **state)
     /* 1.37 million strain steps of 0.731: gamma ~ 1e6, the reduced offset
      * stays in [0, L) at every step, and the pair set and forces at the
      * end equal brute force. */
-    struct sd_state *s = sd_test_random_state(300, 0.9, SD_POTENTIAL_HARMONIC,
-                                              1, 121);
+    struct sd_state *s =
+        sd_test_random_state(300, 0.9, SD_POTENTIAL_HARMONIC, 1, 121);
     struct sd_error err;
     struct sd_pairs pc, pb;
     struct sd_forces *f = sd_force_alloc(s, &err);

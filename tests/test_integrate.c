@@ -120,8 +120,8 @@ static void test_integrate_pure_affine_flow_without_contacts(void **state)
         for (step = 0; step < 50; step++) {
             double x0[36];
             memcpy(x0, s->x, sizeof x0);
-            assert_int_equal(
-                sd_integrate_forces(in, s, &d, SD_FORCE_ALL, &err), SD_OK);
+            assert_int_equal(sd_integrate_forces(in, s, &d, SD_FORCE_ALL, &err),
+                             SD_OK);
             assert_int_equal(in->f1->contacts, 0);
             sd_assert_bits_equal(in->f1->pxy, 0.0);
             assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
@@ -224,8 +224,8 @@ static void test_integrate_crossing_y_boundary_reenters_shifted(void **state)
     sd_state_free(t);
 }
 
-static void test_integrate_pairs_and_forces_equal_brute_over_20000_steps(
-    void **state)
+static void
+test_integrate_pairs_and_forces_equal_brute_over_20000_steps(void **state)
 {
     /* At gdot = 0.05 the offset wraps about 100 times; every 100 steps the
      * Verlet list must hold every contact and its forces must equal a
@@ -262,7 +262,6 @@ static void test_integrate_pairs_and_forces_equal_brute_over_20000_steps(
     sd_state_free(s);
 }
 
-
 static void test_integrate_mean_stress_is_mean_strain_derivative(void **state)
 {
     /* Along a sheared trajectory, the time average of the contact sigma
@@ -280,12 +279,13 @@ static void test_integrate_mean_stress_is_mean_strain_derivative(void **state)
     (void)state;
     for (step = 0; step < 3000; step++) {
         const int sample = step % 100 == 0;
-        assert_int_equal(sd_integrate_forces(
-                             in, s, &d, sample ? SD_FORCE_VIRIAL : 0u, &err),
-                         SD_OK);
+        assert_int_equal(
+            sd_integrate_forces(in, s, &d, sample ? SD_FORCE_VIRIAL : 0u, &err),
+            SD_OK);
         if (sample) {
             sig += -in->f1->pxy;
-            dud += (sd_test_strained_energy(s, h) - sd_test_strained_energy(s, -h)) /
+            dud += (sd_test_strained_energy(s, h) -
+                    sd_test_strained_energy(s, -h)) /
                    (2.0 * h) / L2;
             n++;
         }

@@ -29,8 +29,8 @@ static void test_io_xyz_round_trip_is_bit_exact(void **state)
 {
     const char *dir = sd_test_tmpdir();
     char path[512];
-    struct sd_state *s = sd_test_random_state(300, 0.9137,
-                                              SD_POTENTIAL_HERTZIAN, 1, 71);
+    struct sd_state *s =
+        sd_test_random_state(300, 0.9137, SD_POTENTIAL_HERTZIAN, 1, 71);
     struct sd_state *t = NULL;
     struct sd_error err;
     size_t i;
@@ -76,8 +76,8 @@ static void test_io_write_refuses_nonfinite_and_bad_folder(void **state)
 {
     const char *dir = sd_test_tmpdir();
     char path[512];
-    struct sd_state *s = sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC,
-                                              0, 72);
+    struct sd_state *s =
+        sd_test_random_state(10, 0.5, SD_POTENTIAL_HARMONIC, 0, 72);
     struct sd_error err;
     FILE *fp;
     (void)state;
@@ -143,8 +143,8 @@ static void test_io_reads_minimal_files_of_other_codes(void **state)
                      "A 1.5 2.5 0.7\nB 3 4 1.9\nA 11.9 0 0.85\n");
     assert_int_equal(sd_io_read_xyz(path, -1, &t, &err), SD_EFORMAT);
     assert_non_null(strstr(err.msg, ":2: no potential="));
-    assert_int_equal(
-        sd_io_read_xyz(path, (int)SD_POTENTIAL_HARMONIC, &t, &err), SD_OK);
+    assert_int_equal(sd_io_read_xyz(path, (int)SD_POTENTIAL_HARMONIC, &t, &err),
+                     SD_OK);
     assert_int_equal(t->N, 3);
     sd_assert_bits_equal(t->a[1], 1.9);
     sd_assert_bits_equal(t->x[2], 11.9);
@@ -155,13 +155,14 @@ static void test_io_reads_minimal_files_of_other_codes(void **state)
 }
 
 struct bad_case {
-    const char *text;     /* file contents */
-    enum sd_status code;  /* expected status */
-    const char *message;  /* expected part of the message */
+    const char *text;    /* file contents */
+    enum sd_status code; /* expected status */
+    const char *message; /* expected part of the message */
 };
 
-#define HDR "Lattice=\"10 0 0 0 10 0 0 0 1\" " \
-            "Properties=species:S:1:pos:R:3:radius:R:1 potential=harmonic\n"
+#define HDR                                                                    \
+    "Lattice=\"10 0 0 0 10 0 0 0 1\" "                                         \
+    "Properties=species:S:1:pos:R:3:radius:R:1 potential=harmonic\n"
 
 static const struct bad_case bad_cases[] = {
     {"", SD_EFORMAT, ":1: empty file"},
@@ -311,7 +312,9 @@ static void test_io_malformed_files_name_file_and_line(void **state)
         }
         assert_null(t);
     }
-    assert_int_equal(sd_io_read_xyz("/nonexistent/x.xyz", -1, &(struct sd_state *){NULL}, NULL), SD_EIO);
+    assert_int_equal(sd_io_read_xyz("/nonexistent/x.xyz", -1,
+                                    &(struct sd_state *){NULL}, NULL),
+                     SD_EIO);
     sd_test_rmdir(dir);
 }
 

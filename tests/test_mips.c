@@ -101,8 +101,7 @@ static void test_mips_fstar_interpolates_the_half_weight(void **state)
     const double never[] = {0.0, 0.1, 0.2, 0.3};
     (void)state;
     /* Between 0.02 (0.1) and 0.03 (0.7): 0.02 + 0.4/0.6 * 0.01. */
-    sd_assert_close(sd_mips_fstar(f, w, 4), 0.02 + 0.01 * 0.4 / 0.6, 1e-14,
-                    0);
+    sd_assert_close(sd_mips_fstar(f, w, 4), 0.02 + 0.01 * 0.4 / 0.6, 1e-14, 0);
     assert_true(isnan(sd_mips_fstar(f, never, 4)));
 }
 

@@ -13,10 +13,10 @@
  * goes in the second pass: 3 rattlers, and the clique has z = 3. */
 static struct sd_state *clique_with_branch(void)
 {
-    static const double xy[7][3] = {
-        {10.0, 10.0, 1.4}, {11.9, 10.0, 1.4}, {10.0, 11.9, 1.4},
-        {11.9, 11.9, 1.4}, {7.7, 10.0, 1.0},  {7.7, 8.1, 1.0},
-        {7.7, 11.9, 1.0}};
+    static const double xy[7][3] = {{10.0, 10.0, 1.4}, {11.9, 10.0, 1.4},
+                                    {10.0, 11.9, 1.4}, {11.9, 11.9, 1.4},
+                                    {7.7, 10.0, 1.0},  {7.7, 8.1, 1.0},
+                                    {7.7, 11.9, 1.0}};
     struct sd_state *s = sd_state_alloc(7);
     size_t i;
     assert_int_equal(sd_box_init(&s->box, 30.0, 0, NULL), SD_OK);

@@ -1,9 +1,9 @@
 /* Threads and memory order change no bit (par.h, state.h): the same
  * positions, forces, stresses and run files for 1, 2 and 4 threads, with
  * and without sorting the disks in memory along the cells. */
-#include "testlib.h"
 #include "softdisk/integrate.h"
 #include "softdisk/par.h"
+#include "testlib.h"
 
 static void set_threads(int t)
 {
@@ -79,8 +79,7 @@ static struct outcome steps(const struct sd_state *s0, enum sd_scene scene,
                          SD_OK);
         assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
     }
-    assert_int_equal(sd_integrate_forces(in, s, &d, SD_FORCE_ALL, &err),
-                     SD_OK);
+    assert_int_equal(sd_integrate_forces(in, s, &d, SD_FORCE_ALL, &err), SD_OK);
     o.x = malloc(s->N * sizeof *o.x);
     o.y = malloc(s->N * sizeof *o.y);
     o.fx = malloc(s->N * sizeof *o.fx);
@@ -125,8 +124,8 @@ static void assert_same_outcome(const struct outcome *a,
 static void check_scene(enum sd_scene scene)
 {
     /* Every parallel path taken even at N = 400 (grain 1). */
-    struct sd_state *s0 = sd_test_packing(400, 0.9, SD_POTENTIAL_HARMONIC,
-                                          77, scene != SD_SCENE_SS);
+    struct sd_state *s0 = sd_test_packing(400, 0.9, SD_POTENTIAL_HARMONIC, 77,
+                                          scene != SD_SCENE_SS);
     struct outcome ref, o;
     const int threads[] = {1, 2, 4};
     const unsigned every[] = {0, 1, 3};
@@ -170,10 +169,12 @@ static void test_par_run_files_same_bytes(void **state)
 {
     /* The files of a run: reorder at every rebuild and 3 threads against
      * never and 1 thread, with checkpoints and a stop and resume between. */
-    const char *ss[] = {"scene=ss", "n=256", "gdot=0.02", "steps=600",
+    const char *ss[] = {"scene=ss",       "n=256",
+                        "gdot=0.02",      "steps=600",
                         "sample_every=7", "checkpoint_every=100",
                         "reorder_every=0"};
-    const char *ss2[] = {"scene=ss", "n=256", "gdot=0.02", "steps=600",
+    const char *ss2[] = {"scene=ss",       "n=256",
+                         "gdot=0.02",      "steps=600",
                          "sample_every=7", "checkpoint_every=100",
                          "reorder_every=1"};
     struct sd_run_result res;

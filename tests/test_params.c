@@ -88,8 +88,9 @@ static const struct bad bad_cases[] = {
     {"scene = ss\ngdott = 1\n", NULL, "p.ini:2: unknown key 'gdott' (known:"},
     {"scene = ss\ndt = 0.1\ndt = 0.2\n", NULL,
      "p.ini:3: duplicate key 'dt' (first set at line 2)"},
-    {"dt = 0.1x\n", NULL, "p.ini:1: dt = '0.1x' is not a finite number "
-                          "(allowed: (0, 10])"},
+    {"dt = 0.1x\n", NULL,
+     "p.ini:1: dt = '0.1x' is not a finite number "
+     "(allowed: (0, 10])"},
     {"dt = nan\n", NULL, "p.ini:1: dt = 'nan' is not a finite number"},
     {"phi = 1.2\n", NULL,
      "p.ini:1: phi = 1.2 is outside the allowed range (0, 1)"},
@@ -134,17 +135,21 @@ static void test_params_validate_required_and_run_length(void **state)
     struct sd_error err;
     (void)state;
     assert_int_equal(sd_params_init(&p, &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "s.ini: missing required key 'scene'"));
     assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "missing required key 'out'"));
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "exactly one run length"));
     assert_int_equal(sd_params_set_arg(&p, "steps=10", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "time=5", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "(2 given: steps at command line, time "
                                     "at command line)"));
     sd_params_free(&p);
@@ -153,7 +158,8 @@ static void test_params_validate_required_and_run_length(void **state)
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "strain=1", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "gdot=0", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "needs gdot != 0"));
     assert_int_equal(sd_params_set_arg(&p, "gdot=1e-3", &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "given twice on the command line"));
@@ -163,7 +169,8 @@ static void test_params_validate_required_and_run_length(void **state)
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "steps=5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "n=1023", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "n = 1023 must be even"));
     sd_params_free(&p);
 }
@@ -192,7 +199,8 @@ static void test_params_travel_run_length(void **state)
     p.time = 0.0;
     assert_int_equal(sd_params_set_arg(&p, "travel=0.5", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "transient=0.1", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_OK);
     assert_true(sd_params_steps(&p) == 1000u);
     assert_true(sd_params_transient_steps(&p) == 200u);
     /* Spacing 0.013 travel = 26 steps: the nearest multiple of
@@ -205,13 +213,15 @@ static void test_params_travel_run_length(void **state)
     p.snapshot_spacing = 1e-9;
     assert_true(sd_params_snapshot_steps(&p) == 10u);
     p.snapshot_every = 7;
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "not both"));
     p.snapshot_every = 0;
     p.snapshot_spacing = 0.0;
     p.time = 10.0;
     p.transient = 0.0;
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "(2 given"));
     p.time = 0.0;
     p.travel = 0.0;
@@ -220,7 +230,8 @@ static void test_params_travel_run_length(void **state)
     assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "out=o", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "travel=1", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err), SD_EINVAL);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "s.ini", &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "command line: travel is a key of scene "
                                     "srf-cpv; scene ss does not use it"));
     sd_params_free(&p);
@@ -249,10 +260,10 @@ static enum sd_status validate_text(const char *text, const char *const *args,
 }
 
 struct refusal {
-    const char *text;        /* the scene file */
-    const char *arg;         /* a command-line word, or NULL */
+    const char *text; /* the scene file */
+    const char *arg;  /* a command-line word, or NULL */
     enum sd_params_use use;
-    const char *message;     /* expected in the error; NULL: accepted */
+    const char *message; /* expected in the error; NULL: accepted */
 };
 
 /* Settings that can only give an empty or meaningless result are refused
@@ -272,13 +283,15 @@ static const struct refusal refusals[] = {
      SD_PARAMS_RUN, "s.ini:4: df is a key of softdisk fc-sweep"},
     {"scene = srf-csf\ntime = 10\ntransient = 2\nstop_speed = 1e-5\n"
      "out = o\n",
-     NULL, SD_PARAMS_SWEEP, "s.ini:3: transient is a key of softdisk run or "
-                            "softdisk flowcurve; softdisk fc-sweep does not"},
-    {"scene = ss\nsteps = 10\nreverse_every = 1\nrates = 1e-3\nout = o\n",
-     NULL, SD_PARAMS_FLOWCURVE, "s.ini:3: reverse_every is a key of softdisk "
-                                "run; softdisk flowcurve does not use it"},
-    {"scene = ss\nsteps = 10\nsigma_c = 1e-3\nrates = 1e-3\nout = o\n",
-     NULL, SD_PARAMS_FLOWCURVE, NULL},
+     NULL, SD_PARAMS_SWEEP,
+     "s.ini:3: transient is a key of softdisk run or "
+     "softdisk flowcurve; softdisk fc-sweep does not"},
+    {"scene = ss\nsteps = 10\nreverse_every = 1\nrates = 1e-3\nout = o\n", NULL,
+     SD_PARAMS_FLOWCURVE,
+     "s.ini:3: reverse_every is a key of softdisk "
+     "run; softdisk flowcurve does not use it"},
+    {"scene = ss\nsteps = 10\nsigma_c = 1e-3\nrates = 1e-3\nout = o\n", NULL,
+     SD_PARAMS_FLOWCURVE, NULL},
     {"scene = srf-cpv\nsteps = 10\nsigma_c = 1e-3\nrates = 1e-3\nout = o\n",
      NULL, SD_PARAMS_FLOWCURVE, "sigma_c is a key of scene ss"},
     /* With init, the keys of a fresh packing are the file's. */
@@ -295,19 +308,21 @@ static const struct refusal refusals[] = {
      "s.ini:2: vpar = 0 in scene srf-cpv is a run without driving"},
     {"scene = ss\ngdot = 0\nsteps = 10\nout = o\n", NULL, SD_PARAMS_RUN,
      "s.ini:2: gdot = 0 in scene ss is a run without driving"},
-    {"scene = srf-csf\ntime = 10\nrelax = 1\nout = o\n", NULL,
-     SD_PARAMS_RUN, NULL},
+    {"scene = srf-csf\ntime = 10\nrelax = 1\nout = o\n", NULL, SD_PARAMS_RUN,
+     NULL},
     {"scene = srf-csf\nf = 1e-3\ntime = 10\nout = o\n", "relax=1",
-     SD_PARAMS_RUN, "command line: relax = 1 asks for a run without "
-                    "driving, but f = 0.001 (s.ini:2)"},
+     SD_PARAMS_RUN,
+     "command line: relax = 1 asks for a run without "
+     "driving, but f = 0.001 (s.ini:2)"},
     /* A flow curve and a sweep set the driving themselves. */
     {"scene = srf-cpv\ntime = 10\nrates = 1e-4\nout = o\n", NULL,
      SD_PARAMS_FLOWCURVE, NULL},
     {"scene = srf-csf\ntime = 10\nstop_speed = 1e-5\nout = o\n", NULL,
      SD_PARAMS_SWEEP, NULL},
     {"scene = srf-csf\nsteps = 10\nstop_speed = 1e-5\nout = o\n", NULL,
-     SD_PARAMS_SWEEP, "s.ini:2: steps is a key of softdisk run or softdisk "
-                      "flowcurve; softdisk fc-sweep does not use it"},
+     SD_PARAMS_SWEEP,
+     "s.ini:2: steps is a key of softdisk run or softdisk "
+     "flowcurve; softdisk fc-sweep does not use it"},
     {"scene = srf-csf\nstop_speed = 1e-5\nout = o\n", NULL, SD_PARAMS_SWEEP,
      "fc-sweep needs time > 0, the time limit of each relaxation"},
     /* A transient as long as the run, blamed where it was given. */
@@ -325,8 +340,9 @@ static const struct refusal refusals[] = {
      "s.ini:4: snapshot_every = 25 is not a multiple of sample_every = 10 "
      "(s.ini:3)"},
     {"scene = ss\nsteps = 100\nsnapshot_every = 25\nout = o\n", NULL,
-     SD_PARAMS_RUN, "snapshot_every = 25 is not a multiple of sample_every "
-                    "= 10 (default)"},
+     SD_PARAMS_RUN,
+     "snapshot_every = 25 is not a multiple of sample_every "
+     "= 10 (default)"},
     {"scene = ss\nsteps = 100\nsnapshot_every = 30\nout = o\n", NULL,
      SD_PARAMS_RUN, NULL},
     /* A command-line override is blamed on the command line. */
@@ -341,8 +357,8 @@ static void test_params_meaningless_settings_refused(void **state)
     for (k = 0; k < sizeof refusals / sizeof refusals[0]; k++) {
         const struct refusal *r = &refusals[k];
         struct sd_error err;
-        enum sd_status st = validate_text(r->text, &r->arg, r->arg ? 1 : 0,
-                                          r->use, &err);
+        enum sd_status st =
+            validate_text(r->text, &r->arg, r->arg ? 1 : 0, r->use, &err);
         if (r->message == NULL && st != SD_OK)
             fail_msg("case %zu: refused: %s", k, err.msg);
         if (r->message != NULL &&

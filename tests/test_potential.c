@@ -9,9 +9,8 @@
 
 /* Two disks of radii a0, a1 separated by (dx, dy) about (10, 10) in a
  * periodic box of side 20; dyadic values keep every position exact. */
-static struct sd_forces *two_disks(enum sd_potential pot, double a0,
-                                   double a1, double dx, double dy,
-                                   struct sd_state **out)
+static struct sd_forces *two_disks(enum sd_potential pot, double a0, double a1,
+                                   double dx, double dy, struct sd_state **out)
 {
     struct sd_state *s = sd_state_alloc(2);
     struct sd_error err;
@@ -32,8 +31,8 @@ static void test_potential_harmonic_two_disks_closed_form(void **state)
     /* d = 2, r = 1.75: x = 1/8, |f| = x/d = 1/16, U = x^2/2 = 1/128,
      * P_xx = r_x f_x / L^2 = 1.75/16/400: all exact in binary. */
     struct sd_state *s;
-    struct sd_forces *f = two_disks(SD_POTENTIAL_HARMONIC, 1.0, 1.0, 1.75,
-                                    0.0, &s);
+    struct sd_forces *f =
+        two_disks(SD_POTENTIAL_HARMONIC, 1.0, 1.0, 1.75, 0.0, &s);
     (void)state;
     sd_assert_bits_equal(f->fx[0], 1.0 / 16.0);
     sd_assert_bits_equal(f->fx[1], -1.0 / 16.0);
@@ -52,8 +51,8 @@ static void test_potential_hertzian_two_disks_closed_form(void **state)
      * x = 1/16, |f| = x^(3/2)/d = 1/128, U = (2/5) x^(5/2) = 0.4/1024,
      * f = |f| (0.6, 0.8), P_xy = r_x f_y / L^2. */
     struct sd_state *s;
-    struct sd_forces *f = two_disks(SD_POTENTIAL_HERTZIAN, 1.0, 1.0, 1.125,
-                                    1.5, &s);
+    struct sd_forces *f =
+        two_disks(SD_POTENTIAL_HERTZIAN, 1.0, 1.0, 1.125, 1.5, &s);
     (void)state;
     /* Forces carry the fixed-point quantum 2^-53 as an absolute error. */
     sd_assert_close(f->fx[0], 0.6 / 128.0, 1e-15, 0x1p-53);
@@ -70,8 +69,8 @@ static void test_potential_no_force_at_contact_distance(void **state)
     /* r = d = 2 exactly (disks at x = 11 and 9): x = 0, no contact and
      * no force. */
     struct sd_state *s;
-    struct sd_forces *f = two_disks(SD_POTENTIAL_HARMONIC, 1.0, 1.0, 2.0,
-                                    0.0, &s);
+    struct sd_forces *f =
+        two_disks(SD_POTENTIAL_HARMONIC, 1.0, 1.0, 2.0, 0.0, &s);
     (void)state;
     assert_int_equal(f->contacts, 0);
     sd_assert_bits_equal(f->fx[0], 0.0);
@@ -120,7 +119,8 @@ int main(void)
         cmocka_unit_test(test_potential_harmonic_two_disks_closed_form),
         cmocka_unit_test(test_potential_hertzian_two_disks_closed_form),
         cmocka_unit_test(test_potential_no_force_at_contact_distance),
-        cmocka_unit_test(test_potential_hertzian_continuous_as_overlap_vanishes),
+        cmocka_unit_test(
+            test_potential_hertzian_continuous_as_overlap_vanishes),
         cmocka_unit_test(test_potential_names_parse_and_reject),
     };
     return cmocka_run_group_tests_name("potential", tests, NULL, NULL);

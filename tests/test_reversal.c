@@ -102,11 +102,16 @@ static void test_reversal_linear_series_exact_and_unreached(void **state)
 
 /* The run: N = 64, gdot = 3.7e-3, dt = 0.1, reversals every 0.0925 of
  * strain = every 250 steps. */
-static const char *const words[] = {
-    "scene=ss",        "n=64",          "phi=0.9137",
-    "seed=5",          "gdot=3.7e-3",   "dt=0.1",
-    "steps=1100",      "sample_every=5", "checkpoint_every=200",
-    "reverse_every=0.0925"};
+static const char *const words[] = {"scene=ss",
+                                    "n=64",
+                                    "phi=0.9137",
+                                    "seed=5",
+                                    "gdot=3.7e-3",
+                                    "dt=0.1",
+                                    "steps=1100",
+                                    "sample_every=5",
+                                    "checkpoint_every=200",
+                                    "reverse_every=0.0925"};
 #define NWORDS (sizeof words / sizeof words[0])
 
 static int have_baseline;
@@ -115,8 +120,7 @@ static void ensure_baseline(void)
 {
     struct sd_run_result res;
     if (!have_baseline)
-        assert_int_equal(sd_test_run_words(words, NWORDS, "a", 0, &res),
-                         SD_OK);
+        assert_int_equal(sd_test_run_words(words, NWORDS, "a", 0, &res), SD_OK);
     have_baseline = 1;
 }
 
@@ -130,8 +134,7 @@ static void test_reversal_run_flips_at_the_steps(void **state)
     (void)state;
     ensure_baseline();
     snprintf(dir, sizeof dir, "%s/a", sd_test_base);
-    assert_int_equal(sd_io_read_columns(dir, names, 3, 0, c, &n, &err),
-                     SD_OK);
+    assert_int_equal(sd_io_read_columns(dir, names, 3, 0, c, &n, &err), SD_OK);
     assert_non_null(c[2]);
     assert_int_equal(n, 221);
     for (j = 0; j < n; j++) {
@@ -185,16 +188,15 @@ static void test_reversal_short_run_gives_positive_t_star(void **state)
      * is not counted; sigma, whose sign the legs alternate, has no mean
      * in the summary. */
     static const char *const w[] = {
-        "scene=ss",    "n=128",         "phi=0.9137",  "seed=11",
-        "gdot=3.7e-3", "dt=0.1",        "strain=2.5",  "sample_every=5",
-        "reverse_every=0.5"};
+        "scene=ss",   "n=128",          "phi=0.9137",
+        "seed=11",    "gdot=3.7e-3",    "dt=0.1",
+        "strain=2.5", "sample_every=5", "reverse_every=0.5"};
     struct sd_run_result res;
     char path[600], *text, *line;
     size_t len, rows = 0, reached = 0;
     (void)state;
-    assert_int_equal(sd_test_run_words(w, sizeof w / sizeof w[0], "short", 0,
-                                       &res),
-                     SD_OK);
+    assert_int_equal(
+        sd_test_run_words(w, sizeof w / sizeof w[0], "short", 0, &res), SD_OK);
     snprintf(path, sizeof path, "%s/short/reversal.csv", sd_test_base);
     text = sd_test_slurp(path, &len);
     assert_non_null(text);
@@ -204,8 +206,8 @@ static void test_reversal_short_run_gives_positive_t_star(void **state)
         unsigned long long step;
         double strain, ti, sb, tf, ts;
         rows++;
-        if (sscanf(line + 1, "%u,%llu,%lf,%lf,%lf,%u,%lf,%lf,%u", &idx,
-                   &step, &strain, &ti, &sb, &win, &tf, &ts, &r) == 9) {
+        if (sscanf(line + 1, "%u,%llu,%lf,%lf,%lf,%u,%lf,%lf,%u", &idx, &step,
+                   &strain, &ti, &sb, &win, &tf, &ts, &r) == 9) {
             assert_int_equal(r, 1);
             assert_true(isfinite(ts) && ts > 0.0 && ts < 0.5 / 3.7e-3);
             sd_assert_close(tf - ti, ts, 1e-12, 0);

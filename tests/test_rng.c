@@ -50,8 +50,8 @@ static void test_rng_streams_differ_and_repeat(void **state)
 
 static void test_rng_positions_inside_box(void **state)
 {
-    struct sd_state *s = sd_test_random_state(20000, 0.9, SD_POTENTIAL_HARMONIC,
-                                              0, 11);
+    struct sd_state *s =
+        sd_test_random_state(20000, 0.9, SD_POTENTIAL_HARMONIC, 0, 11);
     size_t i;
     double mx = 0.0;
     (void)state;

@@ -32,7 +32,6 @@ static int setup(void **state)
     return 0;
 }
 
-
 static void params_for(struct sd_params *p, const char *out)
 {
     struct sd_error err;
@@ -45,13 +44,11 @@ static void params_for(struct sd_params *p, const char *out)
     assert_int_equal(sd_params_set_arg(p, "steps=600", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(p, "transient=100", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(p, "sample_every=7", &err), SD_OK);
-    assert_int_equal(sd_params_set_arg(p, "checkpoint_every=100", &err),
-                     SD_OK);
+    assert_int_equal(sd_params_set_arg(p, "checkpoint_every=100", &err), SD_OK);
     snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
     assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
     assert_int_equal(sd_params_validate(p, SD_PARAMS_RUN, "test", &err), SD_OK);
 }
-
 
 static void run_full(const char *out)
 {
@@ -282,7 +279,8 @@ static void test_run_refuses_existing_folder_and_unstable_dt(void **state)
     assert_int_equal(sd_params_set_arg(&p, "time=1e15", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "dt=1e-10", &err), SD_OK);
     assert_int_equal(sd_params_set_arg(&p, "out=long", &err), SD_OK);
-    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "test", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "test", &err),
+                     SD_OK);
     assert_int_equal(sd_run_start(&p, &ctl, &res, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "needs more than 1e+15 steps"));
     sd_params_free(&p);
@@ -312,16 +310,15 @@ static double max_drift(const struct sd_run_result *res, const char **name)
 static void test_run_drift_warns_of_overshoot_and_relaxation(void **state)
 {
     static const char *const ss[] = {
-        "scene=ss",    "n=128",   "phi=0.9137", "seed=3",
-        "gdot=3.7e-3", "dt=0.1",  "strain=0.3", "transient=0.01",
-        "sample_every=5"};
+        "scene=ss",   "n=128",          "phi=0.9137",
+        "seed=3",     "gdot=3.7e-3",    "dt=0.1",
+        "strain=0.3", "transient=0.01", "sample_every=5"};
     static const char *const csf[] = {
-        "scene=srf-csf", "n=128",    "phi=0.925",     "seed=3",
-        "f=2e-4",        "dt=0.1",   "time=400",      "transient=10",
-        "sample_every=5"};
+        "scene=srf-csf", "n=128",    "phi=0.925",    "seed=3",        "f=2e-4",
+        "dt=0.1",        "time=400", "transient=10", "sample_every=5"};
     static const char *const cpv[] = {
-        "scene=srf-cpv", "n=128",  "phi=0.925",       "seed=3",
-        "vpar=1e-3",     "dt=0.1", "time=100",        "sample_every=5"};
+        "scene=srf-cpv", "n=128",  "phi=0.925", "seed=3",
+        "vpar=1e-3",     "dt=0.1", "time=100",  "sample_every=5"};
     struct sd_run_result res;
     const char *name = "";
     double z;
@@ -359,18 +356,17 @@ static void test_run_drift_warns_of_overshoot_and_relaxation(void **state)
  * standard errors, from the same packing. */
 static void test_run_shear_stress_has_the_sign_of_gdot(void **state)
 {
-    const char *w[] = {"scene=ss",     "n=128",      "phi=0.9137",
-                       "seed=8",       "gdot=3.7e-3", "dt=0.1",
-                       "strain=0.4",   "transient=0.1", "sample_every=5"};
+    const char *w[] = {"scene=ss",   "n=128",         "phi=0.9137",
+                       "seed=8",     "gdot=3.7e-3",   "dt=0.1",
+                       "strain=0.4", "transient=0.1", "sample_every=5"};
     struct sd_run_result res;
     int sign, k;
     (void)state;
     for (sign = 1; sign >= -1; sign -= 2) {
         double sigma = (double)NAN, e = 0.0;
         w[4] = sign > 0 ? "gdot=3.7e-3" : "gdot=-3.7e-3";
-        assert_int_equal(sd_test_run_words(w, 9, sign > 0 ? "pos" : "neg", 0,
-                                           &res),
-                         SD_OK);
+        assert_int_equal(
+            sd_test_run_words(w, 9, sign > 0 ? "pos" : "neg", 0, &res), SD_OK);
         for (k = 0; k < res.navg; k++)
             if (strcmp(res.avg_name[k], "sigma[eps/r0^2]") == 0) {
                 sigma = res.avg_mean[k];
@@ -393,5 +389,6 @@ int main(void)
         cmocka_unit_test(test_run_drift_warns_of_overshoot_and_relaxation),
         cmocka_unit_test(test_run_shear_stress_has_the_sign_of_gdot),
     };
-    return cmocka_run_group_tests_name("run", tests, setup, sd_test_base_teardown);
+    return cmocka_run_group_tests_name("run", tests, setup,
+                                       sd_test_base_teardown);
 }

@@ -126,8 +126,9 @@ static void test_srf_cpv_holds_vpar_at_every_stage(void **state)
         for (i = 0; i < s->N; i++)
             v2 += in->k2x[i] * s->nx[i] + in->k2y[i] * s->ny[i];
         /* Rounding bound: a few ulps of the terms summed, per term. */
-        scale = 8.0 * 0x1p-52 * (scale + fabs(in->fself1) * (double)s->N +
-                                 d.vpar * (double)s->N);
+        scale =
+            8.0 * 0x1p-52 *
+            (scale + fabs(in->fself1) * (double)s->N + d.vpar * (double)s->N);
         sd_assert_close(v1 / (double)s->N, d.vpar, 0, scale);
         sd_assert_close(v2 / (double)s->N, d.vpar, 0, scale);
     }
@@ -135,7 +136,6 @@ static void test_srf_cpv_holds_vpar_at_every_stage(void **state)
     sd_integrate_free(in);
     sd_state_free(s);
 }
-
 
 /* Run a scene given as key=value words; returns the result. */
 /* Column k of every data row of out/series.csv, by header name. */
@@ -184,10 +184,12 @@ static void check_identity(const char *out, double L, size_t N)
 
 static void test_srf_random_stress_identity_in_every_row(void **state)
 {
-    const char *cpv[] = {"scene=srf-cpv", "n=256", "phi=0.925", "vpar=2e-3",
-                         "time=200", "sample_every=5", "seed=102"};
-    const char *csf[] = {"scene=srf-csf", "n=256", "phi=0.925", "f=0.02",
-                         "time=200", "sample_every=5", "seed=102"};
+    const char *cpv[] = {"scene=srf-cpv", "n=256",    "phi=0.925",
+                         "vpar=2e-3",     "time=200", "sample_every=5",
+                         "seed=102"};
+    const char *csf[] = {"scene=srf-csf", "n=256",    "phi=0.925",
+                         "f=0.02",        "time=200", "sample_every=5",
+                         "seed=102"};
     struct sd_run_result res;
     char path[600];
     struct sd_state *s = NULL;
@@ -211,10 +213,12 @@ static void test_srf_random_stress_identity_in_every_row(void **state)
 
 static void test_srf_csf_stagnates_below_yield_and_flows_above(void **state)
 {
-    const char *low[] = {"scene=srf-csf", "n=128", "phi=0.925", "f=2e-4",
-                         "time=3000", "stop_speed=1e-6", "seed=103"};
-    const char *high[] = {"scene=srf-csf", "n=128", "phi=0.925", "f=0.05",
-                          "time=300", "stop_speed=1e-6", "seed=103"};
+    const char *low[] = {"scene=srf-csf", "n=128",     "phi=0.925",
+                         "f=2e-4",        "time=3000", "stop_speed=1e-6",
+                         "seed=103"};
+    const char *high[] = {"scene=srf-csf", "n=128",    "phi=0.925",
+                          "f=0.05",        "time=300", "stop_speed=1e-6",
+                          "seed=103"};
     struct sd_run_result res;
     (void)state;
     assert_int_equal(sd_test_run_words(low, 7, "low", 0, &res), SD_OK);
@@ -227,15 +231,22 @@ static void test_srf_csf_stagnates_below_yield_and_flows_above(void **state)
     assert_true(res.step == 3000);
 }
 
-
 static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
 {
-    const char *cpv[] = {"scene=srf-cpv", "n=128", "phi=0.925", "vpar=1e-3",
-                         "steps=800", "sample_every=3", "checkpoint_every=200",
-                         "seed=104", "integrator=heun"};
-    const char *csf[] = {"scene=srf-csf", "n=128", "phi=0.925", "f=2e-4",
-                         "time=3000", "stop_speed=1e-6", "seed=103",
-                         "checkpoint_every=500", "integrator=euler"};
+    const char *cpv[] = {"scene=srf-cpv",
+                         "n=128",
+                         "phi=0.925",
+                         "vpar=1e-3",
+                         "steps=800",
+                         "sample_every=3",
+                         "checkpoint_every=200",
+                         "seed=104",
+                         "integrator=heun"};
+    const char *csf[] = {"scene=srf-csf",   "n=128",
+                         "phi=0.925",       "f=2e-4",
+                         "time=3000",       "stop_speed=1e-6",
+                         "seed=103",        "checkpoint_every=500",
+                         "integrator=euler"};
     struct sd_run_result res;
     struct sd_run_control ctl;
     struct sd_error err;
@@ -243,7 +254,8 @@ static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
     (void)state;
     memset(&ctl, 0, sizeof ctl);
     assert_int_equal(sd_test_run_words(cpv, 9, "cpv_full", 0, &res), SD_OK);
-    assert_int_equal(sd_test_run_words(cpv, 9, "cpv_stop", 401, &res), SD_CONTINUE);
+    assert_int_equal(sd_test_run_words(cpv, 9, "cpv_stop", 401, &res),
+                     SD_CONTINUE);
     snprintf(dir, sizeof dir, "%s/cpv_stop", sd_test_base);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
     sd_test_assert_same_file("cpv_full", "cpv_stop", "series.csv");
@@ -253,7 +265,8 @@ static void test_srf_restart_is_bitwise_cpv_and_stagnating_csf(void **state)
      * has stagnated (nothing more is written). */
     assert_int_equal(sd_test_run_words(csf, 9, "csf_full", 0, &res), SD_OK);
     assert_true(res.stagnated);
-    assert_int_equal(sd_test_run_words(csf, 9, "csf_stop", 1001, &res), SD_CONTINUE);
+    assert_int_equal(sd_test_run_words(csf, 9, "csf_stop", 1001, &res),
+                     SD_CONTINUE);
     snprintf(dir, sizeof dir, "%s/csf_stop", sd_test_base);
     assert_int_equal(sd_run_resume(dir, &ctl, &res, &err), SD_OK);
     assert_true(res.stagnated);
@@ -286,11 +299,12 @@ static void test_srf_csf_at_the_mean_force_of_cpv_gives_its_vpar(void **state)
      * 1.015e-2 +- 1.7e-4 and 1.058e-2 +- 1.1e-4 for two CPV trajectories
      * that differ by rounding; nearer f_c, at vpar = 3e-3, N = 256 CSF is 14%
      * (5 sigma) low, a finite-size effect of small CSF systems near f_c. */
-    const char *cpv[] = {"scene=srf-cpv", "n=256", "phi=0.925", "vpar=1e-2",
-                         "time=3000", "transient=500", "seed=105"};
+    const char *cpv[] = {"scene=srf-cpv", "n=256",     "phi=0.925",
+                         "vpar=1e-2",     "time=3000", "transient=500",
+                         "seed=105"};
     char fword[64];
-    const char *csf[] = {"scene=srf-csf", "n=256", "phi=0.925", fword,
-                         "time=3000", "transient=500", "seed=105"};
+    const char *csf[] = {"scene=srf-csf", "n=256",         "phi=0.925", fword,
+                         "time=3000",     "transient=500", "seed=105"};
     struct sd_run_result res;
     double fbar, ef, v_lo, e_lo, v_hi, e_hi, v_mid, e_mid;
     (void)state;
@@ -331,5 +345,6 @@ int main(void)
         cmocka_unit_test(test_srf_restart_is_bitwise_cpv_and_stagnating_csf),
         cmocka_unit_test(test_srf_csf_at_the_mean_force_of_cpv_gives_its_vpar),
     };
-    return cmocka_run_group_tests_name("srf", tests, sd_test_base_setup, sd_test_base_teardown);
+    return cmocka_run_group_tests_name("srf", tests, sd_test_base_setup,
+                                       sd_test_base_teardown);
 }

@@ -24,8 +24,7 @@ static void test_stability_two_disks_closed_form(void **state)
     s->y[0] = s->y[1] = 10.0;
     sd_cells_pairs_init(&p);
     assert_int_equal(sd_cells_pairs_brute(s, 0.0, &p, &err), SD_OK);
-    assert_int_equal(sd_stability_estimate(s, &p, 0.3, 500, &st, &err),
-                     SD_OK);
+    assert_int_equal(sd_stability_estimate(s, &p, 0.3, 500, &st, &err), SD_OK);
     sd_assert_close(st.lambda_max, 0.5, 1e-6, 0);
     sd_assert_close(st.margin, 0.075, 1e-6, 0);
     sd_cells_pairs_free(&p);
@@ -90,9 +89,8 @@ static void test_stability_hessian_product_is_force_derivative(void **state)
 /* The largest eigenvalue of the dense Hessian of s (GSL's symmetric
  * eigensolver on the 2N x 2N matrix built column by column from
  * Hessian-vector products), and its smallest one. */
-static void exact_extremes(const struct sd_state *s,
-                           const struct sd_pairs *p, double *lmax,
-                           double *lmin)
+static void exact_extremes(const struct sd_state *s, const struct sd_pairs *p,
+                           double *lmax, double *lmin)
 {
     const size_t N = s->N, M = 2 * N;
     gsl_matrix *H = gsl_matrix_alloc(M, M);
@@ -149,16 +147,14 @@ static void test_stability_estimate_against_dense_eigensolver(void **state)
                 double lmax, lmin;
                 if (sheared) {
                     s->box.lees_edwards = 1;
-                    assert_int_equal(sd_box_set_shear(&s->box, 0.37,
-                                                      0.37 * s->box.L, &err),
-                                     SD_OK);
+                    assert_int_equal(
+                        sd_box_set_shear(&s->box, 0.37, 0.37 * s->box.L, &err),
+                        SD_OK);
                 }
                 sd_cells_pairs_init(&p);
-                assert_int_equal(sd_cells_pairs_brute(s, 0.0, &p, &err),
-                                 SD_OK);
+                assert_int_equal(sd_cells_pairs_brute(s, 0.0, &p, &err), SD_OK);
                 assert_int_equal(
-                    sd_stability_estimate(s, &p, 0.85, 1000, &st, &err),
-                    SD_OK);
+                    sd_stability_estimate(s, &p, 0.85, 1000, &st, &err), SD_OK);
                 exact_extremes(s, &p, &lmax, &lmin);
                 print_message("N %zu %s%s: lambda_max %.6g exact %.6g "
                               "(rel %.2g, %zu iterations), lambda_min %.3g\n",

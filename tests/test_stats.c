@@ -13,8 +13,8 @@ static void test_stats_block_error_of_ar1_matches_closed_form(void **state)
      * estimate must match within 10%, and each within 25%. */
     const size_t n = 1u << 17;
     const double c = 0.8;
-    const double want = sqrt(1.0 / (1.0 - c * c) * (1.0 + c) / (1.0 - c) /
-                             (double)n);
+    const double want =
+        sqrt(1.0 / (1.0 - c * c) * (1.0 + c) / (1.0 - c) / (double)n);
     double *x = malloc(n * sizeof *x), mean_ratio = 0.0;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
     int rep;

@@ -207,8 +207,8 @@ static void test_sweep_calls_a_verdict_converged_when_it_holds(void **state)
  * it converged. */
 static void test_sweep_slowing_flow_is_not_converged(void **state)
 {
-    const char *w[] = {"scene=srf-csf", "n=256",      "phi=0.925",
-                       "seed=2",        "time=100",   "stop_speed=1e-5",
+    const char *w[] = {"scene=srf-csf", "n=256",          "phi=0.925",
+                       "seed=2",        "time=100",       "stop_speed=1e-5",
                        "df=5e-4",       "sample_every=10"};
     struct sd_sweep_result res;
     struct sd_error err;
@@ -216,8 +216,7 @@ static void test_sweep_slowing_flow_is_not_converged(void **state)
     (void)state;
     assert_int_equal(sweep(w, 8, "slowing", &res, &err), SD_OK);
     print_message("trend %.3g, stagnation at %.4g t0, mean speed %.3g\n",
-                  c->flow_trend, c->flow_stagnation_time,
-                  c->flow_mean_speed);
+                  c->flow_trend, c->flow_stagnation_time, c->flow_mean_speed);
     assert_int_equal(c->levels, 3);
     assert_int_equal(c->found, 0);
     assert_int_equal(c->found_at[1], 0);
@@ -517,9 +516,8 @@ static void test_sweep_refuses_other_scenes(void **state)
         for (k = 0; k < 3; k++)
             assert_int_equal(sd_params_set_arg(&p, w[k], &err), SD_OK);
         assert_int_equal(sd_params_set_arg(&p, "out=nope", &err), SD_OK);
-        assert_int_equal(
-            sd_params_validate(&p, SD_PARAMS_SWEEP, "t.ini", &err),
-            SD_EINVAL);
+        assert_int_equal(sd_params_validate(&p, SD_PARAMS_SWEEP, "t.ini", &err),
+                         SD_EINVAL);
         assert_non_null(strstr(err.msg, "command line: fc-sweep needs scene "
                                         "= srf-csf (scene = ss)"));
         {

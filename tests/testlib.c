@@ -165,8 +165,7 @@ struct sd_state *sd_test_packing(size_t N, double phi, enum sd_potential pot,
     return s;
 }
 
-struct sd_forces *sd_test_forces_brute(const struct sd_state *s,
-                                       unsigned flags)
+struct sd_forces *sd_test_forces_brute(const struct sd_state *s, unsigned flags)
 {
     struct sd_error err;
     struct sd_pairs p;
@@ -242,8 +241,8 @@ char *sd_test_slurp(const char *path, size_t *len)
 }
 
 enum sd_status sd_test_run_words(const char *const *words, size_t n,
-                                const char *out, uint64_t stop_at,
-                                struct sd_run_result *res)
+                                 const char *out, uint64_t stop_at,
+                                 struct sd_run_result *res)
 {
     struct sd_params p;
     struct sd_run_control ctl;

@@ -38,9 +38,9 @@ void sd_test_assert_close(double act, double exp, double rtol, double atol,
                           const char *file, int line);
 void sd_test_assert_bits(double a, double b, const char *file, int line);
 
-#define sd_assert_close(act, exp, rtol, atol)                                \
+#define sd_assert_close(act, exp, rtol, atol)                                  \
     sd_test_assert_close((act), (exp), (rtol), (atol), __FILE__, __LINE__)
-#define sd_assert_bits_equal(a, b)                                           \
+#define sd_assert_bits_equal(a, b)                                             \
     sd_test_assert_bits((a), (b), __FILE__, __LINE__)
 
 /** A fresh temporary folder (mkdtemp); the path is static storage per call

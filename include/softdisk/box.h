@@ -14,10 +14,10 @@
 
 /** A square L x L box. */
 struct sd_box {
-    double L;          /**< side length, r0 units, > 0 */
-    int lees_edwards;  /**< 1: Lees–Edwards shear boundaries; 0: periodic */
-    double gamma;      /**< accumulated strain, dimensionless, default 0 */
-    double offset;     /**< reduced Lees–Edwards offset Delta in [0, L), r0 */
+    double L;         /**< side length, r0 units, > 0 */
+    int lees_edwards; /**< 1: Lees–Edwards shear boundaries; 0: periodic */
+    double gamma;     /**< accumulated strain, dimensionless, default 0 */
+    double offset;    /**< reduced Lees–Edwards offset Delta in [0, L), r0 */
 };
 
 /**
@@ -32,8 +32,8 @@ enum sd_status sd_box_init(struct sd_box *box, double L, int lees_edwards,
  * @return SD_EINVAL for a periodic box with offset != 0, an offset outside
  *         [0, L), or non-finite values
  */
-enum sd_status sd_box_set_shear(struct sd_box *box, double gamma,
-                                double offset, struct sd_error *err);
+enum sd_status sd_box_set_shear(struct sd_box *box, double gamma, double offset,
+                                struct sd_error *err);
 
 /**
  * Advance the strain by @p dgamma: gamma += dgamma, Delta += dgamma L,

@@ -19,29 +19,29 @@
 
 /** A list of pairs i < j. */
 struct sd_pairs {
-    size_t n;     /**< number of pairs */
-    size_t cap;   /**< capacity of i and j */
-    uint32_t *i;  /**< first disk, i[k] < j[k] */
-    uint32_t *j;  /**< second disk */
+    size_t n;    /**< number of pairs */
+    size_t cap;  /**< capacity of i and j */
+    uint32_t *i; /**< first disk, i[k] < j[k] */
+    uint32_t *j; /**< second disk */
 };
 
 /** Cell list and Verlet list workspace. */
 struct sd_cells {
-    size_t N;          /**< number of disks */
-    double skin;       /**< Verlet skin, r0 units */
-    double rc;         /**< cell cut-off d_max + skin, r0 */
-    double L;          /**< box side the cells were sized for, r0 */
-    size_t nx;         /**< cells along x */
-    size_t ny;         /**< cells along y */
-    size_t *start;     /**< nx*ny+1 offsets into order */
-    uint32_t *order;   /**< disks sorted by cell, ascending index within a cell */
-    uint32_t *cell;    /**< cell of each disk */
+    size_t N;        /**< number of disks */
+    double skin;     /**< Verlet skin, r0 units */
+    double rc;       /**< cell cut-off d_max + skin, r0 */
+    double L;        /**< box side the cells were sized for, r0 */
+    size_t nx;       /**< cells along x */
+    size_t ny;       /**< cells along y */
+    size_t *start;   /**< nx*ny+1 offsets into order */
+    uint32_t *order; /**< disks sorted by cell, ascending index within a cell */
+    uint32_t *cell;  /**< cell of each disk */
     struct sd_pairs pairs; /**< the Verlet list */
-    double *x0;        /**< x at the last rebuild, r0 */
-    double *y0;        /**< y at the last rebuild, r0 */
-    double offset0;    /**< Lees–Edwards offset at the last rebuild, r0 */
-    double gamma0;     /**< strain at the last rebuild */
-    uint64_t rebuilds; /**< number of rebuilds so far */
+    double *x0;            /**< x at the last rebuild, r0 */
+    double *y0;            /**< y at the last rebuild, r0 */
+    double offset0;        /**< Lees–Edwards offset at the last rebuild, r0 */
+    double gamma0;         /**< strain at the last rebuild */
+    uint64_t rebuilds;     /**< number of rebuilds so far */
 };
 
 /** Initialise an empty pair list. */
@@ -99,7 +99,6 @@ enum sd_status sd_cells_pairs_cell(const struct sd_state *s, double skin,
  * N(N-1)/2 pairs with the same minimum image (O(N^2)).
  */
 enum sd_status sd_cells_pairs_brute(const struct sd_state *s, double skin,
-                                    struct sd_pairs *out,
-                                    struct sd_error *err);
+                                    struct sd_pairs *out, struct sd_error *err);
 
 #endif

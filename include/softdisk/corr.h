@@ -80,8 +80,8 @@ enum sd_status sd_corr_snapshot_read(const char *path,
  *         holds none; errors of sd_corr_snapshot_read
  */
 enum sd_status sd_corr_snapshots_read(const char *dir,
-                                      struct sd_corr_snapshot **out,
-                                      size_t *n, struct sd_error *err);
+                                      struct sd_corr_snapshot **out, size_t *n,
+                                      struct sd_error *err);
 
 /**
  * The raw pair sums of one snapshot in bins of width @p dr up to @p rmax:
@@ -94,9 +94,9 @@ enum sd_status sd_corr_snapshots_read(const char *dir,
  * @param[out] var (1/N) sum_i d_i^2, the r = 0 value
  * @return SD_EINVAL if rmax > L/2 or dr is not in (0, rmax]; SD_ENOMEM
  */
-enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s,
-                                 double rmax, double dr, int brute,
-                                 double *sum, uint64_t *count, double *var,
+enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s, double rmax,
+                                 double dr, int brute, double *sum,
+                                 uint64_t *count, double *var,
                                  struct sd_error *err);
 
 /** Number of bins of width dr up to rmax: ceil(rmax/dr). */
@@ -149,8 +149,8 @@ struct sd_corr_fit {
  *         is not a decay
  */
 enum sd_status sd_corr_fit_exp(const double *x, const double *y,
-                               const double *y_err, const int *skip,
-                               size_t n, double xmin, struct sd_corr_fit *out,
+                               const double *y_err, const int *skip, size_t n,
+                               double xmin, struct sd_corr_fit *out,
                                struct sd_error *err);
 
 /** Fewest time origins a lag of G2(t) must have to be kept: the standard
@@ -199,34 +199,34 @@ enum sd_status sd_corr_crossing(const double *t, const double *C,
 
 /** What `softdisk corr` measured. */
 struct sd_corr_result {
-    size_t snapshots;         /**< snapshots read */
-    size_t N;                 /**< disks */
-    double L;                 /**< box side, r0 */
-    double rmax, dr;          /**< the G2(r) bins, r0 */
-    size_t nonpositive;       /**< G2(r) bins with G2 <= 0 (not on the
-                                   log plot) */
-    int xi_ok;                /**< 1 if the fit of xi succeeded */
-    struct sd_corr_fit xi;    /**< G2(r) ~ A exp(-r/xi) */
-    size_t nlag_all;          /**< lags with at least 2 origins: n - 1 */
-    size_t nlag;              /**< lags kept (>= SD_CORR_MIN_ORIGINS
-                                   origins), lag 0 included */
-    double t_kept;            /**< the last kept lag, t0 */
+    size_t snapshots;               /**< snapshots read */
+    size_t N;                       /**< disks */
+    double L;                       /**< box side, r0 */
+    double rmax, dr;                /**< the G2(r) bins, r0 */
+    size_t nonpositive;             /**< G2(r) bins with G2 <= 0 (not on the
+                                         log plot) */
+    int xi_ok;                      /**< 1 if the fit of xi succeeded */
+    struct sd_corr_fit xi;          /**< G2(r) ~ A exp(-r/xi) */
+    size_t nlag_all;                /**< lags with at least 2 origins: n - 1 */
+    size_t nlag;                    /**< lags kept (>= SD_CORR_MIN_ORIGINS
+                                         origins), lag 0 included */
+    double t_kept;                  /**< the last kept lag, t0 */
     double t_cut_first, t_cut_last; /**< the cut lags, t0 (NaN: none) */
-    int tcross_ok;            /**< 1 if C(t) crossed 1/e */
-    double tcross, tcross_err; /**< t* from the 1/e crossing, t0 */
-    double tcross_a, tcross_b; /**< the lags it interpolates between, t0 */
-    int tau_ok;               /**< 1 if the fit of C(t) succeeded */
-    struct sd_corr_fit tau;   /**< C(t) ~ A exp(-t/tau) */
-    double tstar_diff;        /**< |tau - tcross| / tcross (NaN unless
-                                   both) */
-    char xi_why[SD_ERROR_MSG_LEN];    /**< why there is no xi */
+    int tcross_ok;                  /**< 1 if C(t) crossed 1/e */
+    double tcross, tcross_err;      /**< t* from the 1/e crossing, t0 */
+    double tcross_a, tcross_b;      /**< the lags it interpolates between, t0 */
+    int tau_ok;                     /**< 1 if the fit of C(t) succeeded */
+    struct sd_corr_fit tau;         /**< C(t) ~ A exp(-t/tau) */
+    double tstar_diff;              /**< |tau - tcross| / tcross (NaN unless
+                                         both) */
+    char xi_why[SD_ERROR_MSG_LEN];  /**< why there is no xi */
     char cross_why[SD_ERROR_MSG_LEN]; /**< why there is no crossing */
     char tau_why[SD_ERROR_MSG_LEN];   /**< why there is no tau */
-    struct sd_io_plot plot;   /**< corr.gp and its PNGs, for the caller
-                                   to run gnuplot on (ready = 0: no
-                                   script) */
-    int plots;                /**< 1 if the caller's gnuplot made both
-                                   PNGs (sd_corr_analyse leaves 0) */
+    struct sd_io_plot plot;           /**< corr.gp and its PNGs, for the caller
+                                           to run gnuplot on (ready = 0: no
+                                           script) */
+    int plots;                        /**< 1 if the caller's gnuplot made both
+                                           PNGs (sd_corr_analyse leaves 0) */
 };
 
 /** Smallest r of the fit of xi by default: contact of two small disks. */

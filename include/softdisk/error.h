@@ -15,13 +15,13 @@
 
 /** Status of a library call. SD_OK is zero; every other value is a failure. */
 enum sd_status {
-    SD_CONTINUE = -2,  /**< an iteration has not converged yet (not an error) */
-    SD_OK = 0,         /**< success */
-    SD_EINVAL = 1,     /**< a bad value given by the caller or a file */
-    SD_EFORMAT = 2,    /**< a malformed or truncated file */
-    SD_EIO = 3,        /**< the operating system refused a read or write */
-    SD_ENOMEM = 4,     /**< an allocation failed */
-    SD_EBOX = 5,       /**< the box is too small for the cut-off */
+    SD_CONTINUE = -2, /**< an iteration has not converged yet (not an error) */
+    SD_OK = 0,        /**< success */
+    SD_EINVAL = 1,    /**< a bad value given by the caller or a file */
+    SD_EFORMAT = 2,   /**< a malformed or truncated file */
+    SD_EIO = 3,       /**< the operating system refused a read or write */
+    SD_ENOMEM = 4,    /**< an allocation failed */
+    SD_EBOX = 5,      /**< the box is too small for the cut-off */
     SD_ECOINCIDENT = 6, /**< two disk centres coincide: r_ij = 0 */
     SD_EBOUND = 7,     /**< a fixed-point accumulator bound would be exceeded */
     SD_ENONFINITE = 8, /**< a non-finite value appeared */
@@ -92,16 +92,16 @@ void sd_error_abort(const char *expr, const char *file, int line);
 double sd_error_fp_contract_probe(double a, double b, double c);
 
 /** The single control-flow macro: set the error and return its code. */
-#define SD_RETURN_ERROR(err, code, ...)                                      \
+#define SD_RETURN_ERROR(err, code, ...)                                        \
     return sd_error_set((err), (code), __FILE__, __LINE__, __VA_ARGS__)
 
 #ifdef UNIT_TESTING
 void mock_assert(const int result, const char *const expression,
                  const char *const file, const int line);
-#define SD_ASSERT(expr)                                                      \
+#define SD_ASSERT(expr)                                                        \
     mock_assert((int)((expr) != 0), #expr, __FILE__, __LINE__)
 #else
-#define SD_ASSERT(expr)                                                      \
+#define SD_ASSERT(expr)                                                        \
     ((expr) ? (void)0 : sd_error_abort(#expr, __FILE__, __LINE__))
 #endif
 

@@ -35,15 +35,15 @@ struct sd_fire_params {
 /** FIRE workspace. */
 struct sd_fire {
     struct sd_fire_params par; /**< parameters in use */
-    size_t N;               /**< number of disks */
-    double *vx;             /**< velocity x, r0/t0 */
-    double *vy;             /**< velocity y, r0/t0 */
-    struct sd_cells *cells; /**< Verlet list, owned */
-    struct sd_forces *forces; /**< forces at the current positions, owned */
-    double dt;              /**< current step, t0 */
-    double alpha;           /**< current mixing */
-    unsigned n_pos;         /**< consecutive steps with P > 0 */
-    uint64_t iter;          /**< iterations done */
+    size_t N;                  /**< number of disks */
+    double *vx;                /**< velocity x, r0/t0 */
+    double *vy;                /**< velocity y, r0/t0 */
+    struct sd_cells *cells;    /**< Verlet list, owned */
+    struct sd_forces *forces;  /**< forces at the current positions, owned */
+    double dt;                 /**< current step, t0 */
+    double alpha;              /**< current mixing */
+    unsigned n_pos;            /**< consecutive steps with P > 0 */
+    uint64_t iter;             /**< iterations done */
 };
 
 /** The parameters of Guénolé et al. (2020), Table 1, scaled to t0. */

@@ -41,9 +41,8 @@ struct sd_fit_power {
  *         SD_EMAXITER if GSL does not converge
  */
 enum sd_status sd_fit_power_threshold(const double *x, const double *y,
-                                      const double *sigma, size_t n,
-                                      double xc0, double beta0,
-                                      struct sd_fit_power *out,
+                                      const double *sigma, size_t n, double xc0,
+                                      double beta0, struct sd_fit_power *out,
                                       struct sd_error *err);
 
 /**
@@ -88,14 +87,14 @@ enum sd_fit_doubt {
 
 /** What came of a bootstrap (sd_fit_hb.boot). */
 enum sd_fit_boot {
-    SD_FIT_BOOT_NONE = 0,   /**< not asked for (nboot = 0) */
-    SD_FIT_BOOT_OK = 1,     /**< errors from at least SD_FIT_BOOT_MIN
-                                 refits of resamples unlike the data */
+    SD_FIT_BOOT_NONE = 0,       /**< not asked for (nboot = 0) */
+    SD_FIT_BOOT_OK = 1,         /**< errors from at least SD_FIT_BOOT_MIN
+                                     refits of resamples unlike the data */
     SD_FIT_BOOT_NO_FREEDOM = 2, /**< n <= free parameters + 1: a resample
                                      with enough distinct points holds
                                      every point once, i.e. is the data */
-    SD_FIT_BOOT_TOO_FEW = 3 /**< fewer than SD_FIT_BOOT_MIN refits of
-                                 resamples that differ from the data */
+    SD_FIT_BOOT_TOO_FEW = 3     /**< fewer than SD_FIT_BOOT_MIN refits of
+                                     resamples that differ from the data */
 };
 
 /**
@@ -144,18 +143,26 @@ void sd_fit_print_doubts(FILE *fp, const char *prefix, const char *what,
  * gdot^R), A in rate / s^beta; beta is a number.
  */
 struct sd_fit_hb {
-    double A, sc, beta;              /**< best fit */
-    double A_err, sc_err, beta_err;  /**< 1-sigma errors from the covariance (J^T J)^-1 of GSL multifit_nlinear, not scaled: s_err are taken as known standard errors (docs/fit.md; sd_fit_chi2_scale gives the factor of the scaled ones); sc_err = 0 if fixed_sc */
-    double A_boot, sc_boot, beta_boot; /**< bootstrap standard errors over points (resampling the points with replacement, refitting) when boot == SD_FIT_BOOT_OK, NaN otherwise; sc_boot = 0 if fixed_sc */
-    size_t nboot;                    /**< resamples drawn (the nboot asked for) */
-    size_t nboot_ok;                 /**< bootstrap refits that converged */
-    size_t nboot_differ;             /**< of those, the refits of resamples that differ from the data (not every point exactly once) */
-    int boot;                        /**< enum sd_fit_boot */
-    unsigned flags;                  /**< enum sd_fit_doubt bits */
-    double chi2;                     /**< chi^2 at the minimum */
-    double chi2_p;                   /**< its p-value (sd_fit_chi2_p) */
-    int dof;                         /**< n - free parameters */
-    int fixed_sc;                    /**< 1 if sc was held at the given value */
+    double A, sc, beta; /**< best fit */
+    double A_err, sc_err,
+        beta_err; /**< 1-sigma errors from the covariance (J^T J)^-1 of GSL
+                     multifit_nlinear, not scaled: s_err are taken as known
+                     standard errors (docs/fit.md; sd_fit_chi2_scale gives the
+                     factor of the scaled ones); sc_err = 0 if fixed_sc */
+    double A_boot, sc_boot,
+        beta_boot;   /**< bootstrap standard errors over points (resampling the
+                        points with replacement, refitting) when boot ==
+                        SD_FIT_BOOT_OK, NaN otherwise; sc_boot = 0 if fixed_sc */
+    size_t nboot;    /**< resamples drawn (the nboot asked for) */
+    size_t nboot_ok; /**< bootstrap refits that converged */
+    size_t nboot_differ; /**< of those, the refits of resamples that differ from
+                            the data (not every point exactly once) */
+    int boot;            /**< enum sd_fit_boot */
+    unsigned flags;      /**< enum sd_fit_doubt bits */
+    double chi2;         /**< chi^2 at the minimum */
+    double chi2_p;       /**< its p-value (sd_fit_chi2_p) */
+    int dof;             /**< n - free parameters */
+    int fixed_sc;        /**< 1 if sc was held at the given value */
 };
 
 /**
@@ -208,8 +215,9 @@ void sd_fit_hb_doubt_note(const struct sd_fit_hb *h, const char *stress,
  *         with fix_sc; non-positive rate or error; non-finite); SD_ENOMEM;
  *         SD_EMAXITER if the fit does not converge
  */
-enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_err, size_t n,
-                         int fix_sc, double sc_fixed, size_t nboot, uint64_t seed,
+enum sd_status sd_fit_hb(const double *rate, const double *s,
+                         const double *s_err, size_t n, int fix_sc,
+                         double sc_fixed, size_t nboot, uint64_t seed,
                          struct sd_fit_hb *out, struct sd_error *err);
 
 /**
@@ -233,7 +241,8 @@ struct sd_fit_pow {
  * @return SD_EINVAL for fewer than 3 points or bad values (naming the
  *         point); SD_ENOMEM; SD_EMAXITER if the fit does not converge
  */
-enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err, size_t n,
-                          struct sd_fit_pow *out, struct sd_error *err);
+enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err,
+                          size_t n, struct sd_fit_pow *out,
+                          struct sd_error *err);
 
 #endif

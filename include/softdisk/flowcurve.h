@@ -52,41 +52,41 @@ struct sd_flowcurve_control {
 
 /** One point of the flow curve, from OUT/rate-<r>/summary.txt. */
 struct sd_flowcurve_point {
-    double rate;        /**< value of the rate key (gdot, vpar or f) */
-    double s, s_err;    /**< mean sigma (ss) [eps/r0^2], f (srf-cpv)
-                             [eps/r0] or vpar (srf-csf) [r0/t0], and its
-                             block-averaging error */
-    size_t samples;     /**< rows in the averages */
+    double rate;               /**< value of the rate key (gdot, vpar or f) */
+    double s, s_err;           /**< mean sigma (ss) [eps/r0^2], f (srf-cpv)
+                                    [eps/r0] or vpar (srf-csf) [r0/t0], and its
+                                    block-averaging error */
+    size_t samples;            /**< rows in the averages */
     double gdot_R, gdot_R_err; /**< SRF: mean gdot_R [1/t0]; ss: NaN */
-    double dv, dv_err;  /**< mean rms non-affine speed [r0/t0] */
-    int status;         /**< 0 ran, 1 resumed, 2 finished already */
+    double dv, dv_err;         /**< mean rms non-affine speed [r0/t0] */
+    int status;                /**< 0 ran, 1 resumed, 2 finished already */
 };
 
 /** What a flow curve produced. */
 struct sd_flowcurve_result {
-    size_t n;                                     /**< rates */
+    size_t n;                                       /**< rates */
     struct sd_flowcurve_point pt[SD_FLOWCURVE_MAX]; /**< in given order */
-    size_t ran, resumed, skipped;                 /**< runs by status */
-    int hb_ok;                  /**< 1 if the HB fit succeeded */
-    struct sd_fit_hb hb;        /**< rate = A (s - s_c)^beta */
-    int hb_fixed_ok;            /**< 1 if the fixed-s_c fit was asked and
-                                     succeeded */
-    struct sd_fit_hb hb_fixed;  /**< with s_c = sigma_c or f_c */
-    int dv_ok;                  /**< 1 if the rms-speed fit succeeded */
-    struct sd_fit_pow dv_fit;   /**< rms dv = A rate^b (rate gdot or
-                                     gdot_R) */
+    size_t ran, resumed, skipped;                   /**< runs by status */
+    int hb_ok;                     /**< 1 if the HB fit succeeded */
+    struct sd_fit_hb hb;           /**< rate = A (s - s_c)^beta */
+    int hb_fixed_ok;               /**< 1 if the fixed-s_c fit was asked and
+                                        succeeded */
+    struct sd_fit_hb hb_fixed;     /**< with s_c = sigma_c or f_c */
+    int dv_ok;                     /**< 1 if the rms-speed fit succeeded */
+    struct sd_fit_pow dv_fit;      /**< rms dv = A rate^b (rate gdot or
+                                        gdot_R) */
     char hb_msg[SD_ERROR_MSG_LEN]; /**< why the HB fit failed */
-    double p0;                  /**< pressure of the packing, eps/r0^2, or
-                                     NaN if its file does not give it */
-    double G0;                  /**< ss: static shear modulus of the packing
-                                     (sd_modulus_measure), eps/r0^2; NaN if
-                                     not measured or not > 0 */
-    double V_s;                 /**< ss: sqrt(G0/rho), r0/t0, or NaN */
-    struct sd_io_plot plot;     /**< flowcurve.gp and its PNGs, for the
-                                     caller to run gnuplot on (ready = 0:
-                                     no script) */
-    int plots;                  /**< 1 if the caller's gnuplot wrote both
-                                     PNGs (the library leaves 0) */
+    double p0;                     /**< pressure of the packing, eps/r0^2, or
+                                        NaN if its file does not give it */
+    double G0;                     /**< ss: static shear modulus of the packing
+                                        (sd_modulus_measure), eps/r0^2; NaN if
+                                        not measured or not > 0 */
+    double V_s;                    /**< ss: sqrt(G0/rho), r0/t0, or NaN */
+    struct sd_io_plot plot;        /**< flowcurve.gp and its PNGs, for the
+                                        caller to run gnuplot on (ready = 0:
+                                        no script) */
+    int plots;                     /**< 1 if the caller's gnuplot wrote both
+                                        PNGs (the library leaves 0) */
 };
 
 /** What a flow curve does with one folder. */
@@ -101,10 +101,10 @@ enum sd_flowcurve_mode {
 
 /** One job of a flow curve: the packing, or one rate's run. */
 struct sd_flowcurve_job {
-    size_t k;                     /**< rate index; SIZE_MAX: the packing */
-    enum sd_flowcurve_mode mode;  /**< what to do */
-    char dir[SD_PATH_MAX];        /**< the rate's folder (the packing: its
-                                       file) */
+    size_t k;                    /**< rate index; SIZE_MAX: the packing */
+    enum sd_flowcurve_mode mode; /**< what to do */
+    char dir[SD_PATH_MAX];       /**< the rate's folder (the packing: its
+                                      file) */
 };
 
 /**
@@ -115,21 +115,21 @@ struct sd_flowcurve_job {
  * ones planned from, which must outlive the plan.
  */
 struct sd_flowcurve_plan {
-    size_t n;                               /**< rates */
-    double rates[SD_FLOWCURVE_MAX];         /**< values of the rate key */
-    const char *key;                        /**< the rate key's name */
-    struct sd_params def;                   /**< the defaults (owned) */
-    struct sd_params base;                  /**< the parameters without
-                                                 what differs by rate */
-    struct sd_params qs[SD_FLOWCURVE_MAX];  /**< each rate's run */
+    size_t n;                                 /**< rates */
+    double rates[SD_FLOWCURVE_MAX];           /**< values of the rate key */
+    const char *key;                          /**< the rate key's name */
+    struct sd_params def;                     /**< the defaults (owned) */
+    struct sd_params base;                    /**< the parameters without
+                                                   what differs by rate */
+    struct sd_params qs[SD_FLOWCURVE_MAX];    /**< each rate's run */
     char dirs[SD_FLOWCURVE_MAX][SD_PATH_MAX]; /**< OUT/rate-<r> */
     enum sd_flowcurve_mode mode[SD_FLOWCURVE_MAX]; /**< per rate */
-    char packing[SD_PATH_MAX];              /**< the state every rate
-                                                 starts from */
-    int make_packing;                       /**< 1: jobs[0] makes it */
+    char packing[SD_PATH_MAX];                     /**< the state every rate
+                                                        starts from */
+    int make_packing;                              /**< 1: jobs[0] makes it */
     struct sd_flowcurve_job jobs[SD_FLOWCURVE_MAX + 1]; /**< to do, in
                                                  order */
-    size_t njobs;                           /**< of them */
+    size_t njobs;                                       /**< of them */
 };
 
 /**
@@ -187,8 +187,7 @@ void sd_flowcurve_job_note(const struct sd_flowcurve_plan *plan,
                            const struct sd_params *p, FILE *log);
 
 /** The lines of the rates finished already, on @p log (NULL: none). */
-void sd_flowcurve_skip_notes(const struct sd_flowcurve_plan *plan,
-                             FILE *log);
+void sd_flowcurve_skip_notes(const struct sd_flowcurve_plan *plan, FILE *log);
 
 /**
  * After every job: read each rate's summary, the packing's scales, and

@@ -1,8 +1,8 @@
 /**
  * @file force.h
- * Forces, energy and the contact pressure tensor (physics.md §2, §5), accumulated
- * in fixed point so that the result does not depend on the order of pairs
- * (physics.md §6).
+ * Forces, energy and the contact pressure tensor (physics.md §2, §5),
+ * accumulated in fixed point so that the result does not depend on the order of
+ * pairs (physics.md §6).
  *
  * For each pair in the list with x = 1 - r/d_ij > 0 the force on i from j,
  * f_ij = (eps/d_ij) x^(alpha-1) r_ij/|r_ij| with r_ij = r_i - r_j, is rounded
@@ -30,35 +30,35 @@
 
 /** What sd_force_compute evaluates besides the forces. */
 enum sd_force_flags {
-    SD_FORCE_ENERGY = 1u,  /**< total energy */
-    SD_FORCE_VIRIAL = 2u,  /**< contact pressure tensor */
+    SD_FORCE_ENERGY = 1u,   /**< total energy */
+    SD_FORCE_VIRIAL = 2u,   /**< contact pressure tensor */
     SD_FORCE_CONTACTS = 4u, /**< contact count and contacts per disk */
     SD_FORCE_ALL = 7u
 };
 
 /** Force workspace and results. */
 struct sd_forces {
-    size_t N;            /**< number of disks */
-    int shift;           /**< force scale exponent k: F = Q * 2^-k */
-    double scale;        /**< 2^k */
-    double inv_scale;    /**< 2^-k */
-    int64_t *qx;         /**< fixed-point force sums, x */
-    int64_t *qy;         /**< fixed-point force sums, y */
-    double *fx;          /**< F_i,x = qx * 2^-k, eps/r0 */
-    double *fy;          /**< F_i,y, eps/r0 */
-    uint32_t *nc;        /**< contacts of each disk (SD_FORCE_CONTACTS) */
-    double energy;       /**< total energy U, eps (SD_FORCE_ENERGY) */
-    double pxx;          /**< contact P_xx = (1/L^2) sum r_x f_x, eps/r0^2 */
-    double pyy;          /**< contact P_yy, eps/r0^2 */
-    double pxy;          /**< contact P_xy, eps/r0^2 */
-    double pyx;          /**< contact P_yx (equals pxy for central forces) */
-    size_t contacts;     /**< number of pairs with x > 0 */
-    double xmax;         /**< largest overlap x = 1 - r/d_ij (0 if none) */
-    size_t xmax_i;       /**< first disk of that pair (its label) */
-    size_t xmax_j;       /**< second disk of that pair */
-    uint64_t qmax;       /**< largest |Q_x| + |Q_y| over the disks */
-    int threads;         /**< threads the scratch sums below have room for */
-    int64_t *tqx;        /**< per-thread sums of threads 1.., (threads-1) N */
+    size_t N;         /**< number of disks */
+    int shift;        /**< force scale exponent k: F = Q * 2^-k */
+    double scale;     /**< 2^k */
+    double inv_scale; /**< 2^-k */
+    int64_t *qx;      /**< fixed-point force sums, x */
+    int64_t *qy;      /**< fixed-point force sums, y */
+    double *fx;       /**< F_i,x = qx * 2^-k, eps/r0 */
+    double *fy;       /**< F_i,y, eps/r0 */
+    uint32_t *nc;     /**< contacts of each disk (SD_FORCE_CONTACTS) */
+    double energy;    /**< total energy U, eps (SD_FORCE_ENERGY) */
+    double pxx;       /**< contact P_xx = (1/L^2) sum r_x f_x, eps/r0^2 */
+    double pyy;       /**< contact P_yy, eps/r0^2 */
+    double pxy;       /**< contact P_xy, eps/r0^2 */
+    double pyx;       /**< contact P_yx (equals pxy for central forces) */
+    size_t contacts;  /**< number of pairs with x > 0 */
+    double xmax;      /**< largest overlap x = 1 - r/d_ij (0 if none) */
+    size_t xmax_i;    /**< first disk of that pair (its label) */
+    size_t xmax_j;    /**< second disk of that pair */
+    uint64_t qmax;    /**< largest |Q_x| + |Q_y| over the disks */
+    int threads;      /**< threads the scratch sums below have room for */
+    int64_t *tqx;     /**< per-thread sums of threads 1.., (threads-1) N */
     int64_t *tqy;
     uint32_t *tnc;
 };

@@ -101,17 +101,15 @@ void sd_integrate_free(struct sd_integrate *in);
  * @return SD_ENONFINITE naming step and disk; SD_EBOUND for the overlap
  *         naming step, disks and a smaller dt; force errors
  */
-enum sd_status sd_integrate_forces(struct sd_integrate *in,
-                                   struct sd_state *s,
-                                   const struct sd_drive *drive,
-                                   unsigned flags, struct sd_error *err);
+enum sd_status sd_integrate_forces(struct sd_integrate *in, struct sd_state *s,
+                                   const struct sd_drive *drive, unsigned flags,
+                                   struct sd_error *err);
 
 /**
  * Finish step n: advance the strain by gdot dt (Lees–Edwards), stage 2 for
  * Heun, r^{n+1}, wrap, step + 1. Needs sd_integrate_forces first.
  */
-enum sd_status sd_integrate_advance(struct sd_integrate *in,
-                                    struct sd_state *s,
+enum sd_status sd_integrate_advance(struct sd_integrate *in, struct sd_state *s,
                                     const struct sd_drive *drive,
                                     struct sd_error *err);
 
@@ -124,8 +122,8 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in,
  */
 void sd_integrate_velocities(const struct sd_drive *drive,
                              const struct sd_state *s,
-                             const struct sd_forces *f, double *kx,
-                             double *ky, double *f_used);
+                             const struct sd_forces *f, double *kx, double *ky,
+                             double *f_used);
 
 /** The scene's name in parameter files and its parse. */
 enum sd_status sd_integrate_scene_parse(const char *s, enum sd_scene *scene,

@@ -23,9 +23,9 @@
 
 /** An output file being written under a temporary name. */
 struct sd_io_atomic {
-    FILE *fp;          /**< stream to write to */
-    char path[SD_PATH_MAX];   /**< final name */
-    char tmp[SD_PATH_MAX];    /**< temporary name in the same folder */
+    FILE *fp;               /**< stream to write to */
+    char path[SD_PATH_MAX]; /**< final name */
+    char tmp[SD_PATH_MAX];  /**< temporary name in the same folder */
 };
 
 /**
@@ -87,14 +87,14 @@ enum sd_status sd_io_xyz_potential(const char *path, int *potential,
  * under its name.
  */
 struct sd_io_plot {
-    int ready;                          /**< 1 if a script was written */
-    char script[SD_PATH_MAX];           /**< the script's path */
-    size_t npng;                        /**< PNGs it writes */
-    size_t nkeep;                       /**< of them, the first kept */
+    int ready;                             /**< 1 if a script was written */
+    char script[SD_PATH_MAX];              /**< the script's path */
+    size_t npng;                           /**< PNGs it writes */
+    size_t nkeep;                          /**< of them, the first kept */
     char png[SD_IO_PLOT_MAX][SD_PATH_MAX]; /**< their final paths */
-    const char *who;                    /**< the command, for messages */
-    const char *kept;                   /**< the data files that stand
-                                             without the plots */
+    const char *who;                       /**< the command, for messages */
+    const char *kept;                      /**< the data files that stand
+                                                without the plots */
 };
 
 /** Set up @p job for @p script and no PNG yet (ready = 1). */
@@ -125,7 +125,7 @@ enum sd_status sd_io_plot_finish(const struct sd_io_plot *job, int ran_ok,
  * @param[out] n rows read
  */
 enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
-                                   size_t k, uint64_t first, double **cols,
-                                   size_t *n, struct sd_error *err);
+                                  size_t k, uint64_t first, double **cols,
+                                  size_t *n, struct sd_error *err);
 
 #endif

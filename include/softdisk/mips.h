@@ -102,12 +102,12 @@ enum sd_mips_state {
 
 /** The phase-separation measures of one SRF run folder. */
 struct sd_mips_run {
-    double f;            /**< mean self-force after the transient (f of
-                              params.ini if no sample), eps/r0 */
-    double f_over_p0;    /**< its ratio to p0 (NaN if p0 unknown) */
-    size_t samples;      /**< samples after the transient */
-    double mean_speed;   /**< mean of the mean speed, r0/t0 (NaN if no
-                              sample) */
+    double f;                 /**< mean self-force after the transient (f of
+                                   params.ini if no sample), eps/r0 */
+    double f_over_p0;         /**< its ratio to p0 (NaN if p0 unknown) */
+    size_t samples;           /**< samples after the transient */
+    double mean_speed;        /**< mean of the mean speed, r0/t0 (NaN if no
+                                   sample) */
     enum sd_mips_state state; /**< flowing, relaxing or stagnated */
     double decay;             /**< CSF: b of sd_mips_speed_decay (NaN for CPV
                                    or fewer than 4 samples) */
@@ -123,7 +123,7 @@ struct sd_mips_run {
                                    threshold: the weight of the fast mode; NaN
                                    unless flowing and a threshold exists */
     double max_p_over_p0; /**< largest p/p0 of any sample (NaN if unknown) */
-    int separated;       /**< 1 if max p/p0 > 1.05 (the pressure test) */
+    int separated;        /**< 1 if max p/p0 > 1.05 (the pressure test) */
     struct sd_mips_area area; /**< A_eff of final.xyz */
 };
 

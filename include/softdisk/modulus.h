@@ -63,16 +63,16 @@ struct sd_modulus {
     size_t tries;            /**< steps tried, retries + 1 */
     struct sd_modulus_try tried[SD_MODULUS_TRIES_MAX]; /**< each step tried,
                                largest first; the last is the one used */
-    double sigma0;        /**< sigma = -P_xy of the relaxed reference, the
-                               residual stress of a finite packing */
-    double p;             /**< contact pressure (P_xx + P_yy)/2 of it */
-    double sigma_plus;    /**< relaxed sigma at strain +dgamma */
-    double sigma_minus;   /**< relaxed sigma at strain -dgamma */
-    double G0;            /**< (sigma_plus - sigma_minus)/(2 dgamma) */
-    double G0_half;       /**< the same from the steps +-dgamma/2 */
-    double G_affine;      /**< the same without re-minimisation, +-dgamma */
-    double G_affine_half; /**< the affine modulus from +-dgamma/2 */
-    double linearity;     /**< |G0 - G0_half| / max(|G0|, |G0_half|) */
+    double sigma0;           /**< sigma = -P_xy of the relaxed reference, the
+                                  residual stress of a finite packing */
+    double p;                /**< contact pressure (P_xx + P_yy)/2 of it */
+    double sigma_plus;       /**< relaxed sigma at strain +dgamma */
+    double sigma_minus;      /**< relaxed sigma at strain -dgamma */
+    double G0;               /**< (sigma_plus - sigma_minus)/(2 dgamma) */
+    double G0_half;          /**< the same from the steps +-dgamma/2 */
+    double G_affine;         /**< the same without re-minimisation, +-dgamma */
+    double G_affine_half;    /**< the affine modulus from +-dgamma/2 */
+    double linearity;        /**< |G0 - G0_half| / max(|G0|, |G0_half|) */
     double affine_linearity; /**< the same of G_affine and G_affine_half:
                                   contacts opening or closing under the
                                   affine step itself */
@@ -81,10 +81,10 @@ struct sd_modulus {
                                   change or plastic event within even the
                                   smallest step, so G0 (and V_s) is not the
                                   linear response */
-    double rho;           /**< number density N/L^2 (unit mass), r0^-2 */
-    double V_s;           /**< sqrt(G0/rho), r0/t0; NaN if G0 <= 0; from
-                               a nonlinear G0 if nonlinear */
-    uint64_t iterations;  /**< FIRE iterations, all minimisations */
+    double rho;              /**< number density N/L^2 (unit mass), r0^-2 */
+    double V_s;              /**< sqrt(G0/rho), r0/t0; NaN if G0 <= 0; from
+                                  a nonlinear G0 if nonlinear */
+    uint64_t iterations;     /**< FIRE iterations, all minimisations */
     uint64_t iterations_reference; /**< of them, relaxing the input */
 };
 

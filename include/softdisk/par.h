@@ -62,12 +62,10 @@ extern size_t sd_par_grain;
 int sd_par_threads_for(size_t work);
 
 /** Chunk @p t of @p T of the range [0, n): [*lo, *hi). */
-static inline void sd_par_chunk(size_t n, int t, int T, size_t *lo,
-                                size_t *hi)
+static inline void sd_par_chunk(size_t n, int t, int T, size_t *lo, size_t *hi)
 {
-    *lo = n / (size_t)T * (size_t)t + (n % (size_t)T < (size_t)t
-                                           ? n % (size_t)T
-                                           : (size_t)t);
+    *lo = n / (size_t)T * (size_t)t +
+          (n % (size_t)T < (size_t)t ? n % (size_t)T : (size_t)t);
     *hi = *lo + n / (size_t)T + ((size_t)t < n % (size_t)T ? 1u : 0u);
 }
 

@@ -19,100 +19,100 @@
  *   doc). Kinds: INT (uint64), REAL (double), STR (string), CHOICE (one of
  * the '|'-separated choices). For REAL and INT, [lo, hi] bounds the value;
  * lo_open/hi_open make an end open. */
-#define SD_PARAMS_TABLE(X)                                                   \
-    X(scene, CHOICE, "", "-", 0, 0, 0, 0, "ss|srf-csf|srf-cpv", 1,           \
-      "the driving: ss = simple shear (Lees-Edwards); srf-csf = self random " \
-      "force at constant f; srf-cpv = at constant parallel velocity "        \
-      "(physics.md §3)")                                                            \
-    X(potential, CHOICE, "harmonic", "-", 0, 0, 0, 0, "harmonic|hertzian", 0, \
-      "pair potential (physics.md §2)")                                             \
-    X(n, INT, "1024", "disks", 2, 1073741824, 0, 0, "", 0,                   \
-      "number of disks, even (a fresh packing; ignored with init)")          \
-    X(phi, REAL, "0.9", "-", 0, 1, 1, 1, "", 0,                              \
-      "packing fraction of a fresh packing (ignored with init)")             \
-    X(seed, INT, "1", "-", 0, 1.8446744073709552e19, 0, 0, "", 0,            \
-      "seed of the fresh packing's positions and of the SRF directions "     \
-      "(docs/rng.md)")                                                       \
-    X(init, STR, "", "path", 0, 0, 0, 0, "", 0,                              \
-      "state file to start from; empty: a fresh FIRE packing")               \
-    X(ftol, REAL, "1e-13", "eps/r0", 0, 1, 1, 0, "", 0,                      \
-      "FIRE tolerance on max |F_i| of a fresh packing")                      \
-    X(gdot, REAL, "1e-3", "1/t0", -1, 1, 0, 0, "", 0,                        \
-      "shear rate (either sign; ss)")                                        \
-    X(f, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                            \
-      "self-force magnitude (srf-csf)")                                      \
-    X(vpar, REAL, "0", "r0/t0", 0, 10, 0, 0, "", 0,                          \
-      "target parallel velocity (1/N) sum v_i.n_i (srf-cpv)")                \
-    X(stop_speed, REAL, "0", "r0/t0", 0, 10, 0, 0, "", 0,                    \
-      "srf-csf: stop when the mean speed (1/N) sum |v_i| of a sample falls " \
-      "below it (stagnation); 0: never")                                     \
-    X(relax, INT, "0", "-", 0, 1, 0, 0, "", 0,                               \
-      "1: allow a run without driving (gdot = 0 in ss, f = 0 in srf-csf, "   \
-      "vpar = 0 in srf-cpv), a plain relaxation; 0: such a run is refused")  \
-    X(dt, REAL, "0.1", "t0", 0, 10, 1, 0, "", 0, "time step")                \
-    X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,          \
-      "overdamped integrator (physics.md §3)")                                      \
-    X(steps, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,                        \
-      "run length in steps (give exactly one of steps, strain, time, "       \
-      "travel)")                                                             \
-    X(strain, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                           \
-      "run length in strain |gdot| t")                                       \
-    X(time, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0, "run length in time")     \
-    X(travel, REAL, "0", "r0", 0, 1e15, 0, 0, "", 0,                         \
-      "srf-cpv: run length in mean travel along the directions, vpar t "    \
-      "(equivalent strain gdot_R t = 2 sqrt(N)/L times it)")                 \
-    X(transient, REAL, "0", "run length unit", 0, 1e15, 0, 0, "", 0,         \
-      "initial part left out of time averages, in the unit of the run "     \
-      "length key")                                                          \
-    X(sample_every, INT, "10", "steps", 1, 1e15, 0, 0, "", 0,                \
-      "steps between rows of series.csv")                                    \
-    X(checkpoint_every, INT, "10000", "steps", 0, 1e15, 0, 0, "", 0,         \
-      "steps between checkpoints (0: only at the end)")                      \
-    X(snapshot_every, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,               \
-      "steps between velocity snapshots (snapshots/step-S.txt: positions "  \
-      "and non-affine velocities in label order) at sampled steps after "   \
-      "the transient, for softdisk corr; 0: none")                          \
-    X(snapshot_spacing, REAL, "0", "run length unit", 0, 1e15, 0, 0, "", 0, \
-      "instead of snapshot_every: the spacing of snapshots in the unit of " \
-      "the run length key (strain, travel, time or steps), as the nearest " \
-      "whole number of sample_every intervals; 0: none")                   \
-    X(reverse_every, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                 \
-      "ss: shear reversal, gdot -> -gdot (the sign flips each time) at the " \
-      "first step whose accumulated strain n |gdot| dt reaches k * "        \
-      "reverse_every, k = 1, 2, ...; t* per reversal in reversal.csv "      \
-      "(docs/reversal.md); 0: never")                                       \
-    X(df, REAL, "5e-5", "eps/r0", 0, 1, 1, 0, "", 0,                         \
-      "fc-sweep: step in f (the paper's 5e-5)")                              \
-    X(f_start, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                      \
-      "fc-sweep: first f (0: df)")                                           \
-    X(bracket, INT, "1", "-", 0, 1, 0, 0, "", 0,                             \
-      "fc-sweep: 1 = double f until the flow persists, then step by df "     \
-      "from the last stagnating f; 0 = step by df from f_start")             \
-    X(seeds, STR, "", "-", 0, 0, 0, 0, "", 0,                                \
-      "fc-sweep: comma-separated seeds (empty: seed)")                       \
-    X(ns, STR, "", "disks", 0, 0, 0, 0, "", 0,                               \
-      "fc-sweep: comma-separated sizes N (empty: n)")                        \
-    X(time_max, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0,                       \
-      "fc-sweep: longest time limit: the first f that does not stagnate "    \
-      "within `time` is continued on its trajectory to 4, 16, ... times "    \
-      "`time` while <= time_max, the sweep going on where it stagnates; "    \
-      "f_c is converged if the last limit changed nothing; 0: 16 time")      \
-    X(rates, STR, "", "rate key unit", 0, 0, 0, 0, "", 0,                 \
-      "flowcurve: comma-separated rates, values of gdot (ss), vpar "          \
-      "(srf-cpv) or f (srf-csf), each > 0")                                  \
-    X(sigma_c, REAL, "0", "eps/r0^2", 0, 100, 0, 0, "", 0,                   \
-      "flowcurve (ss): if given, also fit Herschel-Bulkley with the yield "   \
-      "stress fixed at this value")                                          \
-    X(f_c, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                          \
-      "flowcurve (srf-cpv, srf-csf): if given, also fit Herschel-Bulkley "    \
-      "with the yield force fixed at this value")                            \
-    X(skin, REAL, "0.4", "r0", 0, 10, 0, 0, "", 0, "Verlet-list skin")       \
-    X(reorder_every, INT, "8", "rebuilds", 0, 1e9, 0, 0, "", 0,              \
-      "sort the disks in memory along the cell list at the first step and " \
-      "then every this many Verlet rebuilds, for speed (0: never); changes " \
-      "no result bit")                                                       \
-    X(max_overlap, REAL, "0.5", "-", 0, 1, 1, 0, "", 0,                      \
-      "blow-up bound: a pair overlap x = 1 - r/d beyond it stops the run")   \
+#define SD_PARAMS_TABLE(X)                                                     \
+    X(scene, CHOICE, "", "-", 0, 0, 0, 0, "ss|srf-csf|srf-cpv", 1,             \
+      "the driving: ss = simple shear (Lees-Edwards); srf-csf = self random "  \
+      "force at constant f; srf-cpv = at constant parallel velocity "          \
+      "(physics.md §3)")                                                       \
+    X(potential, CHOICE, "harmonic", "-", 0, 0, 0, 0, "harmonic|hertzian", 0,  \
+      "pair potential (physics.md §2)")                                        \
+    X(n, INT, "1024", "disks", 2, 1073741824, 0, 0, "", 0,                     \
+      "number of disks, even (a fresh packing; ignored with init)")            \
+    X(phi, REAL, "0.9", "-", 0, 1, 1, 1, "", 0,                                \
+      "packing fraction of a fresh packing (ignored with init)")               \
+    X(seed, INT, "1", "-", 0, 1.8446744073709552e19, 0, 0, "", 0,              \
+      "seed of the fresh packing's positions and of the SRF directions "       \
+      "(docs/rng.md)")                                                         \
+    X(init, STR, "", "path", 0, 0, 0, 0, "", 0,                                \
+      "state file to start from; empty: a fresh FIRE packing")                 \
+    X(ftol, REAL, "1e-13", "eps/r0", 0, 1, 1, 0, "", 0,                        \
+      "FIRE tolerance on max |F_i| of a fresh packing")                        \
+    X(gdot, REAL, "1e-3", "1/t0", -1, 1, 0, 0, "", 0,                          \
+      "shear rate (either sign; ss)")                                          \
+    X(f, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                              \
+      "self-force magnitude (srf-csf)")                                        \
+    X(vpar, REAL, "0", "r0/t0", 0, 10, 0, 0, "", 0,                            \
+      "target parallel velocity (1/N) sum v_i.n_i (srf-cpv)")                  \
+    X(stop_speed, REAL, "0", "r0/t0", 0, 10, 0, 0, "", 0,                      \
+      "srf-csf: stop when the mean speed (1/N) sum |v_i| of a sample falls "   \
+      "below it (stagnation); 0: never")                                       \
+    X(relax, INT, "0", "-", 0, 1, 0, 0, "", 0,                                 \
+      "1: allow a run without driving (gdot = 0 in ss, f = 0 in srf-csf, "     \
+      "vpar = 0 in srf-cpv), a plain relaxation; 0: such a run is refused")    \
+    X(dt, REAL, "0.1", "t0", 0, 10, 1, 0, "", 0, "time step")                  \
+    X(integrator, CHOICE, "heun", "-", 0, 0, 0, 0, "euler|heun", 0,            \
+      "overdamped integrator (physics.md §3)")                                 \
+    X(steps, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,                          \
+      "run length in steps (give exactly one of steps, strain, time, "         \
+      "travel)")                                                               \
+    X(strain, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                             \
+      "run length in strain |gdot| t")                                         \
+    X(time, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0, "run length in time")       \
+    X(travel, REAL, "0", "r0", 0, 1e15, 0, 0, "", 0,                           \
+      "srf-cpv: run length in mean travel along the directions, vpar t "       \
+      "(equivalent strain gdot_R t = 2 sqrt(N)/L times it)")                   \
+    X(transient, REAL, "0", "run length unit", 0, 1e15, 0, 0, "", 0,           \
+      "initial part left out of time averages, in the unit of the run "        \
+      "length key")                                                            \
+    X(sample_every, INT, "10", "steps", 1, 1e15, 0, 0, "", 0,                  \
+      "steps between rows of series.csv")                                      \
+    X(checkpoint_every, INT, "10000", "steps", 0, 1e15, 0, 0, "", 0,           \
+      "steps between checkpoints (0: only at the end)")                        \
+    X(snapshot_every, INT, "0", "steps", 0, 1e15, 0, 0, "", 0,                 \
+      "steps between velocity snapshots (snapshots/step-S.txt: positions "     \
+      "and non-affine velocities in label order) at sampled steps after "      \
+      "the transient, for softdisk corr; 0: none")                             \
+    X(snapshot_spacing, REAL, "0", "run length unit", 0, 1e15, 0, 0, "", 0,    \
+      "instead of snapshot_every: the spacing of snapshots in the unit of "    \
+      "the run length key (strain, travel, time or steps), as the nearest "    \
+      "whole number of sample_every intervals; 0: none")                       \
+    X(reverse_every, REAL, "0", "-", 0, 1e9, 0, 0, "", 0,                      \
+      "ss: shear reversal, gdot -> -gdot (the sign flips each time) at the "   \
+      "first step whose accumulated strain n |gdot| dt reaches k * "           \
+      "reverse_every, k = 1, 2, ...; t* per reversal in reversal.csv "         \
+      "(docs/reversal.md); 0: never")                                          \
+    X(df, REAL, "5e-5", "eps/r0", 0, 1, 1, 0, "", 0,                           \
+      "fc-sweep: step in f (the paper's 5e-5)")                                \
+    X(f_start, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                        \
+      "fc-sweep: first f (0: df)")                                             \
+    X(bracket, INT, "1", "-", 0, 1, 0, 0, "", 0,                               \
+      "fc-sweep: 1 = double f until the flow persists, then step by df "       \
+      "from the last stagnating f; 0 = step by df from f_start")               \
+    X(seeds, STR, "", "-", 0, 0, 0, 0, "", 0,                                  \
+      "fc-sweep: comma-separated seeds (empty: seed)")                         \
+    X(ns, STR, "", "disks", 0, 0, 0, 0, "", 0,                                 \
+      "fc-sweep: comma-separated sizes N (empty: n)")                          \
+    X(time_max, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0,                         \
+      "fc-sweep: longest time limit: the first f that does not stagnate "      \
+      "within `time` is continued on its trajectory to 4, 16, ... times "      \
+      "`time` while <= time_max, the sweep going on where it stagnates; "      \
+      "f_c is converged if the last limit changed nothing; 0: 16 time")        \
+    X(rates, STR, "", "rate key unit", 0, 0, 0, 0, "", 0,                      \
+      "flowcurve: comma-separated rates, values of gdot (ss), vpar "           \
+      "(srf-cpv) or f (srf-csf), each > 0")                                    \
+    X(sigma_c, REAL, "0", "eps/r0^2", 0, 100, 0, 0, "", 0,                     \
+      "flowcurve (ss): if given, also fit Herschel-Bulkley with the yield "    \
+      "stress fixed at this value")                                            \
+    X(f_c, REAL, "0", "eps/r0", 0, 10, 0, 0, "", 0,                            \
+      "flowcurve (srf-cpv, srf-csf): if given, also fit Herschel-Bulkley "     \
+      "with the yield force fixed at this value")                              \
+    X(skin, REAL, "0.4", "r0", 0, 10, 0, 0, "", 0, "Verlet-list skin")         \
+    X(reorder_every, INT, "8", "rebuilds", 0, 1e9, 0, 0, "", 0,                \
+      "sort the disks in memory along the cell list at the first step and "    \
+      "then every this many Verlet rebuilds, for speed (0: never); changes "   \
+      "no result bit")                                                         \
+    X(max_overlap, REAL, "0.5", "-", 0, 1, 1, 0, "", 0,                        \
+      "blow-up bound: a pair overlap x = 1 - r/d beyond it stops the run")     \
     X(out, STR, "", "path", 0, 0, 0, 0, "", 1, "run folder")
 
 /* Member types of the kinds. */

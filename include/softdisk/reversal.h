@@ -1,7 +1,7 @@
 /**
  * @file reversal.h
- * Shear reversal (physics.md §9, the paper's Supplemental Material): after steady
- * shear at gdot the rate flips, gdot -> -gdot, at t_i; t_f is the first
+ * Shear reversal (physics.md §9, the paper's Supplemental Material): after
+ * steady shear at gdot the rate flips, gdot -> -gdot, at t_i; t_f is the first
  * time sigma reaches -sigma_bar, and t* = t_f - t_i (docs/reversal.md).
  *
  * The reversal steps are a function of the parameters alone, so a resumed
@@ -77,8 +77,7 @@ enum sd_status sd_reversal_measure(const double *t, const double *sigma,
  * index, step, accumulated strain, t_i, sigma_bar, t_f, t_star, reached
  * (t_f and t_star empty when not reached); doubles %.17g.
  */
-void sd_reversal_write_csv(FILE *fp, const struct sd_reversal *rev,
-                           size_t m);
+void sd_reversal_write_csv(FILE *fp, const struct sd_reversal *rev, size_t m);
 
 /**
  * Mean of t* over the reached reversals and its standard error

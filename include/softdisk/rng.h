@@ -1,7 +1,7 @@
 /**
  * @file rng.h
- * The one random number generator (physics.md §6): GSL's mt19937, seeded from the
- * run's seed through a fixed, documented derivation per stream.
+ * The one random number generator (physics.md §6): GSL's mt19937, seeded from
+ * the run's seed through a fixed, documented derivation per stream.
  *
  * Derivation (docs/rng.md): for stream s and seed S,
  *   z = S + (s + 1) * 0x9E3779B97F4A7C15 (mod 2^64), then splitmix64(z),

@@ -17,17 +17,17 @@
 
 /** How a run is driven from outside. */
 struct sd_run_control {
-    int force;                  /**< replace an existing run folder */
-    int verbose;                /**< information lines on log */
-    int progress;               /**< a progress line on log (a terminal) */
-    double progress_every;      /**< > 0: every this many seconds a whole
-                                     line "DIR: P% (step k/n), ETA" on log,
-                                     for logs and runs side by side */
-    FILE *log;                  /**< where messages go (stderr) or NULL */
+    int force;                   /**< replace an existing run folder */
+    int verbose;                 /**< information lines on log */
+    int progress;                /**< a progress line on log (a terminal) */
+    double progress_every;       /**< > 0: every this many seconds a whole
+                                      line "DIR: P% (step k/n), ETA" on log,
+                                      for logs and runs side by side */
+    FILE *log;                   /**< where messages go (stderr) or NULL */
     volatile sig_atomic_t *stop; /**< set by a signal handler: checkpoint
                                      and return SD_CONTINUE; may be NULL */
-    uint64_t stop_at;           /**< stop at this step as if signalled
-                                     (tests); 0: never */
+    uint64_t stop_at;            /**< stop at this step as if signalled
+                                      (tests); 0: never */
 };
 
 /**
@@ -43,39 +43,39 @@ struct sd_run_control {
 
 /** What a run produced. */
 struct sd_run_result {
-    uint64_t step;       /**< last step reached */
-    uint64_t steps;      /**< steps the run asks for */
-    double lambda_max;   /**< Hessian estimate at the start, eps/r0^2 */
-    double margin;       /**< dt lambda_max / 2 */
-    int navg;                    /**< averaged quantities */
-    const char *avg_name[16];    /**< their series.csv names, with units */
-    double avg_mean[16];         /**< means after the transient */
-    double avg_err[16];          /**< block-averaging standard errors */
-    int avg_plateau[16];         /**< 0: no blocking plateau, the error is
-                                      a lower bound */
-    int avg_fixed[16];           /**< 1: the scene holds it (vpar in
-                                      srf-cpv, f in srf-csf): its spread
-                                      is rounding, not statistics */
-    double avg_drift[16];        /**< |mean of the first half of the
-                                      window - mean of the second half| /
-                                      (2 e), the standard error of that
-                                      difference, e the blocking error of
-                                      the series less its straight-line
-                                      fit (NaN with fewer than 4 samples) */
-    int avg_drifts;              /**< 1 if avg_drift > SD_RUN_DRIFT_Z */
-    size_t samples;      /**< rows in the averages */
-    size_t N;            /**< disks */
-    double L;            /**< box side, r0 */
-    double phi;          /**< packing fraction sum pi a_i^2 / L^2 */
-    double p0;           /**< pressure of the jammed packing, eps/r0^2
-                              (NaN if the state does not carry it) */
-    int stagnated;       /**< 1 if a CSF run stagnated (stop_speed) */
-    double stagnation_time; /**< when, t0 */
-    size_t reversals;    /**< shear reversals made (reverse_every) */
+    uint64_t step;            /**< last step reached */
+    uint64_t steps;           /**< steps the run asks for */
+    double lambda_max;        /**< Hessian estimate at the start, eps/r0^2 */
+    double margin;            /**< dt lambda_max / 2 */
+    int navg;                 /**< averaged quantities */
+    const char *avg_name[16]; /**< their series.csv names, with units */
+    double avg_mean[16];      /**< means after the transient */
+    double avg_err[16];       /**< block-averaging standard errors */
+    int avg_plateau[16];      /**< 0: no blocking plateau, the error is
+                                   a lower bound */
+    int avg_fixed[16];        /**< 1: the scene holds it (vpar in
+                                   srf-cpv, f in srf-csf): its spread
+                                   is rounding, not statistics */
+    double avg_drift[16];     /**< |mean of the first half of the
+                                   window - mean of the second half| /
+                                   (2 e), the standard error of that
+                                   difference, e the blocking error of
+                                   the series less its straight-line
+                                   fit (NaN with fewer than 4 samples) */
+    int avg_drifts;           /**< 1 if avg_drift > SD_RUN_DRIFT_Z */
+    size_t samples;           /**< rows in the averages */
+    size_t N;                 /**< disks */
+    double L;                 /**< box side, r0 */
+    double phi;               /**< packing fraction sum pi a_i^2 / L^2 */
+    double p0;                /**< pressure of the jammed packing, eps/r0^2
+                                   (NaN if the state does not carry it) */
+    int stagnated;            /**< 1 if a CSF run stagnated (stop_speed) */
+    double stagnation_time;   /**< when, t0 */
+    size_t reversals;         /**< shear reversals made (reverse_every) */
     size_t reversals_reached; /**< of them, reaching -sigma_bar */
-    double t_star;       /**< mean t* over those, t0 (docs/reversal.md) */
-    double t_star_err;   /**< its standard error (0 with fewer than 2) */
-    char dir[SD_PATH_MAX];      /**< the run folder */
+    double t_star;            /**< mean t* over those, t0 (docs/reversal.md) */
+    double t_star_err;        /**< its standard error (0 with fewer than 2) */
+    char dir[SD_PATH_MAX];    /**< the run folder */
 };
 
 /**
@@ -104,8 +104,5 @@ enum sd_status sd_run_resolve_init(struct sd_params *p, const char *source,
 /** Continue the run in folder @p dir from its checkpoint. */
 enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
                              struct sd_run_result *res, struct sd_error *err);
-
-
-
 
 #endif

@@ -26,19 +26,19 @@
 
 /** N disks in a square box. */
 struct sd_state {
-    size_t N;                  /**< number of disks */
-    double *a;                 /**< radius of each disk, r0 units, > 0 */
-    double *x;                 /**< x positions in [0, L), r0 */
-    double *y;                 /**< y positions in [0, L), r0 */
-    double *nx;                /**< direction x components (SRF) or NULL */
-    double *ny;                /**< direction y components (SRF) or NULL */
-    struct sd_box box;         /**< side, boundaries, strain, offset */
+    size_t N;                    /**< number of disks */
+    double *a;                   /**< radius of each disk, r0 units, > 0 */
+    double *x;                   /**< x positions in [0, L), r0 */
+    double *y;                   /**< y positions in [0, L), r0 */
+    double *nx;                  /**< direction x components (SRF) or NULL */
+    double *ny;                  /**< direction y components (SRF) or NULL */
+    struct sd_box box;           /**< side, boundaries, strain, offset */
     enum sd_potential potential; /**< pair potential */
-    uint64_t step;             /**< step index; time = step * dt */
-    double dt;                 /**< step size used for time, t0; 0 if none */
-    double p0;                 /**< pressure of the jammed packing, or NaN */
-    uint32_t *id;              /**< label of the disk in each memory slot,
-                                    or NULL: slot i holds disk i */
+    uint64_t step;               /**< step index; time = step * dt */
+    double dt;                   /**< step size used for time, t0; 0 if none */
+    double p0;                   /**< pressure of the jammed packing, or NaN */
+    uint32_t *id;                /**< label of the disk in each memory slot,
+                                      or NULL: slot i holds disk i */
 };
 
 /*

@@ -25,15 +25,15 @@
 
 /** Mean and error of a series. */
 struct sd_stats_block {
-    size_t n;          /**< samples */
-    double mean;       /**< sample mean */
-    double err;        /**< block-averaging standard error of the mean */
-    double err_naive;  /**< the error if samples were independent */
-    size_t level;      /**< level k where err was taken */
-    size_t blocks;     /**< blocks at that level */
-    double tau_int;    /**< integrated correlation time in samples,
-                            (err / err_naive)^2 / 2 */
-    int plateau;       /**< 1 if the optimal-block criterion was met */
+    size_t n;         /**< samples */
+    double mean;      /**< sample mean */
+    double err;       /**< block-averaging standard error of the mean */
+    double err_naive; /**< the error if samples were independent */
+    size_t level;     /**< level k where err was taken */
+    size_t blocks;    /**< blocks at that level */
+    double tau_int;   /**< integrated correlation time in samples,
+                           (err / err_naive)^2 / 2 */
+    int plateau;      /**< 1 if the optimal-block criterion was met */
 };
 
 /**
@@ -41,7 +41,6 @@ struct sd_stats_block {
  * @return SD_EINVAL for fewer than 2 samples or a non-finite sample
  */
 enum sd_status sd_stats_block(const double *x, size_t n,
-                              struct sd_stats_block *out,
-                              struct sd_error *err);
+                              struct sd_stats_block *out, struct sd_error *err);
 
 #endif

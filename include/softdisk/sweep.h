@@ -64,27 +64,27 @@ struct sd_sweep_case {
     double limit[SD_SWEEP_LEVELS]; /**< the limits time * 4^k, t0 */
     int found_at[SD_SWEEP_LEVELS]; /**< found, with limit[k] */
     double fc_at[SD_SWEEP_LEVELS]; /**< f_c with limit[k], eps/r0 */
-    double flow_trend; /**< d ln v / d ln t of that run's mean speed v
-                            between the first and the second half of its
-                            last relaxation (NaN if not measurable) */
+    double flow_trend;           /**< d ln v / d ln t of that run's mean speed v
+                                      between the first and the second half of its
+                                      last relaxation (NaN if not measurable) */
     double flow_stagnation_time; /**< when the power law of flow_trend,
                                       carried on from the second half,
                                       would reach stop_speed, t0
                                       (infinite if the speed does not
                                       fall) */
-    int flow_slowing;  /**< 1 if flow_stagnation_time is within the next,
-                            4 times longer, limit (or the trend is not
-                            measurable): the run may yet stagnate */
+    int flow_slowing;       /**< 1 if flow_stagnation_time is within the next,
+                                 4 times longer, limit (or the trend is not
+                                 measurable): the run may yet stagnate */
     double flow_mean_speed; /**< mean of its sampled mean speeds over its
                                  last relaxation, r0/t0 */
-    int flow_creeping; /**< 1 if flow_mean_speed < SD_SWEEP_FLOW_MARGIN
-                            stop_speed: a creep that may yet stagnate */
-    double rise;     /**< what the last 4-fold longer limit added to f_c
-                          (at least df) when not converged, else 0,
-                          eps/r0 */
-    double fc_upper; /**< the stated one-sided error: f_c lies in
-                          [fc, fc_upper) with fc_upper = fc + df + rise
-                          (f_c < fc_upper when nothing stagnated), eps/r0 */
+    int flow_creeping;      /**< 1 if flow_mean_speed < SD_SWEEP_FLOW_MARGIN
+                                 stop_speed: a creep that may yet stagnate */
+    double rise;            /**< what the last 4-fold longer limit added to f_c
+                                 (at least df) when not converged, else 0,
+                                 eps/r0 */
+    double fc_upper;        /**< the stated one-sided error: f_c lies in
+                                 [fc, fc_upper) with fc_upper = fc + df + rise
+                                 (f_c < fc_upper when nothing stagnated), eps/r0 */
     int converged; /**< 1 if levels >= 2, the last limit, 4 times the one
                         before, left the verdict unchanged, and the first
                         flowing f is neither slowing down nor creeping */

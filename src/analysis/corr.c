@@ -26,8 +26,10 @@ enum sd_status sd_corr_snapshot_init(struct sd_corr_snapshot *s, size_t N,
     s->dvy = calloc(m, sizeof *s->dvy);
     if (s->x == NULL || s->y == NULL || s->dvx == NULL || s->dvy == NULL) {
         sd_corr_snapshot_free(s);
-        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a snapshot of %zu "
-                        "disks", N);
+        SD_RETURN_ERROR(err, SD_ENOMEM,
+                        "no memory for a snapshot of %zu "
+                        "disks",
+                        N);
     }
     return SD_OK;
 }
@@ -59,30 +61,32 @@ enum sd_status sd_corr_snapshot_write(const char *path,
     enum sd_status st;
     size_t i;
     SD_ASSERT(s != NULL && path != NULL);
-    if (!isfinite(s->t) || !isfinite(s->box.gamma) ||
-        !isfinite(s->box.offset))
-        SD_RETURN_ERROR(err, SD_ENONFINITE, "snapshot of step %llu: time, "
+    if (!isfinite(s->t) || !isfinite(s->box.gamma) || !isfinite(s->box.offset))
+        SD_RETURN_ERROR(err, SD_ENONFINITE,
+                        "snapshot of step %llu: time, "
                         "strain or offset is not finite; nothing written",
                         (unsigned long long)s->step);
     for (i = 0; i < s->N; i++)
-        if (!isfinite(s->x[i]) || !isfinite(s->y[i]) ||
-            !isfinite(s->dvx[i]) || !isfinite(s->dvy[i]))
-            SD_RETURN_ERROR(err, SD_ENONFINITE, "snapshot of step %llu: "
+        if (!isfinite(s->x[i]) || !isfinite(s->y[i]) || !isfinite(s->dvx[i]) ||
+            !isfinite(s->dvy[i]))
+            SD_RETURN_ERROR(err, SD_ENONFINITE,
+                            "snapshot of step %llu: "
                             "disk %zu has a non-finite position or "
                             "velocity; nothing written",
                             (unsigned long long)s->step, i);
     st = sd_io_atomic_open(&a, path, err);
     if (st != SD_OK)
         return st;
-    fprintf(a.fp, "# softdisk snapshot version=1\n"
-                  "step=%llu time=%.17g strain=%.17g L=%.17g offset=%.17g "
-                  "lees_edwards=%d N=%zu\n"
-                  "x[r0],y[r0],dvx[r0/t0],dvy[r0/t0]\n",
+    fprintf(a.fp,
+            "# softdisk snapshot version=1\n"
+            "step=%llu time=%.17g strain=%.17g L=%.17g offset=%.17g "
+            "lees_edwards=%d N=%zu\n"
+            "x[r0],y[r0],dvx[r0/t0],dvy[r0/t0]\n",
             (unsigned long long)s->step, s->t, s->box.gamma, s->box.L,
             s->box.offset, s->box.lees_edwards, s->N);
     for (i = 0; i < s->N; i++)
-        fprintf(a.fp, "%.17g,%.17g,%.17g,%.17g\n", s->x[i], s->y[i],
-                s->dvx[i], s->dvy[i]);
+        fprintf(a.fp, "%.17g,%.17g,%.17g,%.17g\n", s->x[i], s->y[i], s->dvx[i],
+                s->dvy[i]);
     return sd_io_atomic_commit(&a, err);
 }
 
@@ -109,14 +113,16 @@ enum sd_status sd_corr_snapshot_read(const char *path,
         goto out;
     }
     if (getline(&line, &cap, fp) < 0 ||
-        sscanf(line, "step=%llu time=%lf strain=%lf L=%lf offset=%lf "
-                     "lees_edwards=%d N=%zu",
+        sscanf(line,
+               "step=%llu time=%lf strain=%lf L=%lf offset=%lf "
+               "lees_edwards=%d N=%zu",
                &step, &t, &gamma, &L, &offset, &le, &N) != 7 ||
         !(L > 0.0) || !isfinite(L) || !(offset >= 0.0 && offset < L) ||
         (le != 0 && le != 1) || N == 0) {
         st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
                           "%s:2: bad snapshot header (step= time= strain= "
-                          "L= offset= lees_edwards= N=)", path);
+                          "L= offset= lees_edwards= N=)",
+                          path);
         goto out;
     }
     if (getline(&line, &cap, fp) < 0) {
@@ -145,8 +151,7 @@ enum sd_status sd_corr_snapshot_read(const char *path,
         p = line;
         for (c = 0; c < 4; c++) {
             v[c] = strtod(p, &end);
-            if (end == p || !isfinite(v[c]) ||
-                *end != (c < 3 ? ',' : *end) ||
+            if (end == p || !isfinite(v[c]) || *end != (c < 3 ? ',' : *end) ||
                 (c == 3 && *end != '\n' && *end != '\0' && *end != '\r')) {
                 st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
                                   "%s:%zu: expected 4 comma-separated "
@@ -180,8 +185,8 @@ static int name_cmp(const void *a, const void *b)
 }
 
 enum sd_status sd_corr_snapshots_read(const char *dir,
-                                      struct sd_corr_snapshot **out,
-                                      size_t *n, struct sd_error *err)
+                                      struct sd_corr_snapshot **out, size_t *n,
+                                      struct sd_error *err)
 {
     char folder[SD_PATH_MAX], path[SD_PATH_JOIN_MAX];
     char **names = NULL;
@@ -195,8 +200,10 @@ enum sd_status sd_corr_snapshots_read(const char *dir,
     snprintf(folder, sizeof folder, "%s/%s", dir, SD_CORR_SNAPSHOT_DIR);
     d = opendir(folder);
     if (d == NULL)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s (was the run made "
-                        "with snapshot_every > 0?)", folder, strerror(errno));
+        SD_RETURN_ERROR(err, SD_EIO,
+                        "cannot open %s: %s (was the run made "
+                        "with snapshot_every > 0?)",
+                        folder, strerror(errno));
     while ((ent = readdir(d)) != NULL) {
         size_t len = strlen(ent->d_name);
         char *copy;
@@ -274,8 +281,8 @@ size_t sd_corr_nbins(double rmax, double dr)
 
 /* Add the pair (i, j) to its bin if r < rmax. */
 static void pair_add(const struct sd_corr_snapshot *s, const double *d,
-                     size_t i, size_t j, double rmax, double dr,
-                     size_t nbins, double *sum, uint64_t *count)
+                     size_t i, size_t j, double rmax, double dr, size_t nbins,
+                     double *sum, uint64_t *count)
 {
     double dx = s->x[i] - s->x[j], dy = s->y[i] - s->y[j], r;
     size_t b;
@@ -296,9 +303,9 @@ static int key_cmp(const void *a, const void *b)
     return (u > v) - (u < v);
 }
 
-enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s,
-                                 double rmax, double dr, int brute,
-                                 double *sum, uint64_t *count, double *var,
+enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s, double rmax,
+                                 double dr, int brute, double *sum,
+                                 uint64_t *count, double *var,
                                  struct sd_error *err)
 {
     const size_t N = s->N;
@@ -311,12 +318,15 @@ enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s,
     SD_ASSERT(s != NULL && sum != NULL && count != NULL && var != NULL);
     sd_cells_pairs_init(&pairs);
     if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax)))
-        SD_RETURN_ERROR(err, SD_EINVAL, "dr = %g and rmax = %g must satisfy "
-                        "0 < dr <= rmax", dr, rmax);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "dr = %g and rmax = %g must satisfy "
+                        "0 < dr <= rmax",
+                        dr, rmax);
     if (!(rmax <= 0.5 * s->box.L))
-        SD_RETURN_ERROR(err, SD_EINVAL, "rmax = %g is above L/2 = %g: the "
-                        "minimum image would miss pairs", rmax,
-                        0.5 * s->box.L);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "rmax = %g is above L/2 = %g: the "
+                        "minimum image would miss pairs",
+                        rmax, 0.5 * s->box.L);
     nbins = sd_corr_nbins(rmax, dr);
     memset(sum, 0, nbins * sizeof *sum);
     memset(count, 0, nbins * sizeof *count);
@@ -372,8 +382,8 @@ enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s,
     }
     qsort(keys, pairs.n, sizeof *keys, key_cmp);
     for (k = 0; k < pairs.n; k++)
-        pair_add(s, d, (size_t)(keys[k] / N), (size_t)(keys[k] % N), rmax,
-                 dr, nbins, sum, count);
+        pair_add(s, d, (size_t)(keys[k] / N), (size_t)(keys[k] % N), rmax, dr,
+                 nbins, sum, count);
 out:
     free(d);
     free(keys);
@@ -394,8 +404,10 @@ enum sd_status sd_corr_space(const struct sd_corr_snapshot *snaps, size_t n,
     if (n == 0)
         SD_RETURN_ERROR(err, SD_EINVAL, "no snapshots");
     if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax)))
-        SD_RETURN_ERROR(err, SD_EINVAL, "dr = %g and rmax = %g must satisfy "
-                        "0 < dr <= rmax", dr, rmax);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "dr = %g and rmax = %g must satisfy "
+                        "0 < dr <= rmax",
+                        dr, rmax);
     nbins = sd_corr_nbins(rmax, dr);
     sum = malloc(nbins * sizeof *sum);
     m2 = calloc(nbins, sizeof *m2);
@@ -415,8 +427,7 @@ enum sd_status sd_corr_space(const struct sd_corr_snapshot *snaps, size_t n,
     /* Welford's running mean and sum of squares over snapshots. */
     for (k = 0; k < n; k++) {
         double var;
-        st = sd_corr_pair_sums(&snaps[k], rmax, dr, 0, sum, count, &var,
-                               err);
+        st = sd_corr_pair_sums(&snaps[k], rmax, dr, 0, sum, count, &var, err);
         if (st != SD_OK) {
             sd_error_prefix(err, "snapshot of step %llu",
                             (unsigned long long)snaps[k].step);
@@ -456,8 +467,8 @@ out:
 }
 
 enum sd_status sd_corr_fit_exp(const double *x, const double *y,
-                               const double *y_err, const int *skip,
-                               size_t n, double xmin, struct sd_corr_fit *out,
+                               const double *y_err, const int *skip, size_t n,
+                               double xmin, struct sd_corr_fit *out,
                                struct sd_error *err)
 {
     double *fx = NULL, *fy = NULL, *w = NULL;
@@ -513,14 +524,14 @@ enum sd_status sd_corr_fit_exp(const double *x, const double *y,
         out->fixed_A = 1;
         out->dof = (int)m - 1;
     } else {
-        gsl_fit_wlinear(fx, 1, w, 1, fy, 1, m, &c0, &c1, &cov00, &cov01,
-                        &cov11, &chi2);
+        gsl_fit_wlinear(fx, 1, w, 1, fy, 1, m, &c0, &c1, &cov00, &cov01, &cov11,
+                        &chi2);
         out->dof = (int)m - 2;
     }
     if (!(c1 < 0.0) || !isfinite(c1)) {
         st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                          "slope %g of ln y over x = %g..%g is not a decay",
-                          c1, x[first], x[last]);
+                          "slope %g of ln y over x = %g..%g is not a decay", c1,
+                          x[first], x[last]);
         goto out;
     }
     /* Covariance errors, unscaled: the scaled ones are printed beside
@@ -555,20 +566,26 @@ enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
     enum sd_status st = SD_OK;
     *nlag = 0;
     if (n < 3)
-        SD_RETURN_ERROR(err, SD_EINVAL, "G2(t) needs at least 3 snapshots, "
-                        "there are %zu", n);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "G2(t) needs at least 3 snapshots, "
+                        "there are %zu",
+                        n);
     if (min_origins < 2)
-        SD_RETURN_ERROR(err, SD_EINVAL, "G2(t): a lag needs at least 2 "
-                        "time origins for an error, not %zu", min_origins);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "G2(t): a lag needs at least 2 "
+                        "time origins for an error, not %zu",
+                        min_origins);
     gap = snaps[1].step - snaps[0].step;
     for (k = 1; k < n; k++) {
         if (snaps[k].N != N)
-            SD_RETURN_ERROR(err, SD_EINVAL, "snapshot of step %llu has N = "
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "snapshot of step %llu has N = "
                             "%zu, not %zu",
                             (unsigned long long)snaps[k].step, snaps[k].N, N);
         if (snaps[k].step <= snaps[k - 1].step ||
             snaps[k].step - snaps[k - 1].step != gap)
-            SD_RETURN_ERROR(err, SD_EINVAL, "snapshots are not uniformly "
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "snapshots are not uniformly "
                             "spaced: steps %llu, %llu after a spacing of %llu",
                             (unsigned long long)snaps[k - 1].step,
                             (unsigned long long)snaps[k].step,
@@ -654,8 +671,10 @@ enum sd_status sd_corr_crossing(const double *t, const double *C,
                               db * db * C_err[k] * C_err[k]);
             return SD_OK;
         }
-    SD_RETURN_ERROR(err, SD_EINVAL, "C(t) does not fall below 1/e within "
-                    "t = %g", n > 0 ? t[n - 1] : 0.0);
+    SD_RETURN_ERROR(err, SD_EINVAL,
+                    "C(t) does not fall below 1/e within "
+                    "t = %g",
+                    n > 0 ? t[n - 1] : 0.0);
 }
 
 /* "DOUBTFUL FIT: ..." for a plot title (after a gnuplot "\n"), or "". */
@@ -703,8 +722,10 @@ static enum sd_status plot(const char *dir, struct sd_corr_result *res,
     snprintf(png[1], sizeof png[1], "%s/corr_t.png", dir);
     if (strpbrk(dir, "'\"\\") != NULL) {
         if (log != NULL)
-            fprintf(log, "corr: no plots: %s has a quote or a backslash, "
-                         "which the gnuplot script cannot hold\n", dir);
+            fprintf(log,
+                    "corr: no plots: %s has a quote or a backslash, "
+                    "which the gnuplot script cannot hold\n",
+                    dir);
         return SD_OK;
     }
     st = sd_io_atomic_open(&a, gp, err);
@@ -729,14 +750,17 @@ static enum sd_status plot(const char *dir, struct sd_corr_result *res,
             dir, res->nonpositive, doubt);
     if (res->xi_ok) {
         put_range(a.fp, &res->xi);
-        fprintf(a.fp, "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(r)', (x >= fx0 && x <= fx1) ? fa * exp(-x / "
-                      "fs) : 1/0 with lines lw 2 title 'A exp(-r/xi), xi = "
-                      "%.3g r0, over the fit range (dashed)'\n",
+        fprintf(a.fp,
+                "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
+                "title 'G2(r)', (x >= fx0 && x <= fx1) ? fa * exp(-x / "
+                "fs) : 1/0 with lines lw 2 title 'A exp(-r/xi), xi = "
+                "%.3g r0, over the fit range (dashed)'\n",
                 dir, res->xi.scale);
     } else {
-        fprintf(a.fp, "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(r) (no fit of xi)'\n", dir);
+        fprintf(a.fp,
+                "plot '%s/corr_r.csv' using 1:2:3 with yerrorbars pt 7 "
+                "title 'G2(r) (no fit of xi)'\n",
+                dir);
     }
     doubt[0] = '\0';
     if (res->tau_ok)
@@ -751,17 +775,19 @@ static enum sd_status plot(const char *dir, struct sd_corr_result *res,
             png[1], dir, SD_CORR_MIN_ORIGINS, res->t_kept, doubt);
     if (res->tau_ok) {
         put_range(a.fp, &res->tau);
-        fprintf(a.fp, "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(t)', (x >= fx0 && x <= fx1) ? fa * exp(-x / "
-                      "fs) : 1/0 with lines lw 2 title 'A exp(-t/tau), tau = "
-                      "%.3g t0, over the fit range (dashed)', exp(-1) with "
-                      "lines dt 3 title '1/e', 0 with lines lc rgb 'black' "
-                      "notitle\n",
+        fprintf(a.fp,
+                "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
+                "title 'G2(t)', (x >= fx0 && x <= fx1) ? fa * exp(-x / "
+                "fs) : 1/0 with lines lw 2 title 'A exp(-t/tau), tau = "
+                "%.3g t0, over the fit range (dashed)', exp(-1) with "
+                "lines dt 3 title '1/e', 0 with lines lc rgb 'black' "
+                "notitle\n",
                 dir, res->tau.scale);
     } else {
-        fprintf(a.fp, "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
-                      "title 'G2(t) (no fit of tau)', exp(-1) with lines dt 3 "
-                      "title '1/e', 0 with lines lc rgb 'black' notitle\n",
+        fprintf(a.fp,
+                "plot '%s/corr_t.csv' using 1:2:3 with yerrorbars pt 7 "
+                "title 'G2(t) (no fit of tau)', exp(-1) with lines dt 3 "
+                "title '1/e', 0 with lines lc rgb 'black' notitle\n",
                 dir);
     }
     st = sd_io_atomic_commit(&a, err);
@@ -791,14 +817,14 @@ static void print_fit(FILE *fp, const char *name, const char *x,
 {
     fprintf(fp, "%s %.6g", name, f->scale);
     sd_fit_print_errors(fp, f->scale_err, f->chi2, f->dof);
-    fprintf(fp, " %s (G2(%s) = A exp(-%s/%s), A = %.4g", unit, x, x, sym,
-            f->A);
+    fprintf(fp, " %s (G2(%s) = A exp(-%s/%s), A = %.4g", unit, x, x, sym, f->A);
     if (f->fixed_A)
         fprintf(fp, " fixed");
     else
         sd_fit_print_errors(fp, f->A_err, f->chi2, f->dof);
-    fprintf(fp, ", %s = %g..%g %s, %zu points, chi2/dof = %.3g/%d = %.3g, "
-                "p = %.2g)\n",
+    fprintf(fp,
+            ", %s = %g..%g %s, %zu points, chi2/dof = %.3g/%d = %.3g, "
+            "p = %.2g)\n",
             x, f->x_first, f->x_last, unit, f->last - f->first + 1, f->chi2,
             f->dof, f->dof > 0 ? f->chi2 / f->dof : (double)NAN,
             sd_fit_chi2_p(f->chi2, f->dof));
@@ -817,13 +843,13 @@ void sd_corr_print(FILE *fp, const struct sd_corr_result *res)
             res->nlag, SD_CORR_MIN_ORIGINS, res->t_kept);
     if (res->nlag < res->nlag_all)
         fprintf(fp, ", %zu cut (fewer origins, t = %g..%g t0)\n",
-                res->nlag_all - res->nlag, res->t_cut_first,
-                res->t_cut_last);
+                res->nlag_all - res->nlag, res->t_cut_first, res->t_cut_last);
     else
         fprintf(fp, ", none cut\n");
     if (res->tcross_ok) {
-        fprintf(fp, "tstar_1e %.6g +- %.2g t0 (G2(t) = 1/e, linear "
-                    "interpolation between t = %g and %g t0)\n",
+        fprintf(fp,
+                "tstar_1e %.6g +- %.2g t0 (G2(t) = 1/e, linear "
+                "interpolation between t = %g and %g t0)\n",
                 res->tcross, res->tcross_err, res->tcross_a, res->tcross_b);
         if (res->tcross_a == 0.0)
             fprintf(fp, "warning tstar_1e: G2(t) is below 1/e at the first "
@@ -837,9 +863,10 @@ void sd_corr_print(FILE *fp, const struct sd_corr_result *res)
     else
         fprintf(fp, "tstar_fit none (%s)\n", res->tau_why);
     if (res->tstar_diff > SD_CORR_TSTAR_AGREE)
-        fprintf(fp, "warning tstar: tstar_fit and tstar_1e differ by %.0f %% "
-                    "of tstar_1e (more than %.0f %%): G2(t) is not one "
-                    "exponential over the fit range\n",
+        fprintf(fp,
+                "warning tstar: tstar_fit and tstar_1e differ by %.0f %% "
+                "of tstar_1e (more than %.0f %%): G2(t) is not one "
+                "exponential over the fit range\n",
                 100.0 * res->tstar_diff, 100.0 * SD_CORR_TSTAR_AGREE);
 }
 
@@ -856,11 +883,12 @@ static enum sd_status write_files(const char *dir,
     st = sd_io_atomic_open(&a, path, err);
     if (st != SD_OK)
         return st;
-    fprintf(a.fp, "# G2(r) = <d_i d_j>_(r_ij in bin) / <d^2>, d = |dv| - "
-                  "mean; mean over %zu snapshots; error: standard error "
-                  "over snapshots; pairs: summed over snapshots; r: bin "
-                  "centre, dr = %g; the r = 0 row is the normalisation\n"
-                  "r[r0],G2,error,pairs\n0,1,0,%zu\n",
+    fprintf(a.fp,
+            "# G2(r) = <d_i d_j>_(r_ij in bin) / <d^2>, d = |dv| - "
+            "mean; mean over %zu snapshots; error: standard error "
+            "over snapshots; pairs: summed over snapshots; r: bin "
+            "centre, dr = %g; the r = 0 row is the normalisation\n"
+            "r[r0],G2,error,pairs\n0,1,0,%zu\n",
             res->snapshots, res->dr, res->N * res->snapshots);
     for (b = 0; b < nbins; b++)
         if (w->nsnap[b] >= 2)
@@ -873,10 +901,11 @@ static enum sd_status write_files(const char *dir,
     st = sd_io_atomic_open(&a, path, err);
     if (st != SD_OK)
         return st;
-    fprintf(a.fp, "# G2(t) = <dv_i(t0).dv_i(t0+t)/(|dv_i(t0)||dv_i(t0+t)|)> "
-                  "over disks and time origins; error: standard error over "
-                  "the origins; the lags with at least %d origins (%zu of "
-                  "%zu lags)\nt[t0],C,error,origins\n",
+    fprintf(a.fp,
+            "# G2(t) = <dv_i(t0).dv_i(t0+t)/(|dv_i(t0)||dv_i(t0+t)|)> "
+            "over disks and time origins; error: standard error over "
+            "the origins; the lags with at least %d origins (%zu of "
+            "%zu lags)\nt[t0],C,error,origins\n",
             SD_CORR_MIN_ORIGINS, res->nlag, res->nlag_all);
     for (b = 0; b < res->nlag; b++)
         fprintf(a.fp, "%.17g,%.17g,%.17g,%zu\n", w->t[b], w->C[b], w->Ce[b],
@@ -888,10 +917,11 @@ static enum sd_status write_files(const char *dir,
     st = sd_io_atomic_open(&a, path, err);
     if (st != SD_OK)
         return st;
-    fprintf(a.fp, "# softdisk corr %s --rmax %g --dr %g (docs/corr.md); "
-                  "errors: cov = covariance with the point errors taken "
-                  "as known, cov*sqrt(chi2/dof) = the same scaled to the "
-                  "scatter (docs/fit.md)\n",
+    fprintf(a.fp,
+            "# softdisk corr %s --rmax %g --dr %g (docs/corr.md); "
+            "errors: cov = covariance with the point errors taken "
+            "as known, cov*sqrt(chi2/dof) = the same scaled to the "
+            "scatter (docs/fit.md)\n",
             dir, res->rmax, res->dr);
     sd_corr_print(a.fp, res);
     return sd_io_atomic_commit(&a, err);
@@ -918,7 +948,8 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
     if (n < 3) {
         st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
                           "%s has %zu snapshots; G2(r) and G2(t) need at "
-                          "least 3", dir, n);
+                          "least 3",
+                          dir, n);
         goto out;
     }
     /* The default range: 15 r0, well past xi at these rates, or L/2. */
@@ -927,7 +958,8 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
     if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax))) {
         st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
                           "--dr %g and --rmax %g must satisfy 0 < dr <= "
-                          "rmax", dr, rmax);
+                          "rmax",
+                          dr, rmax);
         goto out;
     }
     res->rmax = rmax;
@@ -943,13 +975,13 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
     w.C = malloc(n * sizeof *w.C);
     w.Ce = malloc(n * sizeof *w.Ce);
     w.origins = malloc(n * sizeof *w.origins);
-    if (!w.r || !w.g2 || !w.g2e || !w.pairs || !w.nsnap || !w.skip ||
-        !w.t || !w.C || !w.Ce || !w.origins) {
+    if (!w.r || !w.g2 || !w.g2e || !w.pairs || !w.nsnap || !w.skip || !w.t ||
+        !w.C || !w.Ce || !w.origins) {
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory");
         goto out;
     }
-    st = sd_corr_space(snaps, n, rmax, dr, w.r, w.g2, w.g2e, w.pairs,
-                       w.nsnap, err);
+    st = sd_corr_space(snaps, n, rmax, dr, w.r, w.g2, w.g2e, w.pairs, w.nsnap,
+                       err);
     if (st != SD_OK)
         goto out;
     for (k = 0; k < nbins; k++) {
@@ -961,8 +993,8 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
         res->xi_ok = 1;
     else
         snprintf(res->xi_why, sizeof res->xi_why, "%s", fe.msg);
-    st = sd_corr_time(snaps, n, SD_CORR_MIN_ORIGINS, w.t, w.C, w.Ce,
-                      w.origins, &res->nlag, err);
+    st = sd_corr_time(snaps, n, SD_CORR_MIN_ORIGINS, w.t, w.C, w.Ce, w.origins,
+                      &res->nlag, err);
     if (st != SD_OK)
         goto out;
     res->nlag_all = n - 1;
@@ -993,8 +1025,8 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
             snprintf(res->cross_why, sizeof res->cross_why, "%s", fe.msg);
         }
         /* Lag 0 is exact (error 0) and left out; the fit starts at lag 1. */
-        if (sd_corr_fit_exp(w.t, w.C, w.Ce, NULL, res->nlag, w.t[1],
-                            &res->tau, &fe) == SD_OK)
+        if (sd_corr_fit_exp(w.t, w.C, w.Ce, NULL, res->nlag, w.t[1], &res->tau,
+                            &fe) == SD_OK)
             res->tau_ok = 1;
         else
             snprintf(res->tau_why, sizeof res->tau_why, "%s", fe.msg);

@@ -9,10 +9,10 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_matrix.h>
 #include <gsl/gsl_multifit_nlinear.h>
-#include <gsl/gsl_vector.h>
 #include <gsl/gsl_rng.h>
 #include <gsl/gsl_sort.h>
 #include <gsl/gsl_statistics.h>
+#include <gsl/gsl_vector.h>
 #include <limits.h>
 #include <math.h>
 #include <stdlib.h>
@@ -150,9 +150,8 @@ static enum sd_status solve3(gsl_multifit_nlinear_fdf *fdf,
 }
 
 enum sd_status sd_fit_power_threshold(const double *x, const double *y,
-                                      const double *sigma, size_t n,
-                                      double xc0, double beta0,
-                                      struct sd_fit_power *out,
+                                      const double *sigma, size_t n, double xc0,
+                                      double beta0, struct sd_fit_power *out,
                                       struct sd_error *err)
 {
     gsl_multifit_nlinear_fdf fdf;
@@ -298,8 +297,8 @@ enum sd_status sd_fit_offset_power(const double *x, const double *y,
 /* Weighted straight line y = a + b x through the points with w_i > 0
  * (normal equations on sums; the points are few and well spread). Returns
  * 0 if fewer than two such points or all their x equal. */
-static int line_fit(const double *x, const double *y, const double *w,
-                    size_t n, double *a, double *b)
+static int line_fit(const double *x, const double *y, const double *w, size_t n,
+                    double *a, double *b)
 {
     double S = 0.0, Sx = 0.0, Sy = 0.0, Sxx = 0.0, Sxy = 0.0, det;
     size_t i, m = 0;
@@ -434,9 +433,9 @@ static void hb_start(const struct hb_data *d, double smin, double smax,
     start[1] = 1.0;
     start[0] = log(fabs(mean - start[2]) + (smax - smin));
     for (f = 0; f < (d->fix_sc ? 1 : nfrac); f++) {
-        const double sc0 =
-            d->fix_sc ? d->sc_fixed
-                      : smin - hb_start_fractions[f] * (smax - smin);
+        const double sc0 = d->fix_sc
+                               ? d->sc_fixed
+                               : smin - hb_start_fractions[f] * (smax - smin);
         double a, b, c;
         for (i = 0; i < d->n; i++) {
             const double ds = d->s[i] - sc0;
@@ -549,8 +548,7 @@ static enum sd_status hb_bootstrap(const struct hb_data *full,
                        gsl_stats_quantile_from_sorted_data(v, 1, ok, 0.1587));
     }
     out->A_boot = se[0];
-    out->sc_boot =
-        full->fix_sc && out->boot == SD_FIT_BOOT_OK ? 0.0 : se[1];
+    out->sc_boot = full->fix_sc && out->boot == SD_FIT_BOOT_OK ? 0.0 : se[1];
     out->beta_boot = se[2];
 out:
     gsl_rng_free(rng);
@@ -560,8 +558,9 @@ out:
     return st;
 }
 
-enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_err, size_t n,
-                         int fix_sc, double sc_fixed, size_t nboot, uint64_t seed,
+enum sd_status sd_fit_hb(const double *rate, const double *s,
+                         const double *s_err, size_t n, int fix_sc,
+                         double sc_fixed, size_t nboot, uint64_t seed,
                          struct sd_fit_hb *out, struct sd_error *err)
 {
     const size_t p = fix_sc ? 2 : 3;
@@ -581,8 +580,10 @@ enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_er
                         p, p + 1, n);
     SD_ASSERT(n < (size_t)INT_MAX);
     if (fix_sc && !isfinite(sc_fixed))
-        SD_RETURN_ERROR(err, SD_EINVAL, "the fixed threshold sc = %g is not "
-                        "finite", sc_fixed);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "the fixed threshold sc = %g is not "
+                        "finite",
+                        sc_fixed);
     for (i = 0; i < n; i++) {
         if (!(rate[i] > 0.0 && isfinite(rate[i])))
             SD_RETURN_ERROR(err, SD_EINVAL,
@@ -615,8 +616,7 @@ enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_er
     d.sc_fixed = fix_sc ? sc_fixed : 0.0;
     work = malloc(3 * n * sizeof *work);
     if (work == NULL)
-        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a fit of %zu points",
-                        n);
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a fit of %zu points", n);
     hb_start(&d, smin, smax, work, start);
     free(work);
     fdf.f = hb_residual;
@@ -625,8 +625,8 @@ enum sd_status sd_fit_hb(const double *rate, const double *s, const double *s_er
     fdf.n = n;
     fdf.p = p;
     fdf.params = &d;
-    st = solve(&fdf, start, par, cov, &res.chi2, NULL,
-               "Herschel-Bulkley fit", err);
+    st = solve(&fdf, start, par, cov, &res.chi2, NULL, "Herschel-Bulkley fit",
+               err);
     if (st != SD_OK)
         return st;
     hb_physical(&d, par, phys);
@@ -691,8 +691,9 @@ static int pow_jacobian(const gsl_vector *p, void *vd, gsl_matrix *J)
     return GSL_SUCCESS;
 }
 
-enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err, size_t n,
-                          struct sd_fit_pow *out, struct sd_error *err)
+enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err,
+                          size_t n, struct sd_fit_pow *out,
+                          struct sd_error *err)
 {
     gsl_multifit_nlinear_fdf fdf;
     struct pow_data d;
@@ -704,8 +705,7 @@ enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err,
     SD_ASSERT(x != NULL && y != NULL && y_err != NULL && out != NULL);
     if (n < 3)
         SD_RETURN_ERROR(err, SD_EINVAL,
-                        "a power-law fit needs at least 3 points, got %zu",
-                        n);
+                        "a power-law fit needs at least 3 points, got %zu", n);
     SD_ASSERT(n < (size_t)INT_MAX);
     for (i = 0; i < n; i++) {
         if (!(x[i] > 0.0 && y[i] > 0.0 && y_err[i] > 0.0 && isfinite(x[i]) &&
@@ -730,8 +730,7 @@ enum sd_status sd_fit_pow(const double *x, const double *y, const double *y_err,
     /* Start: the line ln y = a + b ln(x/x_ref), weights (y/y_err)^2. */
     work = malloc(3 * n * sizeof *work);
     if (work == NULL)
-        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a fit of %zu points",
-                        n);
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for a fit of %zu points", n);
     for (i = 0; i < n; i++) {
         work[i] = log(x[i]) - d.lnxref;
         work[n + i] = log(y[i]);
@@ -843,8 +842,8 @@ void sd_fit_hb_doubt_note(const struct sd_fit_hb *h, const char *stress,
     const char *sep = "";
     buf[0] = '\0';
     if (h->flags & SD_FIT_DOUBT_SC_NEG) {
-        used += (size_t)snprintf(buf + used, len - used, "%s%s_c < 0", sep,
-                                 stress);
+        used +=
+            (size_t)snprintf(buf + used, len - used, "%s%s_c < 0", sep, stress);
         sep = ", ";
     }
     if ((h->flags & SD_FIT_DOUBT_CHI2) && used < len) {

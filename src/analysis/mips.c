@@ -4,7 +4,6 @@
 #include "softdisk/cells.h"
 #include "softdisk/io.h"
 #include "softdisk/params.h"
-#include "softdisk/io.h"
 #include "softdisk/stats.h"
 
 #include <math.h>
@@ -13,10 +12,10 @@
 
 /* A uniform grid of the disks for nearest-power-cell queries. */
 struct grid {
-    size_t m;       /* cells a side */
-    double w;       /* cell side */
-    size_t *start;  /* m*m + 1 */
-    size_t *order;  /* disks by cell */
+    size_t m;      /* cells a side */
+    double w;      /* cell side */
+    size_t *start; /* m*m + 1 */
+    size_t *order; /* disks by cell */
 };
 
 static int grid_make(const struct sd_state *s, struct grid *g)
@@ -110,8 +109,8 @@ enum sd_status sd_mips_area(const struct sd_state *s, double rel_error,
     double amin, amax;
     enum sd_status st;
     if (!(rel_error > 0.0 && rel_error < 1.0))
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "area error %g must lie in (0, 1)", rel_error);
+        SD_RETURN_ERROR(err, SD_EINVAL, "area error %g must lie in (0, 1)",
+                        rel_error);
     sd_cells_pairs_init(&pairs);
     st = sd_cells_pairs_cell(s, 0.0, &pairs, err);
     if (st != SD_OK)

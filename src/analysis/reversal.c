@@ -107,8 +107,7 @@ enum sd_status sd_reversal_measure(const double *t, const double *sigma,
     return SD_OK;
 }
 
-void sd_reversal_write_csv(FILE *fp, const struct sd_reversal *rev,
-                           size_t m)
+void sd_reversal_write_csv(FILE *fp, const struct sd_reversal *rev, size_t m)
 {
     size_t k;
     fputs("index,step,strain_at_reversal,t_i[t0],sigma_bar[eps/r0^2],"

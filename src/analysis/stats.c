@@ -16,16 +16,14 @@ static double level_error(const double *b, size_t m, double mean)
 }
 
 enum sd_status sd_stats_block(const double *x, size_t n,
-                              struct sd_stats_block *out,
-                              struct sd_error *err)
+                              struct sd_stats_block *out, struct sd_error *err)
 {
     double *b;
     double mean = 0.0, best;
     size_t i, m, level = 0, blocks = n, k = 0;
     if (n < 2)
         SD_RETURN_ERROR(err, SD_EINVAL,
-                        "block averaging needs at least 2 samples, got %zu",
-                        n);
+                        "block averaging needs at least 2 samples, got %zu", n);
     for (i = 0; i < n; i++) {
         if (!isfinite(x[i]))
             SD_RETURN_ERROR(err, SD_EINVAL, "sample %zu is not finite", i);

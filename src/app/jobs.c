@@ -73,8 +73,7 @@ static enum sd_status launch(struct proc *pr,
 {
     int fds[2];
     if (pipe(fds) != 0)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot make a pipe: %s",
-                        strerror(errno));
+        SD_RETURN_ERROR(err, SD_EIO, "cannot make a pipe: %s", strerror(errno));
     if (ctl->log != NULL)
         fflush(ctl->log);
     fflush(stdout);
@@ -210,8 +209,8 @@ static enum sd_status run_jobs(const struct sd_flowcurve_plan *plan,
             }
         } else if (ctl->verbose && ctl->log != NULL &&
                    done.job->mode != SD_FLOWCURVE_PACK) {
-            fprintf(ctl->log, "flowcurve: %s done in %.1f s\n",
-                    done.job->dir, now_seconds() - done.t0);
+            fprintf(ctl->log, "flowcurve: %s done in %.1f s\n", done.job->dir,
+                    now_seconds() - done.t0);
         }
     }
     /* Whatever happened, no process of ours is left running. */
@@ -227,8 +226,7 @@ static enum sd_status run_jobs(const struct sd_flowcurve_plan *plan,
     if (st != SD_OK)
         return st;
     if (first_msg[0] != '\0')
-        return sd_error_set(err, first_st, __FILE__, __LINE__, "%s",
-                            first_msg);
+        return sd_error_set(err, first_st, __FILE__, __LINE__, "%s", first_msg);
     if (stopped || (ctl->stop != NULL && *ctl->stop))
         return SD_CONTINUE;
     return SD_OK;

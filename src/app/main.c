@@ -9,6 +9,7 @@
 #include "softdisk/flowcurve.h"
 #include "softdisk/force.h"
 #include "softdisk/io.h"
+#include "softdisk/mips.h"
 #include "softdisk/modulus.h"
 #include "softdisk/observe.h"
 #include "softdisk/packing.h"
@@ -16,7 +17,6 @@
 #include "softdisk/plot.h"
 #include "softdisk/run.h"
 #include "softdisk/sweep.h"
-#include "softdisk/mips.h"
 
 #include <errno.h>
 #include <gsl/gsl_errno.h>
@@ -131,10 +131,12 @@ static const char *usage_demo =
 
 /* The main job: the default simple-shear scene of `softdisk demo`. */
 static const char *const demo_scene[] = {
-    "scene=ss",          "potential=harmonic", "n=1024",
-    "phi=0.9",           "seed=1",             "gdot=1e-3",
-    "dt=0.1",            "integrator=heun",    "strain=2",
-    "transient=0.5",     "sample_every=10",    "checkpoint_every=5000",
+    "scene=ss",        "potential=harmonic",
+    "n=1024",          "phi=0.9",
+    "seed=1",          "gdot=1e-3",
+    "dt=0.1",          "integrator=heun",
+    "strain=2",        "transient=0.5",
+    "sample_every=10", "checkpoint_every=5000",
     "out=build/demo"};
 
 static volatile sig_atomic_t stop_flag;
@@ -198,8 +200,8 @@ static int parse_real(const char *cmd, const char *flag, const char *v,
     }
     d = strtod(v, &end);
     if (*end != '\0' || !isfinite(d)) {
-        fprintf(stderr, "softdisk %s: %s: '%s' is not a finite number\n",
-                cmd, flag, v);
+        fprintf(stderr, "softdisk %s: %s: '%s' is not a finite number\n", cmd,
+                flag, v);
         return 0;
     }
     *out = d;
@@ -272,8 +274,8 @@ static int cmd_init(int argc, char **argv)
             if (!parse_real(cmd, a, v, &par.phi))
                 return EXIT_USAGE;
             if (!(par.phi > 0.0 && par.phi < 1.0)) {
-                fprintf(stderr,
-                        "softdisk init: --phi: %s is outside (0, 1)\n", v);
+                fprintf(stderr, "softdisk init: --phi: %s is outside (0, 1)\n",
+                        v);
                 return EXIT_USAGE;
             }
             have_phi = 1;
@@ -304,9 +306,9 @@ static int cmd_init(int argc, char **argv)
     if (!have_n || !have_phi || !have_pot || !have_seed || out == NULL) {
         fprintf(stderr,
                 "softdisk init: missing %s (see softdisk init --help)\n",
-                !have_n     ? "--n N"
-                : !have_phi ? "--phi PHI"
-                : !have_pot ? "--potential harmonic|hertzian"
+                !have_n      ? "--n N"
+                : !have_phi  ? "--phi PHI"
+                : !have_pot  ? "--potential harmonic|hertzian"
                 : !have_seed ? "--seed S"
                              : "-o FILE.xyz");
         return EXIT_USAGE;
@@ -332,8 +334,7 @@ static int cmd_init(int argc, char **argv)
     return rc;
 }
 
-static enum sd_status write_forces(const char *path,
-                                   const struct sd_forces *f,
+static enum sd_status write_forces(const char *path, const struct sd_forces *f,
                                    struct sd_error *err)
 {
     struct sd_io_atomic a;
@@ -404,8 +405,9 @@ static int cmd_eval(int argc, char **argv)
         } else if (file == NULL) {
             file = a;
         } else {
-            fprintf(stderr, "softdisk eval: one state file only ('%s' and "
-                            "'%s' given)\n",
+            fprintf(stderr,
+                    "softdisk eval: one state file only ('%s' and "
+                    "'%s' given)\n",
                     file, a);
             return EXIT_USAGE;
         }
@@ -424,9 +426,8 @@ static int cmd_eval(int argc, char **argv)
                 "softdisk eval: %s:2 says potential=%s, --potential says "
                 "%s; use --as-potential %s to evaluate the configuration "
                 "with %s anyway\n",
-                file, sd_potential_name(s->potential),
-                sd_potential_name(pot), sd_potential_name(pot),
-                sd_potential_name(pot));
+                file, sd_potential_name(s->potential), sd_potential_name(pot),
+                sd_potential_name(pot), sd_potential_name(pot));
         sd_state_free(s);
         return EXIT_USAGE;
     }
@@ -567,8 +568,9 @@ static int cmd_run(int argc, char **argv)
             }
             resume = argv[++k];
         } else if (argv[k][0] == '-') {
-            fprintf(stderr, "softdisk run: unknown option '%s' (see softdisk "
-                            "run --help)\n",
+            fprintf(stderr,
+                    "softdisk run: unknown option '%s' (see softdisk "
+                    "run --help)\n",
                     argv[k]);
             return EXIT_USAGE;
         }
@@ -590,8 +592,9 @@ static int cmd_run(int argc, char **argv)
                 continue;
             }
             if (file != NULL) {
-                fprintf(stderr, "softdisk run: one parameter file only ('%s' "
-                                "and '%s')\n",
+                fprintf(stderr,
+                        "softdisk run: one parameter file only ('%s' "
+                        "and '%s')\n",
                         file, a);
                 sd_params_free(&p);
                 return EXIT_USAGE;
@@ -626,8 +629,9 @@ static int cmd_run(int argc, char **argv)
     } else {
         for (k = 1; k < argc; k++)
             if (argv[k][0] != '-' && argv[k] != resume) {
-                fprintf(stderr, "softdisk run: --resume takes no parameter "
-                                "file or key=value ('%s')\n",
+                fprintf(stderr,
+                        "softdisk run: --resume takes no parameter "
+                        "file or key=value ('%s')\n",
                         argv[k]);
                 sd_params_free(&p);
                 return EXIT_USAGE;
@@ -703,8 +707,7 @@ static int run_with(struct sd_params *pp, const char *resume, int force,
         printf("sigma not averaged: the reversals flip its sign "
                "(reversal.csv has the mean stress before each)\n");
         printf("reversals %zu reached %zu t_star %.10g +- %.3g t0%s\n",
-               res.reversals, res.reversals_reached, res.t_star,
-               res.t_star_err,
+               res.reversals, res.reversals_reached, res.t_star, res.t_star_err,
                res.reversals_reached < 2 ? " (no error: fewer than 2 "
                                            "reached)"
                                          : " (1 sigma over reversals)");
@@ -764,13 +767,15 @@ static void print_sweep_case(const struct sd_sweep_case *c, double df,
     if (c->found)
         printf("  f_c in [%.10g, %.10g) eps/r0: the resolution df%s\n", c->fc,
                c->fc_upper,
-               c->converged ? "" : " plus the rise of the last 4-fold longer "
-                                   "time limit (an estimate: f_c is a lower "
-                                   "bound)");
+               c->converged ? ""
+                            : " plus the rise of the last 4-fold longer "
+                              "time limit (an estimate: f_c is a lower "
+                              "bound)");
     else
         printf("  f_c < %.10g eps/r0 within this time limit%s\n", c->f_first,
-               c->converged ? "" : " (not converged: it may not hold with a "
-                                   "longer limit)");
+               c->converged ? ""
+                            : " (not converged: it may not hold with a "
+                              "longer limit)");
     printf("  error: resolution +%.10g eps/r0 (df: the threshold lies in "
            "[f_c, f_c + df)); ",
            df);
@@ -843,8 +848,7 @@ static int cmd_sweep(int argc, char **argv)
         } else if (file == NULL || strchr(a, '=') == NULL ||
                    sd_params_set_arg(&p, a, &err) != SD_OK) {
             fprintf(stderr, "softdisk fc-sweep: %s\n",
-                    file == NULL ? "the parameter file comes first"
-                                 : err.msg);
+                    file == NULL ? "the parameter file comes first" : err.msg);
             sd_params_free(&p);
             return EXIT_USAGE;
         }
@@ -933,8 +937,9 @@ static int cmd_mips(int argc, char **argv)
             if (v == NULL || !parse_real("mips", "--area-error", v, &rel))
                 return EXIT_USAGE;
             if (!(rel > 0.0 && rel < 1.0)) {
-                fprintf(stderr, "softdisk mips: --area-error: %s is outside "
-                                "(0, 1)\n",
+                fprintf(stderr,
+                        "softdisk mips: --area-error: %s is outside "
+                        "(0, 1)\n",
                         v);
                 return EXIT_USAGE;
             }
@@ -1055,10 +1060,10 @@ static const char *usage_flowcurve =
 
 /* The flow curve's plan, its jobs as processes side by side, the
  * finish, then gnuplot on its script. */
-static enum sd_status flowcurve_in_processes(const struct sd_params *p,
-                                             const struct sd_flowcurve_control *ctl,
-                                             struct sd_flowcurve_result *res,
-                                             struct sd_error *err)
+static enum sd_status
+flowcurve_in_processes(const struct sd_params *p,
+                       const struct sd_flowcurve_control *ctl,
+                       struct sd_flowcurve_result *res, struct sd_error *err)
 {
     struct sd_flowcurve_plan *plan = sd_flowcurve_plan_alloc();
     enum sd_status st;
@@ -1109,15 +1114,17 @@ static int cmd_flowcurve(int argc, char **argv)
             if (v == NULL || !parse_size("flowcurve", "--jobs", v, &jobs) ||
                 jobs == 0) {
                 if (v != NULL && jobs == 0)
-                    fprintf(stderr, "softdisk flowcurve: --jobs: '%s' must "
-                                    "be at least 1\n",
+                    fprintf(stderr,
+                            "softdisk flowcurve: --jobs: '%s' must "
+                            "be at least 1\n",
                             v);
                 sd_params_free(&p);
                 return EXIT_USAGE;
             }
         } else if (a[0] == '-') {
-            fprintf(stderr, "softdisk flowcurve: unknown option '%s' (see "
-                            "softdisk flowcurve --help)\n",
+            fprintf(stderr,
+                    "softdisk flowcurve: unknown option '%s' (see "
+                    "softdisk flowcurve --help)\n",
                     a);
             sd_params_free(&p);
             return EXIT_USAGE;
@@ -1131,10 +1138,9 @@ static int cmd_flowcurve(int argc, char **argv)
         } else if (file == NULL || strchr(a, '=') == NULL ||
                    sd_params_set_arg(&p, a, &err) != SD_OK) {
             fprintf(stderr, "softdisk flowcurve: %s\n",
-                    file == NULL ? "the parameter file comes first"
-                    : strchr(a, '=') == NULL
-                        ? "one parameter file only"
-                        : err.msg);
+                    file == NULL             ? "the parameter file comes first"
+                    : strchr(a, '=') == NULL ? "one parameter file only"
+                                             : err.msg);
             sd_params_free(&p);
             return EXIT_USAGE;
         }
@@ -1181,7 +1187,8 @@ static const char *usage_modulus =
     "usage: softdisk modulus FILE.xyz [--dgamma D] [--dgamma-min M]\n"
     "                        [--ftol F]\n"
     "\n"
-    "Static shear modulus of a packing (physics.md §5, docs/modulus.md): the state\n"
+    "Static shear modulus of a packing (physics.md §5, docs/modulus.md): the "
+    "state\n"
     "(a periodic one as Lees-Edwards at offset 0) is relaxed with FIRE to\n"
     "max |F_i| < F (default 1e-13, eps/r0), then strained affinely by +-D\n"
     "and +-D/2 (x += D y, offset += D L; default D = 1e-5, at most 0.1),\n"
@@ -1362,8 +1369,7 @@ static int cmd_corr(int argc, char **argv)
             if (v == NULL || !parse_real("corr", flag, v, dst))
                 return EXIT_USAGE;
             if (!(*dst > 0.0)) {
-                fprintf(stderr, "softdisk corr: %s: %s must be > 0\n", flag,
-                        v);
+                fprintf(stderr, "softdisk corr: %s: %s must be > 0\n", flag, v);
                 return EXIT_USAGE;
             }
         } else if (argv[k][0] == '-') {
@@ -1476,9 +1482,8 @@ static char **split_flags(int *argc, char **argv)
     if (out == NULL)
         return argv;
     for (k = 0; k < n; k++) {
-        char *eq = argv[k][0] == '-' && argv[k][1] == '-'
-                       ? strchr(argv[k], '=')
-                       : NULL;
+        char *eq = argv[k][0] == '-' && argv[k][1] == '-' ? strchr(argv[k], '=')
+                                                          : NULL;
         if (k > 0 && eq != NULL && eq > argv[k] + 2) {
             *eq = '\0';
             out[m++] = argv[k];

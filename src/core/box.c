@@ -16,8 +16,8 @@ enum sd_status sd_box_init(struct sd_box *box, double L, int lees_edwards,
     return SD_OK;
 }
 
-enum sd_status sd_box_set_shear(struct sd_box *box, double gamma,
-                                double offset, struct sd_error *err)
+enum sd_status sd_box_set_shear(struct sd_box *box, double gamma, double offset,
+                                struct sd_error *err)
 {
     if (!isfinite(gamma) || !isfinite(offset))
         SD_RETURN_ERROR(err, SD_EINVAL,

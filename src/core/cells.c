@@ -1,4 +1,5 @@
-/* Neighbour search: cell list, Verlet list, brute-force oracle (physics.md §4). */
+/* Neighbour search: cell list, Verlet list, brute-force oracle (physics.md §4).
+ */
 #include "softdisk/cells.h"
 
 #include "softdisk/par.h"
@@ -71,11 +72,13 @@ static enum sd_status check_box(const struct sd_state *s, double skin,
 {
     double amin, amax;
     if (!(isfinite(skin) && skin >= 0.0))
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "skin = %.17g must be finite and >= 0", skin);
+        SD_RETURN_ERROR(err, SD_EINVAL, "skin = %.17g must be finite and >= 0",
+                        skin);
     if (s->N > UINT32_MAX)
-        SD_RETURN_ERROR(err, SD_EINVAL, "N = %zu exceeds the 2^32 - 1 disks "
-                        "a pair list can index", s->N);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "N = %zu exceeds the 2^32 - 1 disks "
+                        "a pair list can index",
+                        s->N);
     sd_state_radius_range(s, &amin, &amax);
     *rc = 2.0 * amax + skin;
     if (s->N > 0 && !(s->box.L >= 2.0 * *rc))
@@ -161,8 +164,7 @@ static size_t candidates(const struct grid *g, const struct sd_box *box,
         if (r >= 0 && r < (long)g->ny) {
             for (dc = -1; dc <= 1; dc++)
                 cand_add(cand, &nc,
-                         (size_t)r * g->nx +
-                             wrap_index((long)cx + dc, g->nx));
+                         (size_t)r * g->nx + wrap_index((long)cx + dc, g->nx));
         } else {
             /* Up through y = L: the image of j sits at x_j + Delta, so
              * x_j in [(cx-1) w - Delta, (cx+2) w - Delta). Down through
@@ -171,8 +173,7 @@ static size_t candidates(const struct grid *g, const struct sd_box *box,
             long c0 = (long)floor((double)cx - 1.0 + shift / g->w);
             size_t row = wrap_index(r, g->ny);
             for (dc = -1; dc <= 4; dc++)
-                cand_add(cand, &nc,
-                         row * g->nx + wrap_index(c0 + dc, g->nx));
+                cand_add(cand, &nc, row * g->nx + wrap_index(c0 + dc, g->nx));
         }
     }
     return nc;
@@ -368,8 +369,7 @@ int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
     /* r_ij = A r0_ij + delta u_i - delta u_j, |A r0| >= sigma_min |r0|, and
      * a pair left out had |r0_ij| >= d_ij + skin: it may have come into
      * contact only once u1 + u2 + (1 - sigma_min)(d_max + skin) >= skin. */
-    return sqrt(u1) + sqrt(u2) + shear_shrink(dg) * c->rc + mismatch >=
-           c->skin;
+    return sqrt(u1) + sqrt(u2) + shear_shrink(dg) * c->rc + mismatch >= c->skin;
 }
 
 enum sd_status sd_cells_pairs_cell(const struct sd_state *s, double skin,

@@ -8,8 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-struct sd_forces *sd_force_alloc(const struct sd_state *s,
-                                 struct sd_error *err)
+struct sd_forces *sd_force_alloc(const struct sd_state *s, struct sd_error *err)
 {
     struct sd_forces *f = calloc(1, sizeof *f);
     size_t N = s->N, n = N ? N : 1;
@@ -66,12 +65,12 @@ struct part {
     struct sd_accum_wide eu, vxx, vyy, vxy, vyx;
     size_t contacts;
     double xmax;
-    size_t xi, xj;       /* slots of the most overlapping pair */
-    int coincident;      /* a pair with r = 0 was met: (ci, cj) */
+    size_t xi, xj;  /* slots of the most overlapping pair */
+    int coincident; /* a pair with r = 0 was met: (ci, cj) */
     size_t ci, cj;
-    size_t crowded;      /* first slot with too many contacts, or N */
-    uint64_t sx, sy;     /* the chunk's share of sum_i Q_i */
-    uint64_t qmax;       /* largest |Q_x| + |Q_y| of the chunk's disks */
+    size_t crowded;  /* first slot with too many contacts, or N */
+    uint64_t sx, sy; /* the chunk's share of sum_i Q_i */
+    uint64_t qmax;   /* largest |Q_x| + |Q_y| of the chunk's disks */
 };
 
 /* The pair loop over pairs [lo, hi), specialised per potential by inlining
@@ -79,11 +78,10 @@ struct part {
  * is defined) and the contact bound checked afterwards guarantees that the
  * true sums fit, so the wrapped values are the true ones. */
 static inline void pair_loop(const struct sd_state *s,
-                             const struct sd_pairs *pairs, size_t lo,
-                             size_t hi, unsigned flags,
-                             enum sd_potential pot, double scale,
-                             uint64_t *qx, uint64_t *qy, uint32_t *nc,
-                             struct part *out)
+                             const struct sd_pairs *pairs, size_t lo, size_t hi,
+                             unsigned flags, enum sd_potential pot,
+                             double scale, uint64_t *qx, uint64_t *qy,
+                             uint32_t *nc, struct part *out)
 {
     /* A local copy: the threads' parts sit side by side in memory, and
      * updating them in the loop would share cache lines between cores. */
@@ -149,8 +147,7 @@ static inline void pair_loop(const struct sd_state *s,
 
 /* Room for the per-thread sums of threads 1..T-1 (thread 0 uses qx, qy,
  * nc themselves). */
-static enum sd_status scratch(struct sd_forces *f, int T,
-                              struct sd_error *err)
+static enum sd_status scratch(struct sd_forces *f, int T, struct sd_error *err)
 {
     size_t n = (size_t)(T - 1) * (f->N ? f->N : 1);
     int64_t *a, *b;
@@ -167,16 +164,18 @@ static enum sd_status scratch(struct sd_forces *f, int T,
     if (c != NULL)
         f->tnc = c;
     if (a == NULL || b == NULL || c == NULL)
-        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for the force sums of %d "
-                        "threads", T);
+        SD_RETURN_ERROR(err, SD_ENOMEM,
+                        "no memory for the force sums of %d "
+                        "threads",
+                        T);
     f->threads = T;
     return SD_OK;
 }
 
 /* Whether pair (i, j) sorts before (k, l) by labels, so the reported pair
  * does not depend on the memory order or the split into threads. */
-static int labels_before(const struct sd_state *s, size_t i, size_t j,
-                         size_t k, size_t l)
+static int labels_before(const struct sd_state *s, size_t i, size_t j, size_t k,
+                         size_t l)
 {
     size_t a = sd_state_label(s, i), b = sd_state_label(s, j);
     size_t c = sd_state_label(s, k), d = sd_state_label(s, l);
@@ -219,11 +218,11 @@ enum sd_status sd_force_compute(const struct sd_state *s,
         memset(nc, 0, N * sizeof *nc);
         sd_par_chunk(pairs->n, me, team, &lo, &hi);
         if (s->potential == SD_POTENTIAL_HARMONIC)
-            pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HARMONIC,
-                      f->scale, qx, qy, nc, pt);
+            pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HARMONIC, f->scale,
+                      qx, qy, nc, pt);
         else
-            pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HERTZIAN,
-                      f->scale, qx, qy, nc, pt);
+            pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HERTZIAN, f->scale,
+                      qx, qy, nc, pt);
 #pragma omp barrier
         /* Per disk: the threads' integer sums (in any order: integers),
          * the contact bound, and the exact conversion. */
@@ -311,14 +310,14 @@ enum sd_status sd_force_compute(const struct sd_state *s,
         f->energy = sd_accum_wide_value(&all->eu, SD_ACCUM_GLOBAL_SHIFT);
     if (flags & SD_FORCE_VIRIAL) {
         const double inv_area = 1.0 / (s->box.L * s->box.L);
-        f->pxx = sd_accum_wide_value(&all->vxx, SD_ACCUM_GLOBAL_SHIFT) *
-                 inv_area;
-        f->pyy = sd_accum_wide_value(&all->vyy, SD_ACCUM_GLOBAL_SHIFT) *
-                 inv_area;
-        f->pxy = sd_accum_wide_value(&all->vxy, SD_ACCUM_GLOBAL_SHIFT) *
-                 inv_area;
-        f->pyx = sd_accum_wide_value(&all->vyx, SD_ACCUM_GLOBAL_SHIFT) *
-                 inv_area;
+        f->pxx =
+            sd_accum_wide_value(&all->vxx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
+        f->pyy =
+            sd_accum_wide_value(&all->vyy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
+        f->pxy =
+            sd_accum_wide_value(&all->vxy, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
+        f->pyx =
+            sd_accum_wide_value(&all->vyx, SD_ACCUM_GLOBAL_SHIFT) * inv_area;
     }
     return SD_OK;
 }

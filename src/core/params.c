@@ -27,10 +27,14 @@ struct entry {
     size_t offset;
 };
 
-#define SD_PARAMS_ROW(name, kind, def, unit, lo, hi, lo_open, hi_open,      \
-                      choices, req, doc)                                     \
-    {#name,  KIND_OF_##kind, def, unit, lo, hi, lo_open, hi_open, choices,   \
-     req,    doc,            offsetof(struct sd_params, name)},
+#define SD_PARAMS_ROW(name, kind, def, unit, lo, hi, lo_open, hi_open,         \
+                      choices, req, doc)                                       \
+    {#name,   KIND_OF_##kind,                                                  \
+     def,     unit,                                                            \
+     lo,      hi,                                                              \
+     lo_open, hi_open,                                                         \
+     choices, req,                                                             \
+     doc,     offsetof(struct sd_params, name)},
 
 static const struct entry table[SD_PARAM_COUNT] = {
     SD_PARAMS_TABLE(SD_PARAMS_ROW)};
@@ -64,8 +68,8 @@ static char *dup_string(const char *s)
     return d;
 }
 
-static enum sd_status store_string(char *slot, const char *v,
-                                   const char *name, struct sd_error *err)
+static enum sd_status store_string(char *slot, const char *v, const char *name,
+                                   struct sd_error *err)
 {
     char **sp = (char **)(void *)slot;
     char *d = dup_string(v);
@@ -244,8 +248,7 @@ enum sd_status sd_params_read_file(struct sd_params *p, const char *path,
         eq = strchr(s, '=');
         if (eq == NULL) {
             st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                              "%s: '%s' is not a 'key = value' line", where,
-                              s);
+                              "%s: '%s' is not a 'key = value' line", where, s);
             break;
         }
         *eq = '\0';
@@ -290,8 +293,8 @@ enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
     snprintf(where, sizeof where, "command line '%s'", word);
     eq = strchr(buf, '=');
     if (eq == NULL)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "command line: '%s' is not key=value", word);
+        SD_RETURN_ERROR(err, SD_EINVAL, "command line: '%s' is not key=value",
+                        word);
     *eq = '\0';
     return set_pair(p, trim(buf), trim(eq + 1), where, 0, err);
 }
@@ -447,8 +450,8 @@ const char *sd_params_origin(const struct sd_params *p, enum sd_param_key k,
 }
 
 /* The names of the bits set in mask, joined by ", " and "or". */
-static const char *bit_names(unsigned mask, const char *const *names,
-                             int nbits, char *buf, size_t len)
+static const char *bit_names(unsigned mask, const char *const *names, int nbits,
+                             char *buf, size_t len)
 {
     int b, seen = 0, total = 0;
     buf[0] = '\0';
@@ -489,13 +492,13 @@ static enum sd_status check_scope(const struct sd_params *p,
                             "state (remove %s)",
                             where, table[k].name, p->init, table[k].name);
         if ((scenes & scene_bit(p->scene)) == 0)
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "%s: %s is a key of scene %s; scene %s does not "
-                            "use it (remove it)",
-                            where, table[k].name,
-                            bit_names(scenes, scene_names, 3, which,
-                                      sizeof which),
-                            p->scene);
+            SD_RETURN_ERROR(
+                err, SD_EINVAL,
+                "%s: %s is a key of scene %s; scene %s does not "
+                "use it (remove it)",
+                where, table[k].name,
+                bit_names(scenes, scene_names, 3, which, sizeof which),
+                p->scene);
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: %s is a key of %s; %s does not use it (remove "
                         "it)",
@@ -507,8 +510,8 @@ static enum sd_status check_scope(const struct sd_params *p,
 }
 
 /* The run length keys that are given (> 0), with where each came from. */
-static int run_lengths(const struct sd_params *p, const char *source,
-                       char *buf, size_t len)
+static int run_lengths(const struct sd_params *p, const char *source, char *buf,
+                       size_t len)
 {
     static const int keys[] = {SD_PARAM_steps, SD_PARAM_strain, SD_PARAM_time,
                                SD_PARAM_travel};
@@ -523,7 +526,8 @@ static int run_lengths(const struct sd_params *p, const char *source,
             continue;
         snprintf(buf + used, len - used, "%s%s at %s", n ? ", " : "",
                  table[keys[q]].name,
-                 sd_params_origin(p, (enum sd_param_key)keys[q], source, where, sizeof where));
+                 sd_params_origin(p, (enum sd_param_key)keys[q], source, where,
+                                  sizeof where));
         n++;
     }
     return n;
@@ -552,7 +556,8 @@ static enum sd_status check_driving(const struct sd_params *p,
     const int k = driving_key(p, &v);
     char where[SD_PATH_MAX], wr[SD_PATH_MAX];
     sd_params_origin(p, (enum sd_param_key)k, source, where, sizeof where);
-    sd_params_origin(p, (enum sd_param_key)SD_PARAM_relax, source, wr, sizeof wr);
+    sd_params_origin(p, (enum sd_param_key)SD_PARAM_relax, source, wr,
+                     sizeof wr);
     if (v == 0.0 && p->relax == 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: %s = 0 in scene %s is a run without driving, a "
@@ -570,26 +575,26 @@ static enum sd_status check_driving(const struct sd_params *p,
 
 /* The run length in its own unit, and the transient against it. */
 static enum sd_status check_transient(const struct sd_params *p,
-                                      const char *source,
-                                      struct sd_error *err)
+                                      const char *source, struct sd_error *err)
 {
     static const int keys[] = {SD_PARAM_steps, SD_PARAM_strain, SD_PARAM_time,
                                SD_PARAM_travel};
-    const double length[] = {(double)p->steps, p->strain, p->time,
-                             p->travel};
+    const double length[] = {(double)p->steps, p->strain, p->time, p->travel};
     char wt[SD_PATH_MAX], wl[SD_PATH_MAX];
     int q;
     for (q = 0; q < 4; q++)
         if (length[q] > 0.0 && p->transient >= length[q])
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "%s: transient = %.17g is not shorter than the "
-                            "run length %s = %.17g (%s): every sample would "
-                            "be left out of the averages; give a shorter "
-                            "transient or a longer run",
-                            sd_params_origin(p, (enum sd_param_key)SD_PARAM_transient, source, wt,
-                                   sizeof wt),
-                            p->transient, table[keys[q]].name, length[q],
-                            sd_params_origin(p, (enum sd_param_key)keys[q], source, wl, sizeof wl));
+            SD_RETURN_ERROR(
+                err, SD_EINVAL,
+                "%s: transient = %.17g is not shorter than the "
+                "run length %s = %.17g (%s): every sample would "
+                "be left out of the averages; give a shorter "
+                "transient or a longer run",
+                sd_params_origin(p, (enum sd_param_key)SD_PARAM_transient,
+                                 source, wt, sizeof wt),
+                p->transient, table[keys[q]].name, length[q],
+                sd_params_origin(p, (enum sd_param_key)keys[q], source, wl,
+                                 sizeof wl));
     return SD_OK;
 }
 
@@ -610,11 +615,10 @@ enum sd_status sd_params_validate(const struct sd_params *p,
                             "%s: missing required key '%s' (%s)", source,
                             table[k].name, table[k].doc);
     if (use == SD_PARAMS_SWEEP && strcmp(p->scene, "srf-csf") != 0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: fc-sweep needs scene = srf-csf (scene = %s)",
-                        sd_params_origin(p, SD_PARAM_scene, source, where,
-                                         sizeof where),
-                        p->scene);
+        SD_RETURN_ERROR(
+            err, SD_EINVAL, "%s: fc-sweep needs scene = srf-csf (scene = %s)",
+            sd_params_origin(p, SD_PARAM_scene, source, where, sizeof where),
+            p->scene);
     st = fresh ? check_scope(p, use, source, err) : SD_OK;
     if (st != SD_OK)
         return st;
@@ -630,17 +634,16 @@ enum sd_status sd_params_validate(const struct sd_params *p,
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: give exactly one run length, steps, strain, "
                         "time or travel, > 0 (%d given%s%s)",
-                        source, lengths, lengths ? ": " : "",
-                        lengths_text);
+                        source, lengths, lengths ? ": " : "", lengths_text);
     }
     if (p->strain > 0.0 && p->gdot == 0.0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: a run length in strain needs gdot != 0 (gdot "
                         "from %s)",
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_strain, source, where,
-                               sizeof where),
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_gdot, source, other,
-                               sizeof other));
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_strain,
+                                         source, where, sizeof where),
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_gdot,
+                                         source, other, sizeof other));
     if (use != SD_PARAMS_SWEEP && fresh) {
         st = check_transient(p, source, err);
         if (st != SD_OK)
@@ -649,55 +652,59 @@ enum sd_status sd_params_validate(const struct sd_params *p,
     /* Each interval between reversals must hold rows for the mean stress
      * before the next reversal and for the crossing after it. */
     if (p->reverse_every > 0.0 && p->gdot == 0.0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: reverse_every = %g needs gdot != 0",
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_reverse_every, source, where,
-                               sizeof where),
-                        p->reverse_every);
+        SD_RETURN_ERROR(
+            err, SD_EINVAL, "%s: reverse_every = %g needs gdot != 0",
+            sd_params_origin(p, (enum sd_param_key)SD_PARAM_reverse_every,
+                             source, where, sizeof where),
+            p->reverse_every);
     if (p->reverse_every > 0.0 &&
-        p->reverse_every < 4.0 * (double)p->sample_every * fabs(p->gdot) *
-                               p->dt)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: reverse_every = %g is shorter than 4 rows of "
-                        "series.csv (4 sample_every |gdot| dt = %g); give a "
-                        "larger reverse_every or a smaller sample_every",
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_reverse_every, source, where,
-                               sizeof where),
-                        p->reverse_every,
-                        4.0 * (double)p->sample_every * fabs(p->gdot) * p->dt);
+        p->reverse_every <
+            4.0 * (double)p->sample_every * fabs(p->gdot) * p->dt)
+        SD_RETURN_ERROR(
+            err, SD_EINVAL,
+            "%s: reverse_every = %g is shorter than 4 rows of "
+            "series.csv (4 sample_every |gdot| dt = %g); give a "
+            "larger reverse_every or a smaller sample_every",
+            sd_params_origin(p, (enum sd_param_key)SD_PARAM_reverse_every,
+                             source, where, sizeof where),
+            p->reverse_every,
+            4.0 * (double)p->sample_every * fabs(p->gdot) * p->dt);
     if (use == SD_PARAMS_RUN) {
         st = check_driving(p, source, err);
         if (st != SD_OK)
             return st;
     }
     if (p->snapshot_every > 0 && p->snapshot_spacing > 0.0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: give snapshot_every (steps, %s) or "
-                        "snapshot_spacing (run length unit, %s), not both",
-                        source,
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_every, source, where,
-                               sizeof where),
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_spacing, source, other,
-                               sizeof other));
+        SD_RETURN_ERROR(
+            err, SD_EINVAL,
+            "%s: give snapshot_every (steps, %s) or "
+            "snapshot_spacing (run length unit, %s), not both",
+            source,
+            sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_every,
+                             source, where, sizeof where),
+            sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_spacing,
+                             source, other, sizeof other));
     /* Snapshots are taken at sampled steps: any other spacing would be
      * rounded without a word. */
     if (fresh && p->snapshot_every > 0 &&
         p->snapshot_every % p->sample_every != 0)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s: snapshot_every = %llu is not a multiple of "
-                        "sample_every = %llu (%s); snapshots are taken at "
-                        "sampled steps",
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_every, source, where,
-                               sizeof where),
-                        (unsigned long long)p->snapshot_every,
-                        (unsigned long long)p->sample_every,
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_sample_every, source, other,
-                               sizeof other));
+        SD_RETURN_ERROR(
+            err, SD_EINVAL,
+            "%s: snapshot_every = %llu is not a multiple of "
+            "sample_every = %llu (%s); snapshots are taken at "
+            "sampled steps",
+            sd_params_origin(p, (enum sd_param_key)SD_PARAM_snapshot_every,
+                             source, where, sizeof where),
+            (unsigned long long)p->snapshot_every,
+            (unsigned long long)p->sample_every,
+            sd_params_origin(p, (enum sd_param_key)SD_PARAM_sample_every,
+                             source, other, sizeof other));
     if (p->n % 2 != 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: n = %llu must be even (N/2 small and N/2 large "
                         "disks)",
-                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_n, source, where, sizeof where),
+                        sd_params_origin(p, (enum sd_param_key)SD_PARAM_n,
+                                         source, where, sizeof where),
                         (unsigned long long)p->n);
     return SD_OK;
 }
@@ -724,8 +731,9 @@ void sd_params_print(const struct sd_params *p, enum sd_params_use use,
                      FILE *fp)
 {
     int k;
-    fprintf(fp, "# softdisk parameters, fully resolved: "
-                "'%s THIS_FILE out=DIR' reproduces the %s\n",
+    fprintf(fp,
+            "# softdisk parameters, fully resolved: "
+            "'%s THIS_FILE out=DIR' reproduces the %s\n",
             use_name(use),
             use == SD_PARAMS_FLOWCURVE ? "flow curve"
             : use == SD_PARAMS_SWEEP   ? "sweep"
@@ -763,24 +771,25 @@ static void used_by(int k, FILE *fp)
 void sd_params_markdown(FILE *fp)
 {
     int k;
-    fprintf(fp, "# Parameters of `softdisk run`\n\n"
-                "Generated from the table in `include/softdisk/params.h` by "
-                "`make docs`; CI fails if this file is stale.\n\n"
-                "A parameter file has `key = value` lines; `#` starts a "
-                "comment. `key=value` words after the file on the command "
-                "line override it. Units are code units (physics.md §1): r0 = 1, "
-                "eps = 1, D = 1, t0 = 1.\n\n"
-                "A key is used by the scenes and commands its `used by` "
-                "column names; given anywhere else it is refused (a "
-                "run folder's `params.ini` shows such keys as comments). "
-                "A run whose state comes from `init = FILE.xyz` takes from "
-                "the file's header its `potential` (when the scene file "
-                "sets none; a different one is refused), box, strain, "
-                "Lees-Edwards offset, p0 and, for srf scenes, the "
-                "directions n_i (`dir` column); `n` and `phi` are then "
-                "the file's.\n\n"
-                "| key | type | default | unit | allowed | required | "
-                "used by | meaning |\n|---|---|---|---|---|---|---|---|\n");
+    fprintf(fp,
+            "# Parameters of `softdisk run`\n\n"
+            "Generated from the table in `include/softdisk/params.h` by "
+            "`make docs`; CI fails if this file is stale.\n\n"
+            "A parameter file has `key = value` lines; `#` starts a "
+            "comment. `key=value` words after the file on the command "
+            "line override it. Units are code units (physics.md §1): r0 = 1, "
+            "eps = 1, D = 1, t0 = 1.\n\n"
+            "A key is used by the scenes and commands its `used by` "
+            "column names; given anywhere else it is refused (a "
+            "run folder's `params.ini` shows such keys as comments). "
+            "A run whose state comes from `init = FILE.xyz` takes from "
+            "the file's header its `potential` (when the scene file "
+            "sets none; a different one is refused), box, strain, "
+            "Lees-Edwards offset, p0 and, for srf scenes, the "
+            "directions n_i (`dir` column); `n` and `phi` are then "
+            "the file's.\n\n"
+            "| key | type | default | unit | allowed | required | "
+            "used by | meaning |\n|---|---|---|---|---|---|---|---|\n");
     for (k = 0; k < SD_PARAM_COUNT; k++) {
         char range[128];
         static const char *kinds[] = {"integer", "real", "string", "choice"};

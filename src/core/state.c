@@ -122,8 +122,8 @@ enum sd_status sd_state_init_mixture(struct sd_state *s, double phi,
     if (!(phi > 0.0 && phi < 1.0))
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "packing fraction phi = %.17g must lie in (0, 1)", phi);
-    st = sd_box_init(&s->box, sd_box_side_mixture(s->N, phi), lees_edwards,
-                     err);
+    st =
+        sd_box_init(&s->box, sd_box_side_mixture(s->N, phi), lees_edwards, err);
     if (st != SD_OK)
         return st;
     for (i = 0; i < s->N; i++) {
@@ -138,8 +138,7 @@ enum sd_status sd_state_init_mixture(struct sd_state *s, double phi,
     return SD_OK;
 }
 
-void sd_state_radius_range(const struct sd_state *s, double *amin,
-                           double *amax)
+void sd_state_radius_range(const struct sd_state *s, double *amin, double *amax)
 {
     size_t i;
     double lo = (double)INFINITY, hi = 0.0;
@@ -163,8 +162,7 @@ double sd_state_phi(const struct sd_state *s)
     return area / (s->box.L * s->box.L);
 }
 
-enum sd_status sd_state_validate(const struct sd_state *s,
-                                 struct sd_error *err)
+enum sd_status sd_state_validate(const struct sd_state *s, struct sd_error *err)
 {
     size_t i;
     const double L = s->box.L;
@@ -178,8 +176,7 @@ enum sd_status sd_state_validate(const struct sd_state *s,
             SD_RETURN_ERROR(err, SD_ENONFINITE,
                             "disk %zu: position (%.17g, %.17g) is not finite",
                             sd_state_label(s, i), s->x[i], s->y[i]);
-        if (!(s->x[i] >= 0.0 && s->x[i] < L && s->y[i] >= 0.0 &&
-              s->y[i] < L))
+        if (!(s->x[i] >= 0.0 && s->x[i] < L && s->y[i] >= 0.0 && s->y[i] < L))
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "disk %zu: position (%.17g, %.17g) outside the "
                             "box [0, %.17g)",
@@ -192,8 +189,10 @@ enum sd_status sd_state_copy(struct sd_state *dst, const struct sd_state *src,
                              struct sd_error *err)
 {
     if (dst->N != src->N)
-        SD_RETURN_ERROR(err, SD_EINVAL, "cannot copy a state of %zu disks "
-                        "into one of %zu", src->N, dst->N);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "cannot copy a state of %zu disks "
+                        "into one of %zu",
+                        src->N, dst->N);
     memcpy(dst->a, src->a, src->N * sizeof *src->a);
     memcpy(dst->x, src->x, src->N * sizeof *src->x);
     memcpy(dst->y, src->y, src->N * sizeof *src->y);
@@ -215,8 +214,7 @@ enum sd_status sd_state_copy(struct sd_state *dst, const struct sd_state *src,
     if (src->id != NULL) {
         dst->id = malloc(src->N * sizeof *dst->id);
         if (dst->id == NULL)
-            SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu labels",
-                            src->N);
+            SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu labels", src->N);
         memcpy(dst->id, src->id, src->N * sizeof *src->id);
     }
     dst->box = src->box;

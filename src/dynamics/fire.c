@@ -25,8 +25,7 @@ struct sd_fire *sd_fire_alloc(const struct sd_state *s,
     struct sd_fire *fire = calloc(1, sizeof *fire);
     size_t n = s->N ? s->N : 1;
     if (fire == NULL) {
-        sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                     "no memory for FIRE");
+        sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory for FIRE");
         return NULL;
     }
     fire->par = *par;
@@ -179,8 +178,7 @@ enum sd_status sd_fire_minimize(struct sd_fire *fire, struct sd_state *s,
             return st;
         if (log != NULL && fire->iter % 10000u == 0)
             fprintf(log, "FIRE iteration %llu: max |F| = %.3e\n",
-                    (unsigned long long)fire->iter,
-                    sd_force_max(fire->forces));
+                    (unsigned long long)fire->iter, sd_force_max(fire->forces));
     }
     return SD_OK;
 }

@@ -79,9 +79,8 @@ static void cpv_means(const struct sd_drive *drive, const struct sd_state *s,
         sd_par_chunk(N, me, team, &lo, &hi);
         for (i = lo; i < hi; i++) {
             const double nx = drive->nx[i], ny = drive->ny[i];
-            sd_accum_wide_add(&a, sd_accum_round(f->fx[i] * nx +
-                                                     f->fy[i] * ny,
-                                                 tscale));
+            sd_accum_wide_add(
+                &a, sd_accum_round(f->fx[i] * nx + f->fy[i] * ny, tscale));
             sd_accum_wide_add(&b, sd_accum_round(nx * nx + ny * ny, nscale));
         }
         afn[me] = a;
@@ -97,8 +96,8 @@ static void cpv_means(const struct sd_drive *drive, const struct sd_state *s,
 
 void sd_integrate_velocities(const struct sd_drive *drive,
                              const struct sd_state *s,
-                             const struct sd_forces *f, double *kx,
-                             double *ky, double *f_used)
+                             const struct sd_forces *f, double *kx, double *ky,
+                             double *f_used)
 {
     const long N = (long)s->N;
     const int T = sd_par_threads_for(s->N);
@@ -247,8 +246,8 @@ static enum sd_status eval(struct sd_integrate *in, struct sd_state *s,
                         "step %llu: disk %zu has a non-finite position: "
                         "the integration blew up; use a smaller dt "
                         "(now %.3g)",
-                        (unsigned long long)s->step,
-                        sd_state_label(s, bad), in->dt);
+                        (unsigned long long)s->step, sd_state_label(s, bad),
+                        in->dt);
     if (sd_cells_stale(in->cells, s)) {
         st = sd_cells_rebuild(in->cells, s, err);
         if (st != SD_OK)
@@ -282,10 +281,9 @@ static enum sd_status eval(struct sd_integrate *in, struct sd_state *s,
     return SD_OK;
 }
 
-enum sd_status sd_integrate_forces(struct sd_integrate *in,
-                                   struct sd_state *s,
-                                   const struct sd_drive *drive,
-                                   unsigned flags, struct sd_error *err)
+enum sd_status sd_integrate_forces(struct sd_integrate *in, struct sd_state *s,
+                                   const struct sd_drive *drive, unsigned flags,
+                                   struct sd_error *err)
 {
     enum sd_status st;
     SD_ASSERT(in->N == s->N);
@@ -298,8 +296,7 @@ enum sd_status sd_integrate_forces(struct sd_integrate *in,
     return SD_OK;
 }
 
-enum sd_status sd_integrate_advance(struct sd_integrate *in,
-                                    struct sd_state *s,
+enum sd_status sd_integrate_advance(struct sd_integrate *in, struct sd_state *s,
                                     const struct sd_drive *drive,
                                     struct sd_error *err)
 {

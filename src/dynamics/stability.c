@@ -1,4 +1,5 @@
-/* lambda_max by Lanczos iteration on Hessian-vector products (physics.md §8). */
+/* lambda_max by Lanczos iteration on Hessian-vector products (physics.md §8).
+ */
 #include "softdisk/stability.h"
 
 #include <math.h>
@@ -56,8 +57,7 @@ static double dot(const double *ax, const double *ay, const double *bx,
 /* The number of eigenvalues below x of the symmetric tridiagonal matrix
  * with diagonal a[0..m-1] and off-diagonal b[0..m-2] (Sturm sequence of
  * the LDL^T factorisation of T - x I). */
-static size_t count_below(const double *a, const double *b, size_t m,
-                          double x)
+static size_t count_below(const double *a, const double *b, size_t m, double x)
 {
     size_t i, c = 0;
     double q = a[0] - x;
@@ -83,8 +83,8 @@ static double tridiag_max(const double *a, const double *b, size_t m)
     size_t i;
     int it;
     for (i = 0; i < m; i++) {
-        const double r = (i > 0 ? fabs(b[i - 1]) : 0.0) +
-                         (i + 1 < m ? fabs(b[i]) : 0.0);
+        const double r =
+            (i > 0 ? fabs(b[i - 1]) : 0.0) + (i + 1 < m ? fabs(b[i]) : 0.0);
         lo = fmin(lo, a[i] - r);
         hi = fmax(hi, a[i] + r);
     }

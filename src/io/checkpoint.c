@@ -113,7 +113,8 @@ static enum sd_status write_checkpoint(const char *path,
     put_u32(&b, SD_CHECKPOINT_VERSION);
     put_u32(&b, BOM);
     put_u32(&b, nfields);
-#define U64(name, value) (u = (uint64_t)(value), put_field(&b, name, T_U64, 1, &u))
+#define U64(name, value)                                                       \
+    (u = (uint64_t)(value), put_field(&b, name, T_U64, 1, &u))
 #define F64(name, value) (d = (value), put_field(&b, name, T_F64, 1, &d))
     U64("N", s->N);
     U64("step", s->step);
@@ -218,10 +219,10 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
         SD_RETURN_ERROR(err, SD_EIO, "cannot read %s", path);
     }
     fclose(fp);
-#define BAD(...)                                                             \
-    do {                                                                     \
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__, __VA_ARGS__); \
-        goto out;                                                            \
+#define BAD(...)                                                               \
+    do {                                                                       \
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__, __VA_ARGS__);   \
+        goto out;                                                              \
     } while (0)
     if (n < 28 || memcmp(p, MAGIC, 8) != 0)
         BAD("%s is not a softdisk checkpoint (no magic)", path);
@@ -264,12 +265,11 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
     if (pos != n - 8)
         BAD("%s: %zu unexplained bytes after the fields", path, n - 8 - pos);
     {
-        static const char *u64s[] = {"N",           "step",
-                                     "lees_edwards", "potential",
-                                     "params_hash", "series_bytes",
+        static const char *u64s[] = {"N",         "step",        "lees_edwards",
+                                     "potential", "params_hash", "series_bytes",
                                      "finished"};
-        static const char *f64s[] = {"L", "gamma", "offset", "dt", "p0",
-                                     "lambda_max"};
+        static const char *f64s[] = {"L",  "gamma", "offset",
+                                     "dt", "p0",    "lambda_max"};
         static const char *arrays[] = {"a", "x", "y"};
         uint64_t uv[7];
         double fv[6];
@@ -294,8 +294,7 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
                     arrays[q], (unsigned long long)N);
         }
         if (uv[3] > 1)
-            BAD("%s: unknown potential %llu", path,
-                (unsigned long long)uv[3]);
+            BAD("%s: unknown potential %llu", path, (unsigned long long)uv[3]);
         s = sd_state_alloc((size_t)N);
         if (s == NULL)
             BAD("no memory for %llu disks", (unsigned long long)N);

@@ -44,14 +44,12 @@ enum sd_status sd_io_atomic_open(struct sd_io_atomic *a, const char *path,
         int e = errno;
         close(fd);
         remove(a->tmp);
-        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", a->tmp,
-                        strerror(e));
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", a->tmp, strerror(e));
     }
     return SD_OK;
 }
 
-enum sd_status sd_io_atomic_commit(struct sd_io_atomic *a,
-                                   struct sd_error *err)
+enum sd_status sd_io_atomic_commit(struct sd_io_atomic *a, struct sd_error *err)
 {
     int bad = 0, e = 0;
     if (fflush(a->fp) != 0 || ferror(a->fp)) {
@@ -135,8 +133,8 @@ static enum sd_status write_xyz(const char *path, const struct sd_state *s,
             "offset=%.17g step=%llu time=%.17g",
             L, D, L, dir ? ":dir:R:2" : "", SD_STATE_VERSION,
             sd_potential_name(s->potential),
-            s->box.lees_edwards ? "lees-edwards" : "periodic", s->box.gamma,
-            D, (unsigned long long)s->step, (double)s->step * s->dt);
+            s->box.lees_edwards ? "lees-edwards" : "periodic", s->box.gamma, D,
+            (unsigned long long)s->step, (double)s->step * s->dt);
     if (s->dt > 0.0)
         fprintf(a.fp, " dt=%.17g", s->dt);
     if (isfinite(s->p0))
@@ -173,8 +171,8 @@ enum sd_status sd_io_write_xyz(const char *path, const struct sd_state *s,
 
 /* What a state file must look like, for messages about files that are
  * not one. */
-#define XYZ_EXPECTED                                                         \
-    "an extended XYZ state file has the number of disks on line 1 and "     \
+#define XYZ_EXPECTED                                                           \
+    "an extended XYZ state file has the number of disks on line 1 and "        \
     "Lattice=\"...\" Properties=... on line 2, see docs/io.md"
 
 struct reader {
@@ -318,8 +316,7 @@ static int parse_properties(char *p, struct columns *c)
         else if (strcmp(name, "radius") == 0 && strcmp(type, "R") == 0 &&
                  n == 1)
             c->radius = col;
-        else if (strcmp(name, "dir") == 0 && strcmp(type, "R") == 0 &&
-                 n == 2)
+        else if (strcmp(name, "dir") == 0 && strcmp(type, "R") == 0 && n == 2)
             c->dir = col;
         col += (int)n;
     }
@@ -465,13 +462,13 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
                           path);
         goto out;
     }
-#define NUMKEY(name, var)                                                    \
-    v = kv_get(&kv, name);                                                   \
-    if (v != NULL && !parse_double(v, &(var))) {                             \
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,               \
-                          "%s:2: %s=%s is not a finite number", path, name,  \
-                          v);                                                \
-        goto out;                                                            \
+#define NUMKEY(name, var)                                                      \
+    v = kv_get(&kv, name);                                                     \
+    if (v != NULL && !parse_double(v, &(var))) {                               \
+        st =                                                                   \
+            sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,                  \
+                         "%s:2: %s=%s is not a finite number", path, name, v); \
+        goto out;                                                              \
     }
     NUMKEY("strain", gamma)
     NUMKEY("offset", D)
@@ -675,8 +672,8 @@ enum sd_status sd_io_plot_finish(const struct sd_io_plot *job, int ran_ok,
 }
 
 enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
-                                   size_t k, uint64_t first, double **cols,
-                                   size_t *n, struct sd_error *err)
+                                  size_t k, uint64_t first, double **cols,
+                                  size_t *n, struct sd_error *err)
 {
     char path[SD_PATH_MAX], *line = NULL;
     size_t cap = 0, alloc = 0, q;

@@ -17,19 +17,18 @@
 #include <sys/types.h>
 #include <unistd.h>
 
-static const char *const mode_word[] = {"running", "running again",
-                                        "resuming", "finished already",
-                                        "packing"};
+static const char *const mode_word[] = {"running", "running again", "resuming",
+                                        "finished already", "packing"};
 
 /* The files and series of one scene. */
 struct scene {
-    int ss, csf;            /* scene ss; scene srf-csf */
-    const char *key;        /* rate key */
-    const char *key_col;    /* its csv header */
-    const char *s_name;     /* the averaged quantity in summary.txt */
-    const char *s_col;      /* its csv header stem and unit */
+    int ss, csf;         /* scene ss; scene srf-csf */
+    const char *key;     /* rate key */
+    const char *key_col; /* its csv header */
+    const char *s_name;  /* the averaged quantity in summary.txt */
+    const char *s_col;   /* its csv header stem and unit */
     const char *s_unit;
-    const char *stress;     /* name of the HB stress: sigma or f */
+    const char *stress; /* name of the HB stress: sigma or f */
 };
 
 static int scene_of(const char *name, struct scene *sc)
@@ -88,9 +87,8 @@ enum sd_status sd_flowcurve_parse_rates(const char *text, const char *where,
         double v;
         if (len == 0 || len >= sizeof tok)
             SD_RETURN_ERROR(err, SD_EINVAL,
-                            "%s: rates = '%s': %s token at position %zu",
-                            where, text, len == 0 ? "an empty" : "a too long",
-                            *n + 1);
+                            "%s: rates = '%s': %s token at position %zu", where,
+                            text, len == 0 ? "an empty" : "a too long", *n + 1);
         memcpy(tok, p, len);
         tok[len] = '\0';
         v = strtod(tok, &end);
@@ -106,8 +104,8 @@ enum sd_status sd_flowcurve_parse_rates(const char *text, const char *where,
         for (k = 0; k < *n; k++)
             if (rates[k] == v)
                 SD_RETURN_ERROR(err, SD_EINVAL,
-                                "%s: rates = '%s': '%s' is given twice",
-                                where, text, tok);
+                                "%s: rates = '%s': '%s' is given twice", where,
+                                text, tok);
         if (*n == max)
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "%s: rates = '%s': more than %zu rates", where,
@@ -166,8 +164,8 @@ static enum sd_status check_folder(const struct sd_params *p,
     enum sd_status st;
     if (stat(p->out, &sb) != 0) {
         if (mkdir(p->out, 0777) != 0)
-            SD_RETURN_ERROR(err, SD_EIO, "cannot create out = %s: %s",
-                            p->out, strerror(errno));
+            SD_RETURN_ERROR(err, SD_EIO, "cannot create out = %s: %s", p->out,
+                            strerror(errno));
     } else if (!S_ISDIR(sb.st_mode)) {
         SD_RETURN_ERROR(err, SD_EINVAL, "out = %s exists and is not a folder",
                         p->out);
@@ -238,7 +236,8 @@ static enum sd_status read_summary(const char *dir, const char *const *names,
 
 /* What to do with a rate's folder: start, resume or skip it. */
 static enum sd_status folder_mode(const char *dir, const struct sd_params *q,
-                           int force, enum sd_flowcurve_mode *m, struct sd_error *err)
+                                  int force, enum sd_flowcurve_mode *m,
+                                  struct sd_error *err)
 {
     char path[SD_PATH_JOIN_MAX], prev[SD_PATH_JOIN_MAX];
     struct stat sb;
@@ -269,13 +268,14 @@ static enum sd_status folder_mode(const char *dir, const struct sd_params *q,
                         "curve asks for: use --force to run it again",
                         dir);
     snprintf(path, sizeof path, "%s/summary.txt", dir);
-    *m = (meta.finished && stat(path, &sb) == 0) ? SD_FLOWCURVE_SKIP : SD_FLOWCURVE_RESUME;
+    *m = (meta.finished && stat(path, &sb) == 0) ? SD_FLOWCURVE_SKIP
+                                                 : SD_FLOWCURVE_RESUME;
     return SD_OK;
 }
 
 /* Read every rate's summary into res->pt. */
-static enum sd_status collect(const struct sd_params *p,
-                              const struct scene *sc, const double *rates,
+static enum sd_status collect(const struct sd_params *p, const struct scene *sc,
+                              const double *rates,
                               struct sd_flowcurve_result *res,
                               struct sd_error *err)
 {
@@ -379,16 +379,16 @@ static enum sd_status write_csv(const struct sd_params *p,
             p->scene);
     fprintf(a.fp, "# scales of the packing: p0 %.10g eps/r0^2", res->p0);
     if (sc->ss)
-        fprintf(a.fp, ", G0 %.10g eps/r0^2, V_s %.10g r0/t0 (softdisk "
-                      "modulus; NaN: not measured)",
+        fprintf(a.fp,
+                ", G0 %.10g eps/r0^2, V_s %.10g r0/t0 (softdisk "
+                "modulus; NaN: not measured)",
                 res->G0, res->V_s);
     fputc('\n', a.fp);
     fprintf(a.fp, "%s,%s[%s],%s_err[%s],samples,", sc->key_col, sc->s_col,
             sc->s_unit, sc->s_col, sc->s_unit);
     if (!sc->ss)
         fprintf(a.fp, "gdot_R[1/t0],gdot_R_err[1/t0],");
-    fprintf(a.fp,
-            "rms_nonaffine_speed[r0/t0],rms_nonaffine_speed_err[r0/t0]");
+    fprintf(a.fp, "rms_nonaffine_speed[r0/t0],rms_nonaffine_speed_err[r0/t0]");
     /* Scaled columns (physics.md §5), when the scales are known. */
     if (sc->ss && isfinite(res->G0))
         fprintf(a.fp, ",sigma_over_G0,sigma_err_over_G0,gdot_r0_over_V_s");
@@ -397,8 +397,8 @@ static enum sd_status write_csv(const struct sd_params *p,
     fputc('\n', a.fp);
     for (k = 0; k < res->n; k++) {
         const struct sd_flowcurve_point *pt = &res->pt[k];
-        const double v[6] = {pt->gdot_R, pt->gdot_R_err, pt->dv, pt->dv_err,
-                             0.0, 0.0};
+        const double v[6] = {
+            pt->gdot_R, pt->gdot_R_err, pt->dv, pt->dv_err, 0.0, 0.0};
         int c;
         put_exact(a.fp, pt->rate);
         fputc(',', a.fp);
@@ -503,13 +503,15 @@ static void put_sc_doubt(FILE *fp, const char *prefix, const struct scene *sc,
     if (!(h->flags & SD_FIT_DOUBT_SC_NEG))
         return;
     if (h->fixed_sc)
-        fprintf(fp, "%swarning %s_c: held at %.4g %s < 0, not a physical "
-                    "yield %s\n",
+        fprintf(fp,
+                "%swarning %s_c: held at %.4g %s < 0, not a physical "
+                "yield %s\n",
                 prefix, sc->stress, h->sc, s_unit(sc),
                 sc->ss ? "stress" : "force");
     else
-        fprintf(fp, "%swarning %s_c: %.4g %s < 0, not a physical yield %s: "
-                    "the rates do not pin it (hold it with %s_c=)\n",
+        fprintf(fp,
+                "%swarning %s_c: %.4g %s < 0, not a physical yield %s: "
+                "the rates do not pin it (hold it with %s_c=)\n",
                 prefix, sc->stress, h->sc, s_unit(sc),
                 sc->ss ? "stress" : "force", sc->stress);
 }
@@ -540,8 +542,8 @@ static void print_hb(FILE *fp, const char *label, const struct scene *sc,
             label, h->nboot_ok, h->nboot, note);
     snprintf(prefix, sizeof prefix, "%s_", label);
     put_sc_doubt(fp, prefix, sc, h);
-    sd_fit_print_doubts(fp, prefix, "Herschel-Bulkley fit", h->flags,
-                        h->chi2, h->dof);
+    sd_fit_print_doubts(fp, prefix, "Herschel-Bulkley fit", h->flags, h->chi2,
+                        h->dof);
 }
 
 /* One HB fit on stdout: beta, the threshold, chi2/dof and the bootstrap
@@ -553,8 +555,7 @@ static void print_hb_human(FILE *fp, const char *what, const struct scene *sc,
     fprintf(fp, "%sbeta = %.4g", what, h->beta);
     put_errors(fp, h, h->beta_err, h->beta_boot, "");
     if (!h->fixed_sc) {
-        fprintf(fp, "%s%s_c [%s] = %.6g", what, sc->stress, s_unit(sc),
-                h->sc);
+        fprintf(fp, "%s%s_c [%s] = %.6g", what, sc->stress, s_unit(sc), h->sc);
         put_errors(fp, h, h->sc_err, h->sc_boot, "");
     }
     put_sc_doubt(fp, "", sc, h);
@@ -563,8 +564,8 @@ static void print_hb_human(FILE *fp, const char *what, const struct scene *sc,
     sd_fit_print_doubts(fp, "", "Herschel-Bulkley fit", h->flags, h->chi2,
                         h->dof);
     sd_fit_hb_boot_note(h, note, sizeof note);
-    fprintf(fp, "%sbootstrap_ok %zu of %zu (%s)\n", what, h->nboot_ok,
-            h->nboot, note);
+    fprintf(fp, "%sbootstrap_ok %zu of %zu (%s)\n", what, h->nboot_ok, h->nboot,
+            note);
 }
 
 void sd_flowcurve_print(FILE *fp, const struct sd_params *p,
@@ -588,13 +589,13 @@ void sd_flowcurve_print(FILE *fp, const struct sd_params *p,
     if (res->dv_ok) {
         const struct sd_fit_pow *d = &res->dv_fit;
         const unsigned doubts = sd_fit_doubts(d->chi2, d->dof);
-        fprintf(fp, "rms_nonaffine_speed ~ %s^b: b = %.3g", sc.ss ? "gdot" :
-                "gdot_R", d->b);
+        fprintf(fp, "rms_nonaffine_speed ~ %s^b: b = %.3g",
+                sc.ss ? "gdot" : "gdot_R", d->b);
         sd_fit_print_errors(fp, d->b_err, d->chi2, d->dof);
-        fprintf(fp, ", chi2/dof = %.3g/%d = %.3g, p = %.2g\n", d->chi2,
-                d->dof, d->chi2 / d->dof, sd_fit_chi2_p(d->chi2, d->dof));
-        sd_fit_print_doubts(fp, "", "rms_nonaffine_speed fit", doubts,
-                            d->chi2, d->dof);
+        fprintf(fp, ", chi2/dof = %.3g/%d = %.3g, p = %.2g\n", d->chi2, d->dof,
+                d->chi2 / d->dof, sd_fit_chi2_p(d->chi2, d->dof));
+        sd_fit_print_doubts(fp, "", "rms_nonaffine_speed fit", doubts, d->chi2,
+                            d->dof);
     }
 }
 
@@ -630,9 +631,8 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
         sd_error_clear(&e2);
         st = hb_data(sc, res, rate, s, se, &e2);
         if (st == SD_OK)
-            st = sd_fit_hb(rate, s, se, res->n, 1, sc_fixed,
-                           SD_FLOWCURVE_NBOOT, SD_FLOWCURVE_BOOT_SEED,
-                           &res->hb_fixed, &e2);
+            st = sd_fit_hb(rate, s, se, res->n, 1, sc_fixed, SD_FLOWCURVE_NBOOT,
+                           SD_FLOWCURVE_BOOT_SEED, &res->hb_fixed, &e2);
         if (st == SD_OK)
             res->hb_fixed_ok = 1;
         else
@@ -660,8 +660,8 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
             "cov*sqrt(chi2/dof) = the same scaled to the scatter, bootstrap "
             "= %d resamples of the points, seed %u (n/a: see "
             "hb_bootstrap_ok)\n",
-            rate_name, sc->stress, sc->stress, res->n, rate_name,
-            sc->stress, sc->csf ? "eps/r0" : sc->s_unit, sc->stress,
+            rate_name, sc->stress, sc->stress, res->n, rate_name, sc->stress,
+            sc->csf ? "eps/r0" : sc->s_unit, sc->stress,
             sc->csf ? "the error of gdot_R over the measured slope "
                       "d gdot_R / d f"
                     : "block-averaging errors",
@@ -671,8 +671,9 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
     else
         fprintf(a.fp, "hb_failed %s\n", res->hb_msg);
     if (fixed) {
-        fprintf(a.fp, "# the same with %s_c fixed at %.10g (command line "
-                      "or file key %s)\n",
+        fprintf(a.fp,
+                "# the same with %s_c fixed at %.10g (command line "
+                "or file key %s)\n",
                 sc->stress, sc_fixed, sc->ss ? "sigma_c" : "f_c");
         if (res->hb_fixed_ok)
             print_hb(a.fp, "hb_fixed", sc, &res->hb_fixed);
@@ -713,8 +714,8 @@ static void title_fit(char *buf, size_t len, const struct scene *sc,
     used = (size_t)snprintf(buf, len,
                             "\\nbeta = %.3g +- %.2g (cov), %s_c = %.3g %s, "
                             "chi2/dof = %.3g/%d",
-                            h->beta, h->beta_err, sc->stress, h->sc,
-                            s_unit(sc), h->chi2, h->dof);
+                            h->beta, h->beta_err, sc->stress, h->sc, s_unit(sc),
+                            h->chi2, h->dof);
     sd_fit_hb_doubt_note(h, sc->stress, doubt, sizeof doubt);
     if (doubt[0] != '\0' && used < len)
         snprintf(buf + used, len - used, "\\nDOUBTFUL FIT: %s", doubt);
@@ -729,7 +730,8 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
                            const struct sd_flowcurve_control *ctl,
                            struct sd_error *err)
 {
-    char gp[SD_PATH_MAX], csv[SD_PATH_MAX], png[2][SD_PATH_MAX], fit_title[2 * SD_ERROR_MSG_LEN];
+    char gp[SD_PATH_MAX], csv[SD_PATH_MAX], png[2][SD_PATH_MAX],
+        fit_title[2 * SD_ERROR_MSG_LEN];
     const char *rate_label = sc->ss ? "gdot [1/t0]" : "gdot_R [1/t0]";
     /* The columns of flowcurve.csv: rate, s, their errors, by scene. */
     const char *using_fc = sc->ss    ? "1:2:3 with yerrorbars"
@@ -752,9 +754,10 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
     snprintf(png[1], sizeof png[1], "%s/hb.png", p->out);
     if (strpbrk(p->out, "'\"\\") != NULL) {
         if (ctl->log != NULL)
-            fprintf(ctl->log, "flowcurve: no plots: out = %s has a quote "
-                              "or a backslash, which the gnuplot script "
-                              "cannot hold\n",
+            fprintf(ctl->log,
+                    "flowcurve: no plots: out = %s has a quote "
+                    "or a backslash, which the gnuplot script "
+                    "cannot hold\n",
                     p->out);
         return SD_OK;
     }
@@ -762,8 +765,8 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
     if (res->hb_ok) {
         title_fit(fit_title, sizeof fit_title, sc, &res->hb);
         for (k = 0; k < res->n; k++)
-            hidden += !((sc->csf ? res->pt[k].rate : res->pt[k].s) >
-                        res->hb.sc);
+            hidden +=
+                !((sc->csf ? res->pt[k].rate : res->pt[k].s) > res->hb.sc);
     }
     st = sd_io_atomic_open(&a, gp, err);
     if (st != SD_OK)
@@ -784,8 +787,7 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
         fprintf(a.fp, "sc = %.17g\nA = %.17g\nbeta = %.17g\n", res->hb.sc,
                 res->hb.A, res->hb.beta);
     fprintf(a.fp, "plot '%s' using %s pt 7 title '%s (%s)'", csv, using_fc,
-            sc->csf ? "f against mean gdot_R" : "means of the runs",
-            err_label);
+            sc->csf ? "f against mean gdot_R" : "means of the runs", err_label);
     if (res->hb_ok)
         fprintf(a.fp, ", sc + (x / A)**(1.0 / beta) with lines lw 2 title "
                       "'Herschel-Bulkley fit'");
@@ -804,8 +806,8 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
                 "\"\nset xlabel '%s - %s_c [%s]'\nset ylabel '%s'\n"
                 "plot '%s' using %s pt 7 title 'runs (%s)', A * x**beta "
                 "with lines lw 2 title 'fit'\n",
-                sc->stress, sc->stress, s_unit(sc), rate_label, csv,
-                using_hb, err_label);
+                sc->stress, sc->stress, s_unit(sc), rate_label, csv, using_hb,
+                err_label);
     }
     st = sd_io_atomic_commit(&a, err);
     if (st != SD_OK)
@@ -822,8 +824,8 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
 static enum sd_status check_keys(const struct sd_params *p,
                                  const struct scene *sc, struct sd_error *err)
 {
-    const int key = sc->ss ? SD_PARAM_gdot
-                           : (sc->csf ? SD_PARAM_f : SD_PARAM_vpar);
+    const int key =
+        sc->ss ? SD_PARAM_gdot : (sc->csf ? SD_PARAM_f : SD_PARAM_vpar);
     if (p->set[sc->ss ? SD_PARAM_f_c : SD_PARAM_sigma_c])
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "flowcurve: %s is not for scene %s; it fixes %s_c "
@@ -990,21 +992,20 @@ void sd_flowcurve_job_note(const struct sd_flowcurve_plan *plan,
                 (unsigned long long)p->n, p->phi, (unsigned long long)p->seed,
                 plan->packing);
     else
-        fprintf(log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n",
-                job->k + 1, plan->n, plan->key, plan->rates[job->k],
-                mode_word[job->mode], job->dir);
+        fprintf(log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n", job->k + 1,
+                plan->n, plan->key, plan->rates[job->k], mode_word[job->mode],
+                job->dir);
 }
 
-void sd_flowcurve_skip_notes(const struct sd_flowcurve_plan *plan,
-                             FILE *log)
+void sd_flowcurve_skip_notes(const struct sd_flowcurve_plan *plan, FILE *log)
 {
     size_t k;
     if (log == NULL)
         return;
     for (k = 0; k < plan->n; k++)
         if (plan->mode[k] == SD_FLOWCURVE_SKIP)
-            fprintf(log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n",
-                    k + 1, plan->n, plan->key, plan->rates[k],
+            fprintf(log, "flowcurve: [%zu/%zu] %s = %.10g: %s in %s\n", k + 1,
+                    plan->n, plan->key, plan->rates[k],
                     mode_word[SD_FLOWCURVE_SKIP], plan->dirs[k]);
 }
 

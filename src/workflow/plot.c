@@ -404,7 +404,6 @@ void sd_plot_remove_stale(const char *dir, FILE *log)
     if (older_than(png, csv)) {
         remove(png);
         if (log != NULL)
-            fprintf(log, "plot: removed %s: it is older than %s\n", png,
-                    csv);
+            fprintf(log, "plot: removed %s: it is older than %s\n", png, csv);
     }
 }

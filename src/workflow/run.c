@@ -22,7 +22,7 @@
 
 /* The files of a run folder. */
 static const char *const run_files[] = {
-    "params.ini", "initial.xyz", "series.csv",         "checkpoint.bin",
+    "params.ini", "initial.xyz", "series.csv",          "checkpoint.bin",
     "final.xyz",  "summary.txt", "checkpoint.prev.bin", "reversal.csv"};
 
 static void path_in(char *buf, size_t len, const char *dir, const char *name)
@@ -43,7 +43,8 @@ static enum sd_status check_length(const struct sd_params *p,
                         "travel %g with dt %g, gdot %g, vpar %g) needs more "
                         "than %g steps",
                         (unsigned long long)p->steps, p->strain, p->time,
-                        p->travel, p->dt, p->gdot, p->vpar, SD_PARAMS_MAX_STEPS);
+                        p->travel, p->dt, p->gdot, p->vpar,
+                        SD_PARAMS_MAX_STEPS);
     return SD_OK;
 }
 
@@ -148,8 +149,7 @@ static void measure(const struct sd_state *s, const struct sd_integrate *in,
         col(r, "mean_vx[r0/t0]", mvx / dN);
         col(r, "mean_y[r0]", my / dN);
     } else if (isfinite(s->p0) && s->p0 > 0.0) {
-        col(r, "p_over_p0", 0.5 * ((f->pxx + pxxv) + (f->pyy + pyyv)) /
-                                s->p0);
+        col(r, "p_over_p0", 0.5 * ((f->pxx + pxxv) + (f->pyy + pyyv)) / s->p0);
         col(r, "f_over_p0", in->fself1 / s->p0);
     }
 }
@@ -159,8 +159,7 @@ static void measure(const struct sd_state *s, const struct sd_integrate *in,
  * summed in the same label order, so the same bits). Named by the step
  * and written atomically: a resumed run that makes step n again writes
  * the same bytes under the same name, so nothing is lost or doubled. */
-static enum sd_status write_snapshot(const char *dir,
-                                     const struct sd_state *s,
+static enum sd_status write_snapshot(const char *dir, const struct sd_state *s,
                                      const struct sd_integrate *in,
                                      const struct sd_drive *d,
                                      const uint32_t *slot,
@@ -220,11 +219,18 @@ static void write_header(FILE *fp, const struct row *r)
 
 /* Time averages of series.csv rows with step >= first into summary.txt;
  * the averaged columns are found by name in the header. */
-static const char *const averaged[] = {
-    "f[eps/r0]",         "vpar[r0/t0]",       "gdot_R[1/t0]",
-    "sigma_R[eps/r0^2]", "sigma[eps/r0^2]",   "pressure[eps/r0^2]",
-    "energy_per_disk[eps]", "z",              "mean_speed[r0/t0]",
-    "rms_nonaffine_speed[r0/t0]", "p_over_p0", "f_over_p0"};
+static const char *const averaged[] = {"f[eps/r0]",
+                                       "vpar[r0/t0]",
+                                       "gdot_R[1/t0]",
+                                       "sigma_R[eps/r0^2]",
+                                       "sigma[eps/r0^2]",
+                                       "pressure[eps/r0^2]",
+                                       "energy_per_disk[eps]",
+                                       "z",
+                                       "mean_speed[r0/t0]",
+                                       "rms_nonaffine_speed[r0/t0]",
+                                       "p_over_p0",
+                                       "f_over_p0"};
 #define NAVG (sizeof averaged / sizeof averaged[0])
 
 /* The averaged columns a scene holds fixed: their spread is rounding. */
@@ -234,8 +240,7 @@ static int held_fixed(const char *name, const struct sd_params *p)
         return strcmp(name, "vpar[r0/t0]") == 0 ||
                strcmp(name, "gdot_R[1/t0]") == 0;
     if (strcmp(p->scene, "srf-csf") == 0)
-        return strcmp(name, "f[eps/r0]") == 0 ||
-               strcmp(name, "f_over_p0") == 0;
+        return strcmp(name, "f[eps/r0]") == 0 || strcmp(name, "f_over_p0") == 0;
     return 0;
 }
 
@@ -347,12 +352,14 @@ static enum sd_status reversals(const char *dir, const struct sd_params *p,
     res->reversals_reached = reached;
     res->t_star = mean;
     res->t_star_err = se;
-    fprintf(summ, "reversals %zu (reverse_every %.17g; -sigma_bar reached "
-                  "in %zu; reversal.csv)\n",
+    fprintf(summ,
+            "reversals %zu (reverse_every %.17g; -sigma_bar reached "
+            "in %zu; reversal.csv)\n",
             m, p->reverse_every, reached);
     if (reached > 0)
-        fprintf(summ, "t_star[t0] %.10g %.3g %zu (mean over reversals, "
-                      "stderr sd/sqrt(R)%s)\n",
+        fprintf(summ,
+                "t_star[t0] %.10g %.3g %zu (mean over reversals, "
+                "stderr sd/sqrt(R)%s)\n",
                 mean, se, reached, reached < 2 ? ", 0: needs R >= 2" : "");
 out:
     for (q = 0; q < 2; q++)
@@ -362,8 +369,7 @@ out:
 }
 
 static enum sd_status summarize(const char *dir, const struct sd_params *p,
-                                struct sd_run_result *res,
-                                struct sd_error *err)
+                                struct sd_run_result *res, struct sd_error *err)
 {
     const uint64_t first = sd_params_transient_steps(p);
     char path[SD_PATH_MAX];
@@ -417,9 +423,9 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
             sd_io_atomic_abort(&a);
             goto out;
         }
-        fprintf(a.fp, "%s %.10g %.3g %zu %.3g %llu %d %.3g %d\n",
-                averaged[q], b.mean, b.err, b.n, b.tau_int,
-                (unsigned long long)1 << b.level, b.plateau, z, fixed);
+        fprintf(a.fp, "%s %.10g %.3g %zu %.3g %llu %d %.3g %d\n", averaged[q],
+                b.mean, b.err, b.n, b.tau_int, (unsigned long long)1 << b.level,
+                b.plateau, z, fixed);
         res->avg_name[k] = averaged[q];
         res->avg_mean[k] = b.mean;
         res->avg_err[k] = b.err;
@@ -444,8 +450,9 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
     if (n < 2)
         fprintf(a.fp, "# fewer than 2 samples after the transient: no "
                       "averages\n");
-    fprintf(a.fp, "steps %llu\nlambda_max %.6g eps/r0^2\n"
-                  "stability_margin %.4f (dt lambda_max / 2; stable below 1)\n",
+    fprintf(a.fp,
+            "steps %llu\nlambda_max %.6g eps/r0^2\n"
+            "stability_margin %.4f (dt lambda_max / 2; stable below 1)\n",
             (unsigned long long)res->steps, res->lambda_max, res->margin);
     fprintf(a.fp, "N %zu disks\nL %.17g r0\nphi %.10g\n", res->N, res->L,
             res->phi);
@@ -455,8 +462,9 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
     else
         fprintf(a.fp, "p0 unknown (the initial state carries none)\n");
     if (res->stagnated)
-        fprintf(a.fp, "stagnated_at_step %llu (mean speed below stop_speed)"
-                      "\nstagnated_at_time %.17g t0\n",
+        fprintf(a.fp,
+                "stagnated_at_step %llu (mean speed below stop_speed)"
+                "\nstagnated_at_time %.17g t0\n",
                 (unsigned long long)res->step, res->stagnation_time);
     if (p->reverse_every > 0.0) {
         st = reversals(dir, p, res, a.fp, err);
@@ -588,13 +596,11 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         while (next_rev <= start) {
             drive.gdot = -drive.gdot;
             krev++;
-            next_rev = sd_reversal_step(p->reverse_every, p->gdot, p->dt,
-                                        krev);
+            next_rev = sd_reversal_step(p->reverse_every, p->gdot, p->dt, krev);
         }
-        SD_ASSERT(drive.gdot ==
-                  (double)sd_reversal_sign(p->reverse_every, p->gdot, p->dt,
-                                           start) *
-                      p->gdot);
+        SD_ASSERT(drive.gdot == (double)sd_reversal_sign(
+                                    p->reverse_every, p->gdot, p->dt, start) *
+                                    p->gdot);
     }
     drive.f = p->f;
     drive.vpar = p->vpar;
@@ -623,8 +629,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
         path_in(folder, sizeof folder, dir, SD_CORR_SNAPSHOT_DIR);
         if (stat(folder, &sb) != 0 && mkdir(folder, 0777) != 0) {
             st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                              "cannot create %s: %s", folder,
-                              strerror(errno));
+                              "cannot create %s: %s", folder, strerror(errno));
             goto out;
         }
         st = sd_corr_snapshot_init(&snap, s->N, err);
@@ -780,9 +785,8 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
                                 "ETA %.0f s ",
                         lines ? dir : "",
                         100.0 * (double)(n + 1) / (double)nsteps,
-                        (unsigned long long)(n + 1),
-                        (unsigned long long)nsteps, rate,
-                        (double)(nsteps - n - 1) / rate);
+                        (unsigned long long)(n + 1), (unsigned long long)nsteps,
+                        rate, (double)(nsteps - n - 1) / rate);
                 if (lines)
                     fflush(ctl->log);
                 last = t;
@@ -791,8 +795,8 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     }
     if (ctl->progress && ctl->log != NULL)
         fprintf(ctl->log, "\r%5.1f%%  step %llu/%llu  done in %.1f s%20s\n",
-                100.0, (unsigned long long)nsteps,
-                (unsigned long long)nsteps, now_seconds() - t0, "");
+                100.0, (unsigned long long)nsteps, (unsigned long long)nsteps,
+                now_seconds() - t0, "");
     st = series_sync(series, dir, &meta.series_bytes, err);
     /* A stagnated run's checkpoint leaves its last row out (a resume makes
      * it again and stops there); a finished one is final. */
@@ -819,8 +823,10 @@ static enum sd_status check_dir(const char *dir, int force,
     if (stat(dir, &sb) != 0)
         return SD_OK;
     if (!S_ISDIR(sb.st_mode))
-        SD_RETURN_ERROR(err, SD_EINVAL, "out = %s exists and is not a "
-                        "folder", dir);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "out = %s exists and is not a "
+                        "folder",
+                        dir);
     if (!force)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "run folder %s exists: use --force to replace it or "
@@ -950,8 +956,7 @@ static enum sd_status check_init_potential(const struct sd_params *p,
                         "scene's potential is %s (%s); remove the potential "
                         "key to run the state with its own potential, or "
                         "give a state file made with %s",
-                        p->init,
-                        sd_potential_name((enum sd_potential)file_pot),
+                        p->init, sd_potential_name((enum sd_potential)file_pot),
                         p->potential, where, p->potential);
     }
 }
@@ -980,8 +985,8 @@ enum sd_status sd_run_resolve_init(struct sd_params *p, const char *source,
 }
 
 static enum sd_status initial_state_(const struct sd_params *p,
-                                    struct sd_state **out, FILE *log,
-                                    struct sd_error *err)
+                                     struct sd_state **out, FILE *log,
+                                     struct sd_error *err)
 {
     enum sd_potential pot;
     enum sd_status st = sd_potential_parse(p->potential, &pot, err);
@@ -1084,8 +1089,8 @@ enum sd_status sd_run_start(const struct sd_params *p,
     }
     st = loop(p, s, p->out, series, (double)NAN, ctl, res, err);
     if (fclose(series) != 0 && st == SD_OK)
-        st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                          "cannot write %s", path);
+        st = sd_error_set(err, SD_EIO, __FILE__, __LINE__, "cannot write %s",
+                          path);
     series = NULL;
     if (st == SD_OK)
         st = summarize(p->out, p, res, err);
@@ -1161,16 +1166,15 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
     path_in(path, sizeof path, dir, "series.csv");
     /* Cut the rows written after the checkpoint; they are made again. */
     if (truncate(path, (off_t)meta.series_bytes) != 0) {
-        st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                          "cannot cut %s to %llu bytes: %s", path,
-                          (unsigned long long)meta.series_bytes,
-                          strerror(errno));
+        st = sd_error_set(
+            err, SD_EIO, __FILE__, __LINE__, "cannot cut %s to %llu bytes: %s",
+            path, (unsigned long long)meta.series_bytes, strerror(errno));
         goto out;
     }
     series = fopen(path, "a");
     if (series == NULL) {
-        st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                          "cannot open %s: %s", path, strerror(errno));
+        st = sd_error_set(err, SD_EIO, __FILE__, __LINE__, "cannot open %s: %s",
+                          path, strerror(errno));
         goto out;
     }
     if (ctl->log != NULL && ctl->verbose)
@@ -1188,8 +1192,8 @@ enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
         st = loop(&p, s, dir, series, meta.lambda_max, ctl, res, err);
     }
     if (fclose(series) != 0 && st == SD_OK)
-        st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                          "cannot write %s", path);
+        st = sd_error_set(err, SD_EIO, __FILE__, __LINE__, "cannot write %s",
+                          path);
     series = NULL;
     if (st == SD_OK)
         st = summarize(dir, &p, res, err);

@@ -345,9 +345,9 @@ static enum sd_status relax(const struct sd_params *p, struct sd_state *s,
 struct sink {
     const struct sd_params *p;
     const struct sd_run_control *ctl;
-    FILE *csv;            /* sweep.csv being written */
-    char states[SD_PATH_MAX];    /* the states folder */
-    size_t runs;          /* rows written */
+    FILE *csv;                        /* sweep.csv being written */
+    char states[SD_PATH_MAX];         /* the states folder */
+    size_t runs;                      /* rows written */
     char last_name[SD_PATH_JOIN_MAX]; /* the previous df-stage state file */
 };
 
@@ -501,10 +501,9 @@ static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
     c->flow_slowing =
         isnan(c->flow_trend) ||
         c->flow_stagnation_time < (double)LIMIT_FACTOR * c->limit[lev];
-    c->flow_mean_speed = tr.n[0] + tr.n[1] > 0
-                             ? (tr.sum[0] + tr.sum[1]) /
-                                   (double)(tr.n[0] + tr.n[1])
-                             : (double)NAN;
+    c->flow_mean_speed = tr.n[0] + tr.n[1] > 0 ? (tr.sum[0] + tr.sum[1]) /
+                                                     (double)(tr.n[0] + tr.n[1])
+                                               : (double)NAN;
     c->flow_creeping =
         !(c->flow_mean_speed >= SD_SWEEP_FLOW_MARGIN * p->stop_speed);
     /* The same first flowing f over the last limit and the one before,
@@ -615,8 +614,8 @@ static enum sd_status summarize(const struct sd_params *p, const uint64_t *ns,
             snprintf(shift, sizeof shift, ">%.10g", c->fc - c->f_first);
         else
             snprintf(shift, sizeof shift, "0");
-        fprintf(sum.fp, "fc %zu %llu %s %s %.10g %.10g %.10g %s %s %s %.10g\n", c->N,
-                (unsigned long long)c->seed, fc, fcp, c->p0, c->f_flow,
+        fprintf(sum.fp, "fc %zu %llu %s %s %.10g %.10g %.10g %s %s %s %.10g\n",
+                c->N, (unsigned long long)c->seed, fc, fcp, c->p0, c->f_flow,
                 c->limit[L - 1], shift, c->converged ? "yes" : "no",
                 !c->found      ? "upper-bound(nothing-stagnated)"
                 : c->converged ? "resolution"
