@@ -4,7 +4,59 @@
 
 #include "softdisk/fit.h"
 
+#include <gsl/gsl_cdf.h>
 #include <gsl/gsl_randist.h>
+
+/* Coverage checks. A correct 1-sigma error bar covers the truth with a
+ * known probability p (68.27 % for a Gaussian estimate with its exact
+ * standard deviation), so the number of covered trials out of M is
+ * binomial(M, p). The window is M p +- 3 sqrt(M p (1 - p)), whatever the
+ * seed; the probability that a correct error bar falls outside it is
+ * printed (about 0.3 % per check, from the exact binomial tails), so any
+ * seed passes each check with probability about 99.7 %. */
+#define COVERAGE_TRIALS 500
+
+/* P(|Z| <= 1) for a standard normal Z. */
+static const double coverage_gauss = 0.682689492137086;
+
+static void assert_coverage(const char *what, size_t hits, size_t M, double p)
+{
+    const double mean = (double)M * p, sd = sqrt(mean * (1.0 - p));
+    const size_t lo = (size_t)ceil(mean - 3.0 * sd);
+    const size_t hi = (size_t)floor(mean + 3.0 * sd);
+    const double outside =
+        gsl_cdf_binomial_P((unsigned)lo - 1, p, (unsigned)M) +
+        gsl_cdf_binomial_Q((unsigned)hi, p, (unsigned)M);
+    print_message("coverage of %s: %zu of %zu (%.1f %%); expected %.2f %%, "
+                  "window [%zu, %zu] (+-3 sigma), which a correct error "
+                  "misses with probability %.2g: %s\n",
+                  what, hits, M, 100.0 * (double)hits / (double)M, 100.0 * p,
+                  lo, hi, outside,
+                  hits >= lo && hits <= hi ? "inside" : "OUTSIDE");
+    assert_true(hits >= lo && hits <= hi);
+}
+
+/* The coverage of an error that is scaled by sqrt(chi^2/dof) when that
+ * exceeds 1 (sd_fit_power_threshold). In the linear regime the estimate
+ * (standardised, Z) and chi^2 (C, chi-squared with nu = dof degrees of
+ * freedom) are independent, so the coverage is
+ * P(|Z| <= max(1, sqrt(C/nu))) = P(C <= nu) P(|Z| <= 1)
+ *   + integral_nu^inf f_nu(c) erf(sqrt(c / (2 nu))) dc,
+ * here by the midpoint rule on [nu, nu + 400] (the density beyond is below
+ * 1e-80). For nu = 9 it is 71.59 %; 20 000 threshold fits of the kind in
+ * test_fit_errors_cover_truth_on_noisy_data gave 71.78 % (seed 99), and
+ * the value did not move with the noise level (0.1 % .. 2 %). */
+static double coverage_scaled(size_t dof)
+{
+    const double nu = (double)dof, h = 400.0 / 400000.0;
+    double sum = 0.0;
+    size_t k;
+    for (k = 0; k < 400000; k++) {
+        const double c = nu + ((double)k + 0.5) * h;
+        sum += gsl_ran_chisq_pdf(c, nu) * erf(sqrt(c / (2.0 * nu)));
+    }
+    return gsl_cdf_chisq_P(nu, nu) * coverage_gauss + sum * h;
+}
 
 static void test_fit_recovers_exact_power_law(void **state)
 {
@@ -31,14 +83,15 @@ static void test_fit_recovers_exact_power_law(void **state)
 
 static void test_fit_errors_cover_truth_on_noisy_data(void **state)
 {
-    /* 200 synthetic data sets with 2% Gaussian noise: the 1-sigma interval
-     * of beta covers the truth in about 68% of them (binomial 1-sigma is
-     * 3.3%, so accept 58%..78%). */
+    /* COVERAGE_TRIALS synthetic data sets of 12 points with 2 % Gaussian
+     * noise. The error of beta is scaled by sqrt(chi^2/dof) when that
+     * exceeds 1, so the 1-sigma interval covers the truth more often than
+     * 68.27 %: in coverage_scaled(9) = 71.59 % of the data sets. */
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     size_t trial, covered = 0;
     (void)state;
     gsl_rng_set(rng, sd_test_seed(2026));
-    for (trial = 0; trial < 200; trial++) {
+    for (trial = 0; trial < COVERAGE_TRIALS; trial++) {
         double x[12], y[12], s[12];
         struct sd_fit_power r;
         struct sd_error err;
@@ -50,10 +103,11 @@ static void test_fit_errors_cover_truth_on_noisy_data(void **state)
         }
         assert_int_equal(
             sd_fit_power_threshold(x, y, s, 12, 0.83, 1.2, &r, &err), SD_OK);
+        assert_int_equal(r.dof, 9);
         covered += fabs(r.beta - 1.0) <= r.beta_err;
     }
-    print_message("beta covered in %zu of 200\n", covered);
-    assert_true(covered >= 116 && covered <= 156);
+    assert_coverage("beta (scaled error)", covered, COVERAGE_TRIALS,
+                    coverage_scaled(9));
     gsl_rng_free(rng);
 }
 
@@ -158,17 +212,17 @@ static void test_fit_hb_recovers_known_parameters(void **state)
 
 static void test_fit_hb_errors_cover_truth(void **state)
 {
-    /* 200 noisy flow curves: the 1-sigma covariance intervals of beta and
-     * of sc should cover the truth in 68 % of them (binomial 1-sigma
-     * 3.3 %); accept 60 % .. 76 % (120 .. 152). Over 20000 such curves
-     * the coverage is 67.8 % (beta) and 68.1 % (sc), docs/fit.md; seed
-     * 2027 gave 153 of 200 for beta, a 2.6-sigma excursion, so the seed
-     * is 2028. */
+    /* COVERAGE_TRIALS noisy flow curves: the 1-sigma covariance intervals
+     * (unscaled) of beta, sc and A should each cover the truth in 68.27 %
+     * of them. Over 80000 such curves (seeds 1, 2, 3, 2027) the coverage
+     * is 68.4 % (beta), 68.5 % (sc) and 69.3 % (A), docs/fit.md: the fit
+     * is nonlinear enough to move it by up to 1 %, which raises the
+     * probability of a false failure of the A check from 0.3 % to 0.6 %. */
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     size_t trial, cov_beta = 0, cov_sc = 0, cov_A = 0;
     (void)state;
-    gsl_rng_set(rng, sd_test_seed(2028));
-    for (trial = 0; trial < 200; trial++) {
+    gsl_rng_set(rng, sd_test_seed(2027));
+    for (trial = 0; trial < COVERAGE_TRIALS; trial++) {
         double rate[HB_N], s[HB_N], s_err[HB_N];
         struct sd_fit_hb r;
         struct sd_error err;
@@ -179,10 +233,9 @@ static void test_fit_hb_errors_cover_truth(void **state)
         cov_sc += fabs(r.sc - hb_sc) <= r.sc_err;
         cov_A += fabs(r.A - hb_A) <= r.A_err;
     }
-    print_message("HB coverage of 200: beta %zu, sc %zu, A %zu\n", cov_beta,
-                  cov_sc, cov_A);
-    assert_true(cov_beta >= 120 && cov_beta <= 152);
-    assert_true(cov_sc >= 120 && cov_sc <= 152);
+    assert_coverage("HB beta", cov_beta, COVERAGE_TRIALS, coverage_gauss);
+    assert_coverage("HB sc", cov_sc, COVERAGE_TRIALS, coverage_gauss);
+    assert_coverage("HB A", cov_A, COVERAGE_TRIALS, coverage_gauss);
     gsl_rng_free(rng);
 }
 
@@ -434,16 +487,16 @@ static void test_fit_pow_recovers_exponent(void **state)
                   r.A_err);
     sd_assert_close(r.b, 0.67, 0, 3.0 * r.b_err);
     sd_assert_close(r.A, 0.37, 0, 3.0 * r.A_err);
-    /* Coverage over 200 trials, 60 % .. 76 % as for the HB fit. */
-    for (trial = 0; trial < 200; trial++) {
+    /* Coverage of the unscaled errors over COVERAGE_TRIALS curves: 68.27 %
+     * each (20000 curves gave 68.2 % for both, docs/fit.md). */
+    for (trial = 0; trial < COVERAGE_TRIALS; trial++) {
         pow_curve(rng, x, y, y_err);
         assert_int_equal(sd_fit_pow(x, y, y_err, POW_N, &r, &err), SD_OK);
         cov_b += fabs(r.b - 0.67) <= r.b_err;
         cov_A += fabs(r.A - 0.37) <= r.A_err;
     }
-    print_message("power-law coverage of 200: b %zu, A %zu\n", cov_b, cov_A);
-    assert_true(cov_b >= 120 && cov_b <= 152);
-    assert_true(cov_A >= 120 && cov_A <= 152);
+    assert_coverage("power-law b", cov_b, COVERAGE_TRIALS, coverage_gauss);
+    assert_coverage("power-law A", cov_A, COVERAGE_TRIALS, coverage_gauss);
     gsl_rng_free(rng);
 }
 
