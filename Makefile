@@ -257,6 +257,15 @@ check-ase: $(BIN)
 	/usr/bin/python3 tests/ase_read.py $(BUILD)/ase/p.xyz
 	/usr/bin/python3 tests/ase_read.py golden/force/hertzian_le.xyz
 	/usr/bin/python3 tests/ase_read.py golden/force/harmonic_corner_le.xyz
+	@# Must fail: a dilute packing has no contact to compare.
+	$(BIN) init --n 16 --phi 0.05 --potential harmonic --seed 3 --quiet \
+	    -o $(BUILD)/ase/dilute.xyz >/dev/null
+	@if /usr/bin/python3 tests/ase_read.py $(BUILD)/ase/dilute.xyz \
+	    >$(BUILD)/ase/dilute.log 2>&1; then \
+	    echo "check-ase: a file with no contact passed"; exit 1; \
+	elif grep -q "no contact was compared" $(BUILD)/ase/dilute.log; then \
+	    echo "check-ase: a file with no contact fails, as it must"; \
+	else cat $(BUILD)/ase/dilute.log; exit 1; fi
 
 # docs/params.md is generated from the parameter table.
 docs: $(BIN)
