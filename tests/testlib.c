@@ -81,6 +81,16 @@ void sd_test_rmdir(const char *dir)
 
 char sd_test_base[256];
 
+int sd_test_run_group(const char *name, const struct CMUnitTest *tests,
+                      size_t n, CMFixtureFunction setup,
+                      CMFixtureFunction teardown)
+{
+    const char *filter = getenv("SD_TEST_FILTER");
+    if (filter != NULL && *filter != '\0')
+        cmocka_set_test_filter(filter);
+    return _cmocka_run_group_tests(name, tests, n, setup, teardown);
+}
+
 int sd_test_base_setup(void **state)
 {
     (void)state;

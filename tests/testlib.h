@@ -28,6 +28,18 @@
 #undef realloc
 #undef free
 
+/** Run a test group as cmocka does; with SD_TEST_FILTER set, only the tests
+ * whose names match it (cmocka_set_test_filter: * and ? wildcards), so
+ * that one test can be run alone, and no test may rely on another having
+ * run before it. */
+int sd_test_run_group(const char *name, const struct CMUnitTest *tests,
+                      size_t n, CMFixtureFunction setup,
+                      CMFixtureFunction teardown);
+#undef cmocka_run_group_tests_name
+#define cmocka_run_group_tests_name(name, tests, setup, teardown)              \
+    sd_test_run_group((name), (tests), sizeof(tests) / sizeof((tests)[0]),     \
+                      (setup), (teardown))
+
 /** 1 if |act - exp| <= atol + rtol |exp| and both are finite. */
 int sd_test_close(double act, double exp, double rtol, double atol);
 
