@@ -407,16 +407,32 @@ static void assert_snapshots_same(const char *a, const char *b, uint64_t first,
     free(snaps);
 }
 
+/* The shared fixture of the group: an uninterrupted SS run of 128 disks
+ * with snapshots every 35 steps, in run folder snap_plain. The group setup
+ * makes it once; tests only read it, so none depends on another. */
+static const char *const plain_run[] = {
+    "scene=ss",          "n=128",
+    "phi=0.9137",        "gdot=3.7e-3",
+    "steps=700",         "transient=100",
+    "sample_every=7",    "checkpoint_every=100",
+    "snapshot_every=35", "reorder_every=0"};
+
+static int corr_setup(void **state)
+{
+    struct sd_run_result res;
+    if (sd_test_base_setup(state) != 0)
+        return -1;
+    return sd_test_run_words(plain_run, 10, "snap_plain", 0, &res) == SD_OK
+               ? 0
+               : -1;
+}
+
 /* Snapshots are in label order and resume-safe: a run that sorts its
  * disks in memory at every rebuild, stopped and resumed, writes the same
- * snapshot files, byte for byte, as a plain uninterrupted run. */
+ * snapshot files, byte for byte, as the plain uninterrupted run of the
+ * fixture. */
 static void test_corr_snapshots_resume_and_label_order(void **state)
 {
-    const char *plain[] = {"scene=ss",          "n=128",
-                           "phi=0.9137",        "gdot=3.7e-3",
-                           "steps=700",         "transient=100",
-                           "sample_every=7",    "checkpoint_every=100",
-                           "snapshot_every=35", "reorder_every=0"};
     const char *sorted[] = {"scene=ss",          "n=128",
                             "phi=0.9137",        "gdot=3.7e-3",
                             "steps=700",         "transient=100",
@@ -428,8 +444,6 @@ static void test_corr_snapshots_resume_and_label_order(void **state)
     char dir[600];
     (void)state;
     memset(&ctl, 0, sizeof ctl);
-    assert_int_equal(sd_test_run_words(plain, 10, "snap_plain", 0, &res),
-                     SD_OK);
     /* Stopped at 333, after the snapshot of 315 was written and before
      * the checkpoint of 400: the resume makes 315..333 again. */
     assert_int_equal(sd_test_run_words(sorted, 10, "snap_sorted", 333, &res),
@@ -475,8 +489,7 @@ static void test_corr_snapshot_spacing_in_travel(void **state)
 }
 
 /* In SS the snapshot velocity is D F_i, whose sum is exactly zero (the
- * integer force sum, physics.md §6); positions are those of a disk of the run.
- */
+ * integer force sum, physics.md §6); the last snapshot of the fixture run. */
 static void test_corr_snapshot_ss_velocity_sums_to_zero(void **state)
 {
     struct sd_corr_snapshot s;
@@ -516,6 +529,6 @@ int main(void)
         cmocka_unit_test(test_corr_snapshot_spacing_in_travel),
         cmocka_unit_test(test_corr_snapshot_ss_velocity_sums_to_zero),
     };
-    return cmocka_run_group_tests_name("corr", tests, sd_test_base_setup,
+    return cmocka_run_group_tests_name("corr", tests, corr_setup,
                                        sd_test_base_teardown);
 }
