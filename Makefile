@@ -55,7 +55,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: check-lib all bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: check-lib all check-alone bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -163,6 +163,11 @@ check-asan:
 # Threads and memory order change no byte of a run (docs/performance.md).
 check-threads: $(BIN)
 	sh tests/threads.sh $(BIN)
+
+# Every test passes when run alone (SD_TEST_FILTER): none relies on another
+# having run first. About 80 s on 2 cores, so not part of check.
+check-alone: $(BIN) $(TESTBINS)
+	@sh tests/alone.sh $(BUILD) $(TESTS)
 
 # Crash safety in full: 20 SIGKILLs at random moments, each resumed.
 check-kill: $(BIN)
