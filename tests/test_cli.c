@@ -1,8 +1,11 @@
-/* The softdisk command: every documented error path, exit codes, and an
- * init -> eval round trip. The binary comes from SOFTDISK_BIN. */
+/* The softdisk command: error paths of each command with their exit codes
+ * and messages, and an init -> eval round trip. The binary comes from
+ * SOFTDISK_BIN. */
 #include "testlib.h"
 
+#include <sys/resource.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 static char out_path[512], err_path[512], dir_path[256];
 static char *out_text, *err_text;
@@ -26,19 +29,22 @@ static int teardown(void **state)
     return 0;
 }
 
-/* Run "softdisk ARGS" and return its exit status; stdout and stderr are in
- * out_text and err_text. */
-static int run(const char *args)
+/* The shell command that runs "softdisk ARGS" in dir_path, stdout and
+ * stderr to out_path and err_path. */
+static void command(const char *args, char *cmd, size_t len)
 {
     const char *bin = getenv("SOFTDISK_BIN");
-    char cmd[4096];
-    int st;
     if (bin == NULL)
         bin = "build/softdisk";
-    snprintf(cmd, sizeof cmd, "cd %s && %s%s %s >%s 2>%s", dir_path,
+    snprintf(cmd, len, "cd %s && %s%s %s >%s 2>%s", dir_path,
              bin[0] == '/' ? "" : "\"$OLDPWD\"/", bin, args, out_path,
              err_path);
-    st = system(cmd);
+}
+
+/* After a command: stdout and stderr into out_text and err_text, and the
+ * exit status from the status of system(). */
+static int finish(int st)
+{
     free(out_text);
     free(err_text);
     out_text = sd_test_slurp(out_path, NULL);
@@ -47,6 +53,63 @@ static int run(const char *args)
     assert_non_null(err_text);
     assert_true(WIFEXITED(st));
     return WEXITSTATUS(st);
+}
+
+/* Run "softdisk ARGS" and return its exit status; stdout and stderr are in
+ * out_text and err_text. */
+static int run(const char *args)
+{
+    char cmd[4096];
+    command(args, cmd, sizeof cmd);
+    return finish(system(cmd));
+}
+
+/* As run(), in a child process of its own, and *peak_kb is the largest
+ * resident set of the command (getrusage of the child's own children, the
+ * shell and softdisk, so no earlier command counts). */
+static int run_peak(const char *args, long *peak_kb)
+{
+    char cmd[4096];
+    int fd[2], st = -1;
+    long kb = -1;
+    pid_t pid;
+    command(args, cmd, sizeof cmd);
+    assert_int_equal(pipe(fd), 0);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        struct rusage ru;
+        int cst = system(cmd);
+        long max = getrusage(RUSAGE_CHILDREN, &ru) == 0 ? ru.ru_maxrss : -1;
+        ssize_t w = write(fd[1], &max, sizeof max);
+        _exit(w == (ssize_t)sizeof max && WIFEXITED(cst) ? WEXITSTATUS(cst)
+                                                         : 255);
+    }
+    close(fd[1]);
+    assert_int_equal(read(fd[0], &kb, sizeof kb), (ssize_t)sizeof kb);
+    close(fd[0]);
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    *peak_kb = kb;
+    return finish(st);
+}
+
+/* Whether NAME exists in the test's folder. */
+static int exists(const char *name)
+{
+    char path[800];
+    snprintf(path, sizeof path, "%s/%s", dir_path, name);
+    return access(path, F_OK) == 0;
+}
+
+/* The number of lines of a text (newline characters; a last line without
+ * one counts too). */
+static size_t lines_of(const char *text)
+{
+    size_t n = 0;
+    const char *c;
+    for (c = text; *c != '\0'; c++)
+        n += *c == '\n';
+    return n + (c > text && c[-1] != '\n');
 }
 
 struct cli_case {
@@ -102,22 +165,28 @@ static const struct cli_case usage_cases[] = {
     {"flowcurve --bogus", 2, "unknown option '--bogus'"},
 };
 
+/* Each usage error: exit status 2 and exactly one line on stderr, which
+ * names the cause; nothing on stdout and no output file. The bare command
+ * (the first case) prints the whole usage text instead. */
 static void test_cli_usage_errors_exit_2_with_one_line(void **state)
 {
     size_t k;
     (void)state;
     for (k = 0; k < sizeof usage_cases / sizeof usage_cases[0]; k++) {
         int st = run(usage_cases[k].args);
+        const size_t lines = lines_of(err_text);
         if (st != usage_cases[k].status ||
-            strstr(err_text, usage_cases[k].message) == NULL) {
-            print_error("softdisk %s: status %d, stderr '%s'; expected %d "
-                        "with '%s'\n",
-                        usage_cases[k].args, st, err_text,
+            strstr(err_text, usage_cases[k].message) == NULL ||
+            (k > 0 && lines != 1) || (k == 0 && lines < 2)) {
+            print_error("softdisk %s: status %d, %zu lines on stderr '%s'; "
+                        "expected %d with '%s' on one line\n",
+                        usage_cases[k].args, st, lines, err_text,
                         usage_cases[k].status, usage_cases[k].message);
             fail();
         }
-        /* No half-written output on failure. */
-        assert_null(strstr(out_text, "p0"));
+        /* No output on failure: none on stdout, no state file. */
+        assert_string_equal(out_text, "");
+        assert_false(exists("p.xyz"));
     }
 }
 
@@ -167,7 +236,9 @@ static void test_cli_bad_files_exit_1_naming_file_and_line(void **state)
                          " --max-iter 3 -o p.xyz"),
                      1);
     assert_non_null(strstr(err_text, "FIRE did not reach"));
+    assert_false(exists("p.xyz"));
     assert_int_equal(run("eval p.xyz"), 1);
+    assert_non_null(strstr(err_text, "cannot open p.xyz"));
     /* A folder that does not exist: exit 1, named. */
     assert_int_equal(run("init --n 64 --phi 0.9 --potential harmonic --seed 1"
                          " -o nowhere/p.xyz"),
@@ -278,8 +349,24 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "pressure[eps/r0^2] "));
     /* Every printed error says what it is: 2 samples' worth of blocks
      * reach no plateau, so each is a lower bound. */
-    assert_non_null(strstr(out_text, " (lower bound: no blocking plateau, "
-                                     "run longer)\n"));
+    {
+        const char *line = out_text;
+        size_t errors = 0;
+        while (line != NULL && *line != '\0') {
+            const char *end = strchr(line, '\n');
+            const size_t n = end ? (size_t)(end - line) : strlen(line);
+            char buf[512];
+            snprintf(buf, sizeof buf, "%.*s", (int)n, line);
+            if (strstr(buf, " +- ") != NULL) {
+                if (strstr(buf, " (lower bound: no blocking plateau, run "
+                                "longer)") == NULL)
+                    fail_msg("an error without its caveat: '%s'", buf);
+                errors++;
+            }
+            line = end ? end + 1 : NULL;
+        }
+        assert_true(errors >= 2);
+    }
     assert_non_null(strstr(out_text, "\nerrors: 1 sigma of the time average "
                                      "of this one trajectory"));
     assert_int_equal(run("run s.ini --quiet"), 2);
@@ -292,14 +379,32 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(err_text, "s.ini:2: n is for a fresh packing"));
     write_file("i.ini", "scene = ss\nsteps = 20\nout = o\n");
     assert_int_equal(run("run i.ini init=o/final.xyz --force --quiet"), 0);
-    /* Dilute and huge boxes: memory stays O(N). */
-    assert_int_equal(run("init --n 4 --phi 1e-40 --potential harmonic "
-                         "--seed 1 --quiet -o dilute.xyz"),
-                     0);
-    write_file("huge.xyz", "2\nLattice=\"1e30 0 0 0 1e30 0 0 0 1\" "
-                           "Properties=species:S:1:pos:R:3:radius:R:1 "
-                           "potential=harmonic\nSm 1 1 0 1\nSm 5 5 0 1\n");
-    assert_int_equal(run("eval huge.xyz"), 0);
+    /* Dilute and huge boxes: memory stays O(N). A cell grid over the box
+     * would need (L / cell)^2 cells, 1e40 for the dilute box of side 4e20
+     * and 1e59 for the box of side 1e30; each command must instead peak
+     * below twice the resident memory of an init of 64 disks at phi = 0.9
+     * (3.6 MB measured; the dilute init and the huge eval 3.4 and 3.3 MB). */
+    {
+        long ref_kb, kb;
+        assert_int_equal(run_peak("init --n 64 --phi 0.9 --potential "
+                                  "harmonic --seed 1 --quiet -o ref.xyz",
+                                  &ref_kb),
+                         0);
+        assert_int_equal(run_peak("init --n 4 --phi 1e-40 --potential "
+                                  "harmonic --seed 1 --quiet -o dilute.xyz",
+                                  &kb),
+                         0);
+        print_message("peak memory: init of 64 disks %ld kB, dilute init "
+                      "%ld kB",
+                      ref_kb, kb);
+        assert_true(ref_kb > 0 && kb < 2 * ref_kb);
+        write_file("huge.xyz", "2\nLattice=\"1e30 0 0 0 1e30 0 0 0 1\" "
+                               "Properties=species:S:1:pos:R:3:radius:R:1 "
+                               "potential=harmonic\nSm 1 1 0 1\nSm 5 5 0 1\n");
+        assert_int_equal(run_peak("eval huge.xyz", &kb), 0);
+        print_message(", eval of the huge box %ld kB\n", kb);
+        assert_true(kb < 2 * ref_kb);
+    }
     assert_int_equal(run("run --resume nowhere --quiet"), 1);
     assert_non_null(strstr(err_text, "nowhere/params.ini"));
     assert_int_equal(run("run s.ini dt=5 out=u --quiet"), 1);
@@ -406,12 +511,40 @@ static void test_cli_state_file_potential_is_respected(void **state)
     assert_int_equal(run("run hh.ini --quiet"), 2);
     assert_non_null(strstr(err_text, "(hh.ini:3)"));
     /* Nothing was made for the refused runs. */
+    assert_false(exists("hx"));
+    assert_false(exists("hy"));
     assert_int_equal(run("run --resume hx --quiet"), 1);
     /* A checkpoint is not a state file, and says what to do. */
     assert_int_equal(run("run h.ini init=hr/checkpoint.bin out=hz --quiet"), 1);
     assert_non_null(strstr(err_text, "is a softdisk checkpoint, not a state "
                                      "file: continue its run with softdisk "
                                      "run --resume"));
+}
+
+/* Every line "NAME VALUE ..." of a command's output whose second word is a
+ * number has more after it: its unit or a note in parentheses. */
+static void assert_every_value_has_a_unit(const char *text)
+{
+    const char *line = text;
+    size_t values = 0;
+    while (line != NULL && *line != '\0') {
+        const char *end = strchr(line, '\n');
+        const size_t n = end ? (size_t)(end - line) : strlen(line);
+        char buf[512], name[128], value[128], rest[128];
+        double v;
+        char *stop;
+        snprintf(buf, sizeof buf, "%.*s", (int)n, line);
+        if (sscanf(buf, "%127s %127s", name, value) == 2) {
+            v = strtod(value, &stop);
+            if (*stop == '\0' && stop != value && isfinite(v)) {
+                if (sscanf(buf, "%*s %*s %127s", rest) != 1)
+                    fail_msg("a value without a unit: '%s'", buf);
+                values++;
+            }
+        }
+        line = end ? end + 1 : NULL;
+    }
+    assert_true(values >= 10);
 }
 
 /* softdisk plot: usage, a folder without series.csv named, and a run
@@ -448,12 +581,14 @@ static void test_cli_plot_and_modulus_caveats(void **state)
                          "--seed 5 --quiet -o p.xyz"),
                      0);
     assert_int_equal(run("modulus p.xyz"), 0);
+    assert_every_value_has_a_unit(out_text);
     assert_non_null(strstr(out_text, " eps/r0^2\nG0_half "));
     assert_non_null(strstr(out_text, " r0^-2\nV_s "));
     assert_non_null(strstr(out_text, " r0/t0\nlinearity "));
     assert_non_null(strstr(out_text, "\nretries 0 "));
     assert_non_null(strstr(out_text, "\ntry 1 dgamma 1e-05 G0 "));
     assert_int_equal(run("modulus p.xyz --dgamma 0.05 --dgamma-min 0.05"), 0);
+    assert_every_value_has_a_unit(out_text);
     assert_non_null(strstr(out_text, "\nlinear no "));
     assert_non_null(strstr(out_text, " eps/r0^2 (nonlinear at every step "
                                      "tried: not the linear response)\n"));
