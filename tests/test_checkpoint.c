@@ -1,4 +1,6 @@
-/* Restart files: bit-exact round trip and every refusal. */
+/* Restart files: bit-exact round trip, and the refusal of damaged,
+ * truncated, foreign, wrong-version, wrong-byte-order and out-of-range
+ * files and of non-finite states. */
 #include "testlib.h"
 
 #include "softdisk/checkpoint.h"

@@ -229,7 +229,7 @@ static void test_corr_time_recovers_random_walk_tau(void **state)
 }
 
 /* The fit range stops at the noise: a pure exponential with errors is
- * fitted exactly, a point below the floor ends the range. */
+ * fitted back to 1e-12, a point below the floor ends the range. */
 static void test_corr_fit_exp_known_line(void **state)
 {
     double x[8], y[8], e[8];
@@ -509,7 +509,10 @@ static void test_corr_snapshot_ss_velocity_sums_to_zero(void **state)
         sx += (long double)s.dvx[i];
         sy += (long double)s.dvy[i];
     }
-    assert_true(fabsl(sx) < 1e-15L && fabsl(sy) < 1e-15L);
+    /* Each value is an integer multiple of 2^-53 below 8 in magnitude,
+     * written with 17 digits and read back exactly, so the long double
+     * sums are exact and must be zero. */
+    assert_true(sx == 0.0L && sy == 0.0L);
     sd_corr_snapshot_free(&s);
     /* A file that is not a snapshot is refused with its name. */
     snprintf(path, sizeof path, "%s/snap_plain/series.csv", sd_test_base);

@@ -112,10 +112,15 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
 {
     struct sd_flowcurve_result res;
     struct sd_error err;
-    struct timespec before[4], after[4];
-    static const char *const dirs[4] = {
-        "rate-0.0037/summary.txt", "rate-0.001/summary.txt",
-        "rate-0.0215/summary.txt", "rate-0.0061/summary.txt"};
+    /* The files of each rate's run folder, and their times. */
+    static const char *const dirs[4] = {"rate-0.0037", "rate-0.001",
+                                        "rate-0.0215", "rate-0.0061"};
+    static const char *const files[6] = {"params.ini",  "initial.xyz",
+                                         "series.csv",  "final.xyz",
+                                         "summary.txt", "checkpoint.bin"};
+    struct timespec before[4][6], after[4][6];
+    char name[64];
+    size_t j;
     static const double rates[4] = {3.7e-3, 1e-3, 0.0215, 6.1e-3};
     char *csv, *line, *save = NULL, *again;
     size_t rows = 0, k;
@@ -185,16 +190,23 @@ static void test_flowcurve_ss_rows_then_skips_finished_rates(void **state)
     assert_true(res.pt[1].s < res.pt[0].s && res.pt[0].s < res.pt[3].s &&
                 res.pt[3].s < res.pt[2].s);
     for (k = 0; k < 4; k++)
-        mtime_of("fc", dirs[k], &before[k]);
+        for (j = 0; j < 6; j++) {
+            snprintf(name, sizeof name, "%s/%s", dirs[k], files[j]);
+            mtime_of("fc", name, &before[k][j]);
+        }
     csv = slurp_in("fc", "flowcurve.csv");
     /* A second invocation runs nothing and changes no run file. */
     assert_int_equal(flowcurve("fc", 2, &res, &err), SD_OK);
     assert_int_equal(res.skipped, 4);
     assert_int_equal(res.ran + res.resumed, 0);
     for (k = 0; k < 4; k++) {
-        mtime_of("fc", dirs[k], &after[k]);
-        assert_true(before[k].tv_sec == after[k].tv_sec &&
-                    before[k].tv_nsec == after[k].tv_nsec);
+        for (j = 0; j < 6; j++) {
+            snprintf(name, sizeof name, "%s/%s", dirs[k], files[j]);
+            mtime_of("fc", name, &after[k][j]);
+            if (before[k][j].tv_sec != after[k][j].tv_sec ||
+                before[k][j].tv_nsec != after[k][j].tv_nsec)
+                fail_msg("fc/%s changed in the second invocation", name);
+        }
         assert_int_equal(res.pt[k].status, 2);
     }
     again = slurp_in("fc", "flowcurve.csv");

@@ -97,7 +97,8 @@ static void test_force_shear_stress_is_strain_derivative_hertzian(void **state)
 
 static void test_force_pair_is_antisymmetric_bits(void **state)
 {
-    /* f_ij = -f_ji bit for bit: each contact alone in a list. */
+    /* f_ij = -f_ji bit for bit: every 7th contact (more than 20 of them)
+     * alone in a list. */
     struct sd_state *s =
         sd_test_random_state(200, 0.9, SD_POTENTIAL_HERTZIAN, 1, 44);
     struct sd_error err;

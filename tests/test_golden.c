@@ -205,6 +205,7 @@ static void check_dynamics_golden(int srf, const char *path)
     FILE *fp;
     char line[256];
     size_t n = 0;
+    unsigned char seen[64] = {0};
     int k;
     sd_packing_defaults(&par);
     par.N = 64;
@@ -245,6 +246,9 @@ static void check_dynamics_golden(int srf, const char *path)
         else {
             assert_int_equal(sscanf(line, "disk %lu %63s %63s", &i, a, b), 3);
             assert_true(i < s->N);
+            /* Each disk once, so 64 lines are all 64 disks. */
+            assert_false(seen[i]);
+            seen[i] = 1;
             sd_assert_bits_equal(s->x[i], strtod(a, NULL));
             sd_assert_bits_equal(s->y[i], strtod(b, NULL));
             n++;

@@ -127,8 +127,8 @@ static void test_hard_smallest_box_accepted(void **state)
 
 static void test_hard_cpv_at_zero_parallel_velocity(void **state)
 {
-    /* vpar = 0: f keeps v_par at zero at every stage; no non-finite value;
-     * f settles near the value that balances the contacts. */
+    /* vpar = 0: f keeps v_par at zero at both stages of every step; no
+     * non-finite value; f settles below 1e-3 eps/r0. */
     struct sd_state *s =
         sd_test_packing(128, 0.925, SD_POTENTIAL_HARMONIC, 124, 1);
     struct sd_drive d = {.scene = SD_SCENE_SRF_CPV, .vpar = 0.0};
@@ -151,6 +151,13 @@ static void test_hard_cpv_at_zero_parallel_velocity(void **state)
         sd_assert_close(v / (double)s->N, 0.0, 0,
                         8.0 * 0x1p-52 * (scale + fabs(in->fself1) * 128.0));
         assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
+        /* Stage 2 of Heun, with its own self-force. */
+        v = 0.0;
+        for (i = 0; i < s->N; i++)
+            v += in->k2x[i] * s->nx[i] + in->k2y[i] * s->ny[i];
+        assert_true(isfinite(in->fself2));
+        sd_assert_close(v / (double)s->N, 0.0, 0,
+                        8.0 * 0x1p-52 * (scale + fabs(in->fself2) * 128.0));
     }
     assert_true(fabs(in->fself1) < 1e-3);
     sd_integrate_free(in);

@@ -227,9 +227,10 @@ static void test_integrate_crossing_y_boundary_reenters_shifted(void **state)
 static void
 test_integrate_pairs_and_forces_equal_brute_over_20000_steps(void **state)
 {
-    /* At gdot = 0.05 the offset wraps about 100 times; every 100 steps the
-     * Verlet list must hold every contact and its forces must equal a
-     * brute-force evaluation bit for bit. */
+    /* At gdot = 0.05 the offset wraps about 100 times (at least 90
+     * asserted); every 100 steps the forces from the Verlet list must
+     * equal a brute-force evaluation bit for bit, which they cannot if the
+     * list misses a contact. */
     struct sd_state *s = packing(128, 0.9, SD_POTENTIAL_HARMONIC, 94);
     struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 0.05};
     struct sd_error err;

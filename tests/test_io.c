@@ -90,7 +90,8 @@ static void test_io_write_refuses_nonfinite_and_bad_folder(void **state)
     snprintf(path, sizeof path, "%s/missing/dir/x.xyz", dir);
     assert_int_equal(sd_io_write_xyz(path, s, &err), SD_EIO);
     assert_non_null(strstr(err.msg, "missing/dir"));
-    /* An existing file is replaced whole, never left half-written. */
+    /* An existing file is replaced by the whole new one, and no temporary
+     * file is left (a crash mid-write: tests/kill_resume.sh). */
     snprintf(path, sizeof path, "%s/keep.xyz", dir);
     write_text(path, "old contents\n");
     assert_int_equal(sd_io_write_xyz(path, s, &err), SD_OK);

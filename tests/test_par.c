@@ -123,7 +123,8 @@ static void assert_same_outcome(const struct outcome *a,
 
 static void check_scene(enum sd_scene scene)
 {
-    /* Every parallel path taken even at N = 400 (grain 1). */
+    /* Grain 1, so that even at N = 400 every loop is split among the
+     * threads asked for. */
     struct sd_state *s0 = sd_test_packing(400, 0.9, SD_POTENTIAL_HARMONIC, 77,
                                           scene != SD_SCENE_SS);
     struct outcome ref, o;

@@ -1,4 +1,5 @@
-/* Parameter files: every error names file:line, key and allowed values. */
+/* Parameter files: errors name the place (file:line or command line), the
+ * key and, for a range or a list of choices, the allowed values. */
 #include "testlib.h"
 
 #include "softdisk/params.h"
@@ -121,9 +122,14 @@ static void test_params_errors_name_place_key_and_range(void **state)
         st = sd_params_read_file(&p, path, &err);
         if (st == SD_OK && bad_cases[k].arg != NULL)
             st = sd_params_set_arg(&p, bad_cases[k].arg, &err);
-        if (st != SD_EINVAL || strstr(err.msg, bad_cases[k].message) == NULL)
-            fail_msg("case %zu: status %d, message '%s'; expected '%s'", k,
-                     (int)st, err.msg, bad_cases[k].message);
+        /* Every message names its place, also where the expected part
+         * does not show it. */
+        if (st != SD_EINVAL || strstr(err.msg, bad_cases[k].message) == NULL ||
+            strstr(err.msg, bad_cases[k].arg != NULL ? "command line"
+                                                     : "p.ini:") == NULL)
+            fail_msg("case %zu: status %d, message '%s'; expected '%s' and "
+                     "its place",
+                     k, (int)st, err.msg, bad_cases[k].message);
         sd_params_free(&p);
     }
     sd_test_rmdir(dir);

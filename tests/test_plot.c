@@ -297,6 +297,16 @@ static void test_plot_script_of_real_runs(void **state)
             assert_non_null(strstr(script, want));
         }
         assert_non_null(strstr(script, "unset multiplot\n"));
+        {
+            /* Exactly those: one plotted curve per chosen column. */
+            size_t curves = 0;
+            const char *c = script;
+            while ((c = strstr(c, " with lines")) != NULL) {
+                curves++;
+                c++;
+            }
+            assert_int_equal(curves, ps.layout.panels);
+        }
         free(script);
     }
 }
