@@ -299,9 +299,12 @@ format-check:
 	    include/softdisk/*.h \
 	    tests/*.c tests/*.h
 
+# cppcheck over src/ and tests/ (fuzz harnesses included); a false
+# positive is suppressed where it occurs, with a comment saying why
+# (--inline-suppr).
 lint:
 	cppcheck --quiet --enable=warning,performance,portability --std=c99 \
-	    -Iinclude --error-exitcode=1 src tests
+	    --inline-suppr -Iinclude --error-exitcode=1 src tests
 
 clean:
 	rm -rf $(BUILD)

@@ -127,7 +127,8 @@ static void test_integrate_pure_affine_flow_without_contacts(void **state)
             assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
             for (i = 0; i < 36; i++) {
                 double want = x0[i] + 0.085 * (3.7e-4 * s->y[i]);
-                sd_box_wrap(&s->box, &want, &(double){s->y[i]});
+                double y = s->y[i];
+                sd_box_wrap(&s->box, &want, &y);
                 sd_assert_bits_equal(s->x[i], want);
             }
         }

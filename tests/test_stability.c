@@ -68,6 +68,9 @@ static void test_stability_hessian_product_is_force_derivative(void **state)
                     fp[2 * i] = f->fx[i];
                     fp[2 * i + 1] = f->fy[i];
                 } else {
+                    /* The pass with sign = 1 came first and set fp; cppcheck
+                     * does not follow the order of the two passes. */
+                    /* cppcheck-suppress uninitvar */
                     fp[2 * i] = -(fp[2 * i] - f->fx[i]) / (2 * h);
                     fp[2 * i + 1] = -(fp[2 * i + 1] - f->fy[i]) / (2 * h);
                 }

@@ -308,14 +308,14 @@ enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s, double rmax,
                                  uint64_t *count, double *var,
                                  struct sd_error *err)
 {
-    const size_t N = s->N;
-    size_t nbins, i, j, k;
+    size_t N, nbins, i, j, k;
     double *d = NULL, mean = 0.0, v2 = 0.0;
     uint64_t *keys = NULL;
     struct sd_state *st8 = NULL;
     struct sd_pairs pairs;
     enum sd_status st = SD_OK;
     SD_ASSERT(s != NULL && sum != NULL && count != NULL && var != NULL);
+    N = s->N;
     sd_cells_pairs_init(&pairs);
     if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax)))
         SD_RETURN_ERROR(err, SD_EINVAL,

@@ -181,11 +181,11 @@ enum sd_status sd_modulus_measure(const struct sd_state *s,
     struct sd_fire *fire = NULL;
     struct sd_forces *f = NULL;
     struct sd_pairs pairs;
-    double h, sp, sm, hp, hm;
-    const double L = s->box.L;
+    double h, sp, sm, hp, hm, L;
     struct sd_modulus_try *tr;
     enum sd_status st;
     SD_ASSERT(s != NULL && par != NULL && out != NULL);
+    L = s->box.L;
     sd_cells_pairs_init(&pairs);
     st = check_dgamma(par->dgamma, err);
     if (st != SD_OK)
