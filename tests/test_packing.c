@@ -43,9 +43,9 @@ static void brute_measure(const struct sd_state *s, struct brute *b)
     assert_int_equal(s->box.offset, 0.0);
     for (i = 0; i < N; i++)
         for (j = i + 1; j < N; j++) {
-            const long double dx = image(s->x[i] - s->x[j], L);
-            const long double dy = image(s->y[i] - s->y[j], L);
-            const long double d = (long double)s->a[i] + s->a[j];
+            const long double dx = (long double)image(s->x[i] - s->x[j], L);
+            const long double dy = (long double)image(s->y[i] - s->y[j], L);
+            const long double d = (long double)s->a[i] + (long double)s->a[j];
             const long double r = sqrtl(dx * dx + dy * dy);
             long double x, fmag;
             if (!(r < d))
@@ -66,9 +66,9 @@ static void brute_measure(const struct sd_state *s, struct brute *b)
             touch[i * N + j] = touch[j * N + i] = 1;
             b->contacts++;
         }
-    b->pxx /= (long double)L * L;
-    b->pyy /= (long double)L * L;
-    b->pxy /= (long double)L * L;
+    b->pxx /= (long double)L * (long double)L;
+    b->pyy /= (long double)L * (long double)L;
+    b->pxy /= (long double)L * (long double)L;
     b->energy_per_disk = u / (long double)N;
     for (i = 0; i < N; i++) {
         const long double f = sqrtl(fx[i] * fx[i] + fy[i] * fy[i]);
