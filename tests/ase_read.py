@@ -19,7 +19,7 @@ from ase.io import read
 
 
 def le_image(xi, yi, xj, yj, L, D):
-    """The Lees-Edwards minimum image of r_i - r_j (SPEC section 4) and
+    """The Lees-Edwards minimum image of r_i - r_j (docs/physics.md §4) and
     whether it crossed the boundary at y = 0 or L."""
     dx, dy = xi - xj, yi - yj
     crossed = abs(dy) > L / 2

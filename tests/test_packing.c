@@ -51,7 +51,7 @@ static void brute_measure(const struct sd_state *s, struct brute *b)
             if (!(r < d))
                 continue;
             assert_true(r > 0.0L);
-            /* U = x^alpha / alpha, |f| = x^(alpha-1) / d (SPEC §2). */
+            /* U = x^alpha / alpha, |f| = x^(alpha-1) / d (physics.md §2). */
             x = 1.0L - r / d;
             u += powl(x, alpha) / alpha;
             fmag = powl(x, alpha - 1.0L) / d;
@@ -59,7 +59,7 @@ static void brute_measure(const struct sd_state *s, struct brute *b)
             fy[i] += fmag * dy / r;
             fx[j] -= fmag * dx / r;
             fy[j] -= fmag * dy / r;
-            /* Contact virial P_ab = sum r_ij,a f_ij,b / L^2 (SPEC §5). */
+            /* Contact virial P_ab = sum r_ij,a f_ij,b / L^2 (physics.md §5). */
             b->pxx += dx * fmag * dx / r;
             b->pyy += dy * fmag * dy / r;
             b->pxy += dx * fmag * dy / r;
@@ -81,7 +81,7 @@ static void brute_measure(const struct sd_state *s, struct brute *b)
             deg += touch[i * N + j];
         b->cascaded += deg < 3;
     }
-    /* Rattlers (SPEC §5): sweep until a sweep removes nobody, each time
+    /* Rattlers (physics.md §5): sweep until a sweep removes nobody, each time
      * dropping every disk with fewer than 3 contacts among those left. */
     do {
         removed_now = 0;

@@ -17,6 +17,10 @@ for ref in $(grep -ohE '§ ?[0-9]+(\.[0-9]+)?' $files | tr -d '§ ' | sort -u); 
         bad=1
     fi
 done
+if grep -nw 'SPEC' $files | grep -v '^tools/check_refs.sh:'; then
+    echo "check-refs: a citation of SPEC, which is not in the repository (cite docs/physics.md)"
+    bad=1
+fi
 if grep -n '\.\./shared' $files; then
     echo "check-refs: the repository refers to a folder outside it"
     bad=1
