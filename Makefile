@@ -27,7 +27,8 @@ DEB_PACKAGES := libgsl-dev libcmocka-dev
 # make check-layers checks. The application (src/app) is above them all.
 LAYERS := core io dynamics analysis workflow
 MODULES_core := error par accum params box potential state rng cells force \
-                observe
+                observe scene \
+                $(sort $(patsubst src/core/%.c,%,$(wildcard src/core/scene_*.c)))
 MODULES_io := io checkpoint
 MODULES_dynamics := integrate stability fire packing
 MODULES_analysis := stats fit corr reversal modulus mips
@@ -43,6 +44,7 @@ OBJS := $(MODULES:%=$(BUILD)/%.o)
 TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
 TESTS := testlib error par accum box potential state rng cells force observe \
+         scene \
          fire packing io fit stats integrate stability checkpoint params \
          run srf sweep mips flowcurve modulus plot corr reversal hard golden \
          cli
@@ -106,14 +108,16 @@ check: $(BIN) $(TESTBINS)
 	       "docs-check:$(MAKE) -s --no-print-directory docs-check" \
 	       "check-refs:sh tools/check_refs.sh" \
 	       "check-layers:sh tools/check_layers.sh" \
+	       "check-length:sh tools/check_length.sh" \
 	       "check-lib:$(MAKE) -s --no-print-directory check-lib" \
 	       "kill-resume:sh tests/kill_resume.sh $(BIN)"
 
-# Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule).
+# Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule),
+# or is sd_<m> itself (a scene file defines its scene, sd_scene_ss).
 check-names: $(OBJS)
 	@bad=0; for m in $(MODULES); do \
 	    for s in $$(nm -g --defined-only $(BUILD)/$$m.o | awk '{print $$3}'); do \
-	        case $$s in sd_$${m}_*) ;; *) echo "check-names: $$m.o exports $$s"; bad=1 ;; esac; \
+	        case $$s in sd_$${m}_*|sd_$${m}) ;; *) echo "check-names: $$m.o exports $$s"; bad=1 ;; esac; \
 	    done; \
 	done; test $$bad = 0 && echo "check-names: every symbol has its module's prefix"
 

@@ -201,7 +201,7 @@ static void check_dynamics_golden(int srf, const char *path)
     struct sd_state *s = NULL;
     struct sd_error err;
     struct sd_integrate *in;
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-3};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 3.7e-3};
     FILE *fp;
     char line[256];
     size_t n = 0;
@@ -218,7 +218,7 @@ static void check_dynamics_golden(int srf, const char *path)
         s->ny = malloc(64 * sizeof *s->ny);
         assert_int_equal(sd_rng_directions(r, 64, s->nx, s->ny, &err), SD_OK);
         gsl_rng_free(r);
-        d.scene = SD_SCENE_SRF_CPV;
+        d.scene = &sd_scene_cpv;
         d.vpar = 1.3e-3;
         d.nx = s->nx;
         d.ny = s->ny;

@@ -67,7 +67,7 @@ static void test_hard_shear_rate_changing_sign_mid_run(void **state)
     /* gdot = +-0.02 flipping every 300 steps: the Verlet list and forces
      * stay exact (checked every 25 steps) and the strain comes back. */
     struct sd_state *s = packing(200, 0.9, 122);
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 0.02};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 0.02};
     struct sd_error err;
     struct sd_integrate *in;
     int step;
@@ -93,7 +93,7 @@ static void test_hard_smallest_box_accepted(void **state)
     /* L = 2 (d_max + skin) exactly is accepted, a hair less refused; in
      * the smallest box 500 Heun steps under shear keep forces exact. */
     struct sd_state *s = sd_state_alloc(6);
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 0.01};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 0.01};
     struct sd_error err;
     struct sd_integrate *in;
     const double skin = 0.3, L = 2.0 * (2.8 + skin);
@@ -131,7 +131,7 @@ static void test_hard_cpv_at_zero_parallel_velocity(void **state)
      * non-finite value; f settles below 1e-3 eps/r0. */
     struct sd_state *s =
         sd_test_packing(128, 0.925, SD_POTENTIAL_HARMONIC, 124, 1);
-    struct sd_drive d = {.scene = SD_SCENE_SRF_CPV, .vpar = 0.0};
+    struct sd_drive d = {.scene = &sd_scene_cpv, .vpar = 0.0};
     struct sd_error err;
     struct sd_integrate *in;
     int step;

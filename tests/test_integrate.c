@@ -45,7 +45,7 @@ static void check_order(enum sd_integrator method, double want)
      * the slope of log error against log dt is the order. */
     struct sd_state *s0 = packing(64, 0.9137, SD_POTENTIAL_HARMONIC, 91);
     struct sd_state *ref = sd_state_alloc(64), *s = sd_state_alloc(64);
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-3};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 3.7e-3};
     struct sd_error err;
     struct sd_integrate *in;
     double e[4], slope;
@@ -103,7 +103,7 @@ static void test_integrate_pure_affine_flow_without_contacts(void **state)
     (void)state;
     for (m = 0; m < 2; m++) {
         struct sd_state *s = sd_state_alloc(36);
-        struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-4};
+        struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 3.7e-4};
         struct sd_error err;
         struct sd_integrate *in;
         size_t i;
@@ -142,7 +142,7 @@ static void test_integrate_ss_identity_and_zero_force_sum(void **state)
     /* (1/N) sum v_x = gdot (1/N) sum y_i at every step, because sum F = 0
      * exactly; the bound is the rounding of the two sums. */
     struct sd_state *s = packing(256, 0.91, SD_POTENTIAL_HERTZIAN, 93);
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = -2.3e-3};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = -2.3e-3};
     struct sd_error err;
     struct sd_integrate *in =
         sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);
@@ -175,7 +175,7 @@ static void test_integrate_crossing_y_boundary_reenters_shifted(void **state)
     /* A pair straddling y = L has the force of the same pair moved inside
      * the box; a disk stepping through y = L re-enters shifted by -Delta. */
     struct sd_state *s = sd_state_alloc(2), *t = sd_state_alloc(2);
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 0.0};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 0.0};
     struct sd_error err;
     struct sd_forces *fs, *ft;
     struct sd_integrate *in;
@@ -233,7 +233,7 @@ test_integrate_pairs_and_forces_equal_brute_over_20000_steps(void **state)
      * equal a brute-force evaluation bit for bit, which they cannot if the
      * list misses a contact. */
     struct sd_state *s = packing(128, 0.9, SD_POTENTIAL_HARMONIC, 94);
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 0.05};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 0.05};
     struct sd_error err;
     struct sd_integrate *in =
         sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);
@@ -271,7 +271,7 @@ static void test_integrate_mean_stress_is_mean_strain_derivative(void **state)
      * independently by central differences of the energy under affine
      * strain of each sampled configuration. */
     struct sd_state *s = packing(128, 0.9, SD_POTENTIAL_HERTZIAN, 97);
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 1e-3};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 1e-3};
     struct sd_error err;
     struct sd_integrate *in =
         sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);

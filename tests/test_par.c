@@ -57,8 +57,8 @@ static void outcome_free(struct outcome *o)
 /* 300 Heun steps of @p scene from @p s0 with T threads; reorder_every
  * @p every. Driven fast (gdot, vpar 0.05) so the list is rebuilt and the disks
  * reordered many times, and disks cross the Lees-Edwards boundaries. */
-static struct outcome steps(const struct sd_state *s0, enum sd_scene scene,
-                            int T, unsigned every)
+static struct outcome steps(const struct sd_state *s0,
+                            const struct sd_scene *scene, int T, unsigned every)
 {
     struct sd_state *s = sd_state_alloc(s0->N);
     struct sd_drive d = {.scene = scene, .gdot = 0.05, .vpar = 0.05};
@@ -121,19 +121,19 @@ static void assert_same_outcome(const struct outcome *a,
     assert_int_equal(a->contacts, b->contacts);
 }
 
-static void check_scene(enum sd_scene scene)
+static void check_scene(const struct sd_scene *scene)
 {
     /* Grain 1, so that even at N = 400 every loop is split among the
      * threads asked for. */
     struct sd_state *s0 = sd_test_packing(400, 0.9, SD_POTENTIAL_HARMONIC, 77,
-                                          scene != SD_SCENE_SS);
+                                          scene != &sd_scene_ss);
     struct outcome ref, o;
     const int threads[] = {1, 2, 4};
     const unsigned every[] = {0, 1, 3};
     size_t a, b;
     const size_t grain = sd_par_grain;
     sd_par_grain = 1;
-    s0->box.lees_edwards = scene == SD_SCENE_SS;
+    s0->box.lees_edwards = scene == &sd_scene_ss;
     ref = steps(s0, scene, 1, 0);
     assert_int_equal(ref.reorders, 0);
     print_message("%llu list rebuilds\n", (unsigned long long)ref.rebuilds);
@@ -157,13 +157,13 @@ static void check_scene(enum sd_scene scene)
 static void test_par_shear_same_bits_for_threads_and_order(void **state)
 {
     (void)state;
-    check_scene(SD_SCENE_SS);
+    check_scene(&sd_scene_ss);
 }
 
 static void test_par_cpv_same_bits_for_threads_and_order(void **state)
 {
     (void)state;
-    check_scene(SD_SCENE_SRF_CPV);
+    check_scene(&sd_scene_cpv);
 }
 
 static void test_par_run_files_same_bytes(void **state)

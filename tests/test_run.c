@@ -128,7 +128,7 @@ static void test_run_restart_at_any_step_is_bitwise(void **state)
         struct sd_state *s = NULL;
         struct sd_error err;
         struct sd_integrate *in;
-        struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-3};
+        struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 3.7e-3};
         assert_int_equal(sd_io_read_xyz(init_path, 0, &s, &err), SD_OK);
         s->box.lees_edwards = 1;
         in = sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.4, &err);

@@ -102,7 +102,7 @@ static void test_srf_cpv_holds_vpar_at_every_stage(void **state)
      * equals the target at stage 1 and at stage 2, to the rounding of the
      * sums; sum F = 0 exactly in the accumulator at every step. */
     struct sd_state *s = srf_packing(256, 0.925, 101);
-    struct sd_drive d = {.scene = SD_SCENE_SRF_CPV, .vpar = 1.3e-3};
+    struct sd_drive d = {.scene = &sd_scene_cpv, .vpar = 1.3e-3};
     struct sd_error err;
     struct sd_integrate *in;
     int step;

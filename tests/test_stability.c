@@ -183,7 +183,7 @@ static void test_stability_huge_step_stops_on_overlap(void **state)
     struct sd_state *s = NULL;
     struct sd_error err;
     struct sd_integrate *in;
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 1e-3};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 1e-3};
     enum sd_status st = SD_OK;
     int step;
     (void)state;

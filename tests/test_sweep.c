@@ -518,8 +518,9 @@ static void test_sweep_refuses_other_scenes(void **state)
         assert_int_equal(sd_params_set_arg(&p, "out=nope", &err), SD_OK);
         assert_int_equal(sd_params_validate(&p, SD_PARAMS_SWEEP, "t.ini", &err),
                          SD_EINVAL);
-        assert_non_null(strstr(err.msg, "command line: fc-sweep needs scene "
-                                        "= srf-csf (scene = ss)"));
+        assert_non_null(strstr(err.msg, "command line: fc-sweep needs a scene "
+                                        "at constant force: scene = srf-csf "
+                                        "(scene = ss)"));
         {
             struct sd_run_control ctl;
             memset(&ctl, 0, sizeof ctl);

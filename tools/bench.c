@@ -205,7 +205,7 @@ int main(int argc, char **argv)
     memset(&d, 0, sizeof d);
     if (strcmp(scene, "ss") == 0) {
         s->box.lees_edwards = 1;
-        d.scene = SD_SCENE_SS;
+        d.scene = &sd_scene_ss;
         d.gdot = 1e-3;
     } else {
         gsl_rng *r = sd_rng_alloc(1, SD_RNG_DIRECTIONS, &err);
@@ -215,7 +215,7 @@ int main(int argc, char **argv)
             sd_rng_directions(r, N, s->nx, s->ny, &err) != SD_OK)
             die("directions", &err);
         gsl_rng_free(r);
-        d.scene = SD_SCENE_SRF_CPV;
+        d.scene = &sd_scene_cpv;
         d.vpar = 1e-3;
         d.nx = s->nx;
         d.ny = s->ny;

@@ -20,7 +20,7 @@ int main(int argc, char **argv)
     struct sd_state *s = NULL;
     struct sd_error err;
     struct sd_integrate *in;
-    struct sd_drive d = {.scene = SD_SCENE_SS, .gdot = 3.7e-3};
+    struct sd_drive d = {.scene = &sd_scene_ss, .gdot = 3.7e-3};
     size_t i;
     int k;
     sd_packing_defaults(&par);
@@ -37,7 +37,7 @@ int main(int argc, char **argv)
             sd_rng_directions(r, 64, s->nx, s->ny, &err) != SD_OK)
             return 1;
         gsl_rng_free(r);
-        d.scene = SD_SCENE_SRF_CPV;
+        d.scene = &sd_scene_cpv;
         d.vpar = 1.3e-3;
         d.nx = s->nx;
         d.ny = s->ny;

@@ -20,6 +20,7 @@
 #include "softdisk/cells.h"
 #include "softdisk/error.h"
 #include "softdisk/force.h"
+#include "softdisk/scene.h"
 #include "softdisk/state.h"
 
 #include <stdint.h>
@@ -28,24 +29,6 @@
 enum sd_integrator {
     SD_INTEGRATOR_EULER = 0, /**< first order */
     SD_INTEGRATOR_HEUN = 1   /**< second order, the paper's */
-};
-
-/** Which driving. */
-enum sd_scene {
-    SD_SCENE_SS = 0,      /**< simple shear, c_i = gdot y_i x-hat */
-    SD_SCENE_SRF_CSF = 1, /**< self random force, c_i = D f n_i, f fixed */
-    SD_SCENE_SRF_CPV = 2  /**< the same with f solved at every force
-                               evaluation so (1/N) sum v_i.n_i = vpar */
-};
-
-/** The driving of a scene. */
-struct sd_drive {
-    enum sd_scene scene; /**< which driving */
-    double gdot;         /**< shear rate, 1/t0 (SS) */
-    double f;            /**< self-force, eps/r0 (CSF) */
-    double vpar;         /**< target parallel velocity, r0/t0 (CPV) */
-    const double *nx;    /**< directions n_i (SRF), N each */
-    const double *ny;
 };
 
 /** Integrator workspace. */
@@ -114,8 +97,8 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in, struct sd_state *s,
                                     struct sd_error *err);
 
 /**
- * Velocities k_i = D F_i + c_i of one force evaluation (physics.md §3), D = 1.
- * In CPV the self-force is solved first:
+ * Velocities k_i = D F_i + c_i of one force evaluation (physics.md §3), D = 1,
+ * from the drive's scene (scene.h). In CPV the self-force is solved first:
  *   f = (vpar - (1/N) sum F_i.n_i) / ((1/N) sum |n_i|^2),
  * so that (1/N) sum k_i.n_i = vpar to rounding.
  * @param[out] f_used the self-force applied (SRF), else 0
@@ -124,9 +107,5 @@ void sd_integrate_velocities(const struct sd_drive *drive,
                              const struct sd_state *s,
                              const struct sd_forces *f, double *kx, double *ky,
                              double *f_used);
-
-/** The scene's name in parameter files and its parse. */
-enum sd_status sd_integrate_scene_parse(const char *s, enum sd_scene *scene,
-                                        struct sd_error *err);
 
 #endif

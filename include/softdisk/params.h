@@ -17,10 +17,10 @@
 
 /* X(name, kind, default, unit, lo, hi, lo_open, hi_open, choices, required,
  *   doc). Kinds: INT (uint64), REAL (double), STR (string), CHOICE (one of
- * the '|'-separated choices). For REAL and INT, [lo, hi] bounds the value;
- * lo_open/hi_open make an end open. */
+ * the '|'-separated choices; "" for scene: the names of sd_scene_list). For
+ * REAL and INT, [lo, hi] bounds the value; lo_open/hi_open make an end open. */
 #define SD_PARAMS_TABLE(X)                                                     \
-    X(scene, CHOICE, "", "-", 0, 0, 0, 0, "ss|srf-csf|srf-cpv", 1,             \
+    X(scene, CHOICE, "", "-", 0, 0, 0, 0, "", 1,                               \
       "the driving: ss = simple shear (Lees-Edwards); srf-csf = self random "  \
       "force at constant f; srf-cpv = at constant parallel velocity "          \
       "(physics.md §3)")                                                       \
@@ -139,6 +139,16 @@ struct sd_params {
 /** set_line of a value taken from the header of the init state file. */
 #define SD_PARAMS_FROM_STATE (-2)
 
+/** The name of key @p k in parameter files. */
+const char *sd_params_key_name(enum sd_param_key k);
+
+/** The value of the REAL key @p k (an assert for another kind). */
+double sd_params_real(const struct sd_params *p, enum sd_param_key k);
+
+/** Set the REAL key @p k to @p v, without marking it set (an assert for
+ * another kind). */
+void sd_params_set_real(struct sd_params *p, enum sd_param_key k, double v);
+
 /** Fill @p p with the defaults of the table. */
 enum sd_status sd_params_init(struct sd_params *p, struct sd_error *err);
 
@@ -216,6 +226,13 @@ const char *sd_params_origin(const struct sd_params *p, enum sd_param_key k,
  */
 void sd_params_print(const struct sd_params *p, enum sd_params_use use,
                      FILE *fp);
+
+/**
+ * The keys command @p use reads, one entry per key: name, unit, default
+ * or "required", allowed values, the scenes and commands that use it,
+ * and its doc line (softdisk help COMMAND).
+ */
+void sd_params_keys_help(FILE *fp, enum sd_params_use use);
 
 /** The table as a Markdown document (docs/params.md). */
 void sd_params_markdown(FILE *fp);

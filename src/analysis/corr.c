@@ -808,6 +808,38 @@ struct work {
     int *skip;
 };
 
+/* The buffers of the analysis: nbins radial bins, n lags; 0 if memory
+ * ran out (work_free frees what was allocated). */
+static int work_alloc(struct work *w, size_t nbins, size_t n)
+{
+    w->r = malloc(nbins * sizeof *w->r);
+    w->g2 = malloc(nbins * sizeof *w->g2);
+    w->g2e = malloc(nbins * sizeof *w->g2e);
+    w->pairs = malloc(nbins * sizeof *w->pairs);
+    w->nsnap = malloc(nbins * sizeof *w->nsnap);
+    w->skip = malloc(nbins * sizeof *w->skip);
+    w->t = malloc(n * sizeof *w->t);
+    w->C = malloc(n * sizeof *w->C);
+    w->Ce = malloc(n * sizeof *w->Ce);
+    w->origins = malloc(n * sizeof *w->origins);
+    return w->r && w->g2 && w->g2e && w->pairs && w->nsnap && w->skip && w->t &&
+           w->C && w->Ce && w->origins;
+}
+
+static void work_free(struct work *w)
+{
+    free(w->r);
+    free(w->g2);
+    free(w->g2e);
+    free(w->pairs);
+    free(w->nsnap);
+    free(w->skip);
+    free(w->t);
+    free(w->C);
+    free(w->Ce);
+    free(w->origins);
+}
+
 /* One exponential fit: "NAME V +- E (cov) +- S (cov*sqrt(chi2/dof)) UNIT
  * (G2(X) = A exp(-X/SYM), A = ..., X = a..b UNIT, chi2/dof = ..., p = ...)"
  * and its warning lines. */
@@ -965,18 +997,7 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
     res->rmax = rmax;
     res->dr = dr;
     nbins = sd_corr_nbins(rmax, dr);
-    w.r = malloc(nbins * sizeof *w.r);
-    w.g2 = malloc(nbins * sizeof *w.g2);
-    w.g2e = malloc(nbins * sizeof *w.g2e);
-    w.pairs = malloc(nbins * sizeof *w.pairs);
-    w.nsnap = malloc(nbins * sizeof *w.nsnap);
-    w.skip = malloc(nbins * sizeof *w.skip);
-    w.t = malloc(n * sizeof *w.t);
-    w.C = malloc(n * sizeof *w.C);
-    w.Ce = malloc(n * sizeof *w.Ce);
-    w.origins = malloc(n * sizeof *w.origins);
-    if (!w.r || !w.g2 || !w.g2e || !w.pairs || !w.nsnap || !w.skip || !w.t ||
-        !w.C || !w.Ce || !w.origins) {
+    if (!work_alloc(&w, nbins, n)) {
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory");
         goto out;
     }
@@ -1040,15 +1061,6 @@ out:
     for (k = 0; k < n; k++)
         sd_corr_snapshot_free(&snaps[k]);
     free(snaps);
-    free(w.r);
-    free(w.g2);
-    free(w.g2e);
-    free(w.pairs);
-    free(w.nsnap);
-    free(w.skip);
-    free(w.t);
-    free(w.C);
-    free(w.Ce);
-    free(w.origins);
+    work_free(&w);
     return st;
 }

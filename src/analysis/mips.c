@@ -4,6 +4,7 @@
 #include "softdisk/cells.h"
 #include "softdisk/io.h"
 #include "softdisk/params.h"
+#include "softdisk/scene.h"
 #include "softdisk/stats.h"
 
 #include <math.h>
@@ -349,6 +350,7 @@ static enum sd_status measure_run(const char *dir, double rel_error,
     size_t m = 0, i, k, first_row = 0;
     uint64_t first;
     int csf;
+    const struct sd_scene *sc;
     enum sd_status st;
     memset(run, 0, sizeof *run);
     *speed = NULL;
@@ -356,14 +358,16 @@ static enum sd_status measure_run(const char *dir, double rel_error,
     snprintf(path, sizeof path, "%s/params.ini", dir);
     if (st == SD_OK)
         st = sd_params_read_file(&p, path, err);
-    if (st == SD_OK && strncmp(p.scene, "srf", 3) != 0)
+    sc = st == SD_OK ? sd_scene_find(p.scene, NULL) : NULL;
+    if (st == SD_OK && (sc == NULL || !sc->directions))
         st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
                           "%s: scene %s is not an SRF scene", dir, p.scene);
     if (st != SD_OK) {
         sd_params_free(&p);
         return st;
     }
-    csf = strcmp(p.scene, "srf-csf") == 0;
+    /* At constant force a solid may relax toward arrest. */
+    csf = sc->stagnates;
     first = sd_params_transient_steps(&p);
     run->stop_speed = p.stop_speed;
     run->f = p.f;

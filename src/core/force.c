@@ -184,6 +184,43 @@ static int labels_before(const struct sd_state *s, size_t i, size_t j, size_t k,
     return ab0 < cd0 || (ab0 == cd0 && ab1 < cd1);
 }
 
+/* Combine the chunks of the threads into parts[0]: integer sums and a
+ * maximum, in thread order; the reported pairs by labels. */
+static void merge_parts(const struct sd_state *s, struct part *parts, int used)
+{
+    struct part *all = &parts[0];
+    int t;
+    for (t = 1; t < used; t++) {
+        struct part *pt = &parts[t];
+        sd_accum_wide_merge(&all->eu, &pt->eu);
+        sd_accum_wide_merge(&all->vxx, &pt->vxx);
+        sd_accum_wide_merge(&all->vyy, &pt->vyy);
+        sd_accum_wide_merge(&all->vxy, &pt->vxy);
+        sd_accum_wide_merge(&all->vyx, &pt->vyx);
+        all->contacts += pt->contacts;
+        if (pt->xmax > all->xmax ||
+            (pt->xmax == all->xmax && pt->xmax > 0.0 &&
+             labels_before(s, pt->xi, pt->xj, all->xi, all->xj))) {
+            all->xmax = pt->xmax;
+            all->xi = pt->xi;
+            all->xj = pt->xj;
+        }
+        if (pt->coincident &&
+            (!all->coincident ||
+             labels_before(s, pt->ci, pt->cj, all->ci, all->cj))) {
+            all->coincident = 1;
+            all->ci = pt->ci;
+            all->cj = pt->cj;
+        }
+        if (pt->crowded < all->crowded)
+            all->crowded = pt->crowded;
+        all->sx += pt->sx;
+        all->sy += pt->sy;
+        if (pt->qmax > all->qmax)
+            all->qmax = pt->qmax;
+    }
+}
+
 enum sd_status sd_force_compute(const struct sd_state *s,
                                 const struct sd_pairs *pairs, unsigned flags,
                                 struct sd_forces *f, struct sd_error *err)
@@ -256,37 +293,8 @@ enum sd_status sd_force_compute(const struct sd_state *s,
             f->fy[i] = (double)(int64_t)sy * f->inv_scale;
         }
     }
-    /* Combine the chunks: integer sums and a maximum, in thread order. */
+    merge_parts(s, parts, used);
     all = &parts[0];
-    for (t = 1; t < used; t++) {
-        struct part *pt = &parts[t];
-        sd_accum_wide_merge(&all->eu, &pt->eu);
-        sd_accum_wide_merge(&all->vxx, &pt->vxx);
-        sd_accum_wide_merge(&all->vyy, &pt->vyy);
-        sd_accum_wide_merge(&all->vxy, &pt->vxy);
-        sd_accum_wide_merge(&all->vyx, &pt->vyx);
-        all->contacts += pt->contacts;
-        if (pt->xmax > all->xmax ||
-            (pt->xmax == all->xmax && pt->xmax > 0.0 &&
-             labels_before(s, pt->xi, pt->xj, all->xi, all->xj))) {
-            all->xmax = pt->xmax;
-            all->xi = pt->xi;
-            all->xj = pt->xj;
-        }
-        if (pt->coincident &&
-            (!all->coincident ||
-             labels_before(s, pt->ci, pt->cj, all->ci, all->cj))) {
-            all->coincident = 1;
-            all->ci = pt->ci;
-            all->cj = pt->cj;
-        }
-        if (pt->crowded < all->crowded)
-            all->crowded = pt->crowded;
-        all->sx += pt->sx;
-        all->sy += pt->sy;
-        if (pt->qmax > all->qmax)
-            all->qmax = pt->qmax;
-    }
     if (all->coincident)
         SD_RETURN_ERROR(err, SD_ECOINCIDENT,
                         "disks %zu and %zu coincide (r_ij = 0 at "

@@ -1,7 +1,9 @@
 /* Measured quantities (physics.md §5). */
 #include "softdisk/observe.h"
 
+#include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 double sd_observe_pressure(const struct sd_forces *f)
 {
@@ -106,4 +108,136 @@ out:
     free(queue);
     free(gone);
     return st;
+}
+
+void sd_observe_row_add(struct sd_observe_row *r, const char *name, double v)
+{
+    SD_ASSERT(r->n < SD_OBSERVE_MAX_COLUMNS);
+    if (r->n >= SD_OBSERVE_MAX_COLUMNS)
+        return;
+    r->name[r->n] = name;
+    r->v[r->n] = v;
+    r->n++;
+}
+
+double sd_observe_vpar(const struct sd_state *s, const struct sd_drive *d,
+                       const double *kx, const double *ky, const uint32_t *slot)
+{
+    double vpar = 0.0;
+    size_t k;
+    SD_ASSERT(d->scene->directions && d->nx != NULL && d->ny != NULL);
+    for (k = 0; k < s->N; k++) {
+        const size_t i = slot != NULL ? slot[k] : k;
+        vpar += kx[i] * d->nx[i] + ky[i] * d->ny[i];
+    }
+    return vpar / (double)s->N;
+}
+
+void sd_observe_nonaffine(const struct sd_drive *d, const struct sd_forces *f,
+                          const double *kx, const double *ky, double vpar,
+                          size_t i, double *dvx, double *dvy)
+{
+    if (d->scene->directions) {
+        *dvx = kx[i] - vpar * d->nx[i];
+        *dvy = ky[i] - vpar * d->ny[i];
+    } else {
+        *dvx = f->fx[i];
+        *dvy = f->fy[i];
+    }
+}
+
+void sd_observe_step(const struct sd_state *s, const struct sd_forces *f,
+                     const struct sd_drive *d, const double *kx,
+                     const double *ky, double fself, const uint32_t *slot,
+                     int show_rate, struct sd_observed *o)
+{
+    const size_t N = s->N;
+    const double dN = (double)N, inv_area = 1.0 / (s->box.L * s->box.L);
+    double vxx = 0.0, vyy = 0.0, vxy = 0.0, speed = 0.0, dv2 = 0.0;
+    double mvx = 0.0, my = 0.0, fn = 0.0;
+    size_t k;
+    memset(o, 0, sizeof *o);
+    o->s = s;
+    o->f = f;
+    o->d = d;
+    o->fself = fself;
+    o->show_rate = show_rate;
+    if (d->scene->directions) {
+        o->vpar = sd_observe_vpar(s, d, kx, ky, slot);
+        for (k = 0; k < N; k++) {
+            const size_t i = slot != NULL ? slot[k] : k;
+            fn += f->fx[i] * d->nx[i] + f->fy[i] * d->ny[i];
+        }
+    }
+    for (k = 0; k < N; k++) {
+        const size_t i = slot != NULL ? slot[k] : k;
+        const double vx = kx[i], vy = ky[i];
+        double dvx, dvy;
+        sd_observe_nonaffine(d, f, kx, ky, o->vpar, i, &dvx, &dvy);
+        vxx += dvx * dvx;
+        vyy += dvy * dvy;
+        vxy += dvx * dvy;
+        dv2 += dvx * dvx + dvy * dvy;
+        speed += sqrt(vx * vx + vy * vy);
+        mvx += vx;
+        my += s->y[i];
+    }
+    o->fn = fn;
+    o->pxx_v = vxx * inv_area;
+    o->pyy_v = vyy * inv_area;
+    o->pxy_v = vxy * inv_area;
+    o->mean_speed = speed / dN;
+    o->rms_dv = sqrt(dv2 / dN);
+    o->mean_vx = mvx / dN;
+    o->mean_y = my / dN;
+}
+
+double sd_observe_total_pressure(const struct sd_observed *o)
+{
+    return 0.5 * ((o->f->pxx + o->pxx_v) + (o->f->pyy + o->pyy_v));
+}
+
+void sd_observe_series(const struct sd_observed *o, struct sd_observe_row *r)
+{
+    const struct sd_state *s = o->s;
+    const struct sd_forces *f = o->f;
+    const double dN = (double)s->N;
+    r->n = 0;
+    r->mean_speed = o->mean_speed;
+    sd_observe_row_add(r, "step", (double)s->step);
+    sd_observe_row_add(r, "t[t0]", (double)s->step * s->dt);
+    o->d->scene->head_columns(o, r);
+    sd_observe_row_add(r, "sigma[eps/r0^2]", -(f->pxy + o->pxy_v));
+    sd_observe_row_add(r, "pressure[eps/r0^2]", sd_observe_total_pressure(o));
+    sd_observe_row_add(r, "pxx_c[eps/r0^2]", f->pxx);
+    sd_observe_row_add(r, "pyy_c[eps/r0^2]", f->pyy);
+    sd_observe_row_add(r, "pxy_c[eps/r0^2]", f->pxy);
+    sd_observe_row_add(r, "pxx_v[eps/r0^2]", o->pxx_v);
+    sd_observe_row_add(r, "pyy_v[eps/r0^2]", o->pyy_v);
+    sd_observe_row_add(r, "pxy_v[eps/r0^2]", o->pxy_v);
+    sd_observe_row_add(r, "energy_per_disk[eps]", f->energy / dN);
+    sd_observe_row_add(r, "z", 2.0 * (double)f->contacts / dN);
+    sd_observe_row_add(r, "mean_speed[r0/t0]", o->mean_speed);
+    sd_observe_row_add(r, "rms_nonaffine_speed[r0/t0]", o->rms_dv);
+    o->d->scene->tail_columns(o, r);
+}
+
+void sd_observe_srf_head(const struct sd_observed *o, struct sd_observe_row *r)
+{
+    /* gdot_R = 2 sqrt(N) v_par / L; sigma_R = -(1/(2 L sqrt(N)))
+     * sum F_i.n_i (physics.md §5). */
+    const double sq = sqrt((double)o->s->N), L = o->s->box.L;
+    sd_observe_row_add(r, "f[eps/r0]", o->fself);
+    sd_observe_row_add(r, "vpar[r0/t0]", o->vpar);
+    sd_observe_row_add(r, "gdot_R[1/t0]", 2.0 * sq * o->vpar / L);
+    sd_observe_row_add(r, "sigma_R[eps/r0^2]", -o->fn / (2.0 * L * sq));
+}
+
+void sd_observe_srf_tail(const struct sd_observed *o, struct sd_observe_row *r)
+{
+    const double p0 = o->s->p0;
+    if (!(isfinite(p0) && p0 > 0.0))
+        return;
+    sd_observe_row_add(r, "p_over_p0", sd_observe_total_pressure(o) / p0);
+    sd_observe_row_add(r, "f_over_p0", o->fself / p0);
 }

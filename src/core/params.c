@@ -1,6 +1,8 @@
 /* Parameter files from one table (include/softdisk/params.h). */
 #include "softdisk/params.h"
 
+#include "softdisk/scene.h"
+
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -39,10 +41,17 @@ struct entry {
 static const struct entry table[SD_PARAM_COUNT] = {
     SD_PARAMS_TABLE(SD_PARAMS_ROW)};
 
+/* The choices of a CHOICE key: its own, or for "" the scene names. */
+static const char *choices_of(const struct entry *e, char *buf, size_t len)
+{
+    return e->choices[0] != '\0' ? e->choices : sd_scene_names("|", buf, len);
+}
+
 static void range_text(const struct entry *e, char *buf, size_t len)
 {
+    char names[256];
     if (e->kind == KIND_CHOICE)
-        snprintf(buf, len, "one of %s", e->choices);
+        snprintf(buf, len, "one of %s", choices_of(e, names, sizeof names));
     else if (e->kind == KIND_STR)
         snprintf(buf, len, "a string");
     else
@@ -123,7 +132,8 @@ static enum sd_status set_value(struct sd_params *p, int k, const char *v,
         break;
     }
     case KIND_CHOICE: {
-        const char *c = e->choices;
+        char names[256];
+        const char *c = choices_of(e, names, sizeof names);
         size_t n = strlen(v);
         int ok = 0;
         while (*c) {
@@ -299,49 +309,37 @@ enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
     return set_pair(p, trim(buf), trim(eq + 1), where, 0, err);
 }
 
-/* Scenes and commands as bits, for the scope of a key. */
-enum { SC_SS = 1, SC_CSF = 2, SC_CPV = 4, SC_ALL = 7 };
+/* Commands as bits, for the scope of a key; scenes as bits 1 << (their
+ * place in sd_scene_list). */
 enum { USE_RUN = 1, USE_FLOW = 2, USE_SWEEP = 4, USE_ALL = 7 };
+
+/* The scenes that use key k: those that list it among their own keys,
+ * or every scene if none does. */
+static unsigned scenes_of(int k)
+{
+    unsigned bits = 0, all = 0, b;
+    for (b = 0; sd_scene_list[b] != NULL; b++) {
+        SD_ASSERT(b < 8 * sizeof bits);
+        all |= 1u << b;
+        if (sd_scene_owns(sd_scene_list[b], (enum sd_param_key)k))
+            bits |= 1u << b;
+    }
+    return bits != 0 ? bits : all;
+}
 
 /* Which scenes and commands use key k (docs/params.md). In a flow curve
  * the rate key (gdot, vpar or f) is the command's own; it refuses it when
  * given (each rate sets it). */
 static void scope_of(int k, unsigned *scenes, unsigned *uses)
 {
-    *scenes = SC_ALL;
+    *scenes = scenes_of(k);
     *uses = USE_ALL;
     switch (k) {
     case SD_PARAM_gdot:
-        *scenes = SC_SS;
-        *uses = USE_RUN | USE_FLOW;
-        break;
-    case SD_PARAM_strain:
-        *scenes = SC_SS;
-        *uses = USE_RUN | USE_FLOW;
-        break;
-    case SD_PARAM_reverse_every:
-        *scenes = SC_SS;
-        *uses = USE_RUN;
-        break;
     case SD_PARAM_f:
-        *scenes = SC_CSF;
-        *uses = USE_RUN | USE_FLOW;
-        break;
-    case SD_PARAM_stop_speed:
-        *scenes = SC_CSF;
-        *uses = USE_RUN | USE_SWEEP;
-        break;
     case SD_PARAM_vpar:
-        *scenes = SC_CPV;
-        *uses = USE_RUN | USE_FLOW;
-        break;
+    case SD_PARAM_strain:
     case SD_PARAM_travel:
-        *scenes = SC_CPV;
-        *uses = USE_RUN | USE_FLOW;
-        break;
-    case SD_PARAM_relax:
-        *uses = USE_RUN;
-        break;
     case SD_PARAM_steps:
     case SD_PARAM_transient:
     case SD_PARAM_checkpoint_every:
@@ -349,24 +347,24 @@ static void scope_of(int k, unsigned *scenes, unsigned *uses)
     case SD_PARAM_snapshot_spacing:
         *uses = USE_RUN | USE_FLOW;
         break;
+    case SD_PARAM_reverse_every:
+    case SD_PARAM_relax:
+        *uses = USE_RUN;
+        break;
+    case SD_PARAM_stop_speed:
+        *uses = USE_RUN | USE_SWEEP;
+        break;
     case SD_PARAM_df:
     case SD_PARAM_time_max:
     case SD_PARAM_f_start:
     case SD_PARAM_bracket:
     case SD_PARAM_seeds:
     case SD_PARAM_ns:
-        *scenes = SC_CSF;
         *uses = USE_SWEEP;
         break;
     case SD_PARAM_rates:
-        *uses = USE_FLOW;
-        break;
     case SD_PARAM_sigma_c:
-        *scenes = SC_SS;
-        *uses = USE_FLOW;
-        break;
     case SD_PARAM_f_c:
-        *scenes = SC_CSF | SC_CPV;
         *uses = USE_FLOW;
         break;
     default:
@@ -374,15 +372,15 @@ static void scope_of(int k, unsigned *scenes, unsigned *uses)
     }
 }
 
+/* The bit of the scene called @p scene; every bit for a scene not set
+ * (or unknown: the parse refuses it). */
 static unsigned scene_bit(const char *scene)
 {
-    if (strcmp(scene, "ss") == 0)
-        return SC_SS;
-    if (strcmp(scene, "srf-csf") == 0)
-        return SC_CSF;
-    if (strcmp(scene, "srf-cpv") == 0)
-        return SC_CPV;
-    return SC_ALL;
+    unsigned b;
+    for (b = 0; sd_scene_list[b] != NULL; b++)
+        if (strcmp(sd_scene_list[b]->name, scene) == 0)
+            return 1u << b;
+    return ~0u;
 }
 
 static unsigned use_bit(enum sd_params_use use)
@@ -469,14 +467,44 @@ static const char *bit_names(unsigned mask, const char *const *names, int nbits,
     return buf;
 }
 
+/* 1 if the scene called @p name may stagnate (a constant force). */
+static int scene_stagnates(const char *name)
+{
+    const struct sd_scene *sc = sd_scene_find(name, NULL);
+    return sc != NULL && sc->stagnates;
+}
+
+/* The names of the scenes that may stagnate, "a or b". */
+static const char *stagnating_names(char *buf, size_t len)
+{
+    const char *names[32];
+    unsigned bits = 0, b;
+    for (b = 0; sd_scene_list[b] != NULL && b < 32; b++) {
+        names[b] = sd_scene_list[b]->name;
+        if (sd_scene_list[b]->stagnates)
+            bits |= 1u << b;
+    }
+    return bit_names(bits, names, (int)b, buf, len);
+}
+
+/* The scene names in list order, for bit_names. */
+static int scene_name_list(const char **names, int max)
+{
+    int n;
+    for (n = 0; n < max && sd_scene_list[n] != NULL; n++)
+        names[n] = sd_scene_list[n]->name;
+    return n;
+}
+
 /* Keys of another scene or command, given: refused, naming where. */
 static enum sd_status check_scope(const struct sd_params *p,
                                   enum sd_params_use use, const char *source,
                                   struct sd_error *err)
 {
-    static const char *const scene_names[] = {"ss", "srf-csf", "srf-cpv"};
     static const char *const use_names[] = {
         "softdisk run", "softdisk flowcurve", "softdisk fc-sweep"};
+    const char *scene_names[32];
+    const int nscenes = scene_name_list(scene_names, 32);
     int k;
     char where[SD_PATH_MAX], which[128];
     for (k = 0; k < SD_PARAM_COUNT; k++) {
@@ -497,7 +525,7 @@ static enum sd_status check_scope(const struct sd_params *p,
                 "%s: %s is a key of scene %s; scene %s does not "
                 "use it (remove it)",
                 where, table[k].name,
-                bit_names(scenes, scene_names, 3, which, sizeof which),
+                bit_names(scenes, scene_names, nscenes, which, sizeof which),
                 p->scene);
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s: %s is a key of %s; %s does not use it (remove "
@@ -536,16 +564,10 @@ static int run_lengths(const struct sd_params *p, const char *source, char *buf,
 /* The driving of the scene: its key and value (gdot, f or vpar). */
 static int driving_key(const struct sd_params *p, double *value)
 {
-    if (strcmp(p->scene, "ss") == 0) {
-        *value = p->gdot;
-        return SD_PARAM_gdot;
-    }
-    if (strcmp(p->scene, "srf-csf") == 0) {
-        *value = p->f;
-        return SD_PARAM_f;
-    }
-    *value = p->vpar;
-    return SD_PARAM_vpar;
+    const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
+    SD_ASSERT(sc != NULL);
+    *value = sd_scene_rate(sc, p);
+    return (int)sc->rate_key;
 }
 
 /* A run's driving: zero only as an explicit relaxation (relax = 1). */
@@ -614,11 +636,13 @@ enum sd_status sd_params_validate(const struct sd_params *p,
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "%s: missing required key '%s' (%s)", source,
                             table[k].name, table[k].doc);
-    if (use == SD_PARAMS_SWEEP && strcmp(p->scene, "srf-csf") != 0)
+    if (use == SD_PARAMS_SWEEP && !scene_stagnates(p->scene))
         SD_RETURN_ERROR(
-            err, SD_EINVAL, "%s: fc-sweep needs scene = srf-csf (scene = %s)",
+            err, SD_EINVAL,
+            "%s: fc-sweep needs a scene at constant force: scene = %s "
+            "(scene = %s)",
             sd_params_origin(p, SD_PARAM_scene, source, where, sizeof where),
-            p->scene);
+            stagnating_names(other, sizeof other), p->scene);
     st = fresh ? check_scope(p, use, source, err) : SD_OK;
     if (st != SD_OK)
         return st;
@@ -756,14 +780,16 @@ void sd_params_print(const struct sd_params *p, enum sd_params_use use,
 /* The scenes and commands of key k, for docs/params.md. */
 static void used_by(int k, FILE *fp)
 {
-    static const char *const scene_names[] = {"ss", "srf-csf", "srf-cpv"};
     static const char *const use_names[] = {"run", "flowcurve", "fc-sweep"};
+    const char *scene_names[32];
+    const int nscenes = scene_name_list(scene_names, 32);
     unsigned scenes, uses;
     char a[128], b[128];
     scope_of(k, &scenes, &uses);
     fprintf(fp, "%s; %s",
-            scenes == SC_ALL ? "all scenes"
-                             : bit_names(scenes, scene_names, 3, a, sizeof a),
+            scenes == scenes_of(SD_PARAM_COUNT)
+                ? "all scenes"
+                : bit_names(scenes, scene_names, nscenes, a, sizeof a),
             uses == USE_ALL ? "all commands"
                             : bit_names(uses, use_names, 3, b, sizeof b));
 }
@@ -805,6 +831,29 @@ void sd_params_markdown(FILE *fp)
         fprintf(fp, " | %s | ", table[k].required ? "yes" : "no");
         used_by(k, fp);
         fprintf(fp, " | %s |\n", table[k].doc);
+    }
+}
+
+void sd_params_keys_help(FILE *fp, enum sd_params_use use)
+{
+    const unsigned mine = use_bit(use);
+    int k;
+    fprintf(fp, "keys (key = value in the parameter file, or key=value "
+                "after it; docs/params.md):\n");
+    for (k = 0; k < SD_PARAM_COUNT; k++) {
+        unsigned scenes, uses;
+        char range[128];
+        scope_of(k, &scenes, &uses);
+        if ((uses & mine) == 0)
+            continue;
+        range_text(&table[k], range, sizeof range);
+        fprintf(fp, "  %-17s [%s] %s%s, %s; ", table[k].name, table[k].unit,
+                table[k].required ? "required" : "default ",
+                table[k].required ? ""
+                                  : (table[k].def[0] ? table[k].def : "(none)"),
+                range);
+        used_by(k, fp);
+        fprintf(fp, "\n      %s\n", table[k].doc);
     }
 }
 
@@ -942,4 +991,24 @@ uint64_t sd_params_snapshot_steps(const struct sd_params *p)
     if (k > MAX_STEPS / (double)p->sample_every)
         return UINT64_MAX;
     return (uint64_t)k * p->sample_every;
+}
+
+const char *sd_params_key_name(enum sd_param_key k)
+{
+    SD_ASSERT((int)k >= 0 && (int)k < SD_PARAM_COUNT);
+    return table[k].name;
+}
+
+double sd_params_real(const struct sd_params *p, enum sd_param_key k)
+{
+    SD_ASSERT((int)k >= 0 && (int)k < SD_PARAM_COUNT &&
+              table[k].kind == KIND_REAL);
+    return *(const double *)(const void *)((const char *)p + table[k].offset);
+}
+
+void sd_params_set_real(struct sd_params *p, enum sd_param_key k, double v)
+{
+    SD_ASSERT((int)k >= 0 && (int)k < SD_PARAM_COUNT &&
+              table[k].kind == KIND_REAL);
+    *(double *)(void *)((char *)p + table[k].offset) = v;
 }

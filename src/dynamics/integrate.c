@@ -27,110 +27,12 @@ enum sd_status sd_integrate_parse(const char *s, enum sd_integrator *m,
                     "integrator '%s' is not one of: euler, heun", s);
 }
 
-enum sd_status sd_integrate_scene_parse(const char *s, enum sd_scene *scene,
-                                        struct sd_error *err)
-{
-    if (strcmp(s, "ss") == 0)
-        *scene = SD_SCENE_SS;
-    else if (strcmp(s, "srf-csf") == 0)
-        *scene = SD_SCENE_SRF_CSF;
-    else if (strcmp(s, "srf-cpv") == 0)
-        *scene = SD_SCENE_SRF_CPV;
-    else
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "scene '%s' is not one of: ss, srf-csf, srf-cpv", s);
-    return SD_OK;
-}
-
-/* (1/N) sum F_i.n_i and (1/N) sum |n_i|^2 in fixed point, so CPV's f is
- * the same bits for any memory order and number of threads. F_i = Q_i 2^-k
- * and |F_i.n_i| <= (|Q_x| + |Q_y|) 2^-k (1 + eps) with |n_i| = 1 to
- * rounding; with 2^e > qmax = max (|Q_x| + |Q_y|) each term is below 2^61
- * after scaling by 2^(k + 61 - e): a resolution of 2^-61 of the largest
- * force, whatever its size. |n|^2 is scaled by 2^61. */
-/* Number of bits of q: the e with 2^(e-1) <= q < 2^e, 0 for q = 0. */
-static int bit_length(uint64_t q)
-{
-    int e = 0;
-    for (; q != 0; q >>= 1)
-        e++;
-    return e;
-}
-
-static void cpv_means(const struct sd_drive *drive, const struct sd_state *s,
-                      const struct sd_forces *f, double *fn, double *nn)
-{
-    const size_t N = s->N;
-    const int tshift = f->shift + 61 - bit_length(f->qmax);
-    const double tscale = ldexp(1.0, tshift);
-    const double nscale = ldexp(1.0, 61);
-    struct sd_accum_wide afn[SD_PAR_MAX_THREADS], ann[SD_PAR_MAX_THREADS];
-    int T = sd_par_threads_for(N), used = 1, t;
-    (void)T;
-#pragma omp parallel num_threads(T)
-    {
-        const int me = sd_par_thread(), team = sd_par_team();
-        struct sd_accum_wide a, b;
-        size_t lo, hi, i;
-        if (me == 0)
-            used = team;
-        sd_accum_wide_zero(&a);
-        sd_accum_wide_zero(&b);
-        sd_par_chunk(N, me, team, &lo, &hi);
-        for (i = lo; i < hi; i++) {
-            const double nx = drive->nx[i], ny = drive->ny[i];
-            sd_accum_wide_add(
-                &a, sd_accum_round(f->fx[i] * nx + f->fy[i] * ny, tscale));
-            sd_accum_wide_add(&b, sd_accum_round(nx * nx + ny * ny, nscale));
-        }
-        afn[me] = a;
-        ann[me] = b;
-    }
-    for (t = 1; t < used; t++) {
-        sd_accum_wide_merge(&afn[0], &afn[t]);
-        sd_accum_wide_merge(&ann[0], &ann[t]);
-    }
-    *fn = sd_accum_wide_value(&afn[0], tshift) / (double)N;
-    *nn = sd_accum_wide_value(&ann[0], 61) / (double)N;
-}
-
 void sd_integrate_velocities(const struct sd_drive *drive,
                              const struct sd_state *s,
                              const struct sd_forces *f, double *kx, double *ky,
                              double *f_used)
 {
-    const long N = (long)s->N;
-    const int T = sd_par_threads_for(s->N);
-    long i;
-    double fs = 0.0;
-    (void)T;
-    if (drive->scene == SD_SCENE_SS) {
-        const double gdot = drive->gdot;
-#pragma omp parallel for schedule(static) num_threads(T)
-        for (i = 0; i < N; i++) {
-            kx[i] = f->fx[i] + gdot * s->y[i];
-            ky[i] = f->fy[i];
-        }
-        *f_used = 0.0;
-        return;
-    }
-    SD_ASSERT(drive->nx != NULL && drive->ny != NULL);
-    if (drive->scene == SD_SCENE_SRF_CSF) {
-        fs = drive->f;
-    } else {
-        /* f = (vpar - (D/N) sum F.n) / (D (1/N) sum |n|^2), D = 1. The
-         * denominator is 1 to rounding; keeping it makes the identity
-         * v_par = vpar hold to the rounding of these sums. */
-        double fn, nn;
-        cpv_means(drive, s, f, &fn, &nn);
-        fs = (drive->vpar - fn) / nn;
-    }
-#pragma omp parallel for schedule(static) num_threads(T)
-    for (i = 0; i < N; i++) {
-        kx[i] = f->fx[i] + fs * drive->nx[i];
-        ky[i] = f->fy[i] + fs * drive->ny[i];
-    }
-    *f_used = fs;
+    drive->scene->velocities(drive, s, f, kx, ky, f_used);
 }
 
 struct sd_integrate *sd_integrate_alloc(const struct sd_state *s,
@@ -203,8 +105,7 @@ static enum sd_status reorder(struct sd_integrate *in, struct sd_state *s,
                               struct sd_error *err)
 {
     enum sd_status st;
-    if (drive->scene != SD_SCENE_SS &&
-        (drive->nx != s->nx || drive->ny != s->ny))
+    if (drive->scene->directions && (drive->nx != s->nx || drive->ny != s->ny))
         return SD_OK;
     st = sd_state_permute(s, in->cells->order, err);
     if (st != SD_OK)
@@ -311,8 +212,8 @@ enum sd_status sd_integrate_advance(struct sd_integrate *in, struct sd_state *s,
     SD_ASSERT(in->have_k1);
     in->have_k1 = 0;
     /* The offset at t^{n+1}, used by stage 2 and by the final wrap. */
-    if (drive->scene == SD_SCENE_SS && s->box.lees_edwards)
-        sd_box_shear(&s->box, drive->gdot * dt);
+    if (drive->scene->box_rate != NULL && s->box.lees_edwards)
+        sd_box_shear(&s->box, drive->scene->box_rate(drive) * dt);
     if (in->method == SD_INTEGRATOR_EULER) {
         const struct sd_box *box = &s->box;
         /* r^{n+1} = r^n + dt k1, wrapped in the same pass. */

@@ -189,20 +189,13 @@ static const struct field *get(const struct field *f, uint32_t n,
     return NULL;
 }
 
-enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
-                                  struct sd_checkpoint_meta *meta,
-                                  struct sd_error *err)
+/* The whole file into *p (n bytes; the caller frees it). */
+static enum sd_status slurp(const char *path, unsigned char **p, size_t *n,
+                            struct sd_error *err)
 {
     FILE *fp = fopen(path, "rb");
-    unsigned char *p = NULL;
-    struct field *fields = NULL;
-    struct sd_state *s = NULL;
     long len;
-    size_t pos, n;
-    uint32_t version, bom, nf, k;
-    uint64_t h, stored, N = 0;
-    enum sd_status st = SD_OK;
-    *out = NULL;
+    *p = NULL;
     if (fp == NULL)
         SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
                         strerror(errno));
@@ -211,139 +204,188 @@ enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
         fclose(fp);
         SD_RETURN_ERROR(err, SD_EIO, "cannot read %s", path);
     }
-    n = (size_t)len;
-    p = malloc(n ? n : 1);
-    if (p == NULL || fread(p, 1, n, fp) != n) {
+    *n = (size_t)len;
+    *p = malloc(*n ? *n : 1);
+    if (*p == NULL || fread(*p, 1, *n, fp) != *n) {
         fclose(fp);
-        free(p);
         SD_RETURN_ERROR(err, SD_EIO, "cannot read %s", path);
     }
     fclose(fp);
-#define BAD(...)                                                               \
-    do {                                                                       \
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__, __VA_ARGS__);   \
-        goto out;                                                              \
-    } while (0)
+    return SD_OK;
+}
+
+#define BAD(...) SD_RETURN_ERROR(err, SD_EFORMAT, __VA_ARGS__)
+
+/* Magic, byte order, version and checksum, then the field table into
+ * *fields (nf entries, pointing into p; the caller frees the table). */
+static enum sd_status parse_fields(const char *path, const unsigned char *p,
+                                   size_t n, uint32_t *version,
+                                   struct field **fields, uint32_t *nf,
+                                   struct sd_error *err)
+{
+    uint32_t bom, k;
+    uint64_t h, stored;
+    size_t pos;
+    struct field *f;
+    *fields = NULL;
     if (n < 28 || memcmp(p, MAGIC, 8) != 0)
         BAD("%s is not a softdisk checkpoint (no magic)", path);
-    memcpy(&version, p + 8, 4);
+    memcpy(version, p + 8, 4);
     memcpy(&bom, p + 12, 4);
-    memcpy(&nf, p + 16, 4);
+    memcpy(nf, p + 16, 4);
     if (bom != BOM)
         BAD("%s was written with another byte order (marker 0x%08x)", path,
             (unsigned)bom);
     /* Format 1 differs only in the offset basis of its checksum (and of
      * the parameter hash it stores). */
-    if (version != 1 && version != SD_CHECKPOINT_VERSION)
+    if (*version != 1 && *version != SD_CHECKPOINT_VERSION)
         BAD("%s has checkpoint format version %u; this softdisk reads 1 "
             "and %u",
-            path, (unsigned)version, SD_CHECKPOINT_VERSION);
+            path, (unsigned)*version, SD_CHECKPOINT_VERSION);
     memcpy(&stored, p + n - 8, 8);
-    h = version == 1 ? sd_checkpoint_fnv1a_v1(p, n - 8)
-                     : sd_checkpoint_fnv1a(p, n - 8);
+    h = *version == 1 ? sd_checkpoint_fnv1a_v1(p, n - 8)
+                      : sd_checkpoint_fnv1a(p, n - 8);
     if (h != stored)
         BAD("%s is corrupt or truncated (checksum mismatch)", path);
-    if (nf > 64)
-        BAD("%s: implausible field count %u", path, (unsigned)nf);
-    fields = calloc(nf ? nf : 1, sizeof *fields);
-    if (fields == NULL)
+    if (*nf > 64)
+        BAD("%s: implausible field count %u", path, (unsigned)*nf);
+    f = calloc(*nf ? *nf : 1, sizeof *f);
+    if (f == NULL)
         BAD("no memory for %s", path);
+    *fields = f;
     pos = 20;
-    for (k = 0; k < nf; k++) {
+    for (k = 0; k < *nf; k++) {
         if (pos + NAME_LEN + 12 > n - 8)
             BAD("%s: field %u runs past the end", path, (unsigned)k);
-        memcpy(fields[k].name, p + pos, NAME_LEN);
-        fields[k].name[NAME_LEN - 1] = '\0';
-        memcpy(&fields[k].type, p + pos + NAME_LEN, 4);
-        memcpy(&fields[k].count, p + pos + NAME_LEN + 4, 8);
+        memcpy(f[k].name, p + pos, NAME_LEN);
+        f[k].name[NAME_LEN - 1] = '\0';
+        memcpy(&f[k].type, p + pos + NAME_LEN, 4);
+        memcpy(&f[k].count, p + pos + NAME_LEN + 4, 8);
         pos += NAME_LEN + 12;
-        if (fields[k].count > (n - 8 - pos) / 8)
-            BAD("%s: field '%s' runs past the end", path, fields[k].name);
-        fields[k].data = p + pos;
-        pos += (size_t)fields[k].count * 8u;
+        if (f[k].count > (n - 8 - pos) / 8)
+            BAD("%s: field '%s' runs past the end", path, f[k].name);
+        f[k].data = p + pos;
+        pos += (size_t)f[k].count * 8u;
     }
     if (pos != n - 8)
         BAD("%s: %zu unexplained bytes after the fields", path, n - 8 - pos);
-    {
-        static const char *u64s[] = {"N",         "step",        "lees_edwards",
-                                     "potential", "params_hash", "series_bytes",
-                                     "finished"};
-        static const char *f64s[] = {"L",  "gamma", "offset",
-                                     "dt", "p0",    "lambda_max"};
-        static const char *arrays[] = {"a", "x", "y"};
-        uint64_t uv[7];
-        double fv[6];
-        size_t q;
-        for (q = 0; q < 7; q++) {
-            const struct field *f = get(fields, nf, u64s[q], T_U64);
-            if (f == NULL || f->count != 1)
-                BAD("%s: missing field '%s'", path, u64s[q]);
-            memcpy(&uv[q], f->data, 8);
-        }
-        for (q = 0; q < 6; q++) {
-            const struct field *f = get(fields, nf, f64s[q], T_F64);
-            if (f == NULL || f->count != 1)
-                BAD("%s: missing field '%s'", path, f64s[q]);
-            memcpy(&fv[q], f->data, 8);
-        }
-        N = uv[0];
-        for (q = 0; q < 3; q++) {
-            const struct field *f = get(fields, nf, arrays[q], T_F64_ARRAY);
-            if (f == NULL || f->count != N)
-                BAD("%s: field '%s' missing or not of N = %llu values", path,
-                    arrays[q], (unsigned long long)N);
-        }
-        if (uv[3] > 1)
-            BAD("%s: unknown potential %llu", path, (unsigned long long)uv[3]);
-        s = sd_state_alloc((size_t)N);
-        if (s == NULL)
-            BAD("no memory for %llu disks", (unsigned long long)N);
-        memcpy(s->a, get(fields, nf, "a", T_F64_ARRAY)->data, N * 8);
-        memcpy(s->x, get(fields, nf, "x", T_F64_ARRAY)->data, N * 8);
-        memcpy(s->y, get(fields, nf, "y", T_F64_ARRAY)->data, N * 8);
-        {
-            const struct field *fx = get(fields, nf, "nx", T_F64_ARRAY);
-            const struct field *fy = get(fields, nf, "ny", T_F64_ARRAY);
-            if ((fx == NULL) != (fy == NULL) ||
-                (fx != NULL && (fx->count != N || fy->count != N)))
-                BAD("%s: direction fields incomplete", path);
-            if (fx != NULL) {
-                s->nx = malloc(N * 8);
-                s->ny = malloc(N * 8);
-                if (s->nx == NULL || s->ny == NULL)
-                    BAD("no memory for directions");
-                memcpy(s->nx, fx->data, N * 8);
-                memcpy(s->ny, fy->data, N * 8);
-            }
-        }
-        s->step = uv[1];
-        s->potential = (enum sd_potential)uv[3];
-        /* The box through its own checks: L > 0, offset in [0, L), none
-         * on a periodic box, all finite. */
-        if (sd_box_init(&s->box, fv[0], uv[2] != 0, err) != SD_OK ||
-            sd_box_set_shear(&s->box, fv[1], fv[2], err) != SD_OK) {
-            sd_error_prefix(err, "%s", path);
-            if (err != NULL)
-                err->code = SD_EFORMAT;
-            st = SD_EFORMAT;
-            goto out;
-        }
-        if (!(fv[3] >= 0.0 && isfinite(fv[3])))
-            BAD("%s: dt = %g is not finite and >= 0", path, fv[3]);
-        s->dt = fv[3];
-        s->p0 = fv[4];
-        meta->params_hash = uv[4];
-        meta->series_bytes = uv[5];
-        meta->finished = uv[6] != 0;
-        meta->lambda_max = fv[5];
-        meta->version = version;
-        if (sd_state_validate(s, err) != SD_OK) {
-            st = sd_error_prefix(err, "%s", path);
-            goto out;
-        }
+    return SD_OK;
+}
+
+/* The arrays of N values: radii, positions, and the directions if
+ * present (both or neither). */
+static enum sd_status read_arrays(const char *path, const struct field *fields,
+                                  uint32_t nf, struct sd_state *s,
+                                  struct sd_error *err)
+{
+    const size_t N = s->N;
+    const struct field *fx = get(fields, nf, "nx", T_F64_ARRAY);
+    const struct field *fy = get(fields, nf, "ny", T_F64_ARRAY);
+    memcpy(s->a, get(fields, nf, "a", T_F64_ARRAY)->data, N * 8);
+    memcpy(s->x, get(fields, nf, "x", T_F64_ARRAY)->data, N * 8);
+    memcpy(s->y, get(fields, nf, "y", T_F64_ARRAY)->data, N * 8);
+    if ((fx == NULL) != (fy == NULL) ||
+        (fx != NULL && (fx->count != N || fy->count != N)))
+        BAD("%s: direction fields incomplete", path);
+    if (fx != NULL) {
+        s->nx = malloc(N * 8);
+        s->ny = malloc(N * 8);
+        if (s->nx == NULL || s->ny == NULL)
+            BAD("no memory for directions");
+        memcpy(s->nx, fx->data, N * 8);
+        memcpy(s->ny, fy->data, N * 8);
     }
+    return SD_OK;
+}
+
+/* The state and the run's metadata from the fields. */
+static enum sd_status read_state(const char *path, const struct field *fields,
+                                 uint32_t nf, uint32_t version,
+                                 struct sd_state **out,
+                                 struct sd_checkpoint_meta *meta,
+                                 struct sd_error *err)
+{
+    static const char *u64s[] = {"N",         "step",        "lees_edwards",
+                                 "potential", "params_hash", "series_bytes",
+                                 "finished"};
+    static const char *f64s[] = {"L",  "gamma", "offset",
+                                 "dt", "p0",    "lambda_max"};
+    static const char *arrays[] = {"a", "x", "y"};
+    uint64_t uv[7], N;
+    double fv[6];
+    size_t q;
+    struct sd_state *s;
+    enum sd_status st;
+    for (q = 0; q < 7; q++) {
+        const struct field *f = get(fields, nf, u64s[q], T_U64);
+        if (f == NULL || f->count != 1)
+            BAD("%s: missing field '%s'", path, u64s[q]);
+        memcpy(&uv[q], f->data, 8);
+    }
+    for (q = 0; q < 6; q++) {
+        const struct field *f = get(fields, nf, f64s[q], T_F64);
+        if (f == NULL || f->count != 1)
+            BAD("%s: missing field '%s'", path, f64s[q]);
+        memcpy(&fv[q], f->data, 8);
+    }
+    N = uv[0];
+    for (q = 0; q < 3; q++) {
+        const struct field *f = get(fields, nf, arrays[q], T_F64_ARRAY);
+        if (f == NULL || f->count != N)
+            BAD("%s: field '%s' missing or not of N = %llu values", path,
+                arrays[q], (unsigned long long)N);
+    }
+    if (uv[3] > 1)
+        BAD("%s: unknown potential %llu", path, (unsigned long long)uv[3]);
+    *out = s = sd_state_alloc((size_t)N);
+    if (s == NULL)
+        BAD("no memory for %llu disks", (unsigned long long)N);
+    st = read_arrays(path, fields, nf, s, err);
+    if (st != SD_OK)
+        return st;
+    s->step = uv[1];
+    s->potential = (enum sd_potential)uv[3];
+    /* The box through its own checks: L > 0, offset in [0, L), none on a
+     * periodic box, all finite. */
+    if (sd_box_init(&s->box, fv[0], uv[2] != 0, err) != SD_OK ||
+        sd_box_set_shear(&s->box, fv[1], fv[2], err) != SD_OK) {
+        sd_error_prefix(err, "%s", path);
+        if (err != NULL)
+            err->code = SD_EFORMAT;
+        return SD_EFORMAT;
+    }
+    if (!(fv[3] >= 0.0 && isfinite(fv[3])))
+        BAD("%s: dt = %g is not finite and >= 0", path, fv[3]);
+    s->dt = fv[3];
+    s->p0 = fv[4];
+    meta->params_hash = uv[4];
+    meta->series_bytes = uv[5];
+    meta->finished = uv[6] != 0;
+    meta->lambda_max = fv[5];
+    meta->version = version;
+    st = sd_state_validate(s, err);
+    if (st != SD_OK)
+        sd_error_prefix(err, "%s", path);
+    return st;
+}
+
 #undef BAD
-out:
+
+enum sd_status sd_checkpoint_read(const char *path, struct sd_state **out,
+                                  struct sd_checkpoint_meta *meta,
+                                  struct sd_error *err)
+{
+    unsigned char *p = NULL;
+    struct field *fields = NULL;
+    struct sd_state *s = NULL;
+    size_t n = 0;
+    uint32_t version = 0, nf = 0;
+    enum sd_status st = slurp(path, &p, &n, err);
+    *out = NULL;
+    if (st == SD_OK)
+        st = parse_fields(path, p, n, &version, &fields, &nf, err);
+    if (st == SD_OK)
+        st = read_state(path, fields, nf, version, &s, meta, err);
     free(p);
     free(fields);
     if (st != SD_OK) {

@@ -326,274 +326,308 @@ static int parse_properties(char *p, struct columns *c)
 
 #define MAX_COLS 64
 
+/* What the first two lines of a state file say. */
+struct xyz_header {
+    unsigned long long N, step;
+    double L, D, gamma, dt, p0;
+    int le;
+    enum sd_potential pot;
+    struct columns col;
+};
+
+/* Line 1: the number of disks (a checkpoint is named as such). */
+static enum sd_status xyz_count(struct reader *r, unsigned long long *N,
+                                struct sd_error *err)
+{
+    const char *path = r->path;
+    char *t, *e;
+    if (!next_line(r))
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:1: empty file (expected the number of disks; "
+                        "%s)",
+                        path, XYZ_EXPECTED);
+    if (strncmp(r->line, "softdisk", 8) == 0)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s is a softdisk checkpoint, not a state file: "
+                        "continue its run with softdisk run --resume "
+                        "RUNDIR, or start from the run's final.xyz",
+                        path);
+    t = r->line;
+    while (*t == ' ' || *t == '\t')
+        t++;
+    e = t + strlen(t);
+    while (e > t && (e[-1] == ' ' || e[-1] == '\t'))
+        *--e = '\0';
+    if (!parse_u64(t, N) || *N == 0)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:1: '%.40s' is not a positive number of "
+                        "disks (%s)",
+                        path, r->line, XYZ_EXPECTED);
+    return SD_OK;
+}
+
+/* Lattice="L 0 0 offset L 0 0 0 1": a square box, sheared or not. */
+static enum sd_status xyz_lattice(const char *path, const struct kv *kv,
+                                  struct xyz_header *h, struct sd_error *err)
+{
+    const char *v = kv_get(kv, "Lattice");
+    char buf[1024], *tok, *save = NULL;
+    double lat[9];
+    int k = 0;
+    if (v == NULL || strlen(v) >= sizeof buf)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:2: no Lattice=\"...\" in the header (%s)", path,
+                        XYZ_EXPECTED);
+    strcpy(buf, v);
+    for (tok = strtok_r(buf, " \t", &save); tok != NULL;
+         tok = strtok_r(NULL, " \t", &save)) {
+        if (k == 9 || !parse_double(tok, &lat[k])) {
+            k = -1;
+            break;
+        }
+        k++;
+    }
+    if (k != 9)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:2: Lattice=\"%s\" is not 9 finite numbers", path,
+                        v);
+    h->L = lat[0];
+    h->D = lat[3];
+    if (!(h->L > 0.0) || lat[1] != 0.0 || lat[2] != 0.0 || lat[4] != h->L ||
+        lat[5] != 0.0)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:2: Lattice must be a square box with vectors "
+                        "(L, 0, 0) and (offset, L, 0), L > 0",
+                        path);
+    return SD_OK;
+}
+
+/* The potential of the header, else the caller's default (if >= 0). */
+static enum sd_status xyz_potential(const char *path, const struct kv *kv,
+                                    int default_potential,
+                                    enum sd_potential *pot,
+                                    struct sd_error *err)
+{
+    const char *v = kv_get(kv, "potential");
+    enum sd_status st;
+    if (v != NULL) {
+        st = sd_potential_parse(v, pot, err);
+        if (st != SD_OK)
+            sd_error_prefix(err, "%s:2", path);
+        return st;
+    }
+    if (default_potential >= 0) {
+        *pot = (enum sd_potential)default_potential;
+        return SD_OK;
+    }
+    SD_RETURN_ERROR(err, SD_EFORMAT,
+                    "%s:2: no potential= in the header; say which "
+                    "(softdisk eval --potential, or the potential "
+                    "key of a scene file)",
+                    path);
+}
+
+/* The optional keys: strain, offset, dt, p0, step, boundary. */
+static enum sd_status xyz_optional(const char *path, const struct kv *kv,
+                                   struct xyz_header *h, struct sd_error *err)
+{
+    static const char *const names[] = {"strain", "offset", "dt", "p0"};
+    double *const vars[] = {&h->gamma, &h->D, &h->dt, &h->p0};
+    const char *v;
+    int k;
+    for (k = 0; k < 4; k++) {
+        v = kv_get(kv, names[k]);
+        if (v != NULL && !parse_double(v, vars[k]))
+            SD_RETURN_ERROR(err, SD_EFORMAT,
+                            "%s:2: %s=%s is not a finite number", path,
+                            names[k], v);
+    }
+    v = kv_get(kv, "step");
+    if (v != NULL && !parse_u64(v, &h->step))
+        SD_RETURN_ERROR(err, SD_EFORMAT, "%s:2: step=%s is not a whole number",
+                        path, v);
+    v = kv_get(kv, "boundary");
+    if (v != NULL) {
+        if (strcmp(v, "lees-edwards") == 0)
+            h->le = 1;
+        else if (strcmp(v, "periodic") != 0)
+            SD_RETURN_ERROR(err, SD_EFORMAT,
+                            "%s:2: boundary=%s is not periodic or "
+                            "lees-edwards",
+                            path, v);
+    } else {
+        h->le = h->D != 0.0;
+    }
+    if (!(h->dt >= 0.0))
+        SD_RETURN_ERROR(err, SD_EINVAL, "%s:2: dt=%.17g must be >= 0", path,
+                        h->dt);
+    return SD_OK;
+}
+
+/* Lines 1 and 2: the number of disks and the header. */
+static enum sd_status xyz_header(struct reader *r, int default_potential,
+                                 struct xyz_header *h, struct sd_error *err)
+{
+    const char *path = r->path;
+    struct kv kv;
+    struct stat sb;
+    const char *v;
+    enum sd_status st = xyz_count(r, &h->N, err);
+    if (st != SD_OK)
+        return st;
+    if (!next_line(r))
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:2: file ended before the header line", path);
+    if (!split_header(r->line, &kv))
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:2: header is not a list of key=value pairs "
+                        "(%s)",
+                        path, XYZ_EXPECTED);
+    st = xyz_lattice(path, &kv, h, err);
+    if (st != SD_OK)
+        return st;
+    v = kv_get(&kv, "Properties");
+    if (v == NULL || !parse_properties((char *)v, &h->col) ||
+        h->col.total > MAX_COLS)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:2: Properties must list pos:R:2 or pos:R:3 "
+                        "and radius:R:1 (optionally species:S:1, "
+                        "dir:R:2); see docs/io.md",
+                        path);
+    if (fstat(fileno(r->fp), &sb) == 0 && S_ISREG(sb.st_mode) &&
+        h->N > (unsigned long long)sb.st_size / (2u * (unsigned)h->col.total))
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:1: N = %llu disks of %d columns cannot fit in a "
+                        "file of %lld bytes (truncated file or wrong N)",
+                        path, h->N, h->col.total, (long long)sb.st_size);
+    st = xyz_potential(path, &kv, default_potential, &h->pot, err);
+    return st == SD_OK ? xyz_optional(path, &kv, h, err) : st;
+}
+
+/* The state the header describes, disks not yet read. */
+static enum sd_status xyz_state(const char *path, const struct xyz_header *h,
+                                struct sd_state **out, struct sd_error *err)
+{
+    struct sd_state *s = sd_state_alloc((size_t)h->N);
+    enum sd_status st;
+    *out = s;
+    if (s == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "%s: no memory for %llu disks", path,
+                        h->N);
+    if (h->col.dir >= 0) {
+        s->nx = malloc((size_t)h->N * sizeof *s->nx);
+        s->ny = malloc((size_t)h->N * sizeof *s->ny);
+        if (s->nx == NULL || s->ny == NULL)
+            SD_RETURN_ERROR(err, SD_ENOMEM, "%s: no memory for %llu directions",
+                            path, h->N);
+    }
+    st = sd_box_init(&s->box, h->L, h->le, err);
+    if (st == SD_OK)
+        st = sd_box_set_shear(&s->box, h->gamma, h->D, err);
+    if (st != SD_OK) {
+        sd_error_prefix(err, "%s:2", path);
+        return st;
+    }
+    s->potential = h->pot;
+    s->step = h->step;
+    s->dt = h->dt;
+    s->p0 = h->p0;
+    return SD_OK;
+}
+
+/* The line of disk i. */
+static enum sd_status xyz_disk(struct reader *r, const struct xyz_header *h,
+                               size_t i, struct sd_state *s,
+                               struct sd_error *err)
+{
+    const char *path = r->path;
+    const struct columns *col = &h->col;
+    const double L = h->L;
+    char *tok[MAX_COLS + 1], *save = NULL, *t;
+    int nt = 0;
+    double xv, yv, av;
+    if (!next_line(r))
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:%zu: file ended after %zu of %llu disks", path,
+                        r->lineno + 1, i, h->N);
+    for (t = strtok_r(r->line, " \t", &save); t != NULL && nt <= MAX_COLS;
+         t = strtok_r(NULL, " \t", &save))
+        tok[nt++] = t;
+    if (nt != col->total)
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:%zu: disk %zu has %d columns, Properties "
+                        "says %d",
+                        path, r->lineno, i, nt, col->total);
+    if (!parse_double(tok[col->pos], &xv) ||
+        !parse_double(tok[col->pos + 1], &yv) ||
+        !parse_double(tok[col->radius], &av))
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:%zu: disk %zu: position or radius is not "
+                        "a finite number",
+                        path, r->lineno, i);
+    if (!(av > 0.0))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s:%zu: disk %zu: radius %.17g must be "
+                        "positive",
+                        path, r->lineno, i, av);
+    if (!(xv >= 0.0 && xv < L && yv >= 0.0 && yv < L))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s:%zu: disk %zu: position (%.17g, %.17g) "
+                        "outside the box [0, %.17g)",
+                        path, r->lineno, i, xv, yv, L);
+    s->x[i] = xv;
+    s->y[i] = yv;
+    s->a[i] = av;
+    if (col->dir >= 0 && (!parse_double(tok[col->dir], &s->nx[i]) ||
+                          !parse_double(tok[col->dir + 1], &s->ny[i])))
+        SD_RETURN_ERROR(err, SD_EFORMAT,
+                        "%s:%zu: disk %zu: direction is not two finite "
+                        "numbers",
+                        path, r->lineno, i);
+    return SD_OK;
+}
+
+/* Nothing but blank lines after the last disk. */
+static enum sd_status xyz_trailing(struct reader *r, unsigned long long N,
+                                   struct sd_error *err)
+{
+    while (next_line(r)) {
+        const char *t = r->line;
+        while (*t == ' ' || *t == '\t')
+            t++;
+        if (*t != '\0')
+            SD_RETURN_ERROR(err, SD_EFORMAT,
+                            "%s:%zu: more lines than the %llu disks the "
+                            "file declares",
+                            r->path, r->lineno, N);
+    }
+    return SD_OK;
+}
+
 enum sd_status sd_io_read_xyz(const char *path, int default_potential,
                               struct sd_state **out, struct sd_error *err)
 {
     struct reader r = {NULL, NULL, NULL, 0, 0};
+    struct xyz_header h;
     struct sd_state *s = NULL;
-    struct kv kv;
-    struct columns col;
-    struct stat sb;
-    unsigned long long N = 0, step = 0;
-    double lat[9], L, D, gamma = 0.0, dt = 0.0, p0 = (double)NAN;
-    int le = 0;
-    enum sd_potential pot = SD_POTENTIAL_HARMONIC;
-    enum sd_status st = SD_OK;
-    const char *v;
+    enum sd_status st;
     size_t i;
     *out = NULL;
+    memset(&h, 0, sizeof h);
+    h.p0 = (double)NAN;
+    h.pot = SD_POTENTIAL_HARMONIC;
     r.path = path;
     r.fp = fopen(path, "r");
     if (r.fp == NULL)
         SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
                         strerror(errno));
-    if (!next_line(&r)) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:1: empty file (expected the number of disks; "
-                          "%s)",
-                          path, XYZ_EXPECTED);
-        goto out;
-    }
-    if (strncmp(r.line, "softdisk", 8) == 0) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s is a softdisk checkpoint, not a state file: "
-                          "continue its run with softdisk run --resume "
-                          "RUNDIR, or start from the run's final.xyz",
-                          path);
-        goto out;
-    }
-    {
-        char *t = r.line;
-        while (*t == ' ' || *t == '\t')
-            t++;
-        {
-            char *e = t + strlen(t);
-            while (e > t && (e[-1] == ' ' || e[-1] == '\t'))
-                *--e = '\0';
-        }
-        if (!parse_u64(t, &N) || N == 0) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:1: '%.40s' is not a positive number of "
-                              "disks (%s)",
-                              path, r.line, XYZ_EXPECTED);
-            goto out;
-        }
-    }
-    if (!next_line(&r)) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: file ended before the header line", path);
-        goto out;
-    }
-    if (!split_header(r.line, &kv)) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: header is not a list of key=value pairs "
-                          "(%s)",
-                          path, XYZ_EXPECTED);
-        goto out;
-    }
-    v = kv_get(&kv, "Lattice");
-    {
-        char buf[1024], *tok, *save = NULL;
-        int k = 0;
-        if (v == NULL || strlen(v) >= sizeof buf) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:2: no Lattice=\"...\" in the header (%s)",
-                              path, XYZ_EXPECTED);
-            goto out;
-        }
-        strcpy(buf, v);
-        for (tok = strtok_r(buf, " \t", &save); tok != NULL;
-             tok = strtok_r(NULL, " \t", &save)) {
-            if (k == 9 || !parse_double(tok, &lat[k])) {
-                k = -1;
-                break;
-            }
-            k++;
-        }
-        if (k != 9) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:2: Lattice=\"%s\" is not 9 finite numbers",
-                              path, v);
-            goto out;
-        }
-    }
-    L = lat[0];
-    D = lat[3];
-    if (!(L > 0.0) || lat[1] != 0.0 || lat[2] != 0.0 || lat[4] != L ||
-        lat[5] != 0.0) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: Lattice must be a square box with vectors "
-                          "(L, 0, 0) and (offset, L, 0), L > 0",
-                          path);
-        goto out;
-    }
-    v = kv_get(&kv, "Properties");
-    if (v == NULL || !parse_properties((char *)v, &col) ||
-        col.total > MAX_COLS) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: Properties must list pos:R:2 or pos:R:3 "
-                          "and radius:R:1 (optionally species:S:1, "
-                          "dir:R:2); see docs/io.md",
-                          path);
-        goto out;
-    }
-    if (fstat(fileno(r.fp), &sb) == 0 && S_ISREG(sb.st_mode) &&
-        N > (unsigned long long)sb.st_size / (2u * (unsigned)col.total)) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:1: N = %llu disks of %d columns cannot fit in a "
-                          "file of %lld bytes (truncated file or wrong N)",
-                          path, N, col.total, (long long)sb.st_size);
-        goto out;
-    }
-    v = kv_get(&kv, "potential");
-    if (v != NULL) {
-        st = sd_potential_parse(v, &pot, err);
-        if (st != SD_OK) {
-            sd_error_prefix(err, "%s:2", path);
-            goto out;
-        }
-    } else if (default_potential >= 0) {
-        pot = (enum sd_potential)default_potential;
-    } else {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: no potential= in the header; say which "
-                          "(softdisk eval --potential, or the potential "
-                          "key of a scene file)",
-                          path);
-        goto out;
-    }
-#define NUMKEY(name, var)                                                      \
-    v = kv_get(&kv, name);                                                     \
-    if (v != NULL && !parse_double(v, &(var))) {                               \
-        st =                                                                   \
-            sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,                  \
-                         "%s:2: %s=%s is not a finite number", path, name, v); \
-        goto out;                                                              \
-    }
-    NUMKEY("strain", gamma)
-    NUMKEY("offset", D)
-    NUMKEY("dt", dt)
-    NUMKEY("p0", p0)
-#undef NUMKEY
-    v = kv_get(&kv, "step");
-    if (v != NULL && !parse_u64(v, &step)) {
-        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                          "%s:2: step=%s is not a whole number", path, v);
-        goto out;
-    }
-    v = kv_get(&kv, "boundary");
-    if (v != NULL) {
-        if (strcmp(v, "lees-edwards") == 0)
-            le = 1;
-        else if (strcmp(v, "periodic") != 0) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:2: boundary=%s is not periodic or "
-                              "lees-edwards",
-                              path, v);
-            goto out;
-        }
-    } else {
-        le = D != 0.0;
-    }
-    if (!(dt >= 0.0)) {
-        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                          "%s:2: dt=%.17g must be >= 0", path, dt);
-        goto out;
-    }
-    s = sd_state_alloc((size_t)N);
-    if (s == NULL) {
-        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                          "%s: no memory for %llu disks", path, N);
-        goto out;
-    }
-    if (col.dir >= 0) {
-        s->nx = malloc((size_t)N * sizeof *s->nx);
-        s->ny = malloc((size_t)N * sizeof *s->ny);
-        if (s->nx == NULL || s->ny == NULL) {
-            st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                              "%s: no memory for %llu directions", path, N);
-            goto out;
-        }
-    }
-    st = sd_box_init(&s->box, L, le, err);
+    st = xyz_header(&r, default_potential, &h, err);
     if (st == SD_OK)
-        st = sd_box_set_shear(&s->box, gamma, D, err);
-    if (st != SD_OK) {
-        sd_error_prefix(err, "%s:2", path);
-        goto out;
-    }
-    s->potential = pot;
-    s->step = step;
-    s->dt = dt;
-    s->p0 = p0;
-    for (i = 0; i < s->N; i++) {
-        char *tok[MAX_COLS + 1], *save = NULL, *t;
-        int nt = 0;
-        double xv, yv, av;
-        if (!next_line(&r)) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:%zu: file ended after %zu of %llu disks",
-                              path, r.lineno + 1, i, N);
-            goto out;
-        }
-        for (t = strtok_r(r.line, " \t", &save); t != NULL && nt <= MAX_COLS;
-             t = strtok_r(NULL, " \t", &save))
-            tok[nt++] = t;
-        if (nt != col.total) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:%zu: disk %zu has %d columns, Properties "
-                              "says %d",
-                              path, r.lineno, i, nt, col.total);
-            goto out;
-        }
-        if (!parse_double(tok[col.pos], &xv) ||
-            !parse_double(tok[col.pos + 1], &yv) ||
-            !parse_double(tok[col.radius], &av)) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:%zu: disk %zu: position or radius is not "
-                              "a finite number",
-                              path, r.lineno, i);
-            goto out;
-        }
-        if (!(av > 0.0)) {
-            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                              "%s:%zu: disk %zu: radius %.17g must be "
-                              "positive",
-                              path, r.lineno, i, av);
-            goto out;
-        }
-        if (!(xv >= 0.0 && xv < L && yv >= 0.0 && yv < L)) {
-            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                              "%s:%zu: disk %zu: position (%.17g, %.17g) "
-                              "outside the box [0, %.17g)",
-                              path, r.lineno, i, xv, yv, L);
-            goto out;
-        }
-        s->x[i] = xv;
-        s->y[i] = yv;
-        s->a[i] = av;
-        if (col.dir >= 0 && (!parse_double(tok[col.dir], &s->nx[i]) ||
-                             !parse_double(tok[col.dir + 1], &s->ny[i]))) {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:%zu: disk %zu: direction is not two finite "
-                              "numbers",
-                              path, r.lineno, i);
-            goto out;
-        }
-    }
-    while (next_line(&r)) {
-        const char *t = r.line;
-        while (*t == ' ' || *t == '\t')
-            t++;
-        if (*t != '\0') {
-            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s:%zu: more lines than the %llu disks the "
-                              "file declares",
-                              path, r.lineno, N);
-            goto out;
-        }
-    }
-out:
+        st = xyz_state(path, &h, &s, err);
+    for (i = 0; st == SD_OK && i < s->N; i++)
+        st = xyz_disk(&r, &h, i, s, err);
+    if (st == SD_OK)
+        st = xyz_trailing(&r, h.N, err);
     free(r.line);
     fclose(r.fp);
     if (st != SD_OK) {

@@ -8,6 +8,7 @@
 #include "softdisk/packing.h"
 #include "softdisk/par.h"
 #include "softdisk/run.h"
+#include "softdisk/scene.h"
 
 #include <errno.h>
 #include <math.h>
@@ -20,9 +21,11 @@
 static const char *const mode_word[] = {"running", "running again", "resuming",
                                         "finished already", "packing"};
 
-/* The files and series of one scene. */
+/* What a flow curve needs of its scene (scene.h), by name. */
 struct scene {
-    int ss, csf;         /* scene ss; scene srf-csf */
+    const struct sd_scene *def; /* the scene */
+    int ss;  /* the HB rate is the driving, scaled by G0 (rate_is_control) */
+    int csf; /* the HB stress is the driving (stress_is_control) */
     const char *key;     /* rate key */
     const char *key_col; /* its csv header */
     const char *s_name;  /* the averaged quantity in summary.txt */
@@ -33,33 +36,19 @@ struct scene {
 
 static int scene_of(const char *name, struct scene *sc)
 {
+    const struct sd_scene *def = sd_scene_find(name, NULL);
     memset(sc, 0, sizeof *sc);
-    if (strcmp(name, "ss") == 0) {
-        sc->ss = 1;
-        sc->key = "gdot";
-        sc->key_col = "gdot[1/t0]";
-        sc->s_name = "sigma[eps/r0^2]";
-        sc->s_col = "sigma";
-        sc->s_unit = "eps/r0^2";
-        sc->stress = "sigma";
-    } else if (strcmp(name, "srf-cpv") == 0) {
-        sc->key = "vpar";
-        sc->key_col = "vpar[r0/t0]";
-        sc->s_name = "f[eps/r0]";
-        sc->s_col = "f";
-        sc->s_unit = "eps/r0";
-        sc->stress = "f";
-    } else if (strcmp(name, "srf-csf") == 0) {
-        sc->csf = 1;
-        sc->key = "f";
-        sc->key_col = "f[eps/r0]";
-        sc->s_name = "vpar[r0/t0]";
-        sc->s_col = "vpar";
-        sc->s_unit = "r0/t0";
-        sc->stress = "f";
-    } else {
+    if (def == NULL)
         return 0;
-    }
+    sc->def = def;
+    sc->ss = def->rate_is_control;
+    sc->csf = def->stress_is_control;
+    sc->key = sd_params_key_name(def->rate_key);
+    sc->key_col = def->rate_column;
+    sc->s_name = def->response_column;
+    sc->s_col = def->response;
+    sc->s_unit = def->response_unit;
+    sc->stress = def->stress;
     return 1;
 }
 
@@ -128,22 +117,12 @@ static void base_params(const struct sd_params *p, const struct sd_params *def,
     q->rates = def->rates;
     q->sigma_c = def->sigma_c;
     q->f_c = def->f_c;
-    if (sc->ss)
-        q->gdot = def->gdot;
-    else if (sc->csf)
-        q->f = def->f;
-    else
-        q->vpar = def->vpar;
+    sd_scene_set_rate(sc->def, q, sd_scene_rate(sc->def, def));
 }
 
 static void set_rate(struct sd_params *q, const struct scene *sc, double r)
 {
-    if (sc->ss)
-        q->gdot = r;
-    else if (sc->csf)
-        q->f = r;
-    else
-        q->vpar = r;
+    sd_scene_set_rate(sc->def, q, r);
 }
 
 static void rate_dir(char *buf, size_t len, const char *out, double r)
@@ -480,7 +459,7 @@ static const char *A_unit(const struct scene *sc)
 /* The unit of the HB stress s: sigma (ss) or f (SRF). */
 static const char *s_unit(const struct scene *sc)
 {
-    return sc->ss ? "eps/r0^2" : "eps/r0";
+    return sc->def->stress_unit;
 }
 
 /* " +- E (cov) +- S (cov*sqrt(chi2/dof)) +- B (bootstrap)" after a value
@@ -607,8 +586,8 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
 {
     double rate[SD_FLOWCURVE_MAX], s[SD_FLOWCURVE_MAX], se[SD_FLOWCURVE_MAX];
     double dv[SD_FLOWCURVE_MAX], dve[SD_FLOWCURVE_MAX];
-    const int fixed = sc->ss ? p->set[SD_PARAM_sigma_c] : p->set[SD_PARAM_f_c];
-    const double sc_fixed = sc->ss ? p->sigma_c : p->f_c;
+    const int fixed = p->set[sc->def->threshold_key];
+    const double sc_fixed = sd_params_real(p, sc->def->threshold_key);
     const char *rate_name = sc->ss ? "gdot" : "gdot_R";
     char path[SD_PATH_MAX];
     char fixed_msg[SD_ERROR_MSG_LEN] = "", dv_msg[SD_ERROR_MSG_LEN] = "";
@@ -674,7 +653,8 @@ static enum sd_status fit(const struct sd_params *p, const struct scene *sc,
         fprintf(a.fp,
                 "# the same with %s_c fixed at %.10g (command line "
                 "or file key %s)\n",
-                sc->stress, sc_fixed, sc->ss ? "sigma_c" : "f_c");
+                sc->stress, sc_fixed,
+                sd_params_key_name(sc->def->threshold_key));
         if (res->hb_fixed_ok)
             print_hb(a.fp, "hb_fixed", sc, &res->hb_fixed);
         else
@@ -824,19 +804,23 @@ static enum sd_status plot(const struct sd_params *p, const struct scene *sc,
 static enum sd_status check_keys(const struct sd_params *p,
                                  const struct scene *sc, struct sd_error *err)
 {
-    const int key =
-        sc->ss ? SD_PARAM_gdot : (sc->csf ? SD_PARAM_f : SD_PARAM_vpar);
-    if (p->set[sc->ss ? SD_PARAM_f_c : SD_PARAM_sigma_c])
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "flowcurve: %s is not for scene %s; it fixes %s_c "
-                        "with %s=",
-                        sc->ss ? "f_c" : "sigma_c", p->scene, sc->stress,
-                        sc->ss ? "sigma_c" : "f_c");
+    const enum sd_param_key key = sc->def->rate_key;
+    const enum sd_param_key mine = sc->def->threshold_key;
+    size_t q;
+    for (q = 0; sd_scene_list[q] != NULL; q++) {
+        const enum sd_param_key other = sd_scene_list[q]->threshold_key;
+        if (other != mine && p->set[other])
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "flowcurve: %s is not for scene %s; it fixes "
+                            "%s_c with %s=",
+                            sd_params_key_name(other), p->scene, sc->stress,
+                            sd_params_key_name(mine));
+    }
     if (p->set[key])
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "flowcurve: %s = %g is set, but each rate sets it "
                         "(give rates= only)",
-                        sc->key, sc->ss ? p->gdot : (sc->csf ? p->f : p->vpar));
+                        sc->key, sd_scene_rate(sc->def, p));
     if (p->stop_speed > 0.0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "flowcurve: stop_speed = %g: a flow curve needs "

@@ -5,6 +5,7 @@
 #include "softdisk/io.h"
 #include "softdisk/params.h"
 #include "softdisk/run.h"
+#include "softdisk/scene.h"
 
 #include <errno.h>
 #include <math.h>
@@ -16,19 +17,6 @@
  * rate is fixed by its key (gdot, f or v_par), so its response comes
  * first: sigma for ss, f for srf-cpv, gdot_R for srf-csf. The gdot column
  * exists only in runs with reversals, where the rate changes sign. */
-static const char *const ss_panels[] = {"gdot[1/t0]",
-                                        "sigma[eps/r0^2]",
-                                        "pressure[eps/r0^2]",
-                                        "energy_per_disk[eps]",
-                                        "z",
-                                        "rms_nonaffine_speed[r0/t0]"};
-static const char *const cpv_panels[] = {
-    "f[eps/r0]", "sigma_R[eps/r0^2]",         "pressure[eps/r0^2]", "p_over_p0",
-    "z",         "rms_nonaffine_speed[r0/t0]"};
-static const char *const csf_panels[] = {
-    "gdot_R[1/t0]",       "mean_speed[r0/t0]", "sigma_R[eps/r0^2]",
-    "pressure[eps/r0^2]", "p_over_p0",         "z"};
-
 /* The 1-based position of @p name among the comma-separated names of
  * @p header (a line, maybe ending in a newline); 0 if absent. */
 static int column_of(const char *header, const char *name)
@@ -50,29 +38,22 @@ static int column_of(const char *header, const char *name)
 enum sd_status sd_plot_panels(const char *header, const char *scene,
                               struct sd_plot_layout *out, struct sd_error *err)
 {
+    const struct sd_scene *sc;
     const char *const *want;
     size_t nwant, k;
     int fixed_rate;
     SD_ASSERT(header != NULL && scene != NULL && out != NULL);
     memset(out, 0, sizeof *out);
-    if (strcmp(scene, "ss") == 0) {
-        want = ss_panels;
-        nwant = sizeof ss_panels / sizeof ss_panels[0];
-    } else if (strcmp(scene, "srf-cpv") == 0) {
-        want = cpv_panels;
-        nwant = sizeof cpv_panels / sizeof cpv_panels[0];
-    } else if (strcmp(scene, "srf-csf") == 0) {
-        want = csf_panels;
-        nwant = sizeof csf_panels / sizeof csf_panels[0];
-    } else
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "scene '%s' is not one of ss, srf-csf, srf-cpv", scene);
+    sc = sd_scene_find(scene, err);
+    if (sc == NULL)
+        return SD_EINVAL;
+    want = sc->panels;
+    for (nwant = 0; want[nwant] != NULL; nwant++)
+        ;
     /* Strain is a monotonic x only while the rate keeps its sign. */
     fixed_rate = column_of(header, "gdot[1/t0]") == 0;
     out->xname =
-        (want == ss_panels && fixed_rate && column_of(header, "strain") > 0)
-            ? "strain"
-            : "t[t0]";
+        (fixed_rate && column_of(header, "strain") > 0) ? "strain" : "t[t0]";
     out->x = column_of(header, out->xname);
     if (out->x == 0)
         SD_RETURN_ERROR(err, SD_EFORMAT,
@@ -143,16 +124,17 @@ static void make_title(const char *dir, const struct sd_params *p, char *buf,
         snprintf(size, sizeof size, ", N = %llu, phi = %.6g", n, p->phi);
     else if (n > 0)
         snprintf(size, sizeof size, ", N = %llu", n);
-    if (strcmp(p->scene, "ss") == 0 && p->reverse_every > 0.0)
-        snprintf(rate, sizeof rate,
-                 "gdot = %.6g 1/t0, sign reversed every strain %.6g", p->gdot,
-                 p->reverse_every);
-    else if (strcmp(p->scene, "ss") == 0)
-        snprintf(rate, sizeof rate, "gdot = %.6g 1/t0", p->gdot);
-    else if (strcmp(p->scene, "srf-cpv") == 0)
-        snprintf(rate, sizeof rate, "vpar = %.6g r0/t0", p->vpar);
-    else
-        snprintf(rate, sizeof rate, "f = %.6g eps/r0", p->f);
+    const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
+    rate[0] = '\0';
+    if (sc != NULL)
+        snprintf(rate, sizeof rate, "%s = %.6g %s%s",
+                 sd_params_key_name(sc->rate_key), sd_scene_rate(sc, p),
+                 sc->rate_unit,
+                 p->reverse_every > 0.0 ? ", sign reversed every strain " : "");
+    if (p->reverse_every > 0.0) {
+        const size_t used = strlen(rate);
+        snprintf(rate + used, sizeof rate - used, "%.6g", p->reverse_every);
+    }
     snprintf(buf, len, "softdisk run %s: %s, %s%s, %s", dir, p->scene,
              p->potential, size, rate);
 }

@@ -5,6 +5,7 @@
 #include "softdisk/corr.h"
 #include "softdisk/integrate.h"
 #include "softdisk/io.h"
+#include "softdisk/observe.h"
 #include "softdisk/packing.h"
 #include "softdisk/reversal.h"
 #include "softdisk/rng.h"
@@ -55,110 +56,24 @@ static double now_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* The columns of series.csv: names with units, and the values of one
- * sample (physics.md §5). Which columns a run has depends on its scene and on
- * whether p0 is known; the header is written from the same function. */
-#define MAXCOL SD_IO_MAX_COLUMNS
-struct row {
-    int n;
-    const char *name[MAXCOL];
-    double v[MAXCOL];
-    double mean_speed;
-};
-
-static void col(struct row *r, const char *name, double v)
-{
-    SD_ASSERT(r->n < MAXCOL);
-    if (r->n >= MAXCOL)
-        return;
-    r->name[r->n] = name;
-    r->v[r->n] = v;
-    r->n++;
-}
-
-/* Row of step n from its forces and k1: in SS delta v_i = v_i - gdot y_i x
- * = D F_i exactly; in SRF delta v_i = v_i - v_par n_i. With show_gdot (SS
- * with reversals) the row also has the rate of step n, so the sign is
- * visible; without it the columns are those of runs before reversals. */
+/* The row of step n from its forces and k1 (observe.h): the columns of
+ * the scene, in label order. */
 static void measure(const struct sd_state *s, const struct sd_integrate *in,
                     const struct sd_drive *d, const uint32_t *slot,
-                    int show_gdot, struct row *r)
+                    int show_gdot, struct sd_observe_row *r)
 {
-    const struct sd_forces *f = in->f1;
-    const size_t N = s->N;
-    const double dN = (double)N, inv_area = 1.0 / (s->box.L * s->box.L);
-    const int srf = d->scene != SD_SCENE_SS;
-    double vxx = 0.0, vyy = 0.0, vxy = 0.0, speed = 0.0, dv2 = 0.0;
-    double mvx = 0.0, my = 0.0, vpar = 0.0, fn = 0.0, pxxv, pyyv, pxyv;
-    size_t k;
-    /* Sums in label order (slot[k] holds disk k), so the row does not
-     * depend on how the disks sit in memory. */
-    if (srf)
-        for (k = 0; k < N; k++) {
-            const size_t i = slot != NULL ? slot[k] : k;
-            vpar += in->k1x[i] * d->nx[i] + in->k1y[i] * d->ny[i];
-            fn += f->fx[i] * d->nx[i] + f->fy[i] * d->ny[i];
-        }
-    vpar /= dN;
-    for (k = 0; k < N; k++) {
-        const size_t i = slot != NULL ? slot[k] : k;
-        const double vx = in->k1x[i], vy = in->k1y[i];
-        const double dvx = srf ? vx - vpar * d->nx[i] : f->fx[i];
-        const double dvy = srf ? vy - vpar * d->ny[i] : f->fy[i];
-        vxx += dvx * dvx;
-        vyy += dvy * dvy;
-        vxy += dvx * dvy;
-        dv2 += dvx * dvx + dvy * dvy;
-        speed += sqrt(vx * vx + vy * vy);
-        mvx += vx;
-        my += s->y[i];
-    }
-    pxxv = vxx * inv_area;
-    pyyv = vyy * inv_area;
-    pxyv = vxy * inv_area;
-    r->n = 0;
-    r->mean_speed = speed / dN;
-    col(r, "step", (double)s->step);
-    col(r, "t[t0]", (double)s->step * s->dt);
-    if (!srf) {
-        col(r, "strain", s->box.gamma);
-        if (show_gdot)
-            col(r, "gdot[1/t0]", d->gdot);
-    } else {
-        /* gdot_R = 2 sqrt(N) v_par / L; sigma_R = -(1/(2 L sqrt(N)))
-         * sum F_i.n_i (physics.md §5). */
-        const double sq = sqrt(dN);
-        col(r, "f[eps/r0]", in->fself1);
-        col(r, "vpar[r0/t0]", vpar);
-        col(r, "gdot_R[1/t0]", 2.0 * sq * vpar / s->box.L);
-        col(r, "sigma_R[eps/r0^2]", -fn / (2.0 * s->box.L * sq));
-    }
-    col(r, "sigma[eps/r0^2]", -(f->pxy + pxyv));
-    col(r, "pressure[eps/r0^2]", 0.5 * ((f->pxx + pxxv) + (f->pyy + pyyv)));
-    col(r, "pxx_c[eps/r0^2]", f->pxx);
-    col(r, "pyy_c[eps/r0^2]", f->pyy);
-    col(r, "pxy_c[eps/r0^2]", f->pxy);
-    col(r, "pxx_v[eps/r0^2]", pxxv);
-    col(r, "pyy_v[eps/r0^2]", pyyv);
-    col(r, "pxy_v[eps/r0^2]", pxyv);
-    col(r, "energy_per_disk[eps]", f->energy / dN);
-    col(r, "z", 2.0 * (double)f->contacts / dN);
-    col(r, "mean_speed[r0/t0]", speed / dN);
-    col(r, "rms_nonaffine_speed[r0/t0]", sqrt(dv2 / dN));
-    if (!srf) {
-        col(r, "mean_vx[r0/t0]", mvx / dN);
-        col(r, "mean_y[r0]", my / dN);
-    } else if (isfinite(s->p0) && s->p0 > 0.0) {
-        col(r, "p_over_p0", 0.5 * ((f->pxx + pxxv) + (f->pyy + pyyv)) / s->p0);
-        col(r, "f_over_p0", in->fself1 / s->p0);
-    }
+    struct sd_observed o;
+    sd_observe_step(s, in->f1, d, in->k1x, in->k1y, in->fself1, slot, show_gdot,
+                    &o);
+    sd_observe_series(&o, r);
 }
 
 /* The snapshot of step n (docs/corr.md): positions and delta v_i in label
- * order, delta v as in measure() (SS: D F_i; SRF: v_i - v_par n_i, v_par
- * summed in the same label order, so the same bits). Named by the step
- * and written atomically: a resumed run that makes step n again writes
- * the same bytes under the same name, so nothing is lost or doubled. */
+ * order, delta v as in the series (observe.h: SS D F_i; SRF v_i - v_par
+ * n_i, v_par summed in the same label order, so the same bits). Named by
+ * the step and written atomically: a resumed run that makes step n again
+ * writes the same bytes under the same name, so nothing is lost or
+ * doubled. */
 static enum sd_status write_snapshot(const char *dir, const struct sd_state *s,
                                      const struct sd_integrate *in,
                                      const struct sd_drive *d,
@@ -166,26 +81,19 @@ static enum sd_status write_snapshot(const char *dir, const struct sd_state *s,
                                      struct sd_corr_snapshot *snap,
                                      struct sd_error *err)
 {
-    const struct sd_forces *f = in->f1;
-    const int srf = d->scene != SD_SCENE_SS;
     char path[SD_PATH_MAX];
-    double vpar = 0.0;
+    const double vpar = d->scene->directions
+                            ? sd_observe_vpar(s, d, in->k1x, in->k1y, slot)
+                            : 0.0;
     size_t k;
     SD_ASSERT(snap->N == s->N);
-    if (srf) {
-        for (k = 0; k < s->N; k++) {
-            const size_t i = slot != NULL ? slot[k] : k;
-            vpar += in->k1x[i] * d->nx[i] + in->k1y[i] * d->ny[i];
-        }
-        vpar /= (double)s->N;
-    }
     for (k = 0; k < s->N; k++) {
         const size_t i = slot != NULL ? slot[k] : k;
         SD_ASSERT(sd_state_label(s, i) == k);
         snap->x[k] = s->x[i];
         snap->y[k] = s->y[i];
-        snap->dvx[k] = srf ? in->k1x[i] - vpar * d->nx[i] : f->fx[i];
-        snap->dvy[k] = srf ? in->k1y[i] - vpar * d->ny[i] : f->fy[i];
+        sd_observe_nonaffine(d, in->f1, in->k1x, in->k1y, vpar, i,
+                             &snap->dvx[k], &snap->dvy[k]);
     }
     snap->step = s->step;
     snap->t = (double)s->step * s->dt;
@@ -195,7 +103,7 @@ static enum sd_status write_snapshot(const char *dir, const struct sd_state *s,
 }
 
 /* Write a row; 0 (and nothing written) if a value is not finite. */
-static int write_row(FILE *fp, const struct row *r)
+static int write_row(FILE *fp, const struct sd_observe_row *r)
 {
     int k;
     for (k = 0; k < r->n; k++)
@@ -208,7 +116,7 @@ static int write_row(FILE *fp, const struct row *r)
     return 1;
 }
 
-static void write_header(FILE *fp, const struct row *r)
+static void write_header(FILE *fp, const struct sd_observe_row *r)
 {
     int k;
     fputs(r->name[0], fp);
@@ -236,11 +144,11 @@ static const char *const averaged[] = {"f[eps/r0]",
 /* The averaged columns a scene holds fixed: their spread is rounding. */
 static int held_fixed(const char *name, const struct sd_params *p)
 {
-    if (strcmp(p->scene, "srf-cpv") == 0)
-        return strcmp(name, "vpar[r0/t0]") == 0 ||
-               strcmp(name, "gdot_R[1/t0]") == 0;
-    if (strcmp(p->scene, "srf-csf") == 0)
-        return strcmp(name, "f[eps/r0]") == 0 || strcmp(name, "f_over_p0") == 0;
+    const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
+    const char *const *q;
+    for (q = sc != NULL ? sc->fixed : NULL; q != NULL && *q != NULL; q++)
+        if (strcmp(name, *q) == 0)
+            return 1;
     return 0;
 }
 
@@ -552,166 +460,267 @@ static enum sd_status describe_state(const struct sd_state *s,
 
 /* The loop from the state's step to the end; s is the state at that step.
  * `fresh` is 1 when nothing was written yet at this step. */
-static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
-                           const char *dir, FILE *series, double lambda0,
-                           const struct sd_run_control *ctl,
-                           struct sd_run_result *res, struct sd_error *err)
+/* The drive at step @p start: the scene's rates, and for shear reversal
+ * the sign at the start step recomputed from the step and the parameters
+ * (reversals n_k <= start have happened), so a resumed run needs nothing
+ * from the checkpoint; *krev and *next_rev are the next reversal. */
+static enum sd_status make_drive(const struct sd_params *p,
+                                 const struct sd_state *s, uint64_t start,
+                                 struct sd_drive *drive, uint64_t *krev,
+                                 uint64_t *next_rev, struct sd_error *err)
 {
-    struct sd_integrate *in = NULL;
-    struct sd_drive drive;
-    struct sd_stability stab;
-    struct sd_checkpoint_meta meta;
-    enum sd_integrator method;
-    const uint64_t nsteps = sd_params_steps(p);
-    const uint64_t start = s->step;
-    char ckpt[SD_PATH_MAX], final[SD_PATH_MAX];
-    double t0 = now_seconds(), last = t0;
-    long stagnation_row = 0;
-    uint32_t *slot = NULL;
-    struct sd_corr_snapshot snap;
-    const uint64_t first_avg = sd_params_transient_steps(p);
-    const uint64_t snap_every = sd_params_snapshot_steps(p);
-    enum sd_status st;
-    uint64_t n, krev = 0, next_rev = UINT64_MAX;
-    memset(&snap, 0, sizeof snap);
-    path_in(ckpt, sizeof ckpt, dir, "checkpoint.bin");
-    path_in(final, sizeof final, dir, "final.xyz");
-    meta.params_hash = sd_params_hash(p);
-    meta.version = SD_CHECKPOINT_VERSION;
-    st = describe_state(s, res, err);
-    if (st != SD_OK)
-        return st;
-    res->steps = nsteps;
-    memset(&drive, 0, sizeof drive);
-    st = sd_integrate_scene_parse(p->scene, &drive.scene, err);
-    if (st != SD_OK)
-        return st;
-    drive.gdot = p->gdot;
-    /* Shear reversal: the sign at the start step is recomputed from the
-     * step and the parameters (reversals n_k <= start have happened), so
-     * a resumed run needs nothing from the checkpoint. */
+    memset(drive, 0, sizeof *drive);
+    drive->scene = sd_scene_find(p->scene, err);
+    if (drive->scene == NULL)
+        return SD_EINVAL;
+    drive->gdot = p->gdot;
+    *krev = 0;
+    *next_rev = UINT64_MAX;
     if (p->reverse_every > 0.0) {
-        krev = 1;
-        next_rev = sd_reversal_step(p->reverse_every, p->gdot, p->dt, krev);
-        while (next_rev <= start) {
-            drive.gdot = -drive.gdot;
-            krev++;
-            next_rev = sd_reversal_step(p->reverse_every, p->gdot, p->dt, krev);
+        *krev = 1;
+        *next_rev = sd_reversal_step(p->reverse_every, p->gdot, p->dt, *krev);
+        while (*next_rev <= start) {
+            drive->gdot = -drive->gdot;
+            (*krev)++;
+            *next_rev =
+                sd_reversal_step(p->reverse_every, p->gdot, p->dt, *krev);
         }
-        SD_ASSERT(drive.gdot == (double)sd_reversal_sign(
-                                    p->reverse_every, p->gdot, p->dt, start) *
-                                    p->gdot);
+        SD_ASSERT(drive->gdot == (double)sd_reversal_sign(
+                                     p->reverse_every, p->gdot, p->dt, start) *
+                                     p->gdot);
     }
-    drive.f = p->f;
-    drive.vpar = p->vpar;
-    drive.nx = s->nx;
-    drive.ny = s->ny;
-    if (drive.scene != SD_SCENE_SS && s->nx == NULL)
+    drive->f = p->f;
+    drive->vpar = p->vpar;
+    drive->nx = s->nx;
+    drive->ny = s->ny;
+    if (drive->scene->directions && s->nx == NULL)
         SD_RETURN_ERROR(err, SD_EINVAL, "scene %s needs directions n_i",
                         p->scene);
-    st = sd_integrate_parse(p->integrator, &method, err);
-    if (st != SD_OK)
-        return st;
-    in = sd_integrate_alloc(s, method, p->dt, p->skin, err);
-    if (in == NULL)
-        return err ? err->code : SD_ENOMEM;
-    in->max_overlap = p->max_overlap;
-    in->reorder_every = (unsigned)p->reorder_every;
-    slot = malloc((s->N ? s->N : 1) * sizeof *slot);
-    if (slot == NULL) {
-        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                          "no memory for the labels of %zu disks", s->N);
-        goto out;
-    }
-    if (snap_every > 0) {
-        char folder[SD_PATH_MAX];
-        struct stat sb;
-        path_in(folder, sizeof folder, dir, SD_CORR_SNAPSHOT_DIR);
-        if (stat(folder, &sb) != 0 && mkdir(folder, 0777) != 0) {
-            st = sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                              "cannot create %s: %s", folder, strerror(errno));
-            goto out;
-        }
-        st = sd_corr_snapshot_init(&snap, s->N, err);
-        if (st != SD_OK)
-            goto out;
-    }
-    /* The estimate belongs to the run's starting state: a resumed run
-     * carries it in the checkpoint and reports the same numbers. */
+    return SD_OK;
+}
+
+/* The stability estimate of the run's starting state (a resumed run
+ * carries it in the checkpoint and reports the same numbers), logged;
+ * beyond the limit the run is refused before a single row is written,
+ * since there it produces garbage that need not blow up (contacts opening
+ * bound the growing mode; physics.md §8). */
+static enum sd_status start_stability(const struct sd_params *p,
+                                      const struct sd_state *s, double lambda0,
+                                      const struct sd_run_control *ctl,
+                                      struct sd_stability *stab,
+                                      struct sd_run_result *res,
+                                      struct sd_error *err)
+{
     if (isnan(lambda0)) {
-        st = stability_now(s, p->dt, 1000, &stab, err);
+        enum sd_status st = stability_now(s, p->dt, 1000, stab, err);
         if (st != SD_OK)
-            goto out;
+            return st;
     } else {
-        stab.lambda_max = lambda0;
-        stab.margin = 0.5 * p->dt * lambda0;
+        stab->lambda_max = lambda0;
+        stab->margin = 0.5 * p->dt * lambda0;
     }
-    meta.lambda_max = stab.lambda_max;
-    res->lambda_max = stab.lambda_max;
-    res->margin = stab.margin;
+    res->lambda_max = stab->lambda_max;
+    res->margin = stab->margin;
     if (ctl->log != NULL && ctl->verbose)
         fprintf(ctl->log,
                 "softdisk run: %s, N = %zu, %s, dt = %g: lambda_max = %.4g, "
                 "stability margin dt*lambda_max/2 = %.3f\n",
-                p->scene, s->N, p->integrator, p->dt, stab.lambda_max,
-                stab.margin);
-    /* Linear stability of the starting state (physics.md §8): refuse before a
-     * single row is written, since beyond it the run produces garbage that
-     * need not blow up (contacts opening bound the growing mode). */
-    if (stab.margin >= 1.0) {
-        st = sd_error_set(err, SD_EBOUND, __FILE__, __LINE__,
-                          "step %llu: dt = %g is above the stability limit "
-                          "2/lambda_max = %.4g (margin dt*lambda_max/2 = %.3f "
-                          ">= 1): the integration would be unstable; use a "
-                          "smaller dt",
-                          (unsigned long long)s->step, p->dt,
-                          2.0 / stab.lambda_max, stab.margin);
-        goto out;
-    }
-    if (ctl->log != NULL && stab.margin > 0.9)
+                p->scene, s->N, p->integrator, p->dt, stab->lambda_max,
+                stab->margin);
+    if (stab->margin >= 1.0)
+        SD_RETURN_ERROR(err, SD_EBOUND,
+                        "step %llu: dt = %g is above the stability limit "
+                        "2/lambda_max = %.4g (margin dt*lambda_max/2 = %.3f "
+                        ">= 1): the integration would be unstable; use a "
+                        "smaller dt",
+                        (unsigned long long)s->step, p->dt,
+                        2.0 / stab->lambda_max, stab->margin);
+    if (ctl->log != NULL && stab->margin > 0.9)
         fprintf(ctl->log,
                 "softdisk run: warning: stability margin %.3f > 0.9: dt = %g "
                 "is close to or above the limit 2/lambda_max = %.3g\n",
-                stab.margin, p->dt, 2.0 / stab.lambda_max);
-    for (n = start;; n++) {
+                stab->margin, p->dt, 2.0 / stab->lambda_max);
+    return SD_OK;
+}
+
+/* The Hessian changes under flow: the margin at every scheduled
+ * checkpoint, before writing it, on a fresh pair list (a function of the
+ * positions alone), so a resumed run makes the same decisions at the
+ * same steps. */
+static enum sd_status check_margin(const struct sd_params *p,
+                                   const struct sd_state *s, uint64_t n,
+                                   struct sd_error *err)
+{
+    struct sd_stability now;
+    enum sd_status st = stability_now(s, p->dt, 300, &now, err);
+    if (st != SD_OK)
+        return st;
+    if (now.margin >= 1.0)
+        SD_RETURN_ERROR(err, SD_EBOUND,
+                        "step %llu: the stability margin "
+                        "dt*lambda_max/2 rose to %.3f >= 1 "
+                        "(lambda_max = %.4g): use a smaller dt "
+                        "(below %.4g)",
+                        (unsigned long long)n, now.margin, now.lambda_max,
+                        2.0 / now.lambda_max);
+    return SD_OK;
+}
+
+/* What the steps of a run share. */
+struct loop {
+    const struct sd_params *p;
+    struct sd_state *s;
+    const char *dir;
+    FILE *series;
+    const struct sd_run_control *ctl;
+    struct sd_integrate *in;
+    struct sd_drive drive;
+    uint32_t *slot;               /* slot[k]: the slot of disk k */
+    struct sd_corr_snapshot snap; /* snapshot buffers */
+    uint64_t start, nsteps, first_avg, snap_every;
+    long stagnation_row; /* series.csv offset of that row */
+    double t0, last;     /* wall clock: start, last progress */
+};
+
+/* Sampled step n: its row (with the header before the first), its
+ * snapshot, and the stagnation test (CSF: the system found mechanical
+ * equilibrium; the final checkpoint then records series.csv without this
+ * row, so a resume makes it and stops here again). *stop = 1 on
+ * stagnation. */
+static enum sd_status sample_step(struct loop *lp, uint64_t n,
+                                  struct sd_run_result *res, int *stop,
+                                  struct sd_error *err)
+{
+    const struct sd_params *p = lp->p;
+    struct sd_state *s = lp->s;
+    const uint32_t *slot = s->id != NULL ? lp->slot : NULL;
+    struct sd_observe_row r;
+    long row_start = ftell(lp->series);
+    *stop = 0;
+    if (s->id != NULL) {
+        size_t q;
+        for (q = 0; q < s->N; q++)
+            lp->slot[s->id[q]] = (uint32_t)q;
+    }
+    measure(s, lp->in, &lp->drive, slot, p->reverse_every > 0.0, &r);
+    if (n == lp->start && ftell(lp->series) == 0)
+        write_header(lp->series, &r), row_start = ftell(lp->series);
+    if (!write_row(lp->series, &r))
+        SD_RETURN_ERROR(err, SD_ENONFINITE,
+                        "step %llu: a measured value is not "
+                        "finite; nothing written (use a smaller "
+                        "dt)",
+                        (unsigned long long)n);
+    if (lp->snap_every > 0 && n % lp->snap_every == 0 && n >= lp->first_avg) {
+        enum sd_status st = write_snapshot(lp->dir, s, lp->in, &lp->drive, slot,
+                                           &lp->snap, err);
+        if (st != SD_OK)
+            return st;
+    }
+    if (lp->drive.scene->stagnates && p->stop_speed > 0.0 &&
+        r.mean_speed < p->stop_speed) {
+        res->stagnated = 1;
+        res->stagnation_time = (double)n * p->dt;
+        lp->stagnation_row = row_start;
+        *stop = 1;
+    }
+    return SD_OK;
+}
+
+/* Whole lines every progress_every s (logs, runs side by side), or one
+ * terminal line rewritten every 0.5 s; step n has just been made. */
+static void show_progress(struct loop *lp, uint64_t n)
+{
+    const struct sd_run_control *ctl = lp->ctl;
+    const int lines = ctl->progress_every > 0.0;
+    const uint64_t nsteps = lp->nsteps;
+    double t, rate;
+    if (ctl->log == NULL || !(lines || ctl->progress))
+        return;
+    t = now_seconds();
+    if (t - lp->last < (lines ? ctl->progress_every : 0.5))
+        return;
+    rate = (double)(n + 1 - lp->start) / (t - lp->t0);
+    fprintf(ctl->log,
+            lines ? "%s: %.1f%% (step %llu/%llu), %.0f steps/s, "
+                    "ETA %.0f s\n"
+                  : "%s\r%5.1f%%  step %llu/%llu  %.0f steps/s  "
+                    "ETA %.0f s ",
+            lines ? lp->dir : "", 100.0 * (double)(n + 1) / (double)nsteps,
+            (unsigned long long)(n + 1), (unsigned long long)nsteps, rate,
+            (double)(nsteps - n - 1) / rate);
+    if (lines)
+        fflush(ctl->log);
+    lp->last = t;
+}
+
+/* The buffers of the loop: the integrator, the label slots, the snapshot
+ * folder and buffers. */
+static enum sd_status loop_alloc(struct loop *lp, struct sd_error *err)
+{
+    const struct sd_params *p = lp->p;
+    struct sd_state *s = lp->s;
+    enum sd_integrator method;
+    enum sd_status st = sd_integrate_parse(p->integrator, &method, err);
+    if (st != SD_OK)
+        return st;
+    lp->in = sd_integrate_alloc(s, method, p->dt, p->skin, err);
+    if (lp->in == NULL)
+        return err ? err->code : SD_ENOMEM;
+    lp->in->max_overlap = p->max_overlap;
+    lp->in->reorder_every = (unsigned)p->reorder_every;
+    lp->slot = malloc((s->N ? s->N : 1) * sizeof *lp->slot);
+    if (lp->slot == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for the labels of %zu disks",
+                        s->N);
+    if (lp->snap_every > 0) {
+        char folder[SD_PATH_MAX];
+        struct stat sb;
+        path_in(folder, sizeof folder, lp->dir, SD_CORR_SNAPSHOT_DIR);
+        if (stat(folder, &sb) != 0 && mkdir(folder, 0777) != 0)
+            SD_RETURN_ERROR(err, SD_EIO, "cannot create %s: %s", folder,
+                            strerror(errno));
+        return sd_corr_snapshot_init(&lp->snap, s->N, err);
+    }
+    return SD_OK;
+}
+
+/* Steps start to the end (or a stop, a checkpoint request, stagnation);
+ * then the final state and checkpoint. */
+static enum sd_status steps(struct loop *lp, struct sd_checkpoint_meta *meta,
+                            uint64_t krev, uint64_t next_rev,
+                            struct sd_run_result *res, struct sd_error *err)
+{
+    const struct sd_params *p = lp->p;
+    const struct sd_run_control *ctl = lp->ctl;
+    struct sd_state *s = lp->s;
+    char ckpt[SD_PATH_MAX], final[SD_PATH_MAX];
+    enum sd_status st;
+    uint64_t n;
+    int stop = 0;
+    path_in(ckpt, sizeof ckpt, lp->dir, "checkpoint.bin");
+    path_in(final, sizeof final, lp->dir, "final.xyz");
+    for (n = lp->start;; n++) {
         const int sample = n % p->sample_every == 0;
+        const int scheduled = n != lp->start && p->checkpoint_every > 0 &&
+                              n % p->checkpoint_every == 0;
+        const int asked =
+            (ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at;
         SD_ASSERT(s->step == n);
-        if (n != start && p->checkpoint_every > 0 &&
-            n % p->checkpoint_every == 0) {
-            /* The Hessian changes under flow: check the margin at every
-             * scheduled checkpoint, before writing it, on a fresh pair
-             * list (a function of the positions alone), so a resumed run
-             * makes the same decisions at the same steps. */
-            struct sd_stability now;
-            st = stability_now(s, p->dt, 300, &now, err);
-            if (st != SD_OK)
-                goto out;
-            if (now.margin >= 1.0) {
-                st = sd_error_set(err, SD_EBOUND, __FILE__, __LINE__,
-                                  "step %llu: the stability margin "
-                                  "dt*lambda_max/2 rose to %.3f >= 1 "
-                                  "(lambda_max = %.4g): use a smaller dt "
-                                  "(below %.4g)",
-                                  (unsigned long long)n, now.margin,
-                                  now.lambda_max, 2.0 / now.lambda_max);
-                goto out;
-            }
-        }
-        if (n != start &&
-            ((p->checkpoint_every > 0 && n % p->checkpoint_every == 0) ||
-             (ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at)) {
+        if (scheduled && (st = check_margin(p, s, n, err)) != SD_OK)
+            return st;
+        if (n != lp->start && (scheduled || asked)) {
             /* The checkpoint records how much of series.csv belongs to the
              * steps before n, so a resume can cut what came after. */
-            meta.finished = 0;
-            st = series_sync(series, dir, &meta.series_bytes, err);
+            meta->finished = 0;
+            st = series_sync(lp->series, lp->dir, &meta->series_bytes, err);
             if (st == SD_OK)
-                st = write_checkpoint(dir, ckpt, s, &meta, err);
+                st = write_checkpoint(lp->dir, ckpt, s, meta, err);
             if (st != SD_OK)
-                goto out;
-            if ((ctl->stop != NULL && *ctl->stop) || n == ctl->stop_at) {
+                return st;
+            if (asked) {
                 res->step = n;
-                st = SD_CONTINUE;
-                goto out;
+                return SD_CONTINUE;
             }
         }
         /* Reversal k: step n_k and every step after it run at the flipped
@@ -719,99 +728,82 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
          * step n_k + 1 on). */
         if (n == next_rev) {
             uint64_t after;
-            drive.gdot = -drive.gdot;
+            lp->drive.gdot = -lp->drive.gdot;
             krev++;
             after = sd_reversal_step(p->reverse_every, p->gdot, p->dt, krev);
             SD_ASSERT(after > next_rev);
             next_rev = after;
         }
-        st = sd_integrate_forces(in, s, &drive,
+        st = sd_integrate_forces(lp->in, s, &lp->drive,
                                  sample ? (unsigned)SD_FORCE_ALL : 0u, err);
+        if (st == SD_OK && sample)
+            st = sample_step(lp, n, res, &stop, err);
         if (st != SD_OK)
-            goto out;
-        if (sample) {
-            struct row r;
-            long row_start = ftell(series);
-            if (s->id != NULL) {
-                size_t q;
-                for (q = 0; q < s->N; q++)
-                    slot[s->id[q]] = (uint32_t)q;
-            }
-            measure(s, in, &drive, s->id != NULL ? slot : NULL,
-                    p->reverse_every > 0.0, &r);
-            if (n == start && ftell(series) == 0)
-                write_header(series, &r), row_start = ftell(series);
-            if (!write_row(series, &r)) {
-                st = sd_error_set(err, SD_ENONFINITE, __FILE__, __LINE__,
-                                  "step %llu: a measured value is not "
-                                  "finite; nothing written (use a smaller "
-                                  "dt)",
-                                  (unsigned long long)n);
-                goto out;
-            }
-            if (snap_every > 0 && n % snap_every == 0 && n >= first_avg) {
-                st = write_snapshot(dir, s, in, &drive,
-                                    s->id != NULL ? slot : NULL, &snap, err);
-                if (st != SD_OK)
-                    goto out;
-            }
-            /* Stagnation (CSF): the system found mechanical equilibrium.
-             * The final checkpoint then records series.csv without this
-             * row, so a resume makes it and stops here again. */
-            if (drive.scene == SD_SCENE_SRF_CSF && p->stop_speed > 0.0 &&
-                r.mean_speed < p->stop_speed) {
-                res->stagnated = 1;
-                res->stagnation_time = (double)n * p->dt;
-                stagnation_row = row_start;
-                break;
-            }
-        }
-        if (n == nsteps)
+            return st;
+        if ((sample && stop) || n == lp->nsteps)
             break;
-        st = sd_integrate_advance(in, s, &drive, err);
+        st = sd_integrate_advance(lp->in, s, &lp->drive, err);
         if (st != SD_OK)
-            goto out;
-        /* Whole lines every progress_every s (logs, runs side by side),
-         * or one terminal line rewritten every 0.5 s. */
-        if (ctl->log != NULL && (ctl->progress_every > 0.0 || ctl->progress)) {
-            const int lines = ctl->progress_every > 0.0;
-            double t = now_seconds();
-            if (t - last >= (lines ? ctl->progress_every : 0.5)) {
-                double rate = (double)(n + 1 - start) / (t - t0);
-                fprintf(ctl->log,
-                        lines ? "%s: %.1f%% (step %llu/%llu), %.0f steps/s, "
-                                "ETA %.0f s\n"
-                              : "%s\r%5.1f%%  step %llu/%llu  %.0f steps/s  "
-                                "ETA %.0f s ",
-                        lines ? dir : "",
-                        100.0 * (double)(n + 1) / (double)nsteps,
-                        (unsigned long long)(n + 1), (unsigned long long)nsteps,
-                        rate, (double)(nsteps - n - 1) / rate);
-                if (lines)
-                    fflush(ctl->log);
-                last = t;
-            }
-        }
+            return st;
+        show_progress(lp, n);
     }
     if (ctl->progress && ctl->log != NULL)
         fprintf(ctl->log, "\r%5.1f%%  step %llu/%llu  done in %.1f s%20s\n",
-                100.0, (unsigned long long)nsteps, (unsigned long long)nsteps,
-                now_seconds() - t0, "");
-    st = series_sync(series, dir, &meta.series_bytes, err);
+                100.0, (unsigned long long)lp->nsteps,
+                (unsigned long long)lp->nsteps, now_seconds() - lp->t0, "");
+    st = series_sync(lp->series, lp->dir, &meta->series_bytes, err);
     /* A stagnated run's checkpoint leaves its last row out (a resume makes
      * it again and stops there); a finished one is final. */
-    meta.finished = !res->stagnated;
+    meta->finished = !res->stagnated;
     if (res->stagnated)
-        meta.series_bytes = (uint64_t)stagnation_row;
+        meta->series_bytes = (uint64_t)lp->stagnation_row;
     if (st == SD_OK)
         st = sd_io_write_xyz(final, s, err);
     if (st == SD_OK)
-        st = write_checkpoint(dir, ckpt, s, &meta, err);
+        st = write_checkpoint(lp->dir, ckpt, s, meta, err);
     res->step = s->step;
-out:
-    free(slot);
-    sd_corr_snapshot_free(&snap);
-    sd_integrate_free(in);
+    return st;
+}
+
+static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
+                           const char *dir, FILE *series, double lambda0,
+                           const struct sd_run_control *ctl,
+                           struct sd_run_result *res, struct sd_error *err)
+{
+    struct loop lp;
+    struct sd_stability stab;
+    struct sd_checkpoint_meta meta;
+    uint64_t krev, next_rev;
+    enum sd_status st;
+    memset(&lp, 0, sizeof lp);
+    lp.p = p;
+    lp.s = s;
+    lp.dir = dir;
+    lp.series = series;
+    lp.ctl = ctl;
+    lp.start = s->step;
+    lp.nsteps = sd_params_steps(p);
+    lp.first_avg = sd_params_transient_steps(p);
+    lp.snap_every = sd_params_snapshot_steps(p);
+    lp.t0 = lp.last = now_seconds();
+    meta.params_hash = sd_params_hash(p);
+    meta.version = SD_CHECKPOINT_VERSION;
+    st = describe_state(s, res, err);
+    if (st != SD_OK)
+        return st;
+    res->steps = lp.nsteps;
+    st = make_drive(p, s, lp.start, &lp.drive, &krev, &next_rev, err);
+    if (st == SD_OK)
+        st = loop_alloc(&lp, err);
+    if (st == SD_OK)
+        st = start_stability(p, s, lambda0, ctl, &stab, res, err);
+    if (st == SD_OK) {
+        meta.lambda_max = stab.lambda_max;
+        st = steps(&lp, &meta, krev, next_rev, res, err);
+    }
+    free(lp.slot);
+    sd_corr_snapshot_free(&lp.snap);
+    sd_integrate_free(lp.in);
     return st;
 }
 
@@ -989,7 +981,9 @@ static enum sd_status initial_state_(const struct sd_params *p,
                                      struct sd_error *err)
 {
     enum sd_potential pot;
-    enum sd_status st = sd_potential_parse(p->potential, &pot, err);
+    const struct sd_scene *sc = sd_scene_find(p->scene, err);
+    enum sd_status st =
+        sc != NULL ? sd_potential_parse(p->potential, &pot, err) : SD_EINVAL;
     if (st != SD_OK)
         return st;
     if (p->init[0] != '\0') {
@@ -1023,7 +1017,7 @@ static enum sd_status initial_state_(const struct sd_params *p,
     }
     (*out)->step = 0;
     (*out)->dt = p->dt;
-    if (strcmp(p->scene, "ss") == 0) {
+    if (sc->box_rate != NULL) {
         /* Simple shear in a Lees–Edwards box; the strain and offset of an
          * init file are kept (a fresh packing has zero). */
         (*out)->box.lees_edwards = 1;
@@ -1038,7 +1032,7 @@ static enum sd_status initial_state_(const struct sd_params *p,
                         p->scene, (*out)->box.offset);
     (*out)->box.lees_edwards = 0;
     (*out)->box.gamma = 0.0;
-    if ((*out)->nx == NULL) {
+    if (sc->directions && (*out)->nx == NULL) {
         gsl_rng *r = sd_rng_alloc(p->seed, SD_RNG_DIRECTIONS, err);
         (*out)->nx = malloc((*out)->N * sizeof *(*out)->nx);
         (*out)->ny = malloc((*out)->N * sizeof *(*out)->ny);

@@ -124,7 +124,8 @@ static enum sd_status check_params(const struct sd_params *p,
                                    struct sd_error *err)
 {
     size_t k;
-    if (strcmp(p->scene, "srf-csf") != 0 || !(p->stop_speed > 0.0) ||
+    const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
+    if (sc == NULL || !sc->stagnates || !(p->stop_speed > 0.0) ||
         !(p->time > 0.0))
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "fc-sweep needs scene = srf-csf, stop_speed > 0 (the "
@@ -299,7 +300,8 @@ static enum sd_status relax(const struct sd_params *p, struct sd_state *s,
         return st;
     memset(tr, 0, sizeof *tr);
     memset(&d, 0, sizeof d);
-    d.scene = SD_SCENE_SRF_CSF;
+    d.scene = sd_scene_find(p->scene, NULL);
+    SD_ASSERT(d.scene != NULL && d.scene->stagnates);
     d.f = f;
     d.nx = s->nx;
     d.ny = s->ny;
@@ -392,6 +394,59 @@ static enum sd_status record(struct sink *k, const struct sd_state *s,
     return SD_OK;
 }
 
+/* The verdict of a sweep whose last level is @p lev: f_c at each limit
+ * is in c; f is the first flowing f, vmin and tr its speeds over the last
+ * relaxation. */
+static void verdict(const struct sd_params *p, const struct trend *tr,
+                    size_t lev, double f, double vmin, struct sd_sweep_case *c)
+{
+    c->levels = lev + 1;
+    c->found = c->found_at[lev];
+    c->fc = c->fc_at[lev];
+    c->f_flow = f;
+    c->flow_min_speed = vmin;
+    /* How the flowing run's speed went over its last relaxation: a run
+     * still slowing down (a relaxing solid) may yet stagnate. */
+    c->flow_trend = trend_exponent(tr);
+    /* Still slowing down: the power law of the two halves, carried on,
+     * reaches stop_speed within the next, 4 times longer, limit. */
+    c->flow_stagnation_time = (double)INFINITY;
+    if (c->flow_trend < 0.0) {
+        const double vb = tr->sum[1] / (double)tr->n[1];
+        const double tb = tr->step[1] / (double)tr->n[1];
+        c->flow_stagnation_time =
+            tb * pow(p->stop_speed / vb, 1.0 / c->flow_trend) * p->dt;
+    }
+    c->flow_slowing =
+        isnan(c->flow_trend) ||
+        c->flow_stagnation_time < (double)LIMIT_FACTOR * c->limit[lev];
+    c->flow_mean_speed =
+        tr->n[0] + tr->n[1] > 0
+            ? (tr->sum[0] + tr->sum[1]) / (double)(tr->n[0] + tr->n[1])
+            : (double)NAN;
+    c->flow_creeping =
+        !(c->flow_mean_speed >= SD_SWEEP_FLOW_MARGIN * p->stop_speed);
+    /* The same first flowing f over the last limit and the one before,
+     * flowing clearly: no longer slowing down, and fast enough that it is
+     * no creep on the edge of stagnating. */
+    c->converged = lev > 0 && c->found_at[lev] == c->found_at[lev - 1] &&
+                   c->fc_at[lev] == c->fc_at[lev - 1] && !c->flow_slowing &&
+                   !c->flow_creeping;
+    /* The stated error, one-sided: the resolution df, plus, when not
+     * converged, what the last 4-fold longer limit added (at least one df
+     * more when it added nothing but the run may yet stagnate). */
+    c->rise = 0.0;
+    if (!c->converged && lev > 0) {
+        if (c->found_at[lev] && c->found_at[lev - 1])
+            c->rise = c->fc_at[lev] - c->fc_at[lev - 1];
+        else if (c->found_at[lev])
+            c->rise = c->fc_at[lev] - c->f_first;
+        if (c->rise < p->df)
+            c->rise = p->df;
+    }
+    c->fc_upper = (c->found ? c->fc : 0.0) + p->df + c->rise;
+}
+
 /* The sweep of one (N, seed) from state s (changed). */
 static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
                                  uint64_t seed, size_t levels,
@@ -481,50 +536,7 @@ static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
     sd_state_free(keep);
     if (st != SD_OK)
         return st;
-    c->levels = lev + 1;
-    c->found = c->found_at[lev];
-    c->fc = c->fc_at[lev];
-    c->f_flow = f;
-    c->flow_min_speed = vmin;
-    /* How the flowing run's speed went over its last relaxation: a run
-     * still slowing down (a relaxing solid) may yet stagnate. */
-    c->flow_trend = trend_exponent(&tr);
-    /* Still slowing down: the power law of the two halves, carried on,
-     * reaches stop_speed within the next, 4 times longer, limit. */
-    c->flow_stagnation_time = (double)INFINITY;
-    if (c->flow_trend < 0.0) {
-        const double vb = tr.sum[1] / (double)tr.n[1];
-        const double tb = tr.step[1] / (double)tr.n[1];
-        c->flow_stagnation_time =
-            tb * pow(p->stop_speed / vb, 1.0 / c->flow_trend) * p->dt;
-    }
-    c->flow_slowing =
-        isnan(c->flow_trend) ||
-        c->flow_stagnation_time < (double)LIMIT_FACTOR * c->limit[lev];
-    c->flow_mean_speed = tr.n[0] + tr.n[1] > 0 ? (tr.sum[0] + tr.sum[1]) /
-                                                     (double)(tr.n[0] + tr.n[1])
-                                               : (double)NAN;
-    c->flow_creeping =
-        !(c->flow_mean_speed >= SD_SWEEP_FLOW_MARGIN * p->stop_speed);
-    /* The same first flowing f over the last limit and the one before,
-     * flowing clearly: no longer slowing down, and fast enough that it is
-     * no creep on the edge of stagnating. */
-    c->converged = lev > 0 && c->found_at[lev] == c->found_at[lev - 1] &&
-                   c->fc_at[lev] == c->fc_at[lev - 1] && !c->flow_slowing &&
-                   !c->flow_creeping;
-    /* The stated error, one-sided: the resolution df, plus, when not
-     * converged, what the last 4-fold longer limit added (at least one df
-     * more when it added nothing but the run may yet stagnate). */
-    c->rise = 0.0;
-    if (!c->converged && lev > 0) {
-        if (c->found_at[lev] && c->found_at[lev - 1])
-            c->rise = c->fc_at[lev] - c->fc_at[lev - 1];
-        else if (c->found_at[lev])
-            c->rise = c->fc_at[lev] - c->f_first;
-        if (c->rise < p->df)
-            c->rise = p->df;
-    }
-    c->fc_upper = (c->found ? c->fc : 0.0) + p->df + c->rise;
+    verdict(p, &tr, lev, f, vmin, c);
     return SD_OK;
 }
 
@@ -556,6 +568,46 @@ static enum sd_status prepare_states(const char *dir, struct sd_error *err)
     }
     closedir(d);
     return SD_OK;
+}
+
+/* The lines of one (N, seed) in summary.txt: f_c with its verdict, and
+ * f_c at each time limit. */
+static void put_case(FILE *fp, const struct sd_sweep_case *c)
+{
+    const size_t L = c->levels;
+    char fc[64], fcp[64], shift[64];
+    size_t j;
+    if (c->found) {
+        snprintf(fc, sizeof fc, "%.10g", c->fc);
+        snprintf(fcp, sizeof fcp, "%.6g", c->fc / c->p0);
+    } else {
+        snprintf(fc, sizeof fc, "<%.10g", c->f_first);
+        snprintf(fcp, sizeof fcp, "<%.6g", c->f_first / c->p0);
+    }
+    if (L < 2)
+        snprintf(shift, sizeof shift, "untested");
+    else if (c->found_at[L - 2])
+        snprintf(shift, sizeof shift, "%.10g",
+                 c->fc_at[L - 1] - c->fc_at[L - 2]);
+    else if (c->found)
+        snprintf(shift, sizeof shift, ">%.10g", c->fc - c->f_first);
+    else
+        snprintf(shift, sizeof shift, "0");
+    fprintf(fp, "fc %zu %llu %s %s %.10g %.10g %.10g %s %s %s %.10g\n", c->N,
+            (unsigned long long)c->seed, fc, fcp, c->p0, c->f_flow,
+            c->limit[L - 1], shift, c->converged ? "yes" : "no",
+            !c->found      ? "upper-bound(nothing-stagnated)"
+            : c->converged ? "resolution"
+                           : "time-limit(lower-bound)",
+            c->fc_upper);
+    fprintf(fp, "limits %zu %llu (limit[t0]:f_c[eps/r0])", c->N,
+            (unsigned long long)c->seed);
+    for (j = 0; j < L; j++)
+        if (c->found_at[j])
+            fprintf(fp, " %.10g:%.10g", c->limit[j], c->fc_at[j]);
+        else
+            fprintf(fp, " %.10g:<%.10g", c->limit[j], c->f_first);
+    fprintf(fp, "\n");
 }
 
 /* f_c per size (mean and standard error over seeds), the f_c(N) fit, and
@@ -593,43 +645,8 @@ static enum sd_status summarize(const struct sd_params *p, const uint64_t *ns,
             "not converged: the stated one-sided error\n",
             p->stop_speed, phi, potential, p->df, p->time, LIMIT_FACTOR,
             (int)levels - 1, SD_SWEEP_FLOW_MARGIN);
-    for (a = 0; a < res->n; a++) {
-        const struct sd_sweep_case *c = &res->c[a];
-        const size_t L = c->levels;
-        char fc[64], fcp[64], shift[64];
-        size_t j;
-        if (c->found) {
-            snprintf(fc, sizeof fc, "%.10g", c->fc);
-            snprintf(fcp, sizeof fcp, "%.6g", c->fc / c->p0);
-        } else {
-            snprintf(fc, sizeof fc, "<%.10g", c->f_first);
-            snprintf(fcp, sizeof fcp, "<%.6g", c->f_first / c->p0);
-        }
-        if (L < 2)
-            snprintf(shift, sizeof shift, "untested");
-        else if (c->found_at[L - 2])
-            snprintf(shift, sizeof shift, "%.10g",
-                     c->fc_at[L - 1] - c->fc_at[L - 2]);
-        else if (c->found)
-            snprintf(shift, sizeof shift, ">%.10g", c->fc - c->f_first);
-        else
-            snprintf(shift, sizeof shift, "0");
-        fprintf(sum.fp, "fc %zu %llu %s %s %.10g %.10g %.10g %s %s %s %.10g\n",
-                c->N, (unsigned long long)c->seed, fc, fcp, c->p0, c->f_flow,
-                c->limit[L - 1], shift, c->converged ? "yes" : "no",
-                !c->found      ? "upper-bound(nothing-stagnated)"
-                : c->converged ? "resolution"
-                               : "time-limit(lower-bound)",
-                c->fc_upper);
-        fprintf(sum.fp, "limits %zu %llu (limit[t0]:f_c[eps/r0])", c->N,
-                (unsigned long long)c->seed);
-        for (j = 0; j < L; j++)
-            if (c->found_at[j])
-                fprintf(sum.fp, " %.10g:%.10g", c->limit[j], c->fc_at[j]);
-            else
-                fprintf(sum.fp, " %.10g:<%.10g", c->limit[j], c->f_first);
-        fprintf(sum.fp, "\n");
-    }
+    for (a = 0; a < res->n; a++)
+        put_case(sum.fp, &res->c[a]);
     fprintf(sum.fp, "# fc_mean N mean[eps/r0] +- error (seeds)\n");
     res->fit_unconverged = 0;
     for (a = 0; a < nn; a++) {
