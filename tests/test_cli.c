@@ -94,6 +94,28 @@ static int run_peak(const char *args, long *peak_kb)
 }
 
 /* Whether NAME exists in the test's folder. */
+/* 1 if the files NAME_A and NAME_B of the test folder have the same
+ * bytes. */
+static int same_bytes(const char *name_a, const char *name_b)
+{
+    char a[512], b[512];
+    FILE *fa, *fb;
+    int ca, cb, same = 1;
+    snprintf(a, sizeof a, "%s/%s", dir_path, name_a);
+    snprintf(b, sizeof b, "%s/%s", dir_path, name_b);
+    fa = fopen(a, "rb");
+    fb = fopen(b, "rb");
+    if (fa == NULL || fb == NULL)
+        same = 0;
+    while (same && ((ca = getc(fa)) != EOF) | ((cb = getc(fb)) != EOF))
+        same = ca == cb;
+    if (fa != NULL)
+        fclose(fa);
+    if (fb != NULL)
+        fclose(fb);
+    return same;
+}
+
 static int exists(const char *name)
 {
     char path[800];
@@ -426,10 +448,42 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_int_equal(run("eval kv.xyz --offset=0.5"), 0);
     assert_int_equal(run("modulus kv.xyz --dgamma=0"), 2);
     assert_non_null(strstr(err_text, "--dgamma: 0 must be in (0, 0.1]"));
+    /* key=value as well, for every command that takes flags: the same
+     * packing (byte for byte), the same refusal. out=FILE is -o FILE. */
+    assert_int_equal(
+        run("init n=64 phi=0.9 potential=harmonic seed=2 --quiet out=kw.xyz"),
+        0);
+    assert_true(same_bytes("kv.xyz", "kw.xyz"));
+    assert_int_equal(run("modulus kv.xyz dgamma=0"), 2);
+    assert_non_null(strstr(err_text, "--dgamma: 0 must be in (0, 0.1]"));
+    assert_int_equal(run("eval kv.xyz offset=0.5"), 0);
+    assert_int_equal(run("corr nowhere dr=0"), 2);
+    assert_non_null(strstr(err_text, "--dr: 0 must be > 0"));
+    assert_int_equal(run("mips nowhere area_error=2"), 2);
+    assert_non_null(strstr(err_text, "--area-error: 2 is outside (0, 1)"));
+    /* softdisk help COMMAND: the usage, and for a command that reads a
+     * parameter file the keys it reads, from the parameter table. */
+    assert_int_equal(run("help run"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk run"));
+    assert_non_null(strstr(out_text, "\n  vpar "));
+    assert_non_null(strstr(out_text, "[r0/t0] default 0, [0, 10]; srf-cpv; "
+                                     "run or flowcurve"));
+    assert_null(strstr(out_text, "\n  rates "));
+    assert_int_equal(run("help flowcurve"), 0);
+    assert_non_null(strstr(out_text, "\n  rates "));
+    assert_null(strstr(out_text, "\n  bracket "));
+    assert_int_equal(run("help fc-sweep"), 0);
+    assert_non_null(strstr(out_text, "\n  bracket "));
+    assert_int_equal(run("help init"), 0);
+    assert_non_null(strstr(out_text, "usage: softdisk init"));
+    assert_null(strstr(out_text, "keys ("));
+    assert_int_equal(run("help nope"), 2);
+    assert_non_null(strstr(err_text, "unknown command 'nope'"));
     assert_int_equal(run("fc-sweep --help"), 0);
     assert_non_null(strstr(out_text, "usage: softdisk fc-sweep"));
     assert_int_equal(run("fc-sweep s.ini"), 2);
-    assert_non_null(strstr(err_text, "needs scene = srf-csf"));
+    assert_non_null(
+        strstr(err_text, "needs a scene at constant force: scene = srf-csf"));
     /* Nothing stagnates: an upper bound, not f_c 0; an ignored key. */
     write_file("w.ini", "scene = srf-csf\nn = 16\nphi = 0.925\ntime = 20\n"
                         "f_start = 0.05\nstop_speed = 1e-5\nout = w\n");

@@ -18,6 +18,7 @@
 #include "softdisk/run.h"
 #include "softdisk/sweep.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <math.h>
@@ -54,9 +55,10 @@ static const char *usage_main =
     "  corr   G2(r), xi, G2(t) and t* from a run's velocity snapshots\n"
     "  plot   (re)make a run folder's series.png with gnuplot\n"
     "\n"
-    "'softdisk COMMAND --help' describes each command; 'softdisk\n"
-    "--version' prints the version. Flags take '--key value' or\n"
-    "'--key=value'.\n";
+    "'softdisk help COMMAND' (or 'softdisk COMMAND --help') describes\n"
+    "each command, and lists the parameter keys of run, demo, flowcurve\n"
+    "and fc-sweep; 'softdisk --version' prints the version. Flags take\n"
+    "'--key value', '--key=value' or 'key=value' (out=FILE is -o FILE).\n";
 
 static const char *usage_init =
     "usage: softdisk init --n N --phi PHI --potential harmonic|hertzian\n"
@@ -471,6 +473,12 @@ out:
     return rc;
 }
 
+static const char *const usage_params =
+    "usage: softdisk params [--markdown]\n"
+    "\n"
+    "Prints every parameter key with its default, unit and doc as a\n"
+    "parameter file; --markdown prints docs/params.md.\n";
+
 static int cmd_params(int argc, char **argv)
 {
     struct sd_params p;
@@ -480,8 +488,9 @@ static int cmd_params(int argc, char **argv)
         return EXIT_SUCCESS;
     }
     if (argc > 1) {
-        fprintf(stderr, "usage: softdisk params [--markdown]\n");
-        return strcmp(argv[1], "--help") == 0 ? EXIT_SUCCESS : EXIT_USAGE;
+        const int help = strcmp(argv[1], "--help") == 0;
+        fputs(usage_params, help ? stdout : stderr);
+        return help ? EXIT_SUCCESS : EXIT_USAGE;
     }
     if (sd_params_init(&p, &err) != SD_OK)
         return fail("params", &err);
@@ -915,6 +924,32 @@ static void print_or_dash(const char *fmt, double v)
         printf(fmt, v);
 }
 
+/* A solid is no mode of a flow: each is named and left out. Returns how
+ * many runs are arrested. */
+static size_t print_arrested(const char *const *dirs,
+                             const struct sd_mips_run *runs, size_t n)
+{
+    size_t r, arrested = 0;
+    for (r = 0; r < n; r++) {
+        if (runs[r].state == SD_MIPS_FLOWING)
+            continue;
+        arrested++;
+        if (runs[r].state == SD_MIPS_STAGNATED)
+            printf("arrested %s: stagnated at step %llu (mean speed %.3g < "
+                   "stop_speed %g r0/t0): a solid",
+                   dirs[r], (unsigned long long)runs[r].stagnated_step,
+                   runs[r].last_speed, runs[r].stop_speed);
+        else
+            printf("arrested %s: relaxing (mean speed ~ t^b across the "
+                   "window, b = %.3f +- %.2g < %g): a solid still relaxing",
+                   dirs[r], runs[r].decay, runs[r].decay_err,
+                   SD_MIPS_DECAY_EXPONENT);
+        printf("; no P(|v|) statistics, left out of the speed threshold and "
+               "f_star\n");
+    }
+    return arrested;
+}
+
 static int cmd_mips(int argc, char **argv)
 {
     static const char *const state_name[] = {"flowing", "relaxing",
@@ -981,24 +1016,7 @@ static int cmd_mips(int argc, char **argv)
         printf(" %d %.4f %.3g %zu\n", runs[r].separated, runs[r].area.fraction,
                runs[r].area.bound, runs[r].area.gas_disks);
     }
-    /* A solid is no mode of a flow: it is named and left out. */
-    for (r = 0; r < n; r++) {
-        if (runs[r].state == SD_MIPS_FLOWING)
-            continue;
-        arrested++;
-        if (runs[r].state == SD_MIPS_STAGNATED)
-            printf("arrested %s: stagnated at step %llu (mean speed %.3g < "
-                   "stop_speed %g r0/t0): a solid",
-                   dirs[r], (unsigned long long)runs[r].stagnated_step,
-                   runs[r].last_speed, runs[r].stop_speed);
-        else
-            printf("arrested %s: relaxing (mean speed ~ t^b across the "
-                   "window, b = %.3f +- %.2g < %g): a solid still relaxing",
-                   dirs[r], runs[r].decay, runs[r].decay_err,
-                   SD_MIPS_DECAY_EXPONENT);
-        printf("; no P(|v|) statistics, left out of the speed threshold and "
-               "f_star\n");
-    }
+    arrested = print_arrested(dirs, runs, n);
     if (isnan(pool.bimodality))
         printf("pooled_bimodality - (%zu flowing run%s)\n", pool.flowing,
                pool.flowing == 1 ? "" : "s");
@@ -1497,8 +1515,105 @@ static char **split_flags(int *argc, char **argv)
     return out;
 }
 
+/* The commands: name, function, usage text, and the command whose
+ * parameter keys it reads (for help), or -1 for flags only. */
+struct command {
+    const char *name;
+    int (*fn)(int, char **);
+    const char *const *usage;
+    int keys;  /* an enum sd_params_use, or -1 */
+    int flags; /* 1: key=value words are its --key value flags */
+};
+
+static const struct command commands[] = {
+    {"init", cmd_init, &usage_init, -1, 1},
+    {"eval", cmd_eval, &usage_eval, -1, 1},
+    {"run", cmd_run, &usage_run, SD_PARAMS_RUN, 0},
+    {"params", cmd_params, &usage_params, -1, 0},
+    {"demo", cmd_demo, &usage_demo, SD_PARAMS_RUN, 0},
+    {"fc-sweep", cmd_sweep, &usage_sweep, SD_PARAMS_SWEEP, 0},
+    {"mips", cmd_mips, &usage_mips, -1, 1},
+    {"flowcurve", cmd_flowcurve, &usage_flowcurve, SD_PARAMS_FLOWCURVE, 0},
+    {"modulus", cmd_modulus, &usage_modulus, -1, 1},
+    {"corr", cmd_corr, &usage_corr, -1, 1},
+    {"plot", cmd_plot, &usage_plot, -1, 1},
+};
+#define NCOMMANDS (sizeof commands / sizeof commands[0])
+
+static const struct command *find_command(const char *name)
+{
+    size_t k;
+    for (k = 0; k < NCOMMANDS; k++)
+        if (strcmp(commands[k].name, name) == 0)
+            return &commands[k];
+    return NULL;
+}
+
+/* For a command that takes flags, key=value is --key value (underscores
+ * become hyphens: area_error=0.01 is --area-error 0.01), and out=FILE is
+ * -o FILE; a path with '=' in it can be given as ./NAME. The new vector
+ * lives until exit. */
+static char **key_value_flags(int *argc, char **argv)
+{
+    int k, n = *argc, m = 0;
+    char **out = malloc((size_t)(2 * n + 1) * sizeof *out);
+    if (out == NULL)
+        return argv;
+    for (k = 0; k < n; k++) {
+        const char *w = argv[k];
+        const size_t key = strspn(w, "abcdefghijklmnopqrstuvwxyz0123456789_");
+        char *flag;
+        size_t q;
+        if (k == 0 || key == 0 || w[key] != '=' ||
+            !isalpha((unsigned char)w[0]) || (flag = malloc(key + 3)) == NULL) {
+            out[m++] = argv[k];
+            continue;
+        }
+        if (key == 3 && strncmp(w, "out", 3) == 0) {
+            strcpy(flag, "-o");
+        } else {
+            flag[0] = flag[1] = '-';
+            for (q = 0; q < key; q++)
+                flag[2 + q] = w[q] == '_' ? '-' : w[q];
+            flag[2 + key] = '\0';
+        }
+        out[m++] = flag;
+        out[m++] = argv[k] + key + 1;
+    }
+    out[m] = NULL;
+    *argc = m;
+    return out;
+}
+
+/* softdisk help [COMMAND]: the command's usage and, for a command that
+ * reads a parameter file, its keys from the parameter table. */
+static int cmd_help(int argc, char **argv)
+{
+    const struct command *c;
+    if (argc < 2) {
+        fputs(usage_main, stdout);
+        return EXIT_SUCCESS;
+    }
+    c = find_command(argv[1]);
+    if (c == NULL || argc > 2) {
+        fprintf(stderr,
+                "softdisk help: %s '%s' (usage: softdisk help [COMMAND])\n",
+                c == NULL ? "unknown command" : "one command, not",
+                c == NULL ? argv[1] : argv[2]);
+        return EXIT_USAGE;
+    }
+    fputs(*c->usage, stdout);
+    if (c->keys >= 0) {
+        fputs("\n", stdout);
+        sd_params_keys_help(stdout, (enum sd_params_use)c->keys);
+    }
+    return EXIT_SUCCESS;
+}
+
 int main(int argc, char **argv)
 {
+    const struct command *c;
+    size_t k;
     gsl_set_error_handler_off();
     argv = split_flags(&argc, argv);
     if (argc >= 2 && (strcmp(argv[1], "--version") == 0 ||
@@ -1511,37 +1626,21 @@ int main(int argc, char **argv)
         fputs(usage_main, stderr);
         return EXIT_USAGE;
     }
-    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
-        strcmp(argv[1], "help") == 0) {
-        fputs(usage_main, stdout);
-        return EXIT_SUCCESS;
+    if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)
+        return cmd_help(1, argv);
+    if (strcmp(argv[1], "help") == 0)
+        return cmd_help(argc - 1, argv + 1);
+    c = find_command(argv[1]);
+    if (c != NULL) {
+        argc--;
+        argv++;
+        if (c->flags)
+            argv = key_value_flags(&argc, argv);
+        return c->fn(argc, argv);
     }
-    if (strcmp(argv[1], "init") == 0)
-        return cmd_init(argc - 1, argv + 1);
-    if (strcmp(argv[1], "eval") == 0)
-        return cmd_eval(argc - 1, argv + 1);
-    if (strcmp(argv[1], "run") == 0)
-        return cmd_run(argc - 1, argv + 1);
-    if (strcmp(argv[1], "params") == 0)
-        return cmd_params(argc - 1, argv + 1);
-    if (strcmp(argv[1], "demo") == 0)
-        return cmd_demo(argc - 1, argv + 1);
-    if (strcmp(argv[1], "fc-sweep") == 0)
-        return cmd_sweep(argc - 1, argv + 1);
-    if (strcmp(argv[1], "mips") == 0)
-        return cmd_mips(argc - 1, argv + 1);
-    if (strcmp(argv[1], "flowcurve") == 0)
-        return cmd_flowcurve(argc - 1, argv + 1);
-    if (strcmp(argv[1], "modulus") == 0)
-        return cmd_modulus(argc - 1, argv + 1);
-    if (strcmp(argv[1], "corr") == 0)
-        return cmd_corr(argc - 1, argv + 1);
-    if (strcmp(argv[1], "plot") == 0)
-        return cmd_plot(argc - 1, argv + 1);
-    fprintf(stderr,
-            "softdisk: unknown command '%s' (commands: init, eval, "
-            "run, params, demo, fc-sweep, mips, flowcurve, modulus, corr, "
-            "plot)\n",
-            argv[1]);
+    fprintf(stderr, "softdisk: unknown command '%s' (commands:", argv[1]);
+    for (k = 0; k < NCOMMANDS; k++)
+        fprintf(stderr, "%s %s", k ? "," : "", commands[k].name);
+    fprintf(stderr, ")\n");
     return EXIT_USAGE;
 }
