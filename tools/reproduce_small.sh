@@ -101,8 +101,9 @@ drain() {
 }
 
 # --- 1b. shear reversal ---------------------------------------------------------
-# One `softdisk run` of REV_INI per rate of its `rates` key (REV_ARGS
-# override; JOBS at a time) into OUT/reversal/rate-R; a folder with
+# One `softdisk run` of REV_INI per rate of its "# scan rates =" line
+# (rates=... in REV_ARGS replaces it; the other REV_ARGS override keys;
+# JOBS at a time) into OUT/reversal/rate-R; a folder with
 # summary.txt is done, one without is resumed or, failing that, redone.
 rev_one() {
     local rate=$1 dir=$OUT/reversal/rate-$1
@@ -115,7 +116,8 @@ rev_one() {
         > "$dir.log" 2> "$dir.err" || die "reversal run $dir failed: $(cat "$dir.err")"
 }
 mkdir -p "$OUT/reversal"
-rev_rates=$(param "$REV_INI" rates)
+rev_rates=$(sed -n 's/^# scan rates = *//p' "$REV_INI")
+[ -n "$rev_rates" ] || die "$REV_INI has no '# scan rates = r1,r2,...' line"
 for w in $REV_ARGS; do case $w in rates=*) rev_rates=${w#rates=} ;; esac; done
 REV_ARGS=$(for w in $REV_ARGS; do case $w in rates=*) ;; *) printf '%s ' "$w" ;; esac; done)
 say "reversal: softdisk run $REV_INI $REV_ARGS at gdot = $rev_rates"
