@@ -78,10 +78,62 @@ static size_t read_rows(const char *out, struct row *r, size_t max)
     return n;
 }
 
+/* A physical check: the yield force of the same packings and directions
+ * driven at constant parallel velocity. A CPV run at slow vpar needs a
+ * mean self-force near the yield force: the stagnation threshold f_c of
+ * CSF and the mean f of CPV at vpar = 1e-4 (gdot_R = 9e-5 1/t0) measure
+ * the same threshold, the CPV one raised by the rate term of the flow
+ * curve. Measured at N = 64, phi = 0.925: seeds 3 and 4 give f_c = 4e-3
+ * (both) and <f> = 4.28e-3 and 4.49e-3 eps/r0, ratio 1.10; seeds 1 to 6
+ * over twice the travel: <f> - f_c from -0.12e-3 to +2.5e-3 per seed,
+ * ratio 1.25 of the seed means. The tolerance 0.75 to 1.5 on the ratio of
+ * the seed means leaves room for N = 64's scatter (f_c over seeds 1 to
+ * 6: 3e-3 to 5e-3) and fails if either scene's force were off by a
+ * factor of 2 or of sqrt(2). */
+static void check_against_cpv(const struct sd_sweep_result *res)
+{
+    double fc = 0.0, fcpv = 0.0, ratio;
+    size_t k;
+    for (k = 0; k < res->n; k++) {
+        char seed[32], out[32];
+        const char *w[] = {"scene=srf-cpv",     "n=64",
+                           "phi=0.925",         seed,
+                           "vpar=1e-4",         "travel=0.5",
+                           "transient=0.05",    "sample_every=20",
+                           "checkpoint_every=0"};
+        struct sd_run_result rr;
+        int q, found = 0;
+        snprintf(seed, sizeof seed, "seed=%llu",
+                 (unsigned long long)res->c[k].seed);
+        snprintf(out, sizeof out, "cpv-%llu",
+                 (unsigned long long)res->c[k].seed);
+        assert_int_equal(sd_test_run_words(w, 9, out, 0, &rr), SD_OK);
+        /* The same packing: the same p0. */
+        sd_assert_bits_equal(rr.p0, res->c[k].p0);
+        for (q = 0; q < rr.navg; q++)
+            if (strcmp(rr.avg_name[q], "f[eps/r0]") == 0) {
+                print_message("seed %llu: CSF f_c = %g, CPV <f> = %g +- %.2g "
+                              "eps/r0 at vpar = 1e-4\n",
+                              (unsigned long long)res->c[k].seed, res->c[k].fc,
+                              rr.avg_mean[q], rr.avg_err[q]);
+                fcpv += rr.avg_mean[q];
+                found = 1;
+            }
+        assert_true(found);
+        fc += res->c[k].fc;
+    }
+    ratio = fcpv / fc;
+    print_message("seed means: CPV <f> / CSF f_c = %.3f (allowed 0.75 to "
+                  "1.5)\n",
+                  ratio);
+    assert_true(ratio >= 0.75 && ratio <= 1.5);
+}
+
 static void test_sweep_finds_the_largest_stagnating_force(void **state)
 {
     /* Two seeds at N = 64, one time limit: every f up to f_c stagnated,
-     * f_c + df flowed, and sweep.csv has one row per relaxation. */
+     * f_c + df flowed, and sweep.csv has one row per relaxation; then
+     * f_c against slow CPV runs of the same packings. */
     const char *w[] = {"scene=srf-csf", "n=64",          "phi=0.925",
                        "time=3000",     "time_max=3000", "stop_speed=1e-5",
                        "df=1e-3",       "seeds=3,4"};
@@ -114,6 +166,7 @@ static void test_sweep_finds_the_largest_stagnating_force(void **state)
             assert_true(r[j].f > res.c[k].fc);
         sd_assert_close(r[j].limit, 3000.0, 1e-12, 0);
     }
+    check_against_cpv(&res);
 }
 
 static void test_sweep_continues_a_slow_relaxation(void **state)
