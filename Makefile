@@ -32,7 +32,7 @@ MODULES_core := error par accum params box potential state rng cells force \
 MODULES_io := io checkpoint
 MODULES_dynamics := integrate stability fire packing
 MODULES_analysis := stats fit corr reversal modulus mips
-MODULES_workflow := run sweep flowcurve plot
+MODULES_workflow := run sweep flowcurve ensemble plot
 MODULES := $(foreach l,$(LAYERS),$(MODULES_$(l)))
 SRCS := $(foreach l,$(LAYERS),$(MODULES_$(l):%=src/$(l)/%.c))
 APP_SRCS := $(wildcard src/app/*.c)
@@ -46,7 +46,8 @@ TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 TESTS := testlib error par accum box potential state rng cells force observe \
          scene \
          fire packing io fit stats integrate stability checkpoint params \
-         run srf sweep mips flowcurve modulus plot corr reversal hard golden \
+         run srf sweep mips flowcurve ensemble modulus plot corr reversal hard \
+         golden \
          cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
@@ -110,7 +111,8 @@ check: $(BIN) $(TESTBINS)
 	       "check-layers:sh tools/check_layers.sh" \
 	       "check-length:sh tools/check_length.sh" \
 	       "check-lib:$(MAKE) -s --no-print-directory check-lib" \
-	       "kill-resume:sh tests/kill_resume.sh $(BIN)"
+	       "kill-resume:sh tests/kill_resume.sh $(BIN)" \
+	       "ensemble-launchers:sh tests/ensemble.sh $(BIN)"
 
 # Every exported symbol of build/<m>.o starts with sd_<m>_ (REBOUND's rule),
 # or is sd_<m> itself (a scene file defines its scene, sd_scene_ss).

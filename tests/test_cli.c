@@ -467,7 +467,7 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "usage: softdisk run"));
     assert_non_null(strstr(out_text, "\n  vpar "));
     assert_non_null(strstr(out_text, "[r0/t0] default 0, [0, 10]; srf-cpv; "
-                                     "run or flowcurve"));
+                                     "run, flowcurve or ensemble"));
     assert_null(strstr(out_text, "\n  rates "));
     assert_int_equal(run("help flowcurve"), 0);
     assert_non_null(strstr(out_text, "\n  rates "));
@@ -492,7 +492,8 @@ static void test_cli_run_errors_and_folder_rules(void **state)
     assert_non_null(strstr(out_text, "20 t0: < 0.05; 80 t0: < 0.05; 320 t0"));
     assert_int_equal(run("fc-sweep w.ini transient=5 --force"), 2);
     assert_non_null(strstr(err_text, "command line: transient is a key of "
-                                     "softdisk run or softdisk flowcurve"));
+                                     "softdisk run, softdisk flowcurve or "
+                                     "softdisk ensemble"));
     /* mips on SRF runs: a table and f*; on an SS run: refused. */
     write_file("a.ini", "scene = srf-csf\nn = 128\nphi = 0.925\ntime = 300\n"
                         "transient = 50\nsample_every = 5\n");

@@ -283,15 +283,15 @@ static const struct refusal refusals[] = {
     {"scene = ss\nf = 2e-3\nsteps = 10\nout = o\n", NULL, SD_PARAMS_RUN,
      "s.ini:2: f is a key of scene srf-csf; scene ss does not use it"},
     {"scene = ss\nsteps = 10\nout = o\n", "rates=1e-3,2e-3", SD_PARAMS_RUN,
-     "command line: rates is a key of softdisk flowcurve; softdisk run does "
-     "not use it"},
+     "command line: rates is a key of softdisk flowcurve or softdisk "
+     "ensemble; softdisk run does not use it"},
     {"scene = srf-csf\nf = 1e-3\ntime = 10\ndf = 1e-4\nout = o\n", NULL,
      SD_PARAMS_RUN, "s.ini:4: df is a key of softdisk fc-sweep"},
     {"scene = srf-csf\ntime = 10\ntransient = 2\nstop_speed = 1e-5\n"
      "out = o\n",
      NULL, SD_PARAMS_SWEEP,
-     "s.ini:3: transient is a key of softdisk run or "
-     "softdisk flowcurve; softdisk fc-sweep does not"},
+     "s.ini:3: transient is a key of softdisk run, softdisk flowcurve or "
+     "softdisk ensemble; softdisk fc-sweep does not"},
     {"scene = ss\nsteps = 10\nreverse_every = 1\nrates = 1e-3\nout = o\n", NULL,
      SD_PARAMS_FLOWCURVE,
      "s.ini:3: reverse_every is a key of softdisk "
@@ -327,8 +327,8 @@ static const struct refusal refusals[] = {
      SD_PARAMS_SWEEP, NULL},
     {"scene = srf-csf\nsteps = 10\nstop_speed = 1e-5\nout = o\n", NULL,
      SD_PARAMS_SWEEP,
-     "s.ini:2: steps is a key of softdisk run or softdisk "
-     "flowcurve; softdisk fc-sweep does not use it"},
+     "s.ini:2: steps is a key of softdisk run, softdisk flowcurve or "
+     "softdisk ensemble; softdisk fc-sweep does not use it"},
     {"scene = srf-csf\nstop_speed = 1e-5\nout = o\n", NULL, SD_PARAMS_SWEEP,
      "fc-sweep needs time > 0, the time limit of each relaxation"},
     /* A transient as long as the run, blamed where it was given. */

@@ -488,8 +488,9 @@ static void test_sweep_refuses_keys_it_would_ignore(void **state)
         assert_int_equal(sweep(w, 5, "ignored", &res, &err), SD_EINVAL);
         snprintf(want, sizeof want,
                  names[k][0] == 'f' && names[k][1] == '\0'
-                     ? "command line: f is a key of softdisk run or softdisk "
-                       "flowcurve; softdisk fc-sweep does not use it"
+                     ? "command line: f is a key of softdisk run, softdisk "
+                       "flowcurve or softdisk ensemble; softdisk fc-sweep "
+                       "does not use it"
                      : "command line: %s is a key of",
                  names[k]);
         print_message("%s\n", err.msg);

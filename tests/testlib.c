@@ -250,6 +250,17 @@ char *sd_test_slurp(const char *path, size_t *len)
     return buf;
 }
 
+int sd_test_same_bytes(const char *a, const char *b)
+{
+    size_t na = 0, nb = 0;
+    char *x = sd_test_slurp(a, &na), *y = sd_test_slurp(b, &nb);
+    const int same =
+        x != NULL && y != NULL && na == nb && memcmp(x, y, na) == 0;
+    free(x);
+    free(y);
+    return same;
+}
+
 enum sd_status sd_test_run_words(const char *const *words, size_t n,
                                  const char *out, uint64_t stop_at,
                                  struct sd_run_result *res)

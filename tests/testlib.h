@@ -106,4 +106,7 @@ size_t sd_test_pair_keys(const struct sd_pairs *p, size_t N, uint64_t **keys);
 /** Read a whole file into a NUL-terminated buffer (caller frees). */
 char *sd_test_slurp(const char *path, size_t *len);
 
+/** 1 if the files at @p a and @p b exist and have the same bytes. */
+int sd_test_same_bytes(const char *a, const char *b);
+
 #endif

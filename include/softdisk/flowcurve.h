@@ -48,6 +48,9 @@ struct sd_flowcurve_control {
     const char *source; /**< the parameter file, for messages (or NULL) */
     volatile sig_atomic_t *stop; /**< set by a signal handler: the runs
                                      checkpoint and stop; may be NULL */
+    int dry_run;                 /**< 1: plan without making or writing
+                                      anything (an existing folder is
+                                      still checked) */
 };
 
 /** One point of the flow curve, from OUT/rate-<r>/summary.txt. */
@@ -216,6 +219,21 @@ enum sd_status sd_flowcurve_run(const struct sd_params *p,
                                 const struct sd_flowcurve_control *ctl,
                                 struct sd_flowcurve_result *res,
                                 struct sd_error *err);
+
+/**
+ * The points of the Herschel-Bulkley fit rate = A (s - s_c)^beta from
+ * the res->n points of @p res, as the flow curve fits them: rate = gdot
+ * (ss) or the mean gdot_R (srf); s = the mean sigma (ss), the mean f
+ * (srf-cpv) or the control f (srf-csf); s_err = the error of s, in
+ * srf-csf the error of gdot_R carried over by the slope between the
+ * neighbouring points.
+ * @return SD_EINVAL in srf-csf if a point has no neighbours or gdot_R
+ *         does not grow with f
+ */
+enum sd_status sd_flowcurve_hb_data(const char *scene,
+                                    const struct sd_flowcurve_result *res,
+                                    double *rate, double *s, double *s_err,
+                                    struct sd_error *err);
 
 /**
  * Write the summary of a flow curve @p res made from @p p, the lines of

@@ -89,9 +89,10 @@
       "fc-sweep: 1 = double f until the flow persists, then step by df "       \
       "from the last stagnating f; 0 = step by df from f_start")               \
     X(seeds, STR, "", "-", 0, 0, 0, 0, "", 0,                                  \
-      "fc-sweep: comma-separated seeds (empty: seed)")                         \
+      "fc-sweep and ensemble: seeds, comma-separated, a:b a range "            \
+      "(empty: seed)")                                                         \
     X(ns, STR, "", "disks", 0, 0, 0, 0, "", 0,                                 \
-      "fc-sweep: comma-separated sizes N (empty: n)")                          \
+      "fc-sweep and ensemble: sizes N, comma-separated (empty: n)")            \
     X(time_max, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0,                         \
       "fc-sweep: longest time limit: the first f that does not stagnate "      \
       "within `time` is continued on its trajectory to 4, 16, ... times "      \
@@ -182,6 +183,7 @@ enum sd_params_use {
                               flow curve */
     SD_PARAMS_FLOWCURVE, /**< softdisk flowcurve (rates = ...) */
     SD_PARAMS_SWEEP,     /**< softdisk fc-sweep */
+    SD_PARAMS_ENSEMBLE,  /**< softdisk ensemble (seeds, ns, rates) */
     SD_PARAMS_RESUME     /**< a run folder's params.ini, checked when the
                               run started: only the checks every version
                               made (required keys, one run length, n

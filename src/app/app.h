@@ -5,10 +5,13 @@
 #ifndef SOFTDISK_APP_H
 #define SOFTDISK_APP_H
 
+#include "softdisk/ensemble.h"
 #include "softdisk/error.h"
 #include "softdisk/flowcurve.h"
 #include "softdisk/io.h"
 
+#include <signal.h>
+#include <stddef.h>
 #include <stdio.h>
 
 /**
@@ -22,6 +25,48 @@
  */
 enum sd_status app_gnuplot(const struct sd_io_plot *job, FILE *log,
                            int *plotted, struct sd_error *err);
+
+/** Seconds on the monotonic clock. */
+double app_now(void);
+
+/** The online CPUs (at least 1). */
+size_t app_cores(void);
+
+/**
+ * Tasks 0..n-1 of some plan, each done in a process of its own with one
+ * OpenMP thread by work(ctx, i, err), at most `jobs` at a time (0: the
+ * online CPUs), in index order. started and ended (either may be NULL)
+ * are called in this process as each task starts and ends (status SD_OK,
+ * SD_CONTINUE when it stopped on a signal, or its failure with the
+ * message). A stop request (*stop) makes the running ones checkpoint and
+ * stop (SIGTERM). With keep_going a failure does not stop the others.
+ */
+struct app_pool {
+    size_t jobs;
+    int keep_going;
+    volatile sig_atomic_t *stop;
+    FILE *log;
+    void *ctx;
+    enum sd_status (*work)(void *ctx, size_t i, struct sd_error *err);
+    void (*started)(void *ctx, size_t i);
+    void (*ended)(void *ctx, size_t i, enum sd_status st, const char *msg,
+                  double seconds);
+};
+
+/**
+ * Run tasks [first, last) of @p pool.
+ * @return SD_CONTINUE when stopped (resumable); without keep_going the
+ *         first failure's status and message; SD_EIO if a process cannot
+ *         be started or waited for
+ */
+enum sd_status app_pool_run(const struct app_pool *pool, size_t first,
+                            size_t last, struct sd_error *err);
+
+/** softdisk ensemble (src/app/cmd_ensemble.c). */
+int app_cmd_ensemble(int argc, char **argv);
+
+/** The usage text of softdisk ensemble. */
+extern const char *const app_usage_ensemble;
 
 /**
  * The jobs of a flow curve's plan (the packing, then each rate's run),

@@ -1,6 +1,6 @@
-/* The jobs of a flow curve as processes of their own: started at most J
- * at a time, waited for, stopped on a signal (the library plans and does
- * each job; the application runs them side by side). */
+/* Tasks as processes of their own: started at most J at a time, waited
+ * for, stopped on a signal (the library plans and does each task; the
+ * application runs them side by side). Used by flowcurve and ensemble. */
 #include "app.h"
 
 #include <errno.h>
@@ -17,32 +17,39 @@
 #include <omp.h>
 #endif
 
-/* Exit codes of a job's process: a failure with status st exits with
+/* Exit codes of a task's process: a failure with status st exits with
  * CHILD_FAILED + st. */
 #define CHILD_OK 0
 #define CHILD_STOPPED 3
 #define CHILD_FAILED 10
 
-static double now_seconds(void)
+/* Most processes at once. */
+#define POOL_MAX 256
+
+double app_now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+size_t app_cores(void)
+{
+    long c = sysconf(_SC_NPROCESSORS_ONLN);
+    return c > 0 ? (size_t)c : 1;
+}
+
 /* A process at work. */
 struct proc {
-    const struct sd_flowcurve_job *job;
+    size_t task;
     pid_t pid;
     int fd; /* read end of its message pipe */
     double t0;
 };
 
-/* The job's work in its own process; the exit code; a failure's message
+/* The task's work in its own process; the exit code; a failure's message
  * goes to @p fd. */
-static int child_work(const struct sd_flowcurve_plan *plan,
-                      const struct sd_flowcurve_job *job,
-                      const struct sd_flowcurve_control *ctl, int fd)
+static int child_work(const struct app_pool *pool, size_t task, int fd)
 {
     struct sd_error err;
     enum sd_status st;
@@ -52,7 +59,7 @@ static int child_work(const struct sd_flowcurve_plan *plan,
     omp_set_num_threads(1);
 #endif
     setenv("OMP_NUM_THREADS", "1", 1);
-    st = sd_flowcurve_job_do(plan, job, ctl, &err);
+    st = pool->work(pool->ctx, task, &err);
     if (st == SD_CONTINUE)
         return CHILD_STOPPED;
     if (st == SD_OK)
@@ -65,33 +72,30 @@ static int child_work(const struct sd_flowcurve_plan *plan,
     return CHILD_FAILED + (int)st;
 }
 
-static enum sd_status launch(struct proc *pr,
-                             const struct sd_flowcurve_plan *plan,
-                             const struct sd_flowcurve_job *job,
-                             const struct sd_flowcurve_control *ctl,
-                             struct sd_error *err)
+static enum sd_status launch(struct proc *pr, const struct app_pool *pool,
+                             size_t task, struct sd_error *err)
 {
     int fds[2];
     if (pipe(fds) != 0)
         SD_RETURN_ERROR(err, SD_EIO, "cannot make a pipe: %s", strerror(errno));
-    if (ctl->log != NULL)
-        fflush(ctl->log);
+    if (pool->log != NULL)
+        fflush(pool->log);
     fflush(stdout);
-    pr->job = job;
-    pr->t0 = now_seconds();
+    pr->task = task;
+    pr->t0 = app_now();
     pr->pid = fork();
     if (pr->pid < 0) {
         close(fds[0]);
         close(fds[1]);
-        SD_RETURN_ERROR(err, SD_EIO, "cannot start a process for %s: %s",
-                        job->dir, strerror(errno));
+        SD_RETURN_ERROR(err, SD_EIO, "cannot start a process: %s",
+                        strerror(errno));
     }
     if (pr->pid == 0) {
         /* The child ends here, never returning into the caller's code;
          * _exit leaves the parent's stdio buffers alone. */
         int code;
         close(fds[0]);
-        code = child_work(plan, job, ctl, fds[1]);
+        code = child_work(pool, task, fds[1]);
         close(fds[1]);
         _exit(code);
     }
@@ -111,8 +115,8 @@ static enum sd_status reap(struct proc *run, size_t nrun, struct proc *done,
         size_t a;
         ssize_t got;
         pid_t pid = 0;
-        /* Poll the jobs' own processes in turn: the caller may have other
-         * children (gnuplot), which are not ours to reap. */
+        /* Poll the tasks' own processes in turn: the caller may have
+         * other children (gnuplot), which are not ours to reap. */
         for (a = 0; a < nrun; a++) {
             pid = waitpid(run[a].pid, &status, WNOHANG);
             if (pid != 0)
@@ -146,38 +150,64 @@ static enum sd_status reap(struct proc *run, size_t nrun, struct proc *done,
     }
 }
 
-/* Run jobs [first, last) of the plan, at most J at a time. */
-static enum sd_status run_jobs(const struct sd_flowcurve_plan *plan,
-                               size_t first, size_t last,
-                               const struct sd_params *p,
-                               const struct sd_flowcurve_control *ctl,
-                               struct sd_error *err)
+/* The status a failed task's exit code stands for. */
+static enum sd_status failure_status(int code)
 {
-    struct proc run[SD_FLOWCURVE_MAX + 1];
-    size_t nrun = 0, next = first, J = ctl->jobs;
-    enum sd_status st = SD_OK;
+    return code > CHILD_FAILED && code <= CHILD_FAILED + 9
+               ? (enum sd_status)(code - CHILD_FAILED)
+               : SD_EIO;
+}
+
+/* A finished process: its outcome to the caller, and the pool's state. */
+static void settle(const struct app_pool *pool, const struct proc *done,
+                   int code, const char *msg, int *stopped, char *first_msg,
+                   enum sd_status *first_st)
+{
+    const double secs = app_now() - done->t0;
+    if (code == CHILD_STOPPED) {
+        *stopped = 1;
+        if (pool->ended != NULL)
+            pool->ended(pool->ctx, done->task, SD_CONTINUE, "", secs);
+        return;
+    }
+    if (code == CHILD_OK) {
+        if (pool->ended != NULL)
+            pool->ended(pool->ctx, done->task, SD_OK, "", secs);
+        return;
+    }
+    if (pool->ended != NULL)
+        pool->ended(pool->ctx, done->task, failure_status(code),
+                    msg[0] ? msg : "the run failed", secs);
+    if (first_msg[0] == '\0') {
+        snprintf(first_msg, SD_ERROR_MSG_LEN, "%s",
+                 msg[0] ? msg : "the run failed");
+        *first_st = failure_status(code);
+    }
+}
+
+enum sd_status app_pool_run(const struct app_pool *pool, size_t first,
+                            size_t last, struct sd_error *err)
+{
+    struct proc run[POOL_MAX];
+    size_t nrun = 0, next = first, J = pool->jobs ? pool->jobs : app_cores();
+    enum sd_status st = SD_OK, first_st = SD_OK;
     int stopped = 0, signalled = 0;
     char first_msg[SD_ERROR_MSG_LEN] = "";
-    enum sd_status first_st = SD_OK;
-    if (J == 0) {
-        long c = sysconf(_SC_NPROCESSORS_ONLN);
-        J = c > 0 ? (size_t)c : 1;
-    }
-    if (J > SD_FLOWCURVE_MAX)
-        J = SD_FLOWCURVE_MAX;
+    if (J > POOL_MAX)
+        J = POOL_MAX;
     while (next < last || nrun > 0) {
         struct proc done;
         char msg[SD_ERROR_MSG_LEN];
         int code = 0;
-        const int halt = stopped || first_msg[0] != '\0' ||
-                         (ctl->stop != NULL && *ctl->stop);
+        const int halt = stopped ||
+                         (!pool->keep_going && first_msg[0] != '\0') ||
+                         (pool->stop != NULL && *pool->stop);
         while (!halt && nrun < J && next < last) {
-            const struct sd_flowcurve_job *j = &plan->jobs[next];
-            st = launch(&run[nrun], plan, j, ctl, err);
+            st = launch(&run[nrun], pool, next, err);
             if (st != SD_OK)
                 break;
-            if (ctl->verbose && j->mode != SD_FLOWCURVE_PACK)
-                sd_flowcurve_job_note(plan, j, p, ctl->log);
+            if (pool->started != NULL)
+                pool->started(pool->ctx, next);
             nrun++;
             next++;
         }
@@ -186,7 +216,7 @@ static enum sd_status run_jobs(const struct sd_flowcurve_plan *plan,
                 break;
             continue;
         }
-        if (halt && !signalled && ctl->stop != NULL && *ctl->stop) {
+        if (halt && !signalled && pool->stop != NULL && *pool->stop) {
             size_t a;
             /* Ask the running ones to checkpoint and stop. */
             for (a = 0; a < nrun; a++)
@@ -197,21 +227,7 @@ static enum sd_status run_jobs(const struct sd_flowcurve_plan *plan,
         if (st != SD_OK)
             break;
         nrun--;
-        if (code == CHILD_STOPPED) {
-            stopped = 1;
-        } else if (code != CHILD_OK) {
-            if (first_msg[0] == '\0') {
-                snprintf(first_msg, sizeof first_msg, "%s",
-                         msg[0] ? msg : "the run failed");
-                first_st = code > CHILD_FAILED && code <= CHILD_FAILED + 9
-                               ? (enum sd_status)(code - CHILD_FAILED)
-                               : SD_EIO;
-            }
-        } else if (ctl->verbose && ctl->log != NULL &&
-                   done.job->mode != SD_FLOWCURVE_PACK) {
-            fprintf(ctl->log, "flowcurve: %s done in %.1f s\n", done.job->dir,
-                    now_seconds() - done.t0);
-        }
+        settle(pool, &done, code, msg, &stopped, first_msg, &first_st);
     }
     /* Whatever happened, no process of ours is left running. */
     while (nrun > 0) {
@@ -225,11 +241,42 @@ static enum sd_status run_jobs(const struct sd_flowcurve_plan *plan,
     }
     if (st != SD_OK)
         return st;
-    if (first_msg[0] != '\0')
+    if (first_msg[0] != '\0' && !pool->keep_going)
         return sd_error_set(err, first_st, __FILE__, __LINE__, "%s", first_msg);
-    if (stopped || (ctl->stop != NULL && *ctl->stop))
+    if (stopped || (pool->stop != NULL && *pool->stop))
         return SD_CONTINUE;
     return SD_OK;
+}
+
+/* The flow curve's tasks are its plan's jobs. */
+struct fc_ctx {
+    const struct sd_flowcurve_plan *plan;
+    const struct sd_params *p;
+    const struct sd_flowcurve_control *ctl;
+};
+
+static enum sd_status fc_work(void *ctx, size_t i, struct sd_error *err)
+{
+    const struct fc_ctx *c = ctx;
+    return sd_flowcurve_job_do(c->plan, &c->plan->jobs[i], c->ctl, err);
+}
+
+static void fc_started(void *ctx, size_t i)
+{
+    const struct fc_ctx *c = ctx;
+    if (c->ctl->verbose && c->plan->jobs[i].mode != SD_FLOWCURVE_PACK)
+        sd_flowcurve_job_note(c->plan, &c->plan->jobs[i], c->p, c->ctl->log);
+}
+
+static void fc_ended(void *ctx, size_t i, enum sd_status st, const char *msg,
+                     double seconds)
+{
+    const struct fc_ctx *c = ctx;
+    (void)msg;
+    if (st == SD_OK && c->ctl->verbose && c->ctl->log != NULL &&
+        c->plan->jobs[i].mode != SD_FLOWCURVE_PACK)
+        fprintf(c->ctl->log, "flowcurve: %s done in %.1f s\n",
+                c->plan->jobs[i].dir, seconds);
 }
 
 enum sd_status app_flowcurve_jobs(const struct sd_flowcurve_plan *plan,
@@ -237,18 +284,30 @@ enum sd_status app_flowcurve_jobs(const struct sd_flowcurve_plan *plan,
                                   const struct sd_flowcurve_control *ctl,
                                   struct sd_error *err)
 {
+    struct fc_ctx c = {plan, p, ctl};
+    struct app_pool pool;
     size_t first = 0;
     enum sd_status st;
+    memset(&pool, 0, sizeof pool);
+    pool.jobs = ctl->jobs;
+    pool.stop = ctl->stop;
+    pool.log = ctl->log;
+    pool.ctx = &c;
+    pool.work = fc_work;
+    pool.started = fc_started;
+    pool.ended = fc_ended;
+    if (pool.jobs > SD_FLOWCURVE_MAX)
+        pool.jobs = SD_FLOWCURVE_MAX;
     /* The packing first, alone: every run starts from it. */
     if (plan->make_packing) {
         if (ctl->verbose)
             sd_flowcurve_job_note(plan, &plan->jobs[0], p, ctl->log);
-        st = run_jobs(plan, 0, 1, p, ctl, err);
+        st = app_pool_run(&pool, 0, 1, err);
         if (st != SD_OK)
             return st;
         first = 1;
     }
     if (ctl->verbose)
         sd_flowcurve_skip_notes(plan, ctl->log);
-    return run_jobs(plan, first, plan->njobs, p, ctl, err);
+    return app_pool_run(&pool, first, plan->njobs, err);
 }

@@ -52,12 +52,15 @@ static const char *usage_main =
     "  modulus  static shear modulus G0 and sound speed V_s of a packing\n"
     "  flowcurve  runs at several rates, the flow curve and its\n"
     "             Herschel-Bulkley fit\n"
+    "  ensemble  flow curves over packings and sizes, errors from the\n"
+    "            packing-to-packing scatter\n"
     "  corr   G2(r), xi, G2(t) and t* from a run's velocity snapshots\n"
     "  plot   (re)make a run folder's series.png with gnuplot\n"
     "\n"
     "'softdisk help COMMAND' (or 'softdisk COMMAND --help') describes\n"
-    "each command, and lists the parameter keys of run, demo, flowcurve\n"
-    "and fc-sweep; 'softdisk --version' prints the version. Flags take\n"
+    "each command, and lists the parameter keys of run, demo, flowcurve,\n"
+    "fc-sweep and ensemble; 'softdisk --version' prints the version. Flags "
+    "take\n"
     "'--key value', '--key=value' or 'key=value' (out=FILE is -o FILE).\n";
 
 static const char *usage_init =
@@ -1534,6 +1537,7 @@ static const struct command commands[] = {
     {"fc-sweep", cmd_sweep, &usage_sweep, SD_PARAMS_SWEEP, 0},
     {"mips", cmd_mips, &usage_mips, -1, 1},
     {"flowcurve", cmd_flowcurve, &usage_flowcurve, SD_PARAMS_FLOWCURVE, 0},
+    {"ensemble", app_cmd_ensemble, &app_usage_ensemble, SD_PARAMS_ENSEMBLE, 0},
     {"modulus", cmd_modulus, &usage_modulus, -1, 1},
     {"corr", cmd_corr, &usage_corr, -1, 1},
     {"plot", cmd_plot, &usage_plot, -1, 1},

@@ -311,7 +311,7 @@ enum sd_status sd_params_set_arg(struct sd_params *p, const char *word,
 
 /* Commands as bits, for the scope of a key; scenes as bits 1 << (their
  * place in sd_scene_list). */
-enum { USE_RUN = 1, USE_FLOW = 2, USE_SWEEP = 4, USE_ALL = 7 };
+enum { USE_RUN = 1, USE_FLOW = 2, USE_SWEEP = 4, USE_ENS = 8, USE_ALL = 15 };
 
 /* The scenes that use key k: those that list it among their own keys,
  * or every scene if none does. */
@@ -345,7 +345,7 @@ static void scope_of(int k, unsigned *scenes, unsigned *uses)
     case SD_PARAM_checkpoint_every:
     case SD_PARAM_snapshot_every:
     case SD_PARAM_snapshot_spacing:
-        *uses = USE_RUN | USE_FLOW;
+        *uses = USE_RUN | USE_FLOW | USE_ENS;
         break;
     case SD_PARAM_reverse_every:
     case SD_PARAM_relax:
@@ -358,14 +358,20 @@ static void scope_of(int k, unsigned *scenes, unsigned *uses)
     case SD_PARAM_time_max:
     case SD_PARAM_f_start:
     case SD_PARAM_bracket:
+        *uses = USE_SWEEP;
+        break;
     case SD_PARAM_seeds:
     case SD_PARAM_ns:
-        *uses = USE_SWEEP;
+        *uses = USE_SWEEP | USE_ENS;
         break;
     case SD_PARAM_rates:
     case SD_PARAM_sigma_c:
     case SD_PARAM_f_c:
-        *uses = USE_FLOW;
+        *uses = USE_FLOW | USE_ENS;
+        break;
+    case SD_PARAM_init:
+        /* An ensemble is over packings: each seed makes its own. */
+        *uses = USE_RUN | USE_FLOW | USE_SWEEP;
         break;
     default:
         break;
@@ -390,6 +396,8 @@ static unsigned use_bit(enum sd_params_use use)
         return USE_FLOW;
     case SD_PARAMS_SWEEP:
         return USE_SWEEP;
+    case SD_PARAMS_ENSEMBLE:
+        return USE_ENS;
     case SD_PARAMS_RUN:
     case SD_PARAMS_RESUME:
         break;
@@ -404,6 +412,8 @@ static const char *use_name(enum sd_params_use use)
         return "softdisk flowcurve";
     case SD_PARAMS_SWEEP:
         return "softdisk fc-sweep";
+    case SD_PARAMS_ENSEMBLE:
+        return "softdisk ensemble";
     case SD_PARAMS_RUN:
     case SD_PARAMS_RESUME:
         break;
@@ -479,7 +489,7 @@ static const char *stagnating_names(char *buf, size_t len)
 {
     const char *names[32];
     unsigned bits = 0, b;
-    for (b = 0; sd_scene_list[b] != NULL && b < 32; b++) {
+    for (b = 0; b < 32 && sd_scene_list[b] != NULL; b++) {
         names[b] = sd_scene_list[b]->name;
         if (sd_scene_list[b]->stagnates)
             bits |= 1u << b;
@@ -502,7 +512,8 @@ static enum sd_status check_scope(const struct sd_params *p,
                                   struct sd_error *err)
 {
     static const char *const use_names[] = {
-        "softdisk run", "softdisk flowcurve", "softdisk fc-sweep"};
+        "softdisk run", "softdisk flowcurve", "softdisk fc-sweep",
+        "softdisk ensemble"};
     const char *scene_names[32];
     const int nscenes = scene_name_list(scene_names, 32);
     int k;
@@ -531,7 +542,7 @@ static enum sd_status check_scope(const struct sd_params *p,
                         "%s: %s is a key of %s; %s does not use it (remove "
                         "it)",
                         where, table[k].name,
-                        bit_names(uses, use_names, 3, which, sizeof which),
+                        bit_names(uses, use_names, 4, which, sizeof which),
                         use_name(use));
     }
     return SD_OK;
@@ -759,9 +770,10 @@ void sd_params_print(const struct sd_params *p, enum sd_params_use use,
             "# softdisk parameters, fully resolved: "
             "'%s THIS_FILE out=DIR' reproduces the %s\n",
             use_name(use),
-            use == SD_PARAMS_FLOWCURVE ? "flow curve"
-            : use == SD_PARAMS_SWEEP   ? "sweep"
-                                       : "run");
+            use == SD_PARAMS_FLOWCURVE  ? "flow curve"
+            : use == SD_PARAMS_SWEEP    ? "sweep"
+            : use == SD_PARAMS_ENSEMBLE ? "ensemble"
+                                        : "run");
     for (k = 0; k < SD_PARAM_COUNT; k++) {
         /* A key the scene or command does not use is shown with its
          * (default) value, as a comment: read back, it stays the default,
@@ -780,7 +792,8 @@ void sd_params_print(const struct sd_params *p, enum sd_params_use use,
 /* The scenes and commands of key k, for docs/params.md. */
 static void used_by(int k, FILE *fp)
 {
-    static const char *const use_names[] = {"run", "flowcurve", "fc-sweep"};
+    static const char *const use_names[] = {"run", "flowcurve", "fc-sweep",
+                                            "ensemble"};
     const char *scene_names[32];
     const int nscenes = scene_name_list(scene_names, 32);
     unsigned scenes, uses;
@@ -791,7 +804,7 @@ static void used_by(int k, FILE *fp)
                 ? "all scenes"
                 : bit_names(scenes, scene_names, nscenes, a, sizeof a),
             uses == USE_ALL ? "all commands"
-                            : bit_names(uses, use_names, 3, b, sizeof b));
+                            : bit_names(uses, use_names, 4, b, sizeof b));
 }
 
 void sd_params_markdown(FILE *fp)

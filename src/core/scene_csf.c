@@ -24,9 +24,8 @@ static void velocities(const struct sd_drive *d, const struct sd_state *s,
 }
 
 static const enum sd_param_key keys[] = {
-    SD_PARAM_f,       SD_PARAM_stop_speed, SD_PARAM_df,    SD_PARAM_time_max,
-    SD_PARAM_f_start, SD_PARAM_bracket,    SD_PARAM_seeds, SD_PARAM_ns,
-    SD_PARAM_f_c,     SD_PARAM_COUNT};
+    SD_PARAM_f,       SD_PARAM_stop_speed, SD_PARAM_df,  SD_PARAM_time_max,
+    SD_PARAM_f_start, SD_PARAM_bracket,    SD_PARAM_f_c, SD_PARAM_COUNT};
 static const char *const fixed[] = {"f[eps/r0]", "f_over_p0", NULL};
 static const char *const panels[] = {"gdot_R[1/t0]",
                                      "mean_speed[r0/t0]",

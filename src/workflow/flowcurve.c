@@ -134,13 +134,15 @@ static void rate_dir(char *buf, size_t len, const char *out, double r)
 static enum sd_status check_folder(const struct sd_params *p,
                                    const struct sd_params *def,
                                    const struct scene *sc, int force,
-                                   struct sd_error *err)
+                                   int dry_run, struct sd_error *err)
 {
     char path[SD_PATH_MAX];
     struct stat sb;
     struct sd_params old, a, b;
     struct sd_io_atomic at;
     enum sd_status st;
+    if (dry_run && stat(p->out, &sb) != 0)
+        return SD_OK;
     if (stat(p->out, &sb) != 0) {
         if (mkdir(p->out, 0777) != 0)
             SD_RETURN_ERROR(err, SD_EIO, "cannot create out = %s: %s", p->out,
@@ -171,6 +173,8 @@ static enum sd_status check_folder(const struct sd_params *p,
         if (st != SD_OK)
             return st;
     }
+    if (dry_run)
+        return SD_OK;
     st = sd_io_atomic_open(&at, path, err);
     if (st != SD_OK)
         return st;
@@ -448,6 +452,17 @@ static enum sd_status hb_data(const struct scene *sc,
         s_err[k] = res->pt[k].gdot_R_err / slope;
     }
     return SD_OK;
+}
+
+enum sd_status sd_flowcurve_hb_data(const char *scene,
+                                    const struct sd_flowcurve_result *res,
+                                    double *rate, double *s, double *s_err,
+                                    struct sd_error *err)
+{
+    struct scene sc;
+    if (!scene_of(scene, &sc))
+        SD_RETURN_ERROR(err, SD_EINVAL, "flowcurve: unknown scene %s", scene);
+    return hb_data(&sc, res, rate, s, s_err, err);
 }
 
 /* The units of A in rate = A (s - s_c)^beta. */
@@ -943,7 +958,7 @@ enum sd_status sd_flowcurve_plan_make(const struct sd_params *p,
         return st;
     res->n = plan->n;
     base_params(p, &plan->def, &sc, &plan->base);
-    st = check_folder(p, &plan->def, &sc, ctl->force, err);
+    st = check_folder(p, &plan->def, &sc, ctl->force, ctl->dry_run, err);
     if (st != SD_OK)
         return st;
     /* The packing, once: as `softdisk run` makes it, from the same seed;

@@ -400,6 +400,11 @@ static enum sd_status record(struct sink *k, const struct sd_state *s,
 static void verdict(const struct sd_params *p, const struct trend *tr,
                     size_t lev, double f, double vmin, struct sd_sweep_case *c)
 {
+    const size_t nlev = sizeof c->found_at / sizeof c->found_at[0];
+    SD_ASSERT(lev < nlev);
+    /* The assert holds; the bound is repeated for static analysis. */
+    if (lev >= nlev)
+        return;
     c->levels = lev + 1;
     c->found = c->found_at[lev];
     c->fc = c->fc_at[lev];

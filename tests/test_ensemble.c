@@ -1,0 +1,319 @@
+/* softdisk ensemble: the plan, the members, and the reductions against an
+ * independent recomputation from the members' summaries. */
+#include "testlib.h"
+
+#include "softdisk/ensemble.h"
+#include "softdisk/run.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* An SS scene short enough for the suite; each test adds n, strain,
+ * seeds and rates. */
+static const char *const base_words[] = {
+    "scene=ss",      "phi=0.9",         "dt=0.1",
+    "transient=0.1", "sample_every=20", "checkpoint_every=0"};
+#define NBASE (sizeof base_words / sizeof base_words[0])
+
+static void params_of(struct sd_params *p, const char *out,
+                      const char *const *extra, size_t nextra)
+{
+    struct sd_error err;
+    char arg[600];
+    size_t k;
+    assert_int_equal(sd_params_init(p, &err), SD_OK);
+    for (k = 0; k < NBASE; k++)
+        assert_int_equal(sd_params_set_arg(p, base_words[k], &err), SD_OK);
+    for (k = 0; k < nextra; k++)
+        assert_int_equal(sd_params_set_arg(p, extra[k], &err), SD_OK);
+    snprintf(arg, sizeof arg, "out=%s/%s", sd_test_base, out);
+    assert_int_equal(sd_params_set_arg(p, arg, &err), SD_OK);
+    if (sd_params_validate(p, SD_PARAMS_ENSEMBLE, "test", &err) != SD_OK)
+        fail_msg("%s", err.msg);
+}
+
+/* Plan, do the tasks in the order given (NULL: the plan's), finish. */
+static void ensemble(const char *out, const char *const *extra, size_t nextra,
+                     const size_t *order, struct sd_ensemble_result *res)
+{
+    struct sd_params p;
+    struct sd_ensemble_control ctl;
+    struct sd_ensemble_plan *plan = sd_ensemble_plan_alloc();
+    struct sd_error err;
+    size_t i;
+    assert_non_null(plan);
+    params_of(&p, out, extra, nextra);
+    memset(&ctl, 0, sizeof ctl);
+    if (sd_ensemble_plan_make(&p, &ctl, plan, &err) != SD_OK)
+        fail_msg("%s", err.msg);
+    for (i = 0; i < plan->ntasks; i++) {
+        const size_t t = order != NULL && i >= plan->npack ? order[i] : i;
+        if (sd_ensemble_task_do(plan, t, &ctl, &err) != SD_OK)
+            fail_msg("%s", err.msg);
+    }
+    if (sd_ensemble_finish(&p, plan, NULL, res, &err) != SD_OK)
+        fail_msg("%s", err.msg);
+    sd_ensemble_plan_free(plan);
+    sd_params_free(&p);
+}
+
+static void test_ensemble_parses_lists_and_ranges(void **state)
+{
+    uint64_t v[16];
+    size_t n;
+    struct sd_error err;
+    (void)state;
+    assert_int_equal(
+        sd_ensemble_parse_list("1:3,7,10:11", 0, "seeds", v, 16, &n, &err),
+        SD_OK);
+    assert_int_equal(n, 6);
+    assert_true(v[0] == 1 && v[2] == 3 && v[3] == 7 && v[5] == 11);
+    assert_int_equal(sd_ensemble_parse_list("", 5, "seeds", v, 16, &n, &err),
+                     SD_OK);
+    assert_true(n == 1 && v[0] == 5);
+    assert_int_equal(
+        sd_ensemble_parse_list("1:3,2", 0, "seeds", v, 16, &n, &err),
+        SD_EINVAL);
+    assert_non_null(strstr(err.msg, "seeds = '1:3,2': 2 twice"));
+    assert_int_equal(sd_ensemble_parse_list("4:2", 0, "seeds", v, 16, &n, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "the range 4:2 is empty"));
+    assert_int_equal(
+        sd_ensemble_parse_list("1:40", 0, "seeds", v, 16, &n, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "more than 16 values"));
+    assert_int_equal(sd_ensemble_parse_list("1,x", 0, "ns", v, 16, &n, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "'x' is not a whole number"));
+}
+
+/* A value of a member's summary.txt. */
+static double summary_value(const char *dir, const char *name, double *e)
+{
+    char path[700], line[512];
+    FILE *fp;
+    double m = (double)NAN;
+    *e = (double)NAN;
+    snprintf(path, sizeof path, "%s/summary.txt", dir);
+    fp = fopen(path, "r");
+    assert_non_null(fp);
+    while (fgets(line, sizeof line, fp) != NULL) {
+        char nm[64];
+        double a, b;
+        if (sscanf(line, "%63s %lf %lf", nm, &a, &b) == 3 &&
+            strcmp(nm, name) == 0) {
+            m = a;
+            *e = b;
+        }
+    }
+    fclose(fp);
+    return m;
+}
+
+/* ensemble.csv's sigma columns are the mean over the seeds, the standard
+ * error of their scatter and the combined block error, recomputed here in
+ * long double from each member's summary.txt; a member is the run that
+ * `softdisk run` makes from a fresh packing of the same seed, bit for
+ * bit. */
+static void test_ensemble_reduces_over_packings(void **state)
+{
+    const char *extra[] = {"seeds=1:3", "rates=1e-3,3e-3", "strain=0.3",
+                           "n=64"};
+    struct sd_ensemble_result res;
+    size_t k, q;
+    (void)state;
+    ensemble("e", extra, 4, NULL, &res);
+    assert_int_equal(res.members, 6);
+    assert_int_equal(res.used, 6);
+    assert_int_equal(res.failed, 0);
+    assert_int_equal(res.npoints, 2);
+    for (q = 0; q < res.nq && strcmp(res.q[q], "sigma[eps/r0^2]") != 0; q++)
+        ;
+    assert_true(q < res.nq);
+    for (k = 0; k < 2; k++) {
+        const char *rate = k == 0 ? "0.001" : "0.003";
+        long double m[3], e[3], mean = 0, d2 = 0, e2 = 0;
+        size_t b;
+        for (b = 0; b < 3; b++) {
+            char dir[600];
+            double eb = 0.0;
+            snprintf(dir, sizeof dir, "%s/e/n-64/seed-%zu/rate-%s",
+                     sd_test_base, b + 1, rate);
+            m[b] = summary_value(dir, "sigma[eps/r0^2]", &eb);
+            e[b] = eb;
+            mean += m[b] / 3;
+            e2 += e[b] * e[b];
+        }
+        for (b = 0; b < 3; b++)
+            d2 += (m[b] - mean) * (m[b] - mean);
+        assert_int_equal(res.pt[k].packings, 3);
+        sd_assert_close(res.pt[k].mean[q], (double)mean, 1e-14, 0);
+        sd_assert_close(res.pt[k].se[q], (double)sqrtl(d2 / 2 / 3), 1e-12, 0);
+        sd_assert_close(res.pt[k].block[q], (double)(sqrtl(e2) / 3), 1e-12, 0);
+        /* Packings differ: the scatter is not zero. */
+        assert_true(res.pt[k].se[q] > 0.0);
+    }
+    sd_ensemble_result_free(&res);
+    {
+        /* Seed 2 at gdot = 3e-3 from a fresh packing, as softdisk run. */
+        const char *w[] = {"scene=ss",        "n=64",
+                           "phi=0.9",         "dt=0.1",
+                           "strain=0.3",      "transient=0.1",
+                           "sample_every=20", "checkpoint_every=0",
+                           "seed=2",          "gdot=3e-3"};
+        struct sd_run_result rr;
+        char a[600], b[600];
+        assert_int_equal(sd_test_run_words(w, 10, "plain", 0, &rr), SD_OK);
+        snprintf(a, sizeof a, "%s/plain/series.csv", sd_test_base);
+        snprintf(b, sizeof b, "%s/e/n-64/seed-2/rate-0.003/series.csv",
+                 sd_test_base);
+        assert_true(sd_test_same_bytes(a, b));
+        snprintf(a, sizeof a, "%s/plain/final.xyz", sd_test_base);
+        snprintf(b, sizeof b, "%s/e/n-64/seed-2/rate-0.003/final.xyz",
+                 sd_test_base);
+        assert_true(sd_test_same_bytes(a, b));
+    }
+}
+
+/* The order of the members changes no byte of the reductions; a rerun
+ * does nothing and writes the same; a member that did not finish is a
+ * listed failure, and after it is rerun the reductions are those of the
+ * full set. */
+static void test_ensemble_order_restart_and_failures(void **state)
+{
+    const char *extra[] = {"seeds=1:2", "rates=1e-3,2e-3,4e-3", "strain=0.3",
+                           "n=64"};
+    const size_t reverse[] = {0, 1, 7, 6, 5, 4, 3, 2};
+    struct sd_ensemble_result res;
+    char a[600], b[600], victim[600];
+    (void)state;
+    ensemble("o1", extra, 4, NULL, &res);
+    sd_ensemble_result_free(&res);
+    ensemble("o2", extra, 4, reverse, &res);
+    sd_ensemble_result_free(&res);
+    snprintf(a, sizeof a, "%s/o1/ensemble.csv", sd_test_base);
+    snprintf(b, sizeof b, "%s/o2/ensemble.csv", sd_test_base);
+    assert_true(sd_test_same_bytes(a, b));
+    snprintf(a, sizeof a, "%s/o1/fit.txt", sd_test_base);
+    snprintf(b, sizeof b, "%s/o2/fit.txt", sd_test_base);
+    assert_true(sd_test_same_bytes(a, b));
+    /* A member without its summary: listed, and left out. */
+    snprintf(victim, sizeof victim, "%s/o2/n-64/seed-2/rate-0.002/summary.txt",
+             sd_test_base);
+    assert_int_equal(rename(victim, a), 0);
+    {
+        struct sd_params p;
+        struct sd_ensemble_plan *plan = sd_ensemble_plan_alloc();
+        struct sd_ensemble_control ctl;
+        struct sd_error err;
+        char *text;
+        memset(&ctl, 0, sizeof ctl);
+        params_of(&p, "o2", extra, 4);
+        assert_int_equal(sd_ensemble_plan_make(&p, &ctl, plan, &err), SD_OK);
+        /* Its checkpoint says finished but there is no summary: the plan
+         * resumes it, which writes the summary again. */
+        assert_int_equal(plan->finished, 5);
+        assert_int_equal(sd_ensemble_finish(&p, plan, NULL, &res, &err), SD_OK);
+        assert_int_equal(res.failed, 1);
+        assert_int_equal(res.pt[1].packings, 1);
+        snprintf(b, sizeof b, "%s/o2/failures.txt", sd_test_base);
+        text = sd_test_slurp(b, NULL);
+        assert_non_null(strstr(text, "o2/n-64/seed-2/rate-0.002\t"));
+        free(text);
+        sd_ensemble_result_free(&res);
+        sd_ensemble_plan_free(plan);
+        sd_params_free(&p);
+    }
+    assert_int_equal(rename(a, victim), 0);
+    ensemble("o2", extra, 4, NULL, &res);
+    assert_int_equal(res.failed, 0);
+    sd_ensemble_result_free(&res);
+    snprintf(a, sizeof a, "%s/o1/ensemble.csv", sd_test_base);
+    snprintf(b, sizeof b, "%s/o2/ensemble.csv", sd_test_base);
+    assert_true(sd_test_same_bytes(a, b));
+}
+
+/* Under an existing out only seeds, ns and rates may be added; another
+ * parameter is refused before anything runs. */
+static void test_ensemble_refuses_other_parameters(void **state)
+{
+    const char *first[] = {"seeds=1", "rates=1e-3,2e-3", "strain=0.3", "n=64"};
+    const char *more[] = {"seeds=1:2", "rates=1e-3,2e-3,4e-3", "strain=0.3",
+                          "n=64"};
+    const char *other[] = {"seeds=1:2", "rates=1e-3,2e-3", "strain=0.3", "n=64",
+                           "potential=hertzian"};
+    const char *fewer[] = {"seeds=2", "rates=1e-3,2e-3", "strain=0.3", "n=64"};
+    struct sd_params p;
+    struct sd_ensemble_plan *plan;
+    struct sd_ensemble_control ctl;
+    struct sd_error err;
+    struct sd_ensemble_result res;
+    (void)state;
+    memset(&ctl, 0, sizeof ctl);
+    ensemble("r", first, 4, NULL, &res);
+    sd_ensemble_result_free(&res);
+    plan = sd_ensemble_plan_alloc();
+    params_of(&p, "r", more, 4);
+    assert_int_equal(sd_ensemble_plan_make(&p, &ctl, plan, &err), SD_OK);
+    assert_int_equal(plan->finished, 2);
+    assert_int_equal(plan->members, 6);
+    sd_ensemble_plan_free(plan);
+    sd_params_free(&p);
+    plan = sd_ensemble_plan_alloc();
+    params_of(&p, "r", other, 5);
+    assert_int_equal(sd_ensemble_plan_make(&p, &ctl, plan, &err), SD_EINVAL);
+    assert_non_null(strstr(err.msg, "only seeds, ns and rates may be added"));
+    sd_ensemble_plan_free(plan);
+    sd_params_free(&p);
+    plan = sd_ensemble_plan_alloc();
+    params_of(&p, "r", fewer, 4);
+    assert_int_equal(sd_ensemble_plan_make(&p, &ctl, plan, &err), SD_EINVAL);
+    sd_ensemble_plan_free(plan);
+    sd_params_free(&p);
+    /* The lists are keys of the ensemble only. */
+    assert_int_equal(sd_params_init(&p, &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "scene=ss", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "seeds=1:3", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "strain=1", &err), SD_OK);
+    assert_int_equal(sd_params_set_arg(&p, "out=x", &err), SD_OK);
+    assert_int_equal(sd_params_validate(&p, SD_PARAMS_RUN, "t.ini", &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "seeds is a key of softdisk fc-sweep or "
+                                    "softdisk ensemble"));
+    sd_params_free(&p);
+}
+
+/* The fit of the means with a bootstrap over whole packings: enough
+ * resamples differ from the data to give errors, and the errors are
+ * positive. */
+static void test_ensemble_fits_with_a_bootstrap_over_packings(void **state)
+{
+    const char *extra[] = {"seeds=1:3", "rates=1e-3,2e-3,4e-3,8e-3,1.6e-2",
+                           "strain=1", "n=128"};
+    struct sd_ensemble_result res;
+    (void)state;
+    ensemble("f", extra, 4, NULL, &res);
+    if (!res.hb_ok[0])
+        fail_msg("no fit: %s", res.hb_msg[0]);
+    assert_int_equal(res.hb[0].nboot, SD_ENSEMBLE_NBOOT);
+    /* 3 seeds: 27 resamples, 6 of them each seed once (the data). */
+    assert_true(res.hb[0].nboot_differ > SD_ENSEMBLE_NBOOT / 2);
+    assert_int_equal(res.hb[0].boot, SD_FIT_BOOT_OK);
+    assert_true(res.hb[0].beta_boot > 0.0 && isfinite(res.hb[0].beta_boot));
+    assert_true(res.hb[0].beta > 0.0);
+    sd_ensemble_result_free(&res);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_ensemble_parses_lists_and_ranges),
+        cmocka_unit_test(test_ensemble_reduces_over_packings),
+        cmocka_unit_test(test_ensemble_order_restart_and_failures),
+        cmocka_unit_test(test_ensemble_refuses_other_parameters),
+        cmocka_unit_test(test_ensemble_fits_with_a_bootstrap_over_packings),
+    };
+    return cmocka_run_group_tests_name("ensemble", tests, sd_test_base_setup,
+                                       sd_test_base_teardown);
+}
