@@ -25,7 +25,7 @@ rates = 1e-3,4e-3,1.6e-2
 out = e
 EOF
 same() { # reference folder, candidate folder, what
-    for f in ensemble.csv fit.txt summary.txt failures.txt \
+    for f in ensemble.csv members.csv fit.txt summary.txt failures.txt \
         n-64/seed-2/rate-0.004/series.csv n-64/seed-3/packing.xyz; do
         cmp -s "$1/$f" "$2/$f" || {
             echo "ensemble: $3: $f differs from --jobs 1" >&2

@@ -15,8 +15,11 @@
  * packings of every time average of summary.txt, its standard error from
  * the scatter over packings, and the within-run block errors combined),
  * summary.txt, fit.txt (the Herschel-Bulkley fit of the means, with a
- * bootstrap over whole packings), failures.txt (members that failed, with
- * their folder and reason; the others are reduced without them).
+ * bootstrap over whole packings), members.csv (each member's mean
+ * response and gdot_R), failures.txt (members that failed, with their
+ * folder and reason; the others are reduced without them), and
+ * ensemble.gp (the flow curve with packing error bars, the fit, and each
+ * member's curve faintly behind, for the caller's gnuplot).
  */
 #ifndef SOFTDISK_ENSEMBLE_H
 #define SOFTDISK_ENSEMBLE_H
@@ -24,6 +27,7 @@
 #include "softdisk/error.h"
 #include "softdisk/fit.h"
 #include "softdisk/flowcurve.h"
+#include "softdisk/io.h"
 #include "softdisk/params.h"
 
 #include <signal.h>
@@ -170,6 +174,9 @@ struct sd_ensemble_result {
                                                   the means; *_boot: over
                                                   packings */
     char hb_msg[SD_ENSEMBLE_MAX_NS][SD_ERROR_MSG_LEN]; /**< why not */
+    struct sd_io_plot plot; /**< ensemble.gp and ensemble.png, for the
+                                 caller to run gnuplot on (ready = 0: no
+                                 script) */
 };
 
 /**

@@ -303,9 +303,15 @@ static int run_plan(const struct sd_params *p,
         fprintf(stderr, "softdisk ensemble: %s\n", err.msg);
         code = EXIT_FAILURE;
     } else if (st == SD_OK) {
+        int plotted = 0;
+        struct sd_error perr;
+        if (app_gnuplot(&res.plot, ctl->log, &plotted, &perr) != SD_OK &&
+            ctl->log != NULL)
+            fprintf(ctl->log, "softdisk ensemble: no plot: %s\n", perr.msg);
         sd_ensemble_print(stdout, p, plan, &res);
-        printf("files %s/{ensemble.csv,fit.txt,summary.txt,failures.txt}\n",
-               p->out);
+        printf("files %s/{ensemble.csv,members.csv,fit.txt,summary.txt,"
+               "failures.txt%s}\n",
+               p->out, plotted ? ",ensemble.png" : "");
         if (res.failed > 0)
             code = EXIT_FAILURE;
     }

@@ -498,6 +498,7 @@ struct sums {
     size_t n;
     double m[SD_ENSEMBLE_MAX_Q], e2[SD_ENSEMBLE_MAX_Q];
     double v[SD_ENSEMBLE_MAX_SEEDS][SD_ENSEMBLE_MAX_Q];
+    double ev[SD_ENSEMBLE_MAX_SEEDS][SD_ENSEMBLE_MAX_Q];
 };
 
 /* The point of size index a and rate k: every seed's member read. */
@@ -547,6 +548,7 @@ static enum sd_status reduce_point(const struct sd_ensemble_plan *plan,
                             dir);
         for (q = 0; q < nq; q++) {
             sm->v[sm->n][q] = m[q];
+            sm->ev[sm->n][q] = e[q];
             sm->m[q] += m[q];
             sm->e2[q] += e[q] * e[q];
         }
@@ -621,9 +623,9 @@ static enum sd_status write_csv(const struct sd_params *p,
     return sd_io_atomic_commit(&at, err);
 }
 
-/* The response and gdot_R of every member, [point][seed][0: response,
- * 1: gdot_R], NaN where a member is missing; and where those two are
- * among the quantities. */
+/* The response and gdot_R of every member and their block errors,
+ * [point][seed][0: response, 1: gdot_R, 2, 3: their errors], NaN where a
+ * member is missing; and where those two are among the quantities. */
 struct table {
     double *v;
     size_t nseeds;
@@ -632,7 +634,7 @@ struct table {
 
 static double *cell(const struct table *t, size_t point, size_t b)
 {
-    return t->v + 2 * (point * t->nseeds + b);
+    return t->v + 4 * (point * t->nseeds + b);
 }
 
 /* The fit of points [0, n) of @p fr, without a bootstrap. */
@@ -896,16 +898,140 @@ static enum sd_status reduce_all(const struct sd_ensemble_plan *plan,
                 double *v = cell(t, point, b);
                 snprintf(path, sizeof path, "%s/summary.txt",
                          plan->curves[a * plan->nseeds + b]->dirs[k]);
-                v[0] = v[1] = (double)NAN;
+                v[0] = v[1] = v[2] = v[3] = (double)NAN;
                 if (stat(path, &sbuf) != 0 || t->resp < 0)
                     continue;
                 v[0] = sm->v[used][t->resp];
-                v[1] = t->gr >= 0 ? sm->v[used][t->gr] : (double)NAN;
+                v[2] = sm->ev[used][t->resp];
+                if (t->gr >= 0) {
+                    v[1] = sm->v[used][t->gr];
+                    v[3] = sm->ev[used][t->gr];
+                }
                 used++;
             }
         }
     free(sm);
     return st;
+}
+
+/* members.csv: each member's response and gdot_R with its block errors,
+ * one curve per (N, seed), curves apart by a blank line (gnuplot draws
+ * each as its own line). */
+static enum sd_status write_members(const struct sd_params *p,
+                                    const struct sd_ensemble_plan *plan,
+                                    const struct table *t, struct sd_error *err)
+{
+    const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
+    char path[SD_PATH_JOIN_MAX];
+    struct sd_io_atomic at;
+    size_t a, b, k;
+    enum sd_status st;
+    snprintf(path, sizeof path, "%s/members.csv", p->out);
+    st = sd_io_atomic_open(&at, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(at.fp,
+            "# softdisk ensemble: every member's mean response and gdot_R "
+            "with their block errors (nan: missing or not measured); one "
+            "block per size and seed\n"
+            "n,seed,%s,%s,%s_err[%s],gdot_R[1/t0],gdot_R_err[1/t0]\n",
+            sc->rate_column, sc->response_column, sc->response,
+            sc->response_unit);
+    for (a = 0; a < plan->nn; a++)
+        for (b = 0; b < plan->nseeds; b++) {
+            if (a + b > 0)
+                fputc('\n', at.fp);
+            for (k = 0; k < plan->nrates; k++) {
+                const double *v = cell(t, a * plan->nrates + k, b);
+                char r[40];
+                fprintf(at.fp, "%llu,%llu,%s,%.10g,%.3g,%.10g,%.3g\n",
+                        (unsigned long long)plan->ns[a],
+                        (unsigned long long)plan->seeds[b],
+                        exact(plan->rates[k], r, sizeof r), v[0], v[2], v[1],
+                        v[3]);
+            }
+        }
+    return sd_io_atomic_commit(&at, err);
+}
+
+/* ensemble.gp for the caller's gnuplot: per size the mean over packings
+ * with its packing errors, the fit, and each member's curve faintly
+ * behind (res->plot). */
+static enum sd_status write_plot(const struct sd_params *p,
+                                 const struct sd_ensemble_plan *plan,
+                                 struct sd_ensemble_result *res,
+                                 const struct table *t, struct sd_error *err)
+{
+    const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
+    char gp[SD_PATH_JOIN_MAX], png[SD_PATH_JOIN_MAX];
+    const int y = 4 + 3 * t->resp, g = 4 + 3 * t->gr;
+    char xs[64], ys[64];
+    struct sd_io_atomic at;
+    size_t a;
+    enum sd_status st;
+    if (strpbrk(p->out, "'\"\\") != NULL || (!sc->rate_is_control && t->gr < 0))
+        return SD_OK;
+    snprintf(gp, sizeof gp, "%s/ensemble.gp", p->out);
+    snprintf(png, sizeof png, "%s/ensemble.png", p->out);
+    /* ensemble.csv: x and y with their packing errors; members.csv: the
+     * same from columns 3 to 7. */
+    if (sc->rate_is_control)
+        snprintf(xs, sizeof xs, "2:%d:%d", y, y + 1);
+    else if (sc->stress_is_control)
+        snprintf(xs, sizeof xs, "%d:2:%d", g, g + 1);
+    else
+        snprintf(xs, sizeof xs, "%d:%d:%d:%d", g, y, g + 1, y + 1);
+    snprintf(ys, sizeof ys, "%s",
+             sc->rate_is_control     ? "3:4"
+             : sc->stress_is_control ? "6:3"
+                                     : "6:4");
+    st = sd_io_atomic_open(&at, gp, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(at.fp,
+            "# softdisk ensemble plot: gnuplot %s\n"
+            "if (!exists('suffix')) suffix = ''\n"
+            "set terminal pngcairo noenhanced size 900,650 font ',11'\n"
+            "set datafile separator ','\nset output '%s'.suffix\n"
+            "set logscale x\nset format x '%%g'\nset mxtics 10\nset grid\n"
+            "set key top left\n"
+            "set title \"softdisk ensemble: %s, %s; %zu seeds; error bars: "
+            "standard error over packings\"\n"
+            "set xlabel '%s [1/t0]'\nset ylabel '%s [%s]'\nplot ",
+            gp, png, p->scene, p->out, plan->nseeds,
+            sc->rate_is_control ? "gdot" : "gdot_R", sc->stress,
+            sc->stress_unit);
+    for (a = 0; a < plan->nn; a++) {
+        const unsigned long long n = (unsigned long long)plan->ns[a];
+        const struct sd_fit_hb *h = &res->hb[a];
+        fprintf(at.fp,
+                "%s'%s/members.csv' using ($1 == %llu ? $%.*s : NaN):%s with "
+                "lines lc rgb '#c8c8c8' %s, \\\n",
+                a ? ", \\\n" : "", p->out, n, (int)strcspn(ys, ":"), ys,
+                ys + strcspn(ys, ":") + 1,
+                a ? "notitle" : "title 'each packing'");
+        fprintf(at.fp,
+                "'%s/ensemble.csv' using ($1 == %llu ? $%.*s : NaN):%s with "
+                "%s pt 7 lc %zu title 'N = %llu, mean over packings'",
+                p->out, n, (int)strcspn(xs, ":"), xs, xs + strcspn(xs, ":") + 1,
+                sc->rate_is_control     ? "yerrorbars"
+                : sc->stress_is_control ? "xerrorbars"
+                                        : "xyerrorbars",
+                a + 1, n);
+        if (res->hb_ok[a])
+            fprintf(at.fp,
+                    ", \\\n%.17g + (x / %.17g)**(1.0 / %.17g) with lines "
+                    "lw 2 lc %zu title 'N = %llu: HB fit, beta = %.3g'",
+                    h->sc, h->A, h->beta, a + 1, n, h->beta);
+    }
+    fputc('\n', at.fp);
+    st = sd_io_atomic_commit(&at, err);
+    if (st != SD_OK)
+        return st;
+    sd_io_plot_init(&res->plot, gp, "ensemble",
+                    "ensemble.csv, members.csv and fit.txt");
+    sd_io_plot_add(&res->plot, png);
+    return SD_OK;
 }
 
 enum sd_status sd_ensemble_finish(const struct sd_params *p,
@@ -928,7 +1054,7 @@ enum sd_status sd_ensemble_finish(const struct sd_params *p,
     res->npoints = plan->nn * plan->nrates;
     res->pt = calloc(res->npoints, sizeof *res->pt);
     t.nseeds = plan->nseeds;
-    t.v = malloc(2 * res->npoints * plan->nseeds * sizeof *t.v);
+    t.v = malloc(4 * res->npoints * plan->nseeds * sizeof *t.v);
     fr = malloc(sizeof *fr);
     if (res->pt == NULL || t.v == NULL || fr == NULL) {
         free(t.v);
@@ -952,7 +1078,11 @@ enum sd_status sd_ensemble_finish(const struct sd_params *p,
     if (st == SD_OK)
         st = write_csv(p, plan, res, err);
     if (st == SD_OK)
+        st = write_members(p, plan, &t, err);
+    if (st == SD_OK)
         st = write_fits(p, plan, res, err);
+    if (st == SD_OK && t.resp >= 0)
+        st = write_plot(p, plan, res, &t, err);
     free(t.v);
     free(fr);
     return st;
