@@ -10,6 +10,9 @@
 
 #include <math.h>
 #include <signal.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <stdlib.h>
 #include <string.h>
 
@@ -86,9 +89,10 @@ static void ens_started(void *ctx, size_t i)
                 sd_ensemble_task_path(c->plan, i));
 }
 
-/* Particle-steps per second of this machine for the scene of @p p: a
- * FIRE packing of 1024 disks at its phi, then 2000 steps of its driving
- * and integrator, timed. */
+/* Particle-steps per second of one core of this machine for the scene
+ * of @p p: a FIRE packing of 4096 disks at its phi, then 500 steps of its
+ * driving and integrator on one OpenMP thread, timed (flat in N from
+ * 4096 up, docs/performance.md). */
 static double measure_rate(const struct sd_params *p, struct sd_error *err)
 {
     const struct sd_scene *sc = sd_scene_find(p->scene, err);
@@ -99,10 +103,10 @@ static double measure_rate(const struct sd_params *p, struct sd_error *err)
     struct sd_drive d;
     enum sd_integrator method;
     double t0, rate = (double)NAN;
-    const int steps = 2000;
+    const int steps = 500;
     int k;
     sd_packing_defaults(&pp);
-    pp.N = 1024;
+    pp.N = 4096;
     pp.phi = p->phi;
     pp.seed = 1;
     if (sc == NULL || sd_potential_parse(p->potential, &pp.potential, err) ||
@@ -124,6 +128,9 @@ static double measure_rate(const struct sd_params *p, struct sd_error *err)
         gsl_rng_free(r);
     }
     d = sd_scene_drive(sc, p, s);
+#ifdef _OPENMP
+    omp_set_num_threads(1);
+#endif
     in = sd_integrate_alloc(s, method, p->dt, p->skin, err);
     t0 = app_now();
     for (k = 0; in != NULL && k < steps; k++)
@@ -152,7 +159,8 @@ static int dry_run(const struct sd_params *p,
     }
     printf("# softdisk ensemble --dry-run: %zu members (%zu finished "
            "already), %zu packings to make; speed %.3g particle-steps/s per "
-           "core (measured: N = 1024, 2000 steps of %s with %s, dt = %g)\n",
+           "core (measured: N = 4096, 500 steps of %s with %s, dt = %g, one "
+           "thread)\n",
            plan->members, plan->finished, plan->npack, rate, p->scene,
            p->integrator, p->dt);
     printf("# task folder N particle_steps cost[core-s]\n");
