@@ -2,6 +2,7 @@
  * against independent recomputation in long double on random states. */
 #include "testlib.h"
 
+#include "softdisk/integrate.h"
 #include "softdisk/observe.h"
 #include "softdisk/rng.h"
 #include "softdisk/scene.h"
@@ -352,6 +353,75 @@ static void test_scene_keys_decide_the_parameter_scope(void **state)
     }
 }
 
+/* A scene defined outside the library, as docs/architecture.md's worked
+ * example: constant self-velocity c_i = v0 n_i with v0 read from the key
+ * f (D = 1), so it is srf-csf under another name. The integrator and the
+ * observables take it as it is: 50 Heun steps give srf-csf's positions
+ * and series row bit for bit. */
+static void csv_velocities(const struct sd_drive *d, const struct sd_state *s,
+                           const struct sd_forces *f, double *kx, double *ky,
+                           double *f_used)
+{
+    size_t i;
+    for (i = 0; i < s->N; i++) {
+        kx[i] = f->fx[i] + d->f * d->nx[i];
+        ky[i] = f->fy[i] + d->f * d->ny[i];
+    }
+    *f_used = d->f;
+}
+
+static void test_scene_a_new_scene_needs_only_its_definition(void **state)
+{
+    static const enum sd_param_key keys[] = {SD_PARAM_f, SD_PARAM_COUNT};
+    static const char *const none[] = {NULL};
+    static const char *const panels[] = {"gdot_R[1/t0]", NULL};
+    struct sd_scene csv = sd_scene_csf;
+    const size_t N = 100;
+    struct sd_state *a =
+        sd_test_packing(N, 0.9, SD_POTENTIAL_HARMONIC, sd_test_seed(41), 1);
+    struct sd_state *b = sd_state_alloc(N);
+    struct sd_observe_row ra, rb;
+    struct sd_error err;
+    int k, pass;
+    (void)state;
+    csv.name = "srf-csv";
+    csv.title = "self-propulsion at constant velocity";
+    csv.keys = keys;
+    csv.fixed = none;
+    csv.panels = panels;
+    csv.velocities = csv_velocities;
+    sd_state_copy(b, a, &err);
+    for (pass = 0; pass < 2; pass++) {
+        struct sd_state *s = pass == 0 ? a : b;
+        const struct sd_drive d = {
+            pass == 0 ? &sd_scene_csf : &csv, 0.0, 0.02, 0.0, s->nx, s->ny};
+        struct sd_integrate *in =
+            sd_integrate_alloc(s, SD_INTEGRATOR_HEUN, 0.1, 0.3, &err);
+        struct sd_observed o;
+        assert_non_null(in);
+        for (k = 0; k < 50; k++) {
+            assert_int_equal(sd_integrate_forces(in, s, &d, SD_FORCE_ALL, &err),
+                             SD_OK);
+            if (k == 49) {
+                sd_observe_step(s, in->f1, &d, in->k1x, in->k1y, in->fself1,
+                                NULL, 0, &o);
+                sd_observe_series(&o, pass == 0 ? &ra : &rb);
+            }
+            assert_int_equal(sd_integrate_advance(in, s, &d, &err), SD_OK);
+        }
+        sd_integrate_free(in);
+    }
+    for (k = 0; k < (int)N; k++) {
+        sd_assert_bits_equal(a->x[k], b->x[k]);
+        sd_assert_bits_equal(a->y[k], b->y[k]);
+    }
+    assert_int_equal(ra.n, rb.n);
+    for (k = 0; k < ra.n; k++)
+        sd_assert_bits_equal(ra.v[k], rb.v[k]);
+    sd_state_free(a);
+    sd_state_free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -361,6 +431,7 @@ int main(void)
         cmocka_unit_test(test_scene_series_columns_match_their_definitions),
         cmocka_unit_test(test_scene_series_is_independent_of_memory_order),
         cmocka_unit_test(test_scene_keys_decide_the_parameter_scope),
+        cmocka_unit_test(test_scene_a_new_scene_needs_only_its_definition),
     };
     return cmocka_run_group_tests_name("scene", tests, NULL, NULL);
 }
