@@ -61,6 +61,13 @@ struct ens_ctx {
 static enum sd_status ens_work(void *ctx, size_t i, struct sd_error *err)
 {
     const struct ens_ctx *c = ctx;
+    size_t j;
+    /* A member whose packing failed cannot run: it fails with the
+     * packing's reason, and the other members go on. */
+    for (j = 0; j < c->plan->npack && !c->plan->tasks[i].packing; j++)
+        if (c->plan->tasks[j].curve == c->plan->tasks[i].curve &&
+            c->why[j] != NULL)
+            SD_RETURN_ERROR(err, SD_EIO, "its packing failed: %s", c->why[j]);
     return sd_ensemble_task_do(c->plan, i, c->ctl, err);
 }
 
@@ -202,14 +209,8 @@ static enum sd_status run_tasks(const struct sd_ensemble_plan *plan,
     pool.started = ens_started;
     pool.ended = ens_ended;
     st = app_pool_run(&pool, 0, plan->npack, err);
-    if (st == SD_OK) {
-        size_t i;
-        /* A member whose packing failed cannot run: it fails too. */
-        for (i = 0; i < plan->npack; i++)
-            if (why[i] != NULL)
-                SD_RETURN_ERROR(err, SD_EIO, "%s", why[i]);
+    if (st == SD_OK)
         st = app_pool_run(&pool, plan->npack, plan->ntasks, err);
-    }
     return st;
 }
 
