@@ -305,6 +305,77 @@ static void test_ensemble_fits_with_a_bootstrap_over_packings(void **state)
     sd_ensemble_result_free(&res);
 }
 
+/* The second row of a corr_t.csv (the first lag): t and G2. */
+static void first_lag(const char *path, double *t, double *g)
+{
+    char line[256];
+    FILE *fp = fopen(path, "r");
+    int row = 0;
+    assert_non_null(fp);
+    while (fgets(line, sizeof line, fp) != NULL) {
+        double a, b, c;
+        if (line[0] == '#' || sscanf(line, "%lf,%lf,%lf", &a, &b, &c) != 3)
+            continue;
+        if (row++ == 1) {
+            *t = a;
+            *g = b;
+            break;
+        }
+    }
+    fclose(fp);
+    assert_int_equal(row, 2);
+}
+
+/* Members with snapshots: each gets its G2(r) and G2(t), and the
+ * ensemble's corr_t.csv is their mean at every lag (checked at the
+ * first lag against the two members' files), with xi and t* from the
+ * averaged curves in lengths.csv. */
+static void test_ensemble_averages_correlations_over_packings(void **state)
+{
+    const char *extra[] = {"seeds=1:2", "rates=2e-3", "strain=0.6", "n=64",
+                           "snapshot_spacing=0.01"};
+    struct sd_ensemble_result res;
+    char path[600], line[512];
+    double t1, g1, t2, g2, g;
+    FILE *fp;
+    int found = 0;
+    (void)state;
+    ensemble("g", extra, 5, NULL, &res);
+    sd_ensemble_result_free(&res);
+    snprintf(path, sizeof path, "%s/g/n-64/seed-1/rate-0.002/corr_t.csv",
+             sd_test_base);
+    first_lag(path, &t1, &g1);
+    snprintf(path, sizeof path, "%s/g/n-64/seed-2/rate-0.002/corr_t.csv",
+             sd_test_base);
+    first_lag(path, &t2, &g2);
+    assert_true(t1 == t2 && t1 > 0.0);
+    snprintf(path, sizeof path, "%s/g/corr_t.csv", sd_test_base);
+    fp = fopen(path, "r");
+    assert_non_null(fp);
+    while (fgets(line, sizeof line, fp) != NULL) {
+        unsigned long long n;
+        double rate, t;
+        unsigned packs;
+        if (sscanf(line, "%llu,%lf,%u,%lf,%lf", &n, &rate, &packs, &t, &g) ==
+                5 &&
+            t == t1) {
+            assert_int_equal(packs, 2);
+            found = 1;
+            break;
+        }
+    }
+    fclose(fp);
+    assert_true(found);
+    sd_assert_close(g, 0.5 * (g1 + g2), 1e-9, 0);
+    snprintf(path, sizeof path, "%s/g/lengths.csv", sd_test_base);
+    {
+        char *text = sd_test_slurp(path, NULL);
+        assert_non_null(text);
+        assert_non_null(strstr(text, "\n64,0.002,2,"));
+        free(text);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -313,6 +384,7 @@ int main(void)
         cmocka_unit_test(test_ensemble_order_restart_and_failures),
         cmocka_unit_test(test_ensemble_refuses_other_parameters),
         cmocka_unit_test(test_ensemble_fits_with_a_bootstrap_over_packings),
+        cmocka_unit_test(test_ensemble_averages_correlations_over_packings),
     };
     return cmocka_run_group_tests_name("ensemble", tests, sd_test_base_setup,
                                        sd_test_base_teardown);

@@ -44,6 +44,9 @@
 /** Most averaged quantities of a member's summary.txt. */
 #define SD_ENSEMBLE_MAX_Q 16
 
+/** Bin width of the members' G2(r), r0 (as softdisk corr's default). */
+#define SD_ENSEMBLE_CORR_DR 0.5
+
 /** Bootstrap resamples over packings of the ensemble fit. */
 #define SD_ENSEMBLE_NBOOT 200
 

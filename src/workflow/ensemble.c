@@ -2,6 +2,7 @@
  * packing-to-packing errors (docs/ensemble.md). */
 #include "softdisk/ensemble.h"
 
+#include "softdisk/corr.h"
 #include "softdisk/io.h"
 #include "softdisk/rng.h"
 #include "softdisk/run.h"
@@ -420,6 +421,29 @@ enum sd_status sd_ensemble_plan_make(const struct sd_params *p,
     return st;
 }
 
+/* A finished member with velocity snapshots: its G2(r) and G2(t)
+ * (softdisk corr, default bins) into its folder, once (again with
+ * @p force: the run was just made or continued). A member whose
+ * snapshots cannot give them (too few) has none, which the averages
+ * leave out. */
+static void member_corr(const char *dir, int force)
+{
+    char path[SD_PATH_JOIN_MAX];
+    struct stat sb;
+    struct sd_corr_result cr;
+    struct sd_error err;
+    snprintf(path, sizeof path, "%s/%s", dir, SD_CORR_SNAPSHOT_DIR);
+    if (stat(path, &sb) != 0)
+        return;
+    snprintf(path, sizeof path, "%s/summary.txt", dir);
+    if (stat(path, &sb) != 0)
+        return;
+    snprintf(path, sizeof path, "%s/corr_t.csv", dir);
+    if (!force && stat(path, &sb) == 0)
+        return;
+    (void)sd_corr_analyse(dir, 0.0, SD_ENSEMBLE_CORR_DR, NULL, &cr, &err);
+}
+
 enum sd_status sd_ensemble_task_do(const struct sd_ensemble_plan *plan,
                                    size_t i,
                                    const struct sd_ensemble_control *ctl,
@@ -428,6 +452,7 @@ enum sd_status sd_ensemble_task_do(const struct sd_ensemble_plan *plan,
     const struct sd_ensemble_task *t = &plan->tasks[i];
     const struct sd_flowcurve_plan *fp = plan->curves[t->curve];
     struct sd_flowcurve_control fc;
+    enum sd_status st;
     SD_ASSERT(i < plan->ntasks);
     memset(&fc, 0, sizeof fc);
     fc.force = ctl->force;
@@ -435,7 +460,10 @@ enum sd_status sd_ensemble_task_do(const struct sd_ensemble_plan *plan,
     fc.log = ctl->log;
     fc.source = ctl->source;
     fc.stop = ctl->stop;
-    return sd_flowcurve_job_do(fp, &fp->jobs[t->job], &fc, err);
+    st = sd_flowcurve_job_do(fp, &fp->jobs[t->job], &fc, err);
+    if (st == SD_OK && !t->packing)
+        member_corr(fp->jobs[t->job].dir, 1);
+    return st;
 }
 
 const char *sd_ensemble_task_path(const struct sd_ensemble_plan *plan, size_t i)
@@ -1034,6 +1062,184 @@ static enum sd_status write_plot(const struct sd_params *p,
     return SD_OK;
 }
 
+/* The rows (x, y, error) of a member's corr_r.csv or corr_t.csv; 0 rows
+ * if it has none. At most max rows. */
+static size_t read_corr(const char *dir, const char *name, double *x, double *y,
+                        double *e, size_t max)
+{
+    char path[SD_PATH_JOIN_MAX], line[256];
+    FILE *fp;
+    size_t n = 0;
+    int header = 1;
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    fp = fopen(path, "r");
+    if (fp == NULL)
+        return 0;
+    while (n < max && fgets(line, sizeof line, fp) != NULL) {
+        if (line[0] == '#')
+            continue;
+        if (header) {
+            header = 0;
+            continue;
+        }
+        if (sscanf(line, "%lf,%lf,%lf", &x[n], &y[n], &e[n]) == 3)
+            n++;
+    }
+    fclose(fp);
+    return n;
+}
+
+#define CORR_MAX 4096
+
+/* One averaged correlation: the rows every member with the file has
+ * (the same x), mean over packings and the standard error of the
+ * scatter. */
+struct corr_avg {
+    size_t n, packings;
+    double x[CORR_MAX], y[CORR_MAX], se[CORR_MAX];
+};
+
+static void average_corr(const struct sd_ensemble_plan *plan, size_t a,
+                         size_t k, const char *name, struct corr_avg *c)
+{
+    static double x[CORR_MAX], y[CORR_MAX], e[CORR_MAX];
+    static double s1[CORR_MAX], s2[CORR_MAX];
+    size_t b, i, j;
+    c->n = c->packings = 0;
+    for (b = 0; b < plan->nseeds; b++) {
+        const char *dir = plan->curves[a * plan->nseeds + b]->dirs[k];
+        const size_t m = read_corr(dir, name, x, y, e, CORR_MAX);
+        if (m == 0)
+            continue;
+        if (c->packings == 0) {
+            c->n = m;
+            for (i = 0; i < m; i++) {
+                c->x[i] = x[i];
+                s1[i] = s2[i] = 0.0;
+            }
+        }
+        /* Keep the rows of x that this member has too. */
+        for (i = 0, j = 0; i < c->n; i++) {
+            while (j < m && x[j] < c->x[i])
+                j++;
+            if (j < m && x[j] == c->x[i]) {
+                s1[i] += y[j];
+                s2[i] += y[j] * y[j];
+            } else {
+                c->x[i] = (double)NAN;
+            }
+        }
+        c->packings++;
+    }
+    for (i = 0, j = 0; i < c->n; i++) {
+        const double n = (double)c->packings;
+        if (isnan(c->x[i]))
+            continue;
+        c->x[j] = c->x[i];
+        c->y[j] = s1[i] / n;
+        c->se[j] =
+            c->packings > 1
+                ? sqrt(fmax(0.0, (s2[i] - s1[i] * s1[i] / n) / (n - 1.0) / n))
+                : (double)NAN;
+        j++;
+    }
+    c->n = j;
+}
+
+/* corr_r.csv, corr_t.csv and lengths.csv of the ensemble: G2(r) and
+ * G2(t) averaged over the packings of each point that have them, xi and
+ * t* from the averaged curves (nothing when no member has snapshots). */
+static enum sd_status write_corr(const struct sd_params *p,
+                                 const struct sd_ensemble_plan *plan,
+                                 struct sd_error *err)
+{
+    static const char *const names[2] = {"corr_r.csv", "corr_t.csv"};
+    struct corr_avg *c = malloc(2 * sizeof *c);
+    struct sd_io_atomic at[3];
+    char path[SD_PATH_JOIN_MAX];
+    size_t a, k, q, i, any = 0;
+    enum sd_status st = SD_OK;
+    if (c == NULL)
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for the correlations");
+    for (a = 0; a < plan->nn; a++)
+        for (k = 0; k < plan->nrates; k++) {
+            average_corr(plan, a, k, names[1], &c[1]);
+            any += c[1].packings > 0;
+        }
+    if (any == 0) {
+        free(c);
+        return SD_OK;
+    }
+    for (q = 0; q < 3 && st == SD_OK; q++) {
+        snprintf(path, sizeof path, "%s/%s", p->out,
+                 q < 2 ? names[q] : "lengths.csv");
+        st = sd_io_atomic_open(&at[q], path, err);
+        if (st != SD_OK)
+            while (q-- > 0)
+                sd_io_atomic_abort(&at[q]);
+    }
+    if (st != SD_OK) {
+        free(c);
+        return st;
+    }
+    fprintf(at[0].fp,
+            "# softdisk ensemble: G2(r) of each member (softdisk "
+            "corr, dr = %g r0) averaged over the packings that "
+            "have it; se: standard error of their scatter\n"
+            "n,rate,packings,r[r0],G2,G2_se\n",
+            SD_ENSEMBLE_CORR_DR);
+    fprintf(at[1].fp, "# softdisk ensemble: G2(t) of each member averaged "
+                      "over the packings that have it; se: standard error "
+                      "of their scatter\nn,rate,packings,t[t0],G2,G2_se\n");
+    fprintf(at[2].fp,
+            "# softdisk ensemble: from the averaged curves with their packing "
+            "errors: xi of G2(r) ~ A exp(-r/xi) for r >= %g r0, t*_1e where "
+            "G2(t) crosses 1/e, tau of G2(t) ~ A exp(-t/tau); cov errors "
+            "unscaled (docs/fit.md); nan: no fit\n"
+            "n,rate,packings,xi[r0],xi_cov[r0],tstar_1e[t0],tstar_1e_err[t0],"
+            "tau[t0],tau_cov[t0]\n",
+            SD_CORR_XI_RMIN);
+    for (a = 0; a < plan->nn; a++)
+        for (k = 0; k < plan->nrates; k++) {
+            struct sd_corr_fit xi, tau;
+            struct sd_error fe;
+            double tc = (double)NAN, tce = (double)NAN;
+            char r[40];
+            int xi_ok = 0, tau_ok = 0;
+            exact(plan->rates[k], r, sizeof r);
+            for (q = 0; q < 2; q++) {
+                average_corr(plan, a, k, names[q], &c[q]);
+                for (i = 0; i < c[q].n; i++)
+                    fprintf(at[q].fp, "%llu,%s,%zu,%.10g,%.10g,%.3g\n",
+                            (unsigned long long)plan->ns[a], r, c[q].packings,
+                            c[q].x[i], c[q].y[i], c[q].se[i]);
+            }
+            if (c[0].packings > 1)
+                xi_ok = sd_corr_fit_exp(c[0].x, c[0].y, c[0].se, NULL, c[0].n,
+                                        SD_CORR_XI_RMIN, &xi, &fe) == SD_OK;
+            if (c[1].packings > 1 && c[1].n > 2) {
+                if (sd_corr_crossing(c[1].x, c[1].y, c[1].se, c[1].n, &tc, &tce,
+                                     &fe) != SD_OK)
+                    tc = tce = (double)NAN;
+                tau_ok =
+                    sd_corr_fit_exp(c[1].x + 1, c[1].y + 1, c[1].se + 1, NULL,
+                                    c[1].n - 1, c[1].x[1], &tau, &fe) == SD_OK;
+            }
+            fprintf(at[2].fp, "%llu,%s,%zu,%.6g,%.3g,%.6g,%.3g,%.6g,%.3g\n",
+                    (unsigned long long)plan->ns[a], r, c[1].packings,
+                    xi_ok ? xi.scale : (double)NAN,
+                    xi_ok ? xi.scale_err : (double)NAN, tc, tce,
+                    tau_ok ? tau.scale : (double)NAN,
+                    tau_ok ? tau.scale_err : (double)NAN);
+        }
+    for (q = 0; q < 3 && st == SD_OK; q++)
+        st = sd_io_atomic_commit(&at[q], err);
+    while (st != SD_OK && q < 3)
+        sd_io_atomic_abort(&at[q++]);
+    free(c);
+    return st;
+}
+
 enum sd_status sd_ensemble_finish(const struct sd_params *p,
                                   const struct sd_ensemble_plan *plan,
                                   const char *const *why,
@@ -1061,6 +1267,12 @@ enum sd_status sd_ensemble_finish(const struct sd_params *p,
         free(fr);
         SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for the reductions");
     }
+    /* Members that finished before their G2 was taken. */
+    for (a = 0; a < plan->ncurves; a++) {
+        size_t k;
+        for (k = 0; k < plan->nrates; k++)
+            member_corr(plan->curves[a]->dirs[k], 0);
+    }
     snprintf(path, sizeof path, "%s/failures.txt", p->out);
     st = sd_io_atomic_open(&fail, path, err);
     if (st == SD_OK) {
@@ -1083,6 +1295,8 @@ enum sd_status sd_ensemble_finish(const struct sd_params *p,
         st = write_fits(p, plan, res, err);
     if (st == SD_OK && t.resp >= 0)
         st = write_plot(p, plan, res, &t, err);
+    if (st == SD_OK)
+        st = write_corr(p, plan, err);
     free(t.v);
     free(fr);
     return st;
