@@ -80,9 +80,16 @@ const char *sd_error_name(enum sd_status code);
 
 /**
  * Print "softdisk: assertion failed: EXPR (FILE:LINE)" to stderr and abort.
- * Called by SD_ASSERT; never returns.
+ * Called by SD_ASSERT; never returns. The attribute says so to the compiler
+ * and to clang's static analyzer (make lint), which then know that the code
+ * after an SD_ASSERT runs only where its condition holds (C99 has no
+ * _Noreturn).
  */
-void sd_error_abort(const char *expr, const char *file, int line);
+void sd_error_abort(const char *expr, const char *file, int line)
+#if defined(__GNUC__)
+    __attribute__((noreturn))
+#endif
+    ;
 
 /**
  * Compute a*b + c as a product rounded to double followed by a sum. Built
@@ -90,6 +97,16 @@ void sd_error_abort(const char *expr, const char *file, int line);
  * differs from the two-step value for suitable inputs (STYLE §5 probe).
  */
 double sd_error_fp_contract_probe(double a, double b, double c);
+
+#ifdef __clang_analyzer__
+/* clang's static analyzer (make lint) reads one source file at a time and
+ * cannot see that sd_error_set returns its code. This model of the call
+ * says so, so that after `st = sd_error_set(err, SD_ENOMEM, ...)` it knows
+ * st != SD_OK. Compilers never see it; error.c, which defines the
+ * function, undefines it. */
+#define sd_error_set(err, code, ...)                                           \
+    ((void)(sd_error_set)((err), (code), __VA_ARGS__), (code))
+#endif
 
 /** The single control-flow macro: set the error and return its code. */
 #define SD_RETURN_ERROR(err, code, ...)                                        \

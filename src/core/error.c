@@ -6,6 +6,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The function itself, not the analyzer's model of it (error.h). */
+#undef sd_error_set
+
 enum sd_status sd_error_set(struct sd_error *err, enum sd_status code,
                             const char *file, int line, const char *fmt, ...)
 {
