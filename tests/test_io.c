@@ -319,6 +319,52 @@ static void test_io_malformed_files_name_file_and_line(void **state)
     sd_test_rmdir(dir);
 }
 
+/* A series.csv that names no column, or names the one asked for past the
+ * SD_IO_MAX_COLUMNS parsed: refused, never read from values that were not
+ * parsed (they were uninitialised stack memory). */
+static void test_io_read_columns_refuses_what_it_cannot_parse(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    const char *names[1] = {"late"};
+    char path[512], text[1024];
+    double *cols[1] = {NULL};
+    struct sd_error err;
+    size_t n = 99;
+    int k, len;
+    (void)state;
+    snprintf(path, sizeof path, "%s/series.csv", dir);
+    write_text(path, "\n5,1\n");
+    sd_error_clear(&err);
+    assert_int_equal(sd_io_read_columns(dir, names, 1, 0, cols, &n, &err),
+                     SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "series.csv: a data row and no header"));
+    assert_null(cols[0]);
+    /* 30 columns c0, c1, ..., "late" the 27th. */
+    len = 0;
+    for (k = 0; k < 30; k++)
+        len += k == 26 ? sprintf(text + len, ",late")
+                       : sprintf(text + len, "%sc%d", k ? "," : "", k);
+    len += sprintf(text + len, "\n");
+    for (k = 0; k < 30; k++)
+        len += sprintf(text + len, "%s%d", k ? "," : "", k);
+    sprintf(text + len, "\n");
+    write_text(path, text);
+    sd_error_clear(&err);
+    assert_int_equal(sd_io_read_columns(dir, names, 1, 0, cols, &n, &err),
+                     SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "late is column 27; only the first 24"));
+    assert_null(cols[0]);
+    /* A column within the first 24 of the same file is read. */
+    names[0] = "c23";
+    assert_int_equal(sd_io_read_columns(dir, names, 1, 0, cols, &n, &err),
+                     SD_OK);
+    assert_int_equal(n, 1);
+    assert_non_null(cols[0]);
+    sd_assert_bits_equal(cols[0][0], 23.0);
+    free(cols[0]);
+    sd_test_rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -328,6 +374,7 @@ int main(void)
         cmocka_unit_test(test_io_reads_the_shortest_lines),
         cmocka_unit_test(test_io_malformed_files_name_file_and_line),
         cmocka_unit_test(test_io_doc_counts_the_provoked_errors),
+        cmocka_unit_test(test_io_read_columns_refuses_what_it_cannot_parse),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);
 }

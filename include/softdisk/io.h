@@ -123,6 +123,8 @@ enum sd_status sd_io_plot_finish(const struct sd_io_plot *job, int ran_ok,
  * @param[out] cols k arrays (caller frees each); a column missing from the
  *             header gives NULL
  * @param[out] n rows read
+ * @return SD_EFORMAT if a column asked for lies beyond the first
+ *         SD_IO_MAX_COLUMNS, or a data row comes with no header line
  */
 enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
                                   size_t k, uint64_t first, double **cols,

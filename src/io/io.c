@@ -734,11 +734,26 @@ enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
                 if (strcmp(tok, names[q]) == 0)
                     where[q] = ncol;
     }
+    /* Only the first SD_IO_MAX_COLUMNS values of a row are parsed. */
+    for (q = 0; q < k; q++)
+        if (where[q] >= SD_IO_MAX_COLUMNS) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s: %s is column %d; only the first %d "
+                              "columns are read",
+                              path, names[q], where[q] + 1, SD_IO_MAX_COLUMNS);
+            goto out;
+        }
     while (getline(&line, &cap, fp) >= 0) {
         double v[SD_IO_MAX_COLUMNS];
         char *p = line, *end;
         if (line[0] < '0' || line[0] > '9')
             continue;
+        /* Column 0, the step, picks the rows: a row needs a header. */
+        if (ncol == 0) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s: a data row and no header line", path);
+            goto out;
+        }
         for (c = 0; c < ncol && c < SD_IO_MAX_COLUMNS; c++) {
             v[c] = strtod(p, &end);
             p = end + (*end == ',');
