@@ -67,6 +67,7 @@ static size_t nearest_power(const struct sd_state *s, const struct grid *g,
     double best = (double)INFINITY;
     size_t who = 0;
     const long m = (long)g->m;
+    SD_ASSERT(m >= 1);
     for (ring = 0; ring <= m / 2 + 1; ring++) {
         long dx, dy;
         double reach = ((double)ring - 1.0) * g->w;

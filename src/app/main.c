@@ -592,6 +592,7 @@ static int cmd_run(int argc, char **argv)
     if (resume == NULL) {
         for (k = 1; k < argc; k++) {
             const char *a = argv[k];
+            SD_ASSERT(a != NULL);
             if (a[0] == '-')
                 continue;
             if (strchr(a, '=') != NULL) {

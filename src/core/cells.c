@@ -254,8 +254,11 @@ struct sd_cells *sd_cells_alloc(const struct sd_state *s, double skin,
     c->ny = g.ny;
     sd_cells_pairs_init(&c->pairs);
     c->start = malloc((g.nx * g.ny + 1) * sizeof *c->start);
-    c->order = malloc((N ? N : 1) * sizeof *c->order);
-    c->cell = malloc((N ? N : 1) * sizeof *c->cell);
+    /* Every rebuild writes order and cell for the N disks before reading
+     * them; zeroed anyway, as clang's analyzer cannot follow the counting
+     * sort that guarantees it. */
+    c->order = calloc(N ? N : 1, sizeof *c->order);
+    c->cell = calloc(N ? N : 1, sizeof *c->cell);
     c->x0 = malloc((N ? N : 1) * sizeof *c->x0);
     c->y0 = malloc((N ? N : 1) * sizeof *c->y0);
     if (c->start == NULL || c->order == NULL || c->cell == NULL ||

@@ -49,7 +49,10 @@ enum sd_status sd_observe_contacts(const struct sd_state *s,
         }
     for (i = 0; i < N; i++)
         start[i + 1] = start[i] + deg[i];
-    adj = malloc((c > 0 ? 2 * c : 1) * sizeof *adj);
+    /* The second pass below writes every entry of adj; zeroed anyway, as
+     * clang's analyzer cannot tell that in_contact answers it as the first
+     * pass did. */
+    adj = calloc(c > 0 ? 2 * c : 1, sizeof *adj);
     fill = malloc(n * sizeof *fill);
     queue = malloc(n * sizeof *queue);
     if (adj == NULL || fill == NULL || queue == NULL)

@@ -108,6 +108,7 @@ enum sd_status sd_rng_directions(gsl_rng *r, size_t N, double *nx, double *ny,
     for (; it < 200; it++) {
         double sx = 0.0, sy = 0.0, mxx = 0.0, mxy = 0.0, myy = 0.0;
         double a11, a12, a22, det, ax, ay, size, t;
+        int halvings;
         for (i = 0; i < N; i++) {
             sx += nx[i];
             sy += ny[i];
@@ -126,7 +127,8 @@ enum sd_status sd_rng_directions(gsl_rng *r, size_t N, double *nx, double *ny,
             break;
         ax = (a22 * sx - a12 * sy) / det;
         ay = (a11 * sy - a12 * sx) / det;
-        for (t = 1.0; t > 0x1p-30; t *= 0.5) {
+        /* t = 2^-halvings, exact: the steps 1, 1/2, ..., 2^-29. */
+        for (halvings = 0, t = 1.0; halvings < 30; halvings++, t *= 0.5) {
             double ux = 0.0, uy = 0.0;
             for (i = 0; i < N; i++) {
                 double a = nx[i] - t * ax, b = ny[i] - t * ay;
@@ -139,7 +141,7 @@ enum sd_status sd_rng_directions(gsl_rng *r, size_t N, double *nx, double *ny,
             if (fabs(ux) + fabs(uy) < size)
                 break;
         }
-        if (!(t > 0x1p-30))
+        if (halvings == 30)
             break; /* no decrease: the rounding floor */
         memcpy(nx, tx, N * sizeof *nx);
         memcpy(ny, ty, N * sizeof *ny);

@@ -633,22 +633,22 @@ static void show_progress(struct loop *lp, uint64_t n)
 {
     const struct sd_run_control *ctl = lp->ctl;
     const int lines = ctl->progress_every > 0.0;
-    const uint64_t nsteps = lp->nsteps;
+    const uint64_t nsteps = lp->nsteps, done = n + 1;
     double t, rate;
     if (ctl->log == NULL || !(lines || ctl->progress))
         return;
     t = now_seconds();
     if (t - lp->last < (lines ? ctl->progress_every : 0.5))
         return;
-    rate = (double)(n + 1 - lp->start) / (t - lp->t0);
+    rate = (double)(done - lp->start) / (t - lp->t0);
     fprintf(ctl->log,
             lines ? "%s: %.1f%% (step %llu/%llu), %.0f steps/s, "
                     "ETA %.0f s\n"
                   : "%s\r%5.1f%%  step %llu/%llu  %.0f steps/s  "
                     "ETA %.0f s ",
-            lines ? lp->dir : "", 100.0 * (double)(n + 1) / (double)nsteps,
-            (unsigned long long)(n + 1), (unsigned long long)nsteps, rate,
-            (double)(nsteps - n - 1) / rate);
+            lines ? lp->dir : "", 100.0 * (double)done / (double)nsteps,
+            (unsigned long long)done, (unsigned long long)nsteps, rate,
+            (double)(nsteps - done) / rate);
     if (lines)
         fflush(ctl->log);
     lp->last = t;
