@@ -29,6 +29,8 @@ fi
 # fc-sweep with its time limits and state files, then from one of them.
 printf "scene = srf-csf\nn = 64\nphi = 0.925\nseed = 2\ntime = 20\ndf = 1e-3\nstop_speed = 1e-5\nout = %s/sweep\n" "$dir" >"$dir/w.ini"
 $vg "$bin" fc-sweep "$dir/w.ini" --quiet >/dev/null
-$vg "$bin" fc-sweep "$dir/w.ini" init="$dir/sweep/states/N64-seed2-f0.001.xyz" \
+# From a state file, which gives N and phi: the file names neither.
+printf "scene = srf-csf\nseed = 2\ntime = 20\ndf = 1e-3\nstop_speed = 1e-5\n" >"$dir/w2.ini"
+$vg "$bin" fc-sweep "$dir/w2.ini" init="$dir/sweep/states/N64-seed2-f0.001.xyz" \
     out="$dir/sweep2" --quiet >/dev/null
 echo "valgrind: init, eval, run, resume, a failing run and fc-sweep clean (no errors, no leaks)"

@@ -1496,7 +1496,8 @@ static int cmd_plot(int argc, char **argv)
 }
 
 /* --key=value is --key value: split such words in place of the one. The
- * new vector lives until exit. */
+ * new vector points into argv's strings; the caller frees it (unless it
+ * is argv, when memory ran out). */
 static char **split_flags(int *argc, char **argv)
 {
     int k, n = *argc, m = 0;
@@ -1557,20 +1558,26 @@ static const struct command *find_command(const char *name)
 /* For a command that takes flags, key=value is --key value (underscores
  * become hyphens: area_error=0.01 is --area-error 0.01), and out=FILE is
  * -o FILE; a path with '=' in it can be given as ./NAME. The new vector
- * lives until exit. */
+ * and its flags are one block the caller frees (unless it is argv, when
+ * memory ran out). */
 static char **key_value_flags(int *argc, char **argv)
 {
     int k, n = *argc, m = 0;
-    char **out = malloc((size_t)(2 * n + 1) * sizeof *out);
+    size_t room = (size_t)(2 * n + 1) * sizeof(char *);
+    char **out, *flag;
+    for (k = 0; k < n; k++)
+        room += strlen(argv[k]) + 3;
+    out = malloc(room);
     if (out == NULL)
         return argv;
+    /* The flags' text follows the 2n + 1 pointers. */
+    flag = (char *)(out + 2 * n + 1);
     for (k = 0; k < n; k++) {
         const char *w = argv[k];
         const size_t key = strspn(w, "abcdefghijklmnopqrstuvwxyz0123456789_");
-        char *flag;
         size_t q;
         if (k == 0 || key == 0 || w[key] != '=' ||
-            !isalpha((unsigned char)w[0]) || (flag = malloc(key + 3)) == NULL) {
+            !isalpha((unsigned char)w[0])) {
             out[m++] = argv[k];
             continue;
         }
@@ -1584,6 +1591,7 @@ static char **key_value_flags(int *argc, char **argv)
         }
         out[m++] = flag;
         out[m++] = argv[k] + key + 1;
+        flag += strlen(flag) + 1;
     }
     out[m] = NULL;
     *argc = m;
@@ -1615,12 +1623,11 @@ static int cmd_help(int argc, char **argv)
     return EXIT_SUCCESS;
 }
 
-int main(int argc, char **argv)
+/* The command line after split_flags: the command's status. */
+static int dispatch(int argc, char **argv)
 {
     const struct command *c;
     size_t k;
-    gsl_set_error_handler_off();
-    argv = split_flags(&argc, argv);
     if (argc >= 2 && (strcmp(argv[1], "--version") == 0 ||
                       strcmp(argv[1], "version") == 0)) {
         printf("softdisk %s (state file format %d, checkpoint format %u)\n",
@@ -1636,16 +1643,33 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "help") == 0)
         return cmd_help(argc - 1, argv + 1);
     c = find_command(argv[1]);
-    if (c != NULL) {
-        argc--;
-        argv++;
-        if (c->flags)
-            argv = key_value_flags(&argc, argv);
-        return c->fn(argc, argv);
+    if (c != NULL && c->flags) {
+        int n = argc - 1, code;
+        char **flags = key_value_flags(&n, argv + 1);
+        code = c->fn(n, flags);
+        if (flags != argv + 1)
+            free(flags);
+        return code;
     }
+    if (c != NULL)
+        return c->fn(argc - 1, argv + 1);
     fprintf(stderr, "softdisk: unknown command '%s' (commands:", argv[1]);
     for (k = 0; k < NCOMMANDS; k++)
         fprintf(stderr, "%s %s", k ? "," : "", commands[k].name);
     fprintf(stderr, ")\n");
     return EXIT_USAGE;
+}
+
+/* The vectors split_flags and key_value_flags make are freed when the
+ * command returns, so valgrind and LeakSanitizer see no leak. */
+int main(int argc, char **argv)
+{
+    char **words;
+    int code;
+    gsl_set_error_handler_off();
+    words = split_flags(&argc, argv);
+    code = dispatch(argc, words);
+    if (words != argv)
+        free(words);
+    return code;
 }
