@@ -107,8 +107,14 @@ static int same_bytes(const char *name_a, const char *name_b)
     fb = fopen(b, "rb");
     if (fa == NULL || fb == NULL)
         same = 0;
-    while (same && ((ca = getc(fa)) != EOF) | ((cb = getc(fb)) != EOF))
+    /* Both files are read to their ends: one that ends first differs. */
+    while (same) {
+        ca = getc(fa);
+        cb = getc(fb);
         same = ca == cb;
+        if (ca == EOF || cb == EOF)
+            break;
+    }
     if (fa != NULL)
         fclose(fa);
     if (fb != NULL)

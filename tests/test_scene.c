@@ -137,11 +137,12 @@ static void test_scene_velocities_are_the_driving_terms(void **state)
     d.scene = &sd_scene_cpv;
     sd_scene_cpv.velocities(&d, s, f, kx, ky, &fu);
     for (i = 0; i < N; i++) {
-        vn += (long double)kx[i] * s->nx[i] + (long double)ky[i] * s->ny[i];
-        fn +=
-            (long double)f->fx[i] * s->nx[i] + (long double)f->fy[i] * s->ny[i];
-        nn +=
-            (long double)s->nx[i] * s->nx[i] + (long double)s->ny[i] * s->ny[i];
+        vn += (long double)kx[i] * (long double)s->nx[i] +
+              (long double)ky[i] * (long double)s->ny[i];
+        fn += (long double)f->fx[i] * (long double)s->nx[i] +
+              (long double)f->fy[i] * (long double)s->ny[i];
+        nn += (long double)s->nx[i] * (long double)s->nx[i] +
+              (long double)s->ny[i] * (long double)s->ny[i];
         assert_true(kx[i] == f->fx[i] + fu * s->nx[i]);
     }
     sd_assert_close((double)(vn / (long double)N), 0.05, 1e-13, 0.0);
@@ -170,7 +171,8 @@ static void test_scene_series_columns_match_their_definitions(void **state)
         const struct sd_drive d = {sc, 0.004, 0.3, 0.02, s->nx, s->ny};
         struct sd_observed o;
         struct sd_observe_row r;
-        const long double L = s->box.L, A = L * L, sq = sqrtl((long double)N);
+        const long double L = (long double)s->box.L, A = L * L,
+                          sq = sqrtl((long double)N);
         long double vpar = 0.0L, fn = 0.0L, vxx = 0.0L, vyy = 0.0L, vxy = 0.0L,
                     speed = 0.0L, dv2 = 0.0L, p;
         const char *const *q;
@@ -185,31 +187,37 @@ static void test_scene_series_columns_match_their_definitions(void **state)
         sd_observe_step(s, f, &d, kx, ky, fu, NULL, 0, &o);
         sd_observe_series(&o, &r);
         for (i = 0; i < N; i++) {
-            vpar +=
-                (long double)kx[i] * s->nx[i] + (long double)ky[i] * s->ny[i];
-            fn += (long double)f->fx[i] * s->nx[i] +
-                  (long double)f->fy[i] * s->ny[i];
+            vpar += (long double)kx[i] * (long double)s->nx[i] +
+                    (long double)ky[i] * (long double)s->ny[i];
+            fn += (long double)f->fx[i] * (long double)s->nx[i] +
+                  (long double)f->fy[i] * (long double)s->ny[i];
         }
         vpar = sc->directions ? vpar / N : 0.0L;
         for (i = 0; i < N; i++) {
-            const long double dx = sc->directions ? kx[i] - vpar * s->nx[i]
-                                                  : (long double)f->fx[i];
-            const long double dy = sc->directions ? ky[i] - vpar * s->ny[i]
-                                                  : (long double)f->fy[i];
+            const long double dx =
+                sc->directions
+                    ? (long double)kx[i] - vpar * (long double)s->nx[i]
+                    : (long double)f->fx[i];
+            const long double dy =
+                sc->directions
+                    ? (long double)ky[i] - vpar * (long double)s->ny[i]
+                    : (long double)f->fy[i];
             vxx += dx * dx;
             vyy += dy * dy;
             vxy += dx * dy;
             dv2 += dx * dx + dy * dy;
-            speed +=
-                sqrtl((long double)kx[i] * kx[i] + (long double)ky[i] * ky[i]);
+            speed += sqrtl((long double)kx[i] * (long double)kx[i] +
+                           (long double)ky[i] * (long double)ky[i]);
         }
-        p = 0.5L * (f->pxx + vxx / A + f->pyy + vyy / A);
+        p = 0.5L *
+            ((long double)f->pxx + vxx / A + (long double)f->pyy + vyy / A);
         assert_true(r.n <= SD_OBSERVE_MAX_COLUMNS);
         assert_string_equal(r.name[0], "step");
         assert_true(r.v[0] == 40.0);
         sd_assert_close(value(&r, "t[t0]"), 4.0, 1e-15, 0.0);
         sd_assert_close(value(&r, "sigma[eps/r0^2]"),
-                        (double)(-(f->pxy + vxy / A)), 1e-12, 1e-18);
+                        (double)(-((long double)f->pxy + vxy / A)), 1e-12,
+                        1e-18);
         sd_assert_close(value(&r, "pressure[eps/r0^2]"), (double)p, 1e-12, 0);
         sd_assert_close(value(&r, "pxx_v[eps/r0^2]"), (double)(vxx / A), 1e-12,
                         0);
