@@ -59,7 +59,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   lgamma
 
 .PHONY: check-lib all check-alone bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
-        golden docs clean validate-jamming format format-check lint
+        golden docs clean validate-jamming format format-check lint cppcheck
 
 all: $(BIN) $(LIB)
 
@@ -305,10 +305,29 @@ format-check:
 	    include/softdisk/*.h \
 	    tests/*.c tests/*.h
 
+# clang-tidy 14 with the checks of .clang-tidy over every source file of
+# src/ (and the headers they include); any finding fails. The flags are
+# those of the build. One clang-tidy per file: given several files, clang-
+# tidy 14 carries va_list state from one file into the next and reports
+# the correct vsnprintf calls of error.c as uninitialised. A file's stamp in
+# $(BUILD)/lint is made once it is clean, so a second make lint checks
+# only what changed; make -j2 lint checks two files at a time. Never part
+# of make check (119 s of CPU for the whole tree).
+CLANG_TIDY ?= clang-tidy
+TIDY_FLAGS := $(CPPFLAGS) -Isrc/app -std=c99 $(OPENMP)
+LINT_STAMPS := $(patsubst %.c,$(BUILD)/lint/%.ok,$(wildcard src/*/*.c))
+lint: $(LINT_STAMPS)
+	@echo "lint: clang-tidy finds nothing in $(words $(LINT_STAMPS)) files"
+
+$(BUILD)/lint/%.ok: %.c $(HEADERS) $(wildcard src/*/*.h) .clang-tidy
+	@mkdir -p $(@D)
+	$(CLANG_TIDY) --quiet $< -- $(TIDY_FLAGS)
+	@touch $@
+
 # cppcheck over src/ and tests/ (fuzz harnesses included); a false
 # positive is suppressed where it occurs, with a comment saying why
 # (--inline-suppr).
-lint:
+cppcheck:
 	cppcheck --quiet --enable=warning,performance,portability --std=c99 \
 	    --inline-suppr -Iinclude --error-exitcode=1 src tests
 
