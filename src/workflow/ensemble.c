@@ -338,9 +338,12 @@ static enum sd_status plan_curves(const struct sd_params *p,
     fc.log = ctl->log;
     fc.source = ctl->source;
     fc.dry_run = ctl->dry_run;
+    /* sd_ensemble_parse_list gives at least one N and one seed. */
+    SD_ASSERT(plan->nn >= 1 && plan->nseeds >= 1);
     plan->ncurves = plan->nn * plan->nseeds;
     plan->outs = calloc(plan->ncurves, sizeof *plan->outs);
     plan->cp = calloc(plan->ncurves, sizeof *plan->cp);
+    /* NOLINTNEXTLINE(bugprone-sizeof-expression): an array of pointers. */
     plan->curves = calloc(plan->ncurves, sizeof *plan->curves);
     if (fr == NULL || plan->outs == NULL || plan->cp == NULL ||
         plan->curves == NULL) {
