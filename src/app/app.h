@@ -68,6 +68,88 @@ int app_cmd_ensemble(int argc, char **argv);
 /** The usage text of softdisk ensemble. */
 extern const char *const app_usage_ensemble;
 
+/** The command line of softdisk ensemble: the file, then key=value words
+ * and the flags. */
+struct app_ensemble_args {
+    const char *file; /**< the parameter file */
+    size_t jobs;      /**< --jobs J (0: not given) */
+    size_t ranks;     /**< --ranks K (0: not given) */
+    int force;        /**< --force */
+    int quiet;        /**< --quiet */
+    int dry;          /**< --dry-run */
+};
+
+/**
+ * Read softdisk ensemble's command line into @p p (the parameter file,
+ * then key=value words) and @p a (the flags), and validate @p p. A bad
+ * word is named on stderr.
+ * @return the exit status: EXIT_SUCCESS, 1 (the file cannot be read) or
+ *         2 (bad usage or parameters)
+ */
+int app_ensemble_args(int argc, char **argv, struct sd_params *p,
+                      struct app_ensemble_args *a);
+
+/** The control of an ensemble run from its flags: messages on stderr,
+ * the stop flag that app_ensemble_catch_signals sets. */
+void app_ensemble_control(const struct app_ensemble_args *a,
+                          struct sd_ensemble_control *ctl);
+
+/** From now on signal @p sig (SIGINT, SIGTERM) sets the stop flag of
+ * app_ensemble_control: the running members checkpoint and stop. */
+void app_ensemble_catch_signal(int sig);
+
+/** The line on ctl->log (verbose only) as task @p i starts; @p who is
+ * appended (it names the rank under MPI; "" for none). */
+void app_ensemble_started(const struct sd_ensemble_plan *plan,
+                          const struct sd_ensemble_control *ctl, size_t i,
+                          const char *who);
+
+/**
+ * Task @p i ended with @p st: a failure's @p msg is kept in why[i]
+ * (allocated; left NULL without memory) and named on ctl->log; a success
+ * is (verbose only), with its @p seconds. @p who as for
+ * app_ensemble_started.
+ */
+void app_ensemble_ended(const struct sd_ensemble_plan *plan,
+                        const struct sd_ensemble_control *ctl, size_t i,
+                        enum sd_status st, const char *msg, double seconds,
+                        char **why, const char *who);
+
+/**
+ * softdisk ensemble --dry-run: the tasks with their cost from a measured
+ * speed, the total core-hours and the wall time on @p ranks processes or
+ * ranks, on stdout.
+ * @return the exit status (1 if the speed cannot be measured)
+ */
+int app_ensemble_dry_run(const struct sd_params *p,
+                         const struct sd_ensemble_plan *plan, size_t ranks);
+
+/**
+ * Do task @p i of @p plan here: a member whose curve's packing failed
+ * (why[j] of that packing's task j) fails with the packing's reason;
+ * anything else is sd_ensemble_task_do.
+ * @return as sd_ensemble_task_do; SD_EIO for a member without packing
+ */
+enum sd_status app_ensemble_task(const struct sd_ensemble_plan *plan,
+                                 const struct sd_ensemble_control *ctl,
+                                 char *const *why, size_t i,
+                                 struct sd_error *err);
+
+/**
+ * After an ensemble's tasks, whoever ran them: @p st is SD_OK (reduce
+ * with the failures' messages @p why, per task, may hold NULLs; plot
+ * with gnuplot, a line on ctl->log if it cannot), or SD_CONTINUE
+ * (stopped by a signal: say so), or a failure that stopped the tasks
+ * (@p err says which). Prints the reductions on stdout and any error on
+ * stderr.
+ * @return the exit status: 0, 1 (a failure; members failed), 3 (stopped)
+ */
+int app_ensemble_report(const struct sd_params *p,
+                        const struct sd_ensemble_plan *plan,
+                        const struct sd_ensemble_control *ctl,
+                        enum sd_status st, const char *const *why,
+                        struct sd_error *err);
+
 /**
  * The jobs of a flow curve's plan (the packing, then each rate's run),
  * each in a process of its own with one OpenMP thread, at most ctl->jobs

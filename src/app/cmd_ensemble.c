@@ -51,6 +51,51 @@ static void on_signal(int sig)
     stop_flag = 1;
 }
 
+void app_ensemble_catch_signal(int sig)
+{
+    signal(sig, on_signal);
+}
+
+void app_ensemble_control(const struct app_ensemble_args *a,
+                          struct sd_ensemble_control *ctl)
+{
+    memset(ctl, 0, sizeof *ctl);
+    ctl->force = a->force;
+    ctl->verbose = !a->quiet;
+    ctl->log = stderr;
+    ctl->source = a->file;
+    ctl->stop = &stop_flag;
+    ctl->dry_run = a->dry;
+}
+
+void app_ensemble_started(const struct sd_ensemble_plan *plan,
+                          const struct sd_ensemble_control *ctl, size_t i,
+                          const char *who)
+{
+    if (ctl->verbose && ctl->log != NULL)
+        fprintf(ctl->log, "ensemble: [%zu/%zu] %s %s%s\n", i + 1, plan->ntasks,
+                plan->tasks[i].packing ? "packing" : "run",
+                sd_ensemble_task_path(plan, i), who);
+}
+
+void app_ensemble_ended(const struct sd_ensemble_plan *plan,
+                        const struct sd_ensemble_control *ctl, size_t i,
+                        enum sd_status st, const char *msg, double seconds,
+                        char **why, const char *who)
+{
+    const char *path = sd_ensemble_task_path(plan, i);
+    if (st != SD_OK && st != SD_CONTINUE) {
+        why[i] = malloc(strlen(msg) + 1);
+        if (why[i] != NULL)
+            strcpy(why[i], msg);
+        if (ctl->log != NULL)
+            fprintf(ctl->log, "ensemble: %s failed%s: %s\n", path, who, msg);
+    } else if (st == SD_OK && ctl->verbose && ctl->log != NULL) {
+        fprintf(ctl->log, "ensemble: %s done in %.1f s%s\n", path, seconds,
+                who);
+    }
+}
+
 /* What the pool's callbacks share. */
 struct ens_ctx {
     const struct sd_ensemble_plan *plan;
@@ -58,42 +103,37 @@ struct ens_ctx {
     char **why; /* per task: a failure's message (owned) */
 };
 
-static enum sd_status ens_work(void *ctx, size_t i, struct sd_error *err)
+enum sd_status app_ensemble_task(const struct sd_ensemble_plan *plan,
+                                 const struct sd_ensemble_control *ctl,
+                                 char *const *why, size_t i,
+                                 struct sd_error *err)
 {
-    const struct ens_ctx *c = ctx;
     size_t j;
     /* A member whose packing failed cannot run: it fails with the
      * packing's reason, and the other members go on. */
-    for (j = 0; j < c->plan->npack && !c->plan->tasks[i].packing; j++)
-        if (c->plan->tasks[j].curve == c->plan->tasks[i].curve &&
-            c->why[j] != NULL)
-            SD_RETURN_ERROR(err, SD_EIO, "its packing failed: %s", c->why[j]);
-    return sd_ensemble_task_do(c->plan, i, c->ctl, err);
+    for (j = 0; j < plan->npack && !plan->tasks[i].packing; j++)
+        if (plan->tasks[j].curve == plan->tasks[i].curve && why[j] != NULL)
+            SD_RETURN_ERROR(err, SD_EIO, "its packing failed: %s", why[j]);
+    return sd_ensemble_task_do(plan, i, ctl, err);
+}
+
+static enum sd_status ens_work(void *ctx, size_t i, struct sd_error *err)
+{
+    const struct ens_ctx *c = ctx;
+    return app_ensemble_task(c->plan, c->ctl, c->why, i, err);
 }
 
 static void ens_ended(void *ctx, size_t i, enum sd_status st, const char *msg,
                       double seconds)
 {
-    struct ens_ctx *c = ctx;
-    const char *path = sd_ensemble_task_path(c->plan, i);
-    if (st != SD_OK && st != SD_CONTINUE) {
-        c->why[i] = malloc(strlen(msg) + 1);
-        if (c->why[i] != NULL)
-            strcpy(c->why[i], msg);
-        if (c->ctl->log != NULL)
-            fprintf(c->ctl->log, "ensemble: %s failed: %s\n", path, msg);
-    } else if (st == SD_OK && c->ctl->verbose && c->ctl->log != NULL) {
-        fprintf(c->ctl->log, "ensemble: %s done in %.1f s\n", path, seconds);
-    }
+    const struct ens_ctx *c = ctx;
+    app_ensemble_ended(c->plan, c->ctl, i, st, msg, seconds, c->why, "");
 }
 
 static void ens_started(void *ctx, size_t i)
 {
     const struct ens_ctx *c = ctx;
-    if (c->ctl->verbose && c->ctl->log != NULL)
-        fprintf(c->ctl->log, "ensemble: [%zu/%zu] %s %s\n", i + 1,
-                c->plan->ntasks, c->plan->tasks[i].packing ? "packing" : "run",
-                sd_ensemble_task_path(c->plan, i));
+    app_ensemble_started(c->plan, c->ctl, i, "");
 }
 
 /* Particle-steps per second of one core of this machine for the scene
@@ -151,9 +191,8 @@ static double measure_rate(const struct sd_params *p, struct sd_error *err)
     return rate;
 }
 
-/* The member list with costs, the totals and the wall time on K. */
-static int dry_run(const struct sd_params *p,
-                   const struct sd_ensemble_plan *plan, size_t ranks)
+int app_ensemble_dry_run(const struct sd_params *p,
+                         const struct sd_ensemble_plan *plan, size_t ranks)
 {
     struct sd_error err;
     const double rate = measure_rate(p, &err);
@@ -214,13 +253,6 @@ static enum sd_status run_tasks(const struct sd_ensemble_plan *plan,
     return st;
 }
 
-/* The arguments: the file first, key=value words, the flags. */
-struct args {
-    const char *file;
-    size_t jobs, ranks;
-    int force, quiet, dry;
-};
-
 static int parse_size_arg(const char *flag, const char *v, size_t *out)
 {
     char *end = NULL;
@@ -234,8 +266,8 @@ static int parse_size_arg(const char *flag, const char *v, size_t *out)
     return 1;
 }
 
-static int parse_args(int argc, char **argv, struct sd_params *p,
-                      struct args *a)
+int app_ensemble_args(int argc, char **argv, struct sd_params *p,
+                      struct app_ensemble_args *a)
 {
     struct sd_error err;
     int k;
@@ -286,30 +318,25 @@ static int parse_args(int argc, char **argv, struct sd_params *p,
     return EXIT_SUCCESS;
 }
 
-/* Run the plan's tasks, reduce, print; the exit status. */
-static int run_plan(const struct sd_params *p,
-                    const struct sd_ensemble_plan *plan,
-                    const struct sd_ensemble_control *ctl, size_t jobs)
+int app_ensemble_report(const struct sd_params *p,
+                        const struct sd_ensemble_plan *plan,
+                        const struct sd_ensemble_control *ctl,
+                        enum sd_status st, const char *const *why,
+                        struct sd_error *err)
 {
     struct sd_ensemble_result res;
-    struct sd_error err;
-    char **why = calloc(plan->ntasks ? plan->ntasks : 1, sizeof *why);
-    enum sd_status st;
-    size_t i;
     int code = EXIT_SUCCESS;
-    sd_error_clear(&err);
     memset(&res, 0, sizeof res);
-    st = why == NULL ? SD_ENOMEM : run_tasks(plan, ctl, jobs, why, &err);
     if (st == SD_CONTINUE) {
         fprintf(stderr, "softdisk ensemble: stopped by a signal; the runs "
                         "wrote checkpoints: run the same command again to "
                         "resume\n");
         code = EXIT_STOPPED;
     } else if (st == SD_OK) {
-        st = sd_ensemble_finish(p, plan, (const char *const *)why, &res, &err);
+        st = sd_ensemble_finish(p, plan, why, &res, err);
     }
     if (st != SD_OK && st != SD_CONTINUE) {
-        fprintf(stderr, "softdisk ensemble: %s\n", err.msg);
+        fprintf(stderr, "softdisk ensemble: %s\n", err->msg);
         code = EXIT_FAILURE;
     } else if (st == SD_OK) {
         int plotted = 0;
@@ -324,10 +351,30 @@ static int run_plan(const struct sd_params *p,
         if (res.failed > 0)
             code = EXIT_FAILURE;
     }
+    sd_ensemble_result_free(&res);
+    return code;
+}
+
+/* Run the plan's tasks as processes, reduce, print; the exit status. */
+static int run_plan(const struct sd_params *p,
+                    const struct sd_ensemble_plan *plan,
+                    const struct sd_ensemble_control *ctl, size_t jobs)
+{
+    struct sd_error err;
+    char **why = calloc(plan->ntasks ? plan->ntasks : 1, sizeof *why);
+    enum sd_status st;
+    size_t i;
+    int code;
+    sd_error_clear(&err);
+    st = why == NULL ? SD_ENOMEM : run_tasks(plan, ctl, jobs, why, &err);
+    if (st == SD_ENOMEM && why == NULL)
+        snprintf(err.msg, sizeof err.msg, "no memory for %zu tasks",
+                 plan->ntasks);
+    code =
+        app_ensemble_report(p, plan, ctl, st, (const char *const *)why, &err);
     for (i = 0; why != NULL && i < plan->ntasks; i++)
         free(why[i]);
     free(why);
-    sd_ensemble_result_free(&res);
     return code;
 }
 
@@ -337,7 +384,7 @@ int app_cmd_ensemble(int argc, char **argv)
     struct sd_error err;
     struct sd_ensemble_control ctl;
     struct sd_ensemble_plan *plan = NULL;
-    struct args a;
+    struct app_ensemble_args a;
     int k, code;
     for (k = 1; k < argc; k++)
         if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
@@ -349,14 +396,8 @@ int app_cmd_ensemble(int argc, char **argv)
         fprintf(stderr, "softdisk ensemble: %s\n", err.msg);
         return EXIT_FAILURE;
     }
-    code = parse_args(argc, argv, &p, &a);
-    memset(&ctl, 0, sizeof ctl);
-    ctl.force = a.force;
-    ctl.verbose = !a.quiet;
-    ctl.log = stderr;
-    ctl.source = a.file;
-    ctl.stop = &stop_flag;
-    ctl.dry_run = a.dry;
+    code = app_ensemble_args(argc, argv, &p, &a);
+    app_ensemble_control(&a, &ctl);
     if (code == EXIT_SUCCESS) {
         plan = sd_ensemble_plan_alloc();
         if (plan == NULL || sd_ensemble_plan_make(&p, &ctl, plan, &err)) {
@@ -366,11 +407,11 @@ int app_cmd_ensemble(int argc, char **argv)
         }
     }
     if (code == EXIT_SUCCESS && a.dry) {
-        code = dry_run(&p, plan,
-                       a.ranks ? a.ranks : (a.jobs ? a.jobs : app_cores()));
+        code = app_ensemble_dry_run(
+            &p, plan, a.ranks ? a.ranks : (a.jobs ? a.jobs : app_cores()));
     } else if (code == EXIT_SUCCESS) {
-        signal(SIGINT, on_signal);
-        signal(SIGTERM, on_signal);
+        app_ensemble_catch_signal(SIGINT);
+        app_ensemble_catch_signal(SIGTERM);
         code = run_plan(&p, plan, &ctl, a.jobs);
     }
     sd_ensemble_plan_free(plan);
