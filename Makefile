@@ -35,11 +35,14 @@ MODULES_analysis := stats fit corr reversal modulus mips
 MODULES_workflow := run sweep flowcurve ensemble plot
 MODULES := $(foreach l,$(LAYERS),$(MODULES_$(l)))
 SRCS := $(foreach l,$(LAYERS),$(MODULES_$(l):%=src/$(l)/%.c))
-APP_SRCS := $(wildcard src/app/*.c)
+# src/app/mpi_*.c is the MPI launcher: only build/softdisk-mpi has it.
+APP_SRCS := $(filter-out src/app/mpi_%.c,$(wildcard src/app/*.c))
+MPI_SRCS := $(wildcard src/app/mpi_*.c)
 vpath %.c $(LAYERS:%=src/%)
 LIB := $(BUILD)/libsoftdisk.a
 TLIB := $(BUILD)/test/libsoftdisk.a
 BIN := $(BUILD)/softdisk
+MPI_BIN := $(BUILD)/softdisk-mpi
 OBJS := $(MODULES:%=$(BUILD)/%.o)
 TOBJS := $(MODULES:%=$(BUILD)/test/%.o)
 
@@ -58,7 +61,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: check-lib all check-alone bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden docs clean validate-jamming format format-check lint
 
 all: $(BIN) $(LIB)
@@ -89,6 +92,25 @@ $(TLIB): $(TOBJS)
 $(BIN): $(APP_SRCS) $(wildcard src/app/*.h) $(LIB) $(HEADERS)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(APP_SRCS) $(LIB) -o $@ $(EXTRA_LDFLAGS) \
 	    $(LDLIBS)
+
+# softdisk-mpi (make mpi): the application with the MPI launcher of
+# softdisk ensemble (-DSD_MPI, src/app/mpi_*.c), compiled and linked by
+# MPICC (Open MPI's mpicc runs $(CC): OMPI_CC; MPICH's: MPICH_CC) against
+# the same MPI-free libsoftdisk.a (docs/ensemble.md).
+MPICC ?= mpicc
+MPIRUN ?= mpirun --oversubscribe
+
+mpi: $(MPI_BIN)
+
+$(MPI_BIN): $(APP_SRCS) $(MPI_SRCS) $(wildcard src/app/*.h) $(LIB) $(HEADERS)
+	OMPI_CC=$(CC) MPICH_CC=$(CC) $(MPICC) $(CPPFLAGS) -DSD_MPI $(CFLAGS) \
+	    $(APP_SRCS) $(MPI_SRCS) $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
+
+# The MPI launcher changes no byte: mpirun -n 1, 2 and 3 against
+# --jobs 1 and 2, a killed mpirun rerun, a stopped one resumed
+# (tests/ensemble.sh).
+check-mpi: $(BIN) $(MPI_BIN)
+	MPIRUN="$(MPIRUN)" MPIBIN=$(MPI_BIN) sh tests/ensemble.sh $(BIN)
 
 $(BUILD)/test/testlib.o: tests/testlib.c tests/testlib.h $(HEADERS) | deps
 	@mkdir -p $(@D)
@@ -297,11 +319,11 @@ demo: $(BIN)
 	$(BIN) demo out=$(BUILD)/demo
 
 format:
-	clang-format -i $(SRCS) $(APP_SRCS) $(wildcard src/*/*.h) include/softdisk/*.h \
+	clang-format -i $(SRCS) $(APP_SRCS) $(MPI_SRCS) $(wildcard src/*/*.h) include/softdisk/*.h \
 	    tests/*.c tests/*.h
 
 format-check:
-	clang-format --dry-run --Werror $(SRCS) $(APP_SRCS) $(wildcard src/*/*.h) \
+	clang-format --dry-run --Werror $(SRCS) $(APP_SRCS) $(MPI_SRCS) $(wildcard src/*/*.h) \
 	    include/softdisk/*.h \
 	    tests/*.c tests/*.h
 

@@ -151,6 +151,18 @@ int app_ensemble_report(const struct sd_params *p,
                         struct sd_error *err);
 
 /**
+ * softdisk ensemble under MPI (src/app/mpi_ensemble.c, built into
+ * softdisk-mpi only): every rank of MPI_COMM_WORLD plans the same
+ * ensemble and takes tasks from a counter on rank 0 until none is left;
+ * rank 0 reduces and prints what app_cmd_ensemble prints.
+ * @return the exit status, the same on every rank
+ */
+int app_mpi_ensemble(int argc, char **argv);
+
+/** The usage text of softdisk ensemble under MPI. */
+extern const char *const app_usage_ensemble_mpi;
+
+/**
  * The jobs of a flow curve's plan (the packing, then each rate's run),
  * each in a process of its own with one OpenMP thread, at most ctl->jobs
  * (0: the online CPUs) at a time, with a line on ctl->log as each starts

@@ -1537,7 +1537,12 @@ static const struct command commands[] = {
     {"fc-sweep", cmd_sweep, &usage_sweep, SD_PARAMS_SWEEP, 0},
     {"mips", cmd_mips, &usage_mips, -1, 1},
     {"flowcurve", cmd_flowcurve, &usage_flowcurve, SD_PARAMS_FLOWCURVE, 0},
+#ifdef SD_MPI
+    {"ensemble", app_mpi_ensemble, &app_usage_ensemble_mpi, SD_PARAMS_ENSEMBLE,
+     0},
+#else
     {"ensemble", app_cmd_ensemble, &app_usage_ensemble, SD_PARAMS_ENSEMBLE, 0},
+#endif
     {"modulus", cmd_modulus, &usage_modulus, -1, 1},
     {"corr", cmd_corr, &usage_corr, -1, 1},
     {"plot", cmd_plot, &usage_plot, -1, 1},
