@@ -107,9 +107,11 @@ $(MPI_BIN): $(APP_SRCS) $(MPI_SRCS) $(wildcard src/app/*.h) $(LIB) $(HEADERS)
 	    $(APP_SRCS) $(MPI_SRCS) $(LIB) -o $@ $(EXTRA_LDFLAGS) $(LDLIBS)
 
 # The MPI launcher changes no byte: mpirun -n 1, 2 and 3 against
-# --jobs 1 and 2, a killed mpirun rerun, a stopped one resumed
-# (tests/ensemble.sh).
+# --jobs 1 and 2, a killed mpirun rerun, a stopped one resumed, failed
+# packings and members (tests/ensemble.sh); and softdisk calls no MPI.
 check-mpi: $(BIN) $(MPI_BIN)
+	@if nm $(BIN) | grep -q ' U MPI_'; then \
+	    echo "check-mpi: $(BIN) calls MPI: only $(MPI_BIN) may"; exit 1; fi
 	MPIRUN="$(MPIRUN)" MPIBIN=$(MPI_BIN) sh tests/ensemble.sh $(BIN)
 
 $(BUILD)/test/testlib.o: tests/testlib.c tests/testlib.h $(HEADERS) | deps

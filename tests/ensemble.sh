@@ -3,11 +3,16 @@
 # ensemble (SS, N = 64, 3 seeds, 3 rates) with --jobs 1, --jobs 2, and
 # killed with SIGKILL mid-way then rerun, gives the same ensemble.csv,
 # fit.txt and member series; a member whose packing is damaged is listed
-# in failures.txt and the rest is reduced; --dry-run writes nothing.
-# With MPIRUN and MPIBIN set (make check-mpi), also under mpirun -n 1, 2, 3.
+# in failures.txt and the rest is reduced, as are the members of a
+# packing that fails; --dry-run writes nothing. With MPIRUN and MPIBIN
+# set (make check-mpi), also softdisk-mpi under mpirun -n 1, 2, 3,
+# killed, stopped and resumed, and with failed packings and members.
 # Usage: tests/ensemble.sh BUILD/softdisk
 set -eu
 bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
+if [ -n "${MPIRUN:-}" ]; then
+    MPIBIN=$(cd "$(dirname "$MPIBIN")" && pwd)/$(basename "$MPIBIN")
+fi
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cd "$dir"
@@ -47,6 +52,8 @@ for try in 1 2 3 4 5; do
     "$bin" ensemble scene.ini --jobs 2 --quiet > /dev/null 2>&1 &
     pid=$!
     sleep 0.$(( $(od -An -N1 -tu1 /dev/urandom) % 5 + 1 ))
+    # Stopped first, it starts no process between the two kills.
+    kill -STOP "$pid" 2>/dev/null || true
     pkill -KILL -P "$pid" 2>/dev/null || true
     kill -KILL "$pid" 2>/dev/null || true
     wait "$pid" 2>/dev/null || true
@@ -56,12 +63,87 @@ done
 "$bin" ensemble scene.ini --jobs 2 --quiet > /dev/null
 same ref e "SIGKILL and rerun"
 if [ -n "${MPIRUN:-}" ]; then
+    # softdisk-mpi (make check-mpi): every rank plans, the tasks are
+    # shared out; rank 0 alone prints. The same stdout, status and files.
     for k in 1 2 3; do
         rm -rf e
-        $MPIRUN -n $k "$MPIBIN" ensemble scene.ini --quiet > /dev/null
+        $MPIRUN -n $k "$MPIBIN" ensemble scene.ini > outm.txt 2> errm.txt
+        cmp -s out1.txt outm.txt || { echo "ensemble: mpirun -n $k: stdout differs from --jobs 1" >&2; exit 1; }
         same ref e "mpirun -n $k"
     done
-    echo "ensemble: mpirun -n 1, 2, 3 give the bytes of --jobs 1"
+    # Rank 0 hands out the tasks and runs them too.
+    for r in 0 1 2; do
+        grep -q "done in .* s (rank $r of 3)" errm.txt || { echo "ensemble: mpirun -n 3: rank $r ran no task" >&2; exit 1; }
+    done
+    # A signal or SIGKILL mid-way: once a member has written a checkpoint,
+    # after a random 0 to 0.3 s. The same command again gives the bytes.
+    midway() {
+        t=0
+        while [ -z "$(ls e/n-64/seed-*/rate-*/checkpoint.bin 2>/dev/null)" ] && [ $t -lt 200 ]; do
+            sleep 0.05; t=$((t + 1))
+        done
+        sleep 0.$(( $(od -An -N1 -tu1 /dev/urandom) % 4 ))
+    }
+    # SIGKILL of every rank and of mpirun.
+    landed=0
+    for try in 1 2 3 4 5; do
+        rm -rf e
+        $MPIRUN -n 2 "$MPIBIN" ensemble scene.ini --quiet > /dev/null 2>&1 &
+        pid=$!
+        midway
+        kill -STOP "$pid" 2>/dev/null || true
+        pkill -KILL -P "$pid" 2>/dev/null || true
+        kill -KILL "$pid" 2>/dev/null || true
+        wait "$pid" 2>/dev/null || true
+        if [ ! -f e/ensemble.csv ]; then landed=1; break; fi
+    done
+    [ "$landed" = 1 ] || { echo "ensemble: no SIGKILL of mpirun landed before the end in 5 tries" >&2; exit 1; }
+    $MPIRUN -n 2 "$MPIBIN" ensemble scene.ini --quiet > outm.txt
+    cmp -s out1.txt outm.txt || { echo "ensemble: SIGKILLed mpirun rerun: stdout differs" >&2; exit 1; }
+    same ref e "SIGKILL of mpirun and rerun"
+    # A stop: SIGUSR1 to mpirun, which passes it on to the ranks; SIGTERM
+    # to the ranks, as Slurm sends it; SIGTERM to mpirun, which passes it
+    # on 1 s later and SIGKILLs 1 s after that (-n 1: the job takes
+    # longer). The members checkpoint, rank 0 says so, status 3 (mpirun
+    # says 1 when it ends the job itself); the same command resumes.
+    for stop in USR1:3:mpirun TERM:3:ranks TERM:1:mpirun; do
+        sig=${stop%%:*}
+        k=${stop#*:}; k=${k%%:*}
+        whom=${stop##*:}
+        landed=0
+        for try in 1 2 3 4 5; do
+            rm -rf e
+            status=0
+            $MPIRUN -n $k "$MPIBIN" ensemble scene.ini --quiet > sig.txt 2> sigerr.txt &
+            pid=$!
+            midway
+            if [ $whom = ranks ]; then pkill -$sig -P "$pid"; else kill -$sig "$pid"; fi
+            wait "$pid" || status=$?
+            if [ ! -f e/ensemble.csv ]; then landed=1; break; fi
+        done
+        [ "$landed" = 1 ] || { echo "ensemble: no SIG$sig to the $whom landed before the end in 5 tries" >&2; exit 1; }
+        if [ $whom = ranks ] || [ $sig = USR1 ]; then
+            [ "$status" = 3 ] || { echo "ensemble: status $status after SIG$sig to the $whom, not 3" >&2; cat sigerr.txt >&2; exit 1; }
+        fi
+        [ ! -s sig.txt ] || { echo "ensemble: a stopped mpirun printed on stdout" >&2; exit 1; }
+        grep -q 'stopped by a signal; the runs wrote checkpoints' sigerr.txt || {
+            echo "ensemble: SIG$sig to the $whom: rank 0 does not say it stopped" >&2; cat sigerr.txt >&2; exit 1
+        }
+        $MPIRUN -n 2 "$MPIBIN" ensemble scene.ini --quiet > outm.txt
+        cmp -s out1.txt outm.txt || { echo "ensemble: SIG$sig to the $whom and rerun: stdout differs" >&2; exit 1; }
+        same ref e "SIG$sig to the $whom and rerun"
+    done
+    status=0
+    $MPIRUN -n 2 "$MPIBIN" ensemble scene.ini --quiet --jobs 2 > /dev/null 2>&1 || status=$?
+    [ "$status" = 2 ] || { echo "ensemble: --jobs under mpirun: status $status, not 2" >&2; exit 1; }
+    rm -rf e
+    $MPIRUN -n 3 "$MPIBIN" ensemble scene.ini --quiet --dry-run > drym.txt
+    [ ! -d e ] || { echo "ensemble: --dry-run under mpirun wrote a folder" >&2; exit 1; }
+    grep -q '^wall .* on 3 processes or ranks' drym.txt || { echo "ensemble: --dry-run under mpirun -n 3 is not for 3 ranks" >&2; exit 1; }
+    $MPIRUN -n 3 "$MPIBIN" ensemble scene.ini --quiet --dry-run --ranks 5 > drym.txt
+    grep -q '^wall .* on 5 processes or ranks' drym.txt || { echo "ensemble: --ranks 5 under mpirun is not for 5 ranks" >&2; exit 1; }
+    [ "$(grep -c '^member ' drym.txt)" = 9 ] || { echo "ensemble: --dry-run under mpirun: not 9 members, once each" >&2; exit 1; }
+    echo "ensemble: mpirun -n 1, 2, 3 (each rank ran tasks), a SIGKILLed mpirun rerun, SIGUSR1 to mpirun and SIGTERM to the ranks (status 3) or to mpirun, resumed, give the bytes and stdout of --jobs 1; --jobs refused; --dry-run on rank 0 for K ranks"
 fi
 # A damaged packing: that seed's members fail, the others are reduced.
 rm -rf e
@@ -83,4 +165,44 @@ grep -q '3 reduced, 3 failed or missing' fail.txt || {
     echo "ensemble: the reductions do not say how many members they used" >&2
     exit 1
 }
-echo "ensemble: --jobs 1, --jobs 2 and a SIGKILLed run resumed give the same bytes; 3 failed members listed, the other 3 reduced; --dry-run writes nothing"
+# A packing that fails (N = 2: the box is too small for the cell list):
+# its members fail with its reason, the N = 64 ones are reduced.
+status=0
+"$bin" ensemble scene.ini --jobs 2 --quiet ns=2,64 seeds=1:2 out=p > pack1.txt 2>/dev/null || status=$?
+[ "$status" = 1 ] || { echo "ensemble: status $status with a failed packing, not 1" >&2; exit 1; }
+[ "$(grep -c '^p/n-2/seed-[12]/rate-.*	its packing failed: flowcurve: packing: box side' p/failures.txt)" = 6 ] || {
+    echo "ensemble: failures.txt does not give the 6 members of N = 2 their packing's reason" >&2
+    cat p/failures.txt >&2
+    exit 1
+}
+grep -q '6 reduced, 6 failed or missing' pack1.txt || { echo "ensemble: a failed packing stopped the other members" >&2; exit 1; }
+if [ -n "${MPIRUN:-}" ]; then
+    # Every rank learns which packings failed: the same failures.txt.
+    mv p pref
+    for k in 1 3; do
+        rm -rf p
+        status=0
+        $MPIRUN -n $k "$MPIBIN" ensemble scene.ini --quiet ns=2,64 seeds=1:2 out=p > packm.txt 2>/dev/null || status=$?
+        [ "$status" = 1 ] || { echo "ensemble: mpirun -n $k: status $status with a failed packing, not 1" >&2; exit 1; }
+        cmp -s pack1.txt packm.txt || { echo "ensemble: mpirun -n $k: stdout with a failed packing differs" >&2; exit 1; }
+        cmp -s pref/failures.txt p/failures.txt || { echo "ensemble: mpirun -n $k: failures.txt with a failed packing differs" >&2; exit 1; }
+    done
+    # The failures' messages travel to rank 0: the same failures.txt,
+    # with seed 1 rerun beside the failing seed 2 (until a rank other
+    # than 0 has had a failure).
+    mv e/failures.txt failures1.txt
+    rm -rf e/n-64/seed-*/rate-*
+    "$bin" ensemble scene.ini --jobs 2 --quiet seeds=1:2 > fail1.txt 2>/dev/null || true
+    for k in 1 3 3 3 3 3; do
+        rm -rf e/n-64/seed-*/rate-*
+        status=0
+        $MPIRUN -n $k "$MPIBIN" ensemble scene.ini seeds=1:2 > failm.txt 2> failerr.txt || status=$?
+        [ "$status" = 1 ] || { echo "ensemble: mpirun -n $k: status $status with failed members, not 1" >&2; exit 1; }
+        cmp -s fail1.txt failm.txt || { echo "ensemble: mpirun -n $k: stdout with failed members differs" >&2; exit 1; }
+        cmp -s failures1.txt e/failures.txt || { echo "ensemble: mpirun -n $k: failures.txt differs" >&2; exit 1; }
+        if grep -q 'failed (rank [12] of 3)' failerr.txt; then break; fi
+    done
+    grep -q 'failed (rank [12] of 3)' failerr.txt || { echo "ensemble: in 5 tries no member failed on a rank other than 0" >&2; exit 1; }
+    echo "ensemble: under mpirun -n 1 and 3 failed packings and members (some on ranks 1, 2) give the status, stdout and failures.txt of --jobs 2"
+fi
+echo "ensemble: --jobs 1, --jobs 2 and a SIGKILLed run resumed give the same bytes; 3 failed members listed, the other 3 reduced; a failed packing fails its members only; --dry-run writes nothing"
