@@ -126,9 +126,14 @@ if [ -n "${MPIRUN:-}" ]; then
             [ "$status" = 3 ] || { echo "ensemble: status $status after SIG$sig to the $whom, not 3" >&2; cat sigerr.txt >&2; exit 1; }
         fi
         [ ! -s sig.txt ] || { echo "ensemble: a stopped mpirun printed on stdout" >&2; exit 1; }
-        grep -q 'stopped by a signal; the runs wrote checkpoints' sigerr.txt || {
-            echo "ensemble: SIG$sig to the $whom: rank 0 does not say it stopped" >&2; cat sigerr.txt >&2; exit 1
-        }
+        # mpirun SIGKILLs the ranks 1 s after passing SIGTERM on: on a
+        # loaded machine rank 0 may not get to say so; the rerun below
+        # still has to give the same bytes.
+        if [ $whom = ranks ] || [ $sig = USR1 ]; then
+            grep -q 'stopped by a signal; the runs wrote checkpoints' sigerr.txt || {
+                echo "ensemble: SIG$sig to the $whom: rank 0 does not say it stopped" >&2; cat sigerr.txt >&2; exit 1
+            }
+        fi
         $MPIRUN -n 2 "$MPIBIN" ensemble scene.ini --quiet > outm.txt
         cmp -s out1.txt outm.txt || { echo "ensemble: SIG$sig to the $whom and rerun: stdout differs" >&2; exit 1; }
         same ref e "SIG$sig to the $whom and rerun"
