@@ -140,8 +140,8 @@ static void test_ensemble_reduces_over_packings(void **state)
             double eb = 0.0;
             snprintf(dir, sizeof dir, "%s/e/n-64/seed-%zu/rate-%s",
                      sd_test_base, b + 1, rate);
-            m[b] = summary_value(dir, "sigma[eps/r0^2]", &eb);
-            e[b] = eb;
+            m[b] = (long double)summary_value(dir, "sigma[eps/r0^2]", &eb);
+            e[b] = (long double)eb;
             mean += m[b] / 3;
             e2 += e[b] * e[b];
         }
