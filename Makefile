@@ -62,7 +62,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   lgamma
 
 .PHONY: mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
-        golden docs clean validate-jamming format format-check lint cppcheck
+        golden golden-oracle docs clean validate-jamming format format-check lint cppcheck
 
 all: $(BIN) $(LIB)
 
@@ -215,6 +215,27 @@ $(BUILD)/golden_ss: tools/golden_ss.c $(LIB) $(HEADERS)
 
 golden: $(BIN) $(BUILD)/golden_ss
 	sh golden/make-golden.sh $(BIN) $(BUILD)/golden-new $(BUILD)/golden_ss
+
+# The dynamics oracle (golden/dynamics/README.md): regenerate its cases
+# into $(BUILD)/golden-oracle and fail unless they equal golden/dynamics/
+# byte for byte (states, parameters and rows); needs python3, about 10 s.
+ORACLE_OUT := $(BUILD)/golden-oracle
+golden-oracle:
+	@scripts/ensure-deps.sh python3
+	@rm -rf $(ORACLE_OUT)
+	python3 golden/dynamics/oracle.py make $(ORACLE_OUT)
+	@bad=0; \
+	for g in golden/dynamics/*.ini golden/dynamics/*.xyz golden/dynamics/*.txt; do \
+	    f=$(ORACLE_OUT)/$$(basename $$g); \
+	    if [ ! -f $$f ]; then echo "golden-oracle: $$g is not regenerated"; bad=1; \
+	    elif ! cmp -s $$g $$f; then echo "golden-oracle: $$f differs from $$g:"; \
+	        diff $$g $$f | head -n 10; bad=1; fi; \
+	done; \
+	for f in $(ORACLE_OUT)/*; do \
+	    [ -f golden/dynamics/$$(basename $$f) ] || \
+	        { echo "golden-oracle: $$f is not in golden/dynamics"; bad=1; }; \
+	done; \
+	test $$bad = 0 && echo "golden-oracle: the regenerated cases equal golden/dynamics/ byte for byte"
 
 # p0 and z against phi, fit of phi_J (docs/validation.md); not in check.
 $(BUILD)/validate_jamming: tools/validate_jamming.c $(LIB) $(HEADERS)
