@@ -365,6 +365,41 @@ static void test_io_read_columns_refuses_what_it_cannot_parse(void **state)
     sd_test_rmdir(dir);
 }
 
+/* sd_io_shortest: the text reads back to the same double, and one digit
+ * fewer would not (or it is a single digit); 3e-3 is "0.003". */
+static void test_io_shortest_round_trips(void **state)
+{
+    const double v[] = {3e-3,
+                        0.1,
+                        1.0 / 3.0,
+                        2.154e-5,
+                        1e300,
+                        -7.5,
+                        0.0,
+                        4.9406564584124654e-324,
+                        0.30000000000000004};
+    char buf[40], fewer[400];
+    size_t k;
+    (void)state;
+    assert_string_equal(sd_io_shortest(3e-3, buf, sizeof buf), "0.003");
+    for (k = 0; k < sizeof v / sizeof v[0]; k++) {
+        int digits = 0, seen = 0;
+        const char *c;
+        sd_io_shortest(v[k], buf, sizeof buf);
+        assert_true(strtod(buf, NULL) == v[k]);
+        /* Significant digits: from the first nonzero one. */
+        for (c = buf; *c && *c != 'e'; c++) {
+            seen = seen || (*c >= '1' && *c <= '9');
+            digits += seen && *c >= '0' && *c <= '9';
+        }
+        if (digits > 1) {
+            assert_true(snprintf(fewer, sizeof fewer, "%.*g", digits - 1,
+                                 v[k]) < (int)sizeof fewer);
+            assert_false(strtod(fewer, NULL) == v[k]);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -375,6 +410,7 @@ int main(void)
         cmocka_unit_test(test_io_malformed_files_name_file_and_line),
         cmocka_unit_test(test_io_doc_counts_the_provoked_errors),
         cmocka_unit_test(test_io_read_columns_refuses_what_it_cannot_parse),
+        cmocka_unit_test(test_io_shortest_round_trips),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);
 }

@@ -114,6 +114,14 @@ void sd_io_plot_add(struct sd_io_plot *job, const char *png);
 enum sd_status sd_io_plot_finish(const struct sd_io_plot *job, int ran_ok,
                                  int *plotted, struct sd_error *err);
 
+/**
+ * The shortest %g text of @p v that reads back to exactly v, at most 17
+ * significant digits, into @p buf: 3e-3 is "0.003", not
+ * "0.0030000000000000001".
+ * @return buf
+ */
+const char *sd_io_shortest(double v, char *buf, size_t len);
+
 /** Most columns of a series.csv that sd_io_read_columns reads. */
 #define SD_IO_MAX_COLUMNS 24
 

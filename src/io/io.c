@@ -790,3 +790,15 @@ out:
         }
     return st;
 }
+
+const char *sd_io_shortest(double v, char *buf, size_t len)
+{
+    int prec;
+    for (prec = 1; prec < 17; prec++) {
+        snprintf(buf, len, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            return buf;
+    }
+    snprintf(buf, len, "%.17g", v);
+    return buf;
+}

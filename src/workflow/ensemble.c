@@ -101,20 +101,6 @@ void sd_ensemble_plan_free(struct sd_ensemble_plan *plan)
     free(plan);
 }
 
-/* The shortest %g text that reads back to exactly v (at most 17
- * digits): 3e-3 is 0.003, not 0.0030000000000000001. */
-static const char *exact(double v, char *buf, size_t len)
-{
-    int prec;
-    for (prec = 1; prec < 17; prec++) {
-        snprintf(buf, len, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v)
-            return buf;
-    }
-    snprintf(buf, len, "%.17g", v);
-    return buf;
-}
-
 /* The rates of the ensemble: `rates`, or the scene's own rate key. */
 static enum sd_status plan_rates(const struct sd_params *p,
                                  const struct sd_scene *sc,
@@ -126,7 +112,7 @@ static enum sd_status plan_rates(const struct sd_params *p,
     size_t k, len = 1;
     enum sd_status st;
     if (text[0] == '\0') {
-        exact(sd_scene_rate(sc, p), one, sizeof one);
+        sd_io_shortest(sd_scene_rate(sc, p), one, sizeof one);
         text = one;
     } else if (p->set[sc->rate_key]) {
         SD_RETURN_ERROR(err, SD_EINVAL,
@@ -148,7 +134,7 @@ static enum sd_status plan_rates(const struct sd_params *p,
         const size_t used = strlen(buf);
         char r[40];
         snprintf(buf + used, len - used, "%s%s", k ? "," : "",
-                 exact(plan->rates[k], r, sizeof r));
+                 sd_io_shortest(plan->rates[k], r, sizeof r));
     }
     plan->rates_text = buf;
     return SD_OK;
@@ -530,6 +516,7 @@ struct sums {
     double m[SD_ENSEMBLE_MAX_Q], e2[SD_ENSEMBLE_MAX_Q];
     double v[SD_ENSEMBLE_MAX_SEEDS][SD_ENSEMBLE_MAX_Q];
     double ev[SD_ENSEMBLE_MAX_SEEDS][SD_ENSEMBLE_MAX_Q];
+    size_t seed[SD_ENSEMBLE_MAX_SEEDS]; /* the seed index of member i */
 };
 
 /* The point of size index a and rate k: every seed's member read. */
@@ -583,6 +570,7 @@ static enum sd_status reduce_point(const struct sd_ensemble_plan *plan,
             sm->m[q] += m[q];
             sm->e2[q] += e[q] * e[q];
         }
+        sm->seed[sm->n] = b;
         sm->n++;
         res->used++;
     }
@@ -644,7 +632,7 @@ static enum sd_status write_csv(const struct sd_params *p,
         const struct sd_ensemble_point *pt = &res->pt[i];
         char r[40];
         fprintf(at.fp, "%llu,%s,%zu", (unsigned long long)pt->n,
-                exact(pt->rate, r, sizeof r), pt->packings);
+                sd_io_shortest(pt->rate, r, sizeof r), pt->packings);
         for (q = 0; q < res->nq; q++)
             fprintf(at.fp, ",%.10g,%.3g,%.3g", pt->mean[q], pt->se[q],
                     pt->block[q]);
@@ -918,27 +906,23 @@ static enum sd_status reduce_all(const struct sd_ensemble_plan *plan,
         SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for the reductions");
     for (a = 0; a < plan->nn && st == SD_OK; a++)
         for (k = 0; k < plan->nrates && st == SD_OK; k++) {
-            size_t used = 0;
+            size_t i;
             point = a * plan->nrates + k;
             st = reduce_point(plan, a, k, res, sm, fail, why, err);
             t->resp = quantity(res, response);
             t->gr = quantity(res, "gdot_R[1/t0]");
-            for (b = 0; st == SD_OK && b < plan->nseeds; b++) {
-                char path[SD_PATH_JOIN_MAX];
-                struct stat sbuf;
+            for (b = 0; b < plan->nseeds; b++) {
                 double *v = cell(t, point, b);
-                snprintf(path, sizeof path, "%s/summary.txt",
-                         plan->curves[a * plan->nseeds + b]->dirs[k]);
                 v[0] = v[1] = v[2] = v[3] = (double)NAN;
-                if (stat(path, &sbuf) != 0 || t->resp < 0)
-                    continue;
-                v[0] = sm->v[used][t->resp];
-                v[2] = sm->ev[used][t->resp];
+            }
+            for (i = 0; st == SD_OK && t->resp >= 0 && i < sm->n; i++) {
+                double *v = cell(t, point, sm->seed[i]);
+                v[0] = sm->v[i][t->resp];
+                v[2] = sm->ev[i][t->resp];
                 if (t->gr >= 0) {
-                    v[1] = sm->v[used][t->gr];
-                    v[3] = sm->ev[used][t->gr];
+                    v[1] = sm->v[i][t->gr];
+                    v[3] = sm->ev[i][t->gr];
                 }
-                used++;
             }
         }
     free(sm);
@@ -978,8 +962,8 @@ static enum sd_status write_members(const struct sd_params *p,
                 fprintf(at.fp, "%llu,%llu,%s,%.10g,%.3g,%.10g,%.3g\n",
                         (unsigned long long)plan->ns[a],
                         (unsigned long long)plan->seeds[b],
-                        exact(plan->rates[k], r, sizeof r), v[0], v[2], v[1],
-                        v[3]);
+                        sd_io_shortest(plan->rates[k], r, sizeof r), v[0], v[2],
+                        v[1], v[3]);
             }
         }
     return sd_io_atomic_commit(&at, err);
@@ -1209,7 +1193,7 @@ static enum sd_status write_corr(const struct sd_params *p,
             double tc = (double)NAN, tce = (double)NAN;
             char r[40];
             int xi_ok = 0, tau_ok = 0;
-            exact(plan->rates[k], r, sizeof r);
+            sd_io_shortest(plan->rates[k], r, sizeof r);
             for (q = 0; q < 2; q++) {
                 average_corr(plan, a, k, names[q], &c[q]);
                 for (i = 0; i < c[q].n; i++)

@@ -293,19 +293,10 @@ static enum sd_status collect(const struct sd_params *p, const struct scene *sc,
     return SD_OK;
 }
 
-/* The shortest %g text that reads back to exactly v (at most 17
- * digits), so 3e-3 is written 0.003, not 0.0030000000000000001. */
 static void put_exact(FILE *fp, double v)
 {
     char buf[40];
-    int prec;
-    for (prec = 1; prec < 17; prec++) {
-        snprintf(buf, sizeof buf, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v)
-            break;
-    }
-    snprintf(buf, sizeof buf, "%.*g", prec, v);
-    fputs(buf, fp);
+    fputs(sd_io_shortest(v, buf, sizeof buf), fp);
 }
 
 /* The scales of the packing the rates ran from (physics.md §5): p0, and for SS
