@@ -38,6 +38,14 @@ same() { # reference folder, candidate folder, what
         }
     done
 }
+# SIGKILL a launcher and its children. Stopped first, it starts no
+# process between the two kills.
+kill_tree() {
+    kill -STOP "$1" 2>/dev/null || true
+    pkill -KILL -P "$1" 2>/dev/null || true
+    kill -KILL "$1" 2>/dev/null || true
+    wait "$1" 2>/dev/null || true
+}
 "$bin" ensemble scene.ini --jobs 1 --quiet > out1.txt
 mv e ref
 "$bin" ensemble scene.ini --jobs 2 --quiet > out2.txt
@@ -52,11 +60,7 @@ for try in 1 2 3 4 5; do
     "$bin" ensemble scene.ini --jobs 2 --quiet > /dev/null 2>&1 &
     pid=$!
     sleep 0.$(( $(od -An -N1 -tu1 /dev/urandom) % 5 + 1 ))
-    # Stopped first, it starts no process between the two kills.
-    kill -STOP "$pid" 2>/dev/null || true
-    pkill -KILL -P "$pid" 2>/dev/null || true
-    kill -KILL "$pid" 2>/dev/null || true
-    wait "$pid" 2>/dev/null || true
+    kill_tree "$pid"
     if [ ! -f e/ensemble.csv ]; then landed=1; break; fi
 done
 [ "$landed" = 1 ] || { echo "ensemble: no SIGKILL landed before the end in 5 tries" >&2; exit 1; }
@@ -91,10 +95,7 @@ if [ -n "${MPIRUN:-}" ]; then
         $MPIRUN -n 2 "$MPIBIN" ensemble scene.ini --quiet > /dev/null 2>&1 &
         pid=$!
         midway
-        kill -STOP "$pid" 2>/dev/null || true
-        pkill -KILL -P "$pid" 2>/dev/null || true
-        kill -KILL "$pid" 2>/dev/null || true
-        wait "$pid" 2>/dev/null || true
+        kill_tree "$pid"
         if [ ! -f e/ensemble.csv ]; then landed=1; break; fi
     done
     [ "$landed" = 1 ] || { echo "ensemble: no SIGKILL of mpirun landed before the end in 5 tries" >&2; exit 1; }
