@@ -3,6 +3,7 @@
 #include "testlib.h"
 
 #include "softdisk/integrate.h"
+#include "softdisk/io.h"
 #include "softdisk/observe.h"
 #include "softdisk/rng.h"
 #include "softdisk/scene.h"
@@ -161,7 +162,8 @@ static void test_scene_series_columns_match_their_definitions(void **state)
     const size_t N = 150;
     size_t a;
     (void)state;
-    assert_true(SD_OBSERVE_MAX_COLUMNS <= 24);
+    /* A row must fit what sd_io_read_columns reads back. */
+    assert_true(SD_OBSERVE_MAX_COLUMNS <= SD_IO_MAX_COLUMNS);
     for (a = 0; a < sd_scene_count(); a++) {
         const struct sd_scene *sc = sd_scene_list[a];
         struct sd_state *s = state_with_directions(N, sc->box_rate != NULL,

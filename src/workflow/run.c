@@ -469,11 +469,10 @@ static enum sd_status make_drive(const struct sd_params *p,
                                  struct sd_drive *drive, uint64_t *krev,
                                  uint64_t *next_rev, struct sd_error *err)
 {
-    memset(drive, 0, sizeof *drive);
-    drive->scene = sd_scene_find(p->scene, err);
-    if (drive->scene == NULL)
+    const struct sd_scene *sc = sd_scene_find(p->scene, err);
+    if (sc == NULL)
         return SD_EINVAL;
-    drive->gdot = p->gdot;
+    *drive = sd_scene_drive(sc, p, s);
     *krev = 0;
     *next_rev = UINT64_MAX;
     if (p->reverse_every > 0.0) {
@@ -489,10 +488,6 @@ static enum sd_status make_drive(const struct sd_params *p,
                                      p->reverse_every, p->gdot, p->dt, start) *
                                      p->gdot);
     }
-    drive->f = p->f;
-    drive->vpar = p->vpar;
-    drive->nx = s->nx;
-    drive->ny = s->ny;
     if (drive->scene->directions && s->nx == NULL)
         SD_RETURN_ERROR(err, SD_EINVAL, "scene %s needs directions n_i",
                         p->scene);

@@ -299,12 +299,12 @@ static enum sd_status relax(const struct sd_params *p, struct sd_state *s,
     if (st != SD_OK)
         return st;
     memset(tr, 0, sizeof *tr);
-    memset(&d, 0, sizeof d);
-    d.scene = sd_scene_find(p->scene, NULL);
-    SD_ASSERT(d.scene != NULL && d.scene->stagnates);
-    d.f = f;
-    d.nx = s->nx;
-    d.ny = s->ny;
+    {
+        const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
+        SD_ASSERT(sc != NULL && sc->stagnates);
+        d = sd_scene_drive(sc, p, s);
+        d.f = f;
+    }
     in = sd_integrate_alloc(s, method, p->dt, p->skin, err);
     if (in == NULL)
         return err ? err->code : SD_ENOMEM;
