@@ -1084,13 +1084,14 @@ static size_t read_corr(const char *dir, const char *name, double *x, double *y,
 struct corr_avg {
     size_t n, packings;
     double x[CORR_MAX], y[CORR_MAX], se[CORR_MAX];
+    /* Scratch: one member's rows, and the sums over members. */
+    double mx[CORR_MAX], my[CORR_MAX], me[CORR_MAX], s1[CORR_MAX], s2[CORR_MAX];
 };
 
 static void average_corr(const struct sd_ensemble_plan *plan, size_t a,
                          size_t k, const char *name, struct corr_avg *c)
 {
-    static double x[CORR_MAX], y[CORR_MAX], e[CORR_MAX];
-    static double s1[CORR_MAX], s2[CORR_MAX];
+    double *x = c->mx, *y = c->my, *e = c->me, *s1 = c->s1, *s2 = c->s2;
     size_t b, i, j;
     c->n = c->packings = 0;
     for (b = 0; b < plan->nseeds; b++) {
