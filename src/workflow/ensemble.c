@@ -600,7 +600,6 @@ static void put_column(FILE *fp, const char *name, const char *suffix)
 }
 
 static enum sd_status write_csv(const struct sd_params *p,
-                                const struct sd_ensemble_plan *plan,
                                 const struct sd_ensemble_result *res,
                                 struct sd_error *err)
 {
@@ -638,7 +637,6 @@ static enum sd_status write_csv(const struct sd_params *p,
                     pt->block[q]);
         fputc('\n', at.fp);
     }
-    (void)plan;
     return sd_io_atomic_commit(&at, err);
 }
 
@@ -1276,7 +1274,7 @@ enum sd_status sd_ensemble_finish(const struct sd_params *p,
         if (t.resp >= 0)
             fit_size(p, plan, res, &t, a, fr);
     if (st == SD_OK)
-        st = write_csv(p, plan, res, err);
+        st = write_csv(p, res, err);
     if (st == SD_OK)
         st = write_members(p, plan, &t, err);
     if (st == SD_OK)
