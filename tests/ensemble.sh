@@ -7,6 +7,7 @@
 # packing that fails; --dry-run writes nothing. With MPIRUN and MPIBIN
 # set (make check-mpi), also softdisk-mpi under mpirun -n 1, 2, 3,
 # killed, stopped and resumed, and with failed packings and members.
+# Then an ensemble of fc-sweep members (member = fc-sweep) the same way.
 # Usage: tests/ensemble.sh BUILD/softdisk
 set -eu
 bin=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
@@ -54,16 +55,21 @@ same ref e "--jobs 2"
 rm -rf e
 # SIGKILL of the whole job at a random moment before its end (retried
 # until one lands before the reductions), then the same command.
-landed=0
-for try in 1 2 3 4 5; do
-    rm -rf e
-    "$bin" ensemble scene.ini --jobs 2 --quiet > /dev/null 2>&1 &
-    pid=$!
-    sleep 0.$(( $(od -An -N1 -tu1 /dev/urandom) % 5 + 1 ))
-    kill_tree "$pid"
-    if [ ! -f e/ensemble.csv ]; then landed=1; break; fi
-done
-[ "$landed" = 1 ] || { echo "ensemble: no SIGKILL landed before the end in 5 tries" >&2; exit 1; }
+kill_before_end() { # out folder, command words...
+    dir=$1
+    shift
+    landed=0
+    for try in 1 2 3 4 5; do
+        rm -rf "$dir"
+        "$@" > /dev/null 2>&1 &
+        pid=$!
+        sleep 0.$(( $(od -An -N1 -tu1 /dev/urandom) % 5 + 1 ))
+        kill_tree "$pid"
+        if [ ! -f "$dir/ensemble.csv" ]; then landed=1; break; fi
+    done
+    [ "$landed" = 1 ] || { echo "ensemble: $*: no SIGKILL landed before the end in 5 tries" >&2; exit 1; }
+}
+kill_before_end e "$bin" ensemble scene.ini --jobs 2 --quiet
 "$bin" ensemble scene.ini --jobs 2 --quiet > /dev/null
 same ref e "SIGKILL and rerun"
 if [ -n "${MPIRUN:-}" ]; then
@@ -212,3 +218,75 @@ if [ -n "${MPIRUN:-}" ]; then
     echo "ensemble: under mpirun -n 1 and 3 failed packings and members (some on ranks 1, 2) give the status, stdout and failures.txt of --jobs 2"
 fi
 echo "ensemble: --jobs 1, --jobs 2 and a SIGKILLed run resumed give the same bytes; 3 failed members listed, the other 3 reduced; a failed packing fails its members only; --dry-run writes nothing"
+# fc-sweep members: one sweep per (N, seed); N = 2 fails (too small a
+# box), the others are reduced. The same bytes under every launcher and
+# after a SIGKILL (a killed member is run again from its start).
+cat > sweep.ini <<'EOF2'
+scene = srf-csf
+phi = 0.925
+time = 20
+df = 1e-3
+stop_speed = 1e-5
+sample_every = 10
+member = fc-sweep
+ns = 2,64,96,128
+seeds = 1:3
+out = w
+EOF2
+same_sweep() { # reference folder, candidate folder, what
+    for f in ensemble.csv members.csv fit.txt summary.txt failures.txt \
+        n-64/seed-2/case.txt n-96/seed-3/sweep.csv n-128/seed-1/summary.txt; do
+        cmp -s "$1/$f" "$2/$f" || {
+            echo "ensemble: fc-sweep members, $3: $f differs from --jobs 1" >&2
+            exit 1
+        }
+    done
+}
+sweep_run() { # command words...; status 1 expected (the N = 2 members)
+    status=0
+    "$@" --quiet > sw.txt 2>/dev/null || status=$?
+    [ "$status" = 1 ] || { echo "ensemble: fc-sweep members: status $status, not 1" >&2; exit 1; }
+}
+rm -rf w
+sweep_run "$bin" ensemble sweep.ini --jobs 1
+mv w wref
+mv sw.txt sw1.txt
+grep -q '^members 12 (4 sizes x 3 seeds, fc-sweep): 9 reduced, 3 failed' sw1.txt || {
+    echo "ensemble: fc-sweep members: not 9 reduced and 3 failed" >&2
+    cat sw1.txt >&2
+    exit 1
+}
+[ "$(grep -c '^w/n-2/seed-[123]	box side' wref/failures.txt)" = 3 ] || { echo "ensemble: fc-sweep members: failures.txt lacks the N = 2 members" >&2; exit 1; }
+sweep_run "$bin" ensemble sweep.ini --jobs 2
+cmp -s sw1.txt sw.txt || { echo "ensemble: fc-sweep members: --jobs 2 stdout differs" >&2; exit 1; }
+same_sweep wref w "--jobs 2"
+kill_before_end w "$bin" ensemble sweep.ini --jobs 2 --quiet
+sweep_run "$bin" ensemble sweep.ini --jobs 2
+same_sweep wref w "SIGKILL and rerun"
+# SIGTERM: the running sweeps stop at their next sample, status 3, no
+# case file for them; the same command runs them again.
+landed=0
+for try in 1 2 3 4 5; do
+    rm -rf w
+    "$bin" ensemble sweep.ini --jobs 2 --quiet > /dev/null 2>&1 &
+    pid=$!
+    sleep 0.$(( $(od -An -N1 -tu1 /dev/urandom) % 5 + 1 ))
+    kill -TERM "$pid" 2>/dev/null || true
+    status=0
+    wait "$pid" || status=$?
+    if [ "$status" = 3 ]; then landed=1; break; fi
+done
+[ "$landed" = 1 ] || { echo "ensemble: fc-sweep members: no SIGTERM gave status 3 in 5 tries" >&2; exit 1; }
+[ ! -f w/ensemble.csv ] || { echo "ensemble: fc-sweep members: stopped, yet reduced" >&2; exit 1; }
+sweep_run "$bin" ensemble sweep.ini --jobs 2
+same_sweep wref w "SIGTERM and rerun"
+if [ -n "${MPIRUN:-}" ]; then
+    for k in 2 3; do
+        rm -rf w
+        sweep_run $MPIRUN -n $k "$MPIBIN" ensemble sweep.ini
+        cmp -s sw1.txt sw.txt || { echo "ensemble: fc-sweep members: mpirun -n $k stdout differs" >&2; exit 1; }
+        same_sweep wref w "mpirun -n $k"
+    done
+    echo "ensemble: fc-sweep members under mpirun -n 2 and 3 give the bytes of --jobs 1"
+fi
+echo "ensemble: fc-sweep members: --jobs 1, --jobs 2, a SIGKILLed and a SIGTERMed (status 3) run rerun give the same bytes; the 3 failed members listed"

@@ -66,24 +66,23 @@ static void test_ensemble_parses_lists_and_ranges(void **state)
     struct sd_error err;
     (void)state;
     assert_int_equal(
-        sd_ensemble_parse_list("1:3,7,10:11", 0, "seeds", v, 16, &n, &err),
+        sd_params_parse_list("1:3,7,10:11", 0, "seeds", v, 16, &n, &err),
         SD_OK);
     assert_int_equal(n, 6);
     assert_true(v[0] == 1 && v[2] == 3 && v[3] == 7 && v[5] == 11);
-    assert_int_equal(sd_ensemble_parse_list("", 5, "seeds", v, 16, &n, &err),
+    assert_int_equal(sd_params_parse_list("", 5, "seeds", v, 16, &n, &err),
                      SD_OK);
     assert_true(n == 1 && v[0] == 5);
-    assert_int_equal(
-        sd_ensemble_parse_list("1:3,2", 0, "seeds", v, 16, &n, &err),
-        SD_EINVAL);
+    assert_int_equal(sd_params_parse_list("1:3,2", 0, "seeds", v, 16, &n, &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "seeds = '1:3,2': 2 twice"));
-    assert_int_equal(sd_ensemble_parse_list("4:2", 0, "seeds", v, 16, &n, &err),
+    assert_int_equal(sd_params_parse_list("4:2", 0, "seeds", v, 16, &n, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "the range 4:2 is empty"));
-    assert_int_equal(
-        sd_ensemble_parse_list("1:40", 0, "seeds", v, 16, &n, &err), SD_EINVAL);
+    assert_int_equal(sd_params_parse_list("1:40", 0, "seeds", v, 16, &n, &err),
+                     SD_EINVAL);
     assert_non_null(strstr(err.msg, "more than 16 values"));
-    assert_int_equal(sd_ensemble_parse_list("1,x", 0, "ns", v, 16, &n, &err),
+    assert_int_equal(sd_params_parse_list("1,x", 0, "ns", v, 16, &n, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "'x' is not a whole number"));
 }

@@ -29,6 +29,7 @@
 #include "softdisk/flowcurve.h"
 #include "softdisk/io.h"
 #include "softdisk/params.h"
+#include "softdisk/sweep.h"
 
 #include <signal.h>
 #include <stddef.h>
@@ -100,20 +101,13 @@ struct sd_ensemble_plan {
     struct sd_ensemble_task *tasks;    /**< in order */
     size_t ntasks;                     /**< of them */
     size_t npack;                      /**< tasks[0, npack) make packings */
-    size_t members;                    /**< ncurves * nrates */
+    size_t members;                    /**< ncurves * nrates (ncurves with
+                                            sweep) */
     size_t finished;                   /**< members finished already */
+    int sweep; /**< member = fc-sweep: each curve is one member, an
+                    fc-sweep (ensemble_sweep.h); no rates, no packing
+                    tasks, curves[] NULL */
 };
-
-/**
- * Parse a list of whole numbers: comma-separated values and ranges a:b
- * (a <= b, both included), at most @p max, no value twice; empty gives
- * @p fallback. @p key names the key in messages.
- * @return SD_EINVAL naming the key and the offending part
- */
-enum sd_status sd_ensemble_parse_list(const char *text, uint64_t fallback,
-                                      const char *key, uint64_t *out,
-                                      size_t max, size_t *n,
-                                      struct sd_error *err);
 
 /** An empty plan, or NULL (no memory). */
 struct sd_ensemble_plan *sd_ensemble_plan_alloc(void);
@@ -177,9 +171,17 @@ struct sd_ensemble_result {
                                                   the means; *_boot: over
                                                   packings */
     char hb_msg[SD_ENSEMBLE_MAX_NS][SD_ERROR_MSG_LEN]; /**< why not */
-    struct sd_io_plot plot; /**< ensemble.gp and ensemble.png, for the
-                                 caller to run gnuplot on (ready = 0: no
-                                 script) */
+    struct sd_io_plot plot;        /**< ensemble.gp and ensemble.png, for the
+                                        caller to run gnuplot on (ready = 0: no
+                                        script) */
+    struct sd_sweep_result *sweep; /**< member = fc-sweep: the members'
+                                        cases in (N, seed) order and the
+                                        f_c(N) fit (owned) */
+    struct sd_fit_power fc_boot;   /**< its bootstrap over seeds: the
+                                        standard deviations of xc (f_inf),
+                                        A and beta (b) over the refits */
+    size_t fc_boot_ok, fc_boot_differ; /**< refits that succeeded;
+                                            resamples unlike the data */
 };
 
 /**

@@ -93,6 +93,10 @@
       "(empty: seed)")                                                         \
     X(ns, STR, "", "disks", 0, 0, 0, 0, "", 0,                                 \
       "fc-sweep and ensemble: sizes N, comma-separated (empty: n)")            \
+    X(member, CHOICE, "run", "-", 0, 0, 0, 0, "run|fc-sweep", 0,               \
+      "ensemble: what each (N, seed) member is: run = one run per rate; "      \
+      "fc-sweep = one fc-sweep (srf-csf; the keys of softdisk fc-sweep "       \
+      "apply, rates do not), giving f_c over seeds and f_c(N)")                \
     X(time_max, REAL, "0", "t0", 0, 1e15, 0, 0, "", 0,                         \
       "fc-sweep: longest time limit: the first f that does not stagnate "      \
       "within `time` is continued on its trajectory to 4, 16, ... times "      \
@@ -274,5 +278,15 @@ uint64_t sd_params_transient_steps(const struct sd_params *p);
  * sample_every intervals, at least one; 0: no snapshots.
  */
 uint64_t sd_params_snapshot_steps(const struct sd_params *p);
+
+/**
+ * Parse a list of whole numbers: comma-separated values and ranges a:b
+ * (a <= b, both included), at most @p max, no value twice; empty gives
+ * @p fallback. @p key names the key in messages.
+ * @return SD_EINVAL naming the key and the offending part
+ */
+enum sd_status sd_params_parse_list(const char *text, uint64_t fallback,
+                                    const char *key, uint64_t *out, size_t max,
+                                    size_t *n, struct sd_error *err);
 
 #endif

@@ -27,9 +27,10 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 /** Most (N, seed) combinations of one sweep. */
-#define SD_SWEEP_MAX 64
+#define SD_SWEEP_MAX 256
 
 /** Most time limits time * 4^k, k = 0, 1, ... of one sweep. */
 #define SD_SWEEP_LEVELS 12
@@ -114,6 +115,50 @@ struct sd_sweep_result {
 enum sd_status sd_sweep_run(const struct sd_params *p,
                             const struct sd_run_control *ctl,
                             struct sd_sweep_result *res, struct sd_error *err);
+
+/**
+ * Everything about the parameters of a sweep that can be refused before
+ * any work: the scene (one that stagnates, srf-csf), stop_speed > 0,
+ * time > 0, keys a sweep would ignore, df and f_start above stop_speed.
+ * @return SD_EINVAL naming the key
+ */
+enum sd_status sd_sweep_check(const struct sd_params *p, struct sd_error *err);
+
+/**
+ * The mean f_c of cases c[idx[0]], ..., c[idx[m - 1]] (each found, m >= 1)
+ * and its standard error over them (n - 1); with one case, or all equal,
+ * the resolution df/2 stands for the error.
+ * @return 1 if the error is the scatter's, 0 if it is df/2
+ */
+int sd_sweep_fc_mean(const struct sd_sweep_case *c, const size_t *idx, size_t m,
+                     double df, double *mean, double *se);
+
+/**
+ * summary.txt of a sweep into p->out (atomically): the header, the lines
+ * of each case of @p res, f_c per size of @p ns (mean and standard error
+ * over seeds) and the f_c(N) fit into res (fit_ok, fit, ...). @p phi and
+ * @p potential are the packings' (for the header).
+ * @return SD_EIO; SD_EINVAL if the time limits of p are bad
+ */
+enum sd_status sd_sweep_summarize(const struct sd_params *p, const uint64_t *ns,
+                                  size_t nn, double phi, const char *potential,
+                                  struct sd_sweep_result *res,
+                                  struct sd_error *err);
+
+/**
+ * One case with the exact value of every field ("name value" lines,
+ * %.17g), for softdisk ensemble: its members' cases are reduced in
+ * another process. sd_sweep_case_read gives back the same bits.
+ */
+void sd_sweep_case_write(FILE *fp, const struct sd_sweep_case *c);
+
+/**
+ * Read a file of sd_sweep_case_write into @p c.
+ * @return SD_EIO; SD_EFORMAT naming the file for a missing field or a
+ *         malformed line
+ */
+enum sd_status sd_sweep_case_read(const char *path, struct sd_sweep_case *c,
+                                  struct sd_error *err);
 
 /**
  * The number of time limits of a sweep: time * 4^k for k = 0, 1, ...

@@ -40,6 +40,10 @@ const char *const app_usage_ensemble =
     "over whole packings). --dry-run lists the members with their cost\n"
     "from a measured particle-steps/s, the total core-hours and the wall\n"
     "time on K processes or ranks (default J), and runs nothing.\n"
+    "With member=fc-sweep (scene srf-csf, the keys of 'softdisk fc-sweep'),\n"
+    "each (N, seed) is one fc-sweep into out/n-N/seed-S/ instead; out/\n"
+    "summary.txt is that of 'softdisk fc-sweep' with the same ns and seeds,\n"
+    "fit.txt the f_c(N) fit with a bootstrap over seeds.\n"
     "Exit status: 0 done, 1 a failure (members that failed: failures.txt),\n"
     "2 bad parameters, 3 stopped by a signal (run again to resume).\n";
 
@@ -209,6 +213,11 @@ int app_ensemble_dry_run(const struct sd_params *p,
            "thread)\n",
            plan->members, plan->finished, plan->npack, rate, p->scene,
            p->integrator, p->dt);
+    if (plan->sweep)
+        printf("# member = fc-sweep: each cost is that of ONE relaxation at "
+               "the first time limit; a sweep makes many (their number is "
+               "known only after it), so the totals below are lower "
+               "bounds\n");
     printf("# task folder N particle_steps cost[core-s]\n");
     for (i = 0; i < plan->ntasks; i++) {
         const struct sd_ensemble_task *t = &plan->tasks[i];
@@ -220,9 +229,9 @@ int app_ensemble_dry_run(const struct sd_params *p,
         if (c > longest)
             longest = c;
     }
-    printf("total %.4g core-hours (members; packings not included: FIRE "
+    printf("total %.4g core-hours (members%s; packings not included: FIRE "
            "time is not estimated)\n",
-           total / 3600.0);
+           total / 3600.0, plan->sweep ? ", a lower bound" : "");
     printf("wall %.4g hours on %zu processes or ranks (the larger of total/K "
            "and the longest member, %.3g hours)\n",
            fmax(total / (double)ranks, longest) / 3600.0, ranks,

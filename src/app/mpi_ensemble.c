@@ -122,7 +122,9 @@ static uint64_t fingerprint(const struct sd_ensemble_plan *plan)
         v[0] = t->curve;
         v[1] = t->job;
         v[2] = (uint64_t)t->packing;
-        v[3] = (uint64_t)plan->curves[t->curve]->jobs[t->job].mode;
+        v[3] = plan->sweep
+                   ? 0u
+                   : (uint64_t)plan->curves[t->curve]->jobs[t->job].mode;
         h = fnv(h, v, sizeof v);
         h = fnv(h, path, strlen(path) + 1);
     }

@@ -364,6 +364,9 @@ static void scope_of(int k, unsigned *scenes, unsigned *uses)
     case SD_PARAM_ns:
         *uses = USE_SWEEP | USE_ENS;
         break;
+    case SD_PARAM_member:
+        *uses = USE_ENS;
+        break;
     case SD_PARAM_rates:
     case SD_PARAM_sigma_c:
     case SD_PARAM_f_c:
@@ -428,6 +431,17 @@ static int fresh_packing_key(int k)
     return k == SD_PARAM_n || k == SD_PARAM_phi || k == SD_PARAM_ftol;
 }
 
+/* An ensemble of fc-sweep members reads the keys of softdisk fc-sweep
+ * (and its own key, member). */
+static unsigned effective_use(const struct sd_params *p, enum sd_param_key k,
+                              enum sd_params_use use)
+{
+    if (use == SD_PARAMS_ENSEMBLE && k != SD_PARAM_member &&
+        p->member != NULL && strcmp(p->member, "fc-sweep") == 0)
+        return USE_SWEEP;
+    return use_bit(use);
+}
+
 int sd_params_applies(const struct sd_params *p, enum sd_param_key k,
                       enum sd_params_use use)
 {
@@ -436,7 +450,8 @@ int sd_params_applies(const struct sd_params *p, enum sd_param_key k,
     if (fresh_packing_key((int)k) && p->init[0] != '\0')
         return 0;
     scope_of((int)k, &scenes, &uses);
-    return (scenes & scene_bit(p->scene)) != 0 && (uses & use_bit(use)) != 0;
+    return (scenes & scene_bit(p->scene)) != 0 &&
+           (uses & effective_use(p, k, use)) != 0;
 }
 
 /* Where the value of key k came from: "FILE:LINE", "command line", the
@@ -543,7 +558,10 @@ static enum sd_status check_scope(const struct sd_params *p,
                         "it)",
                         where, table[k].name,
                         bit_names(uses, use_names, 4, which, sizeof which),
-                        use_name(use));
+                        effective_use(p, (enum sd_param_key)k, use) !=
+                                use_bit(use)
+                            ? "softdisk ensemble with member = fc-sweep"
+                            : use_name(use));
     }
     return SD_OK;
 }
@@ -902,6 +920,9 @@ static uint64_t hash_from(const struct sd_params *p, uint64_t h, int v1)
          * no result: a run may resume with other values. */
         if (k == SD_PARAM_out || k == SD_PARAM_reorder_every)
             continue;
+        /* A string key added after format 1 (no run uses it). */
+        if (v1 && k == SD_PARAM_member)
+            continue;
         /* Format 1: a key added later hashes only when used (not 0), so
          * the checkpoints of runs without it keep their bytes. */
         SD_ASSERT(!added_later(k) || table[k].kind == KIND_REAL ||
@@ -1024,4 +1045,63 @@ void sd_params_set_real(struct sd_params *p, enum sd_param_key k, double v)
     SD_ASSERT((int)k >= 0 && (int)k < SD_PARAM_COUNT &&
               table[k].kind == KIND_REAL);
     *(double *)(void *)((char *)p + table[k].offset) = v;
+}
+
+enum sd_status sd_params_parse_list(const char *text, uint64_t fallback,
+                                    const char *key, uint64_t *out, size_t max,
+                                    size_t *n, struct sd_error *err)
+{
+    const char *p = text;
+    size_t a, b;
+    *n = 0;
+    if (*p == '\0') {
+        out[(*n)++] = fallback;
+        return SD_OK;
+    }
+    while (*p) {
+        char *end = NULL;
+        unsigned long long lo, hi;
+        if (*p < '0' || *p > '9')
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s = '%s': '%s' is not a whole number (a list "
+                            "is comma-separated values and ranges a:b)",
+                            key, text, p);
+        lo = hi = strtoull(p, &end, 10);
+        p = end;
+        if (*p == ':') {
+            p++;
+            if (*p < '0' || *p > '9')
+                SD_RETURN_ERROR(err, SD_EINVAL,
+                                "%s = '%s': a range a:b needs a whole number "
+                                "after ':'",
+                                key, text);
+            hi = strtoull(p, &end, 10);
+            p = end;
+            if (hi < lo)
+                SD_RETURN_ERROR(err, SD_EINVAL,
+                                "%s = '%s': the range %llu:%llu is empty", key,
+                                text, lo, hi);
+        }
+        if (*p == ',')
+            p++;
+        else if (*p != '\0')
+            SD_RETURN_ERROR(err, SD_EINVAL,
+                            "%s = '%s' is not a list of whole numbers and "
+                            "ranges a:b",
+                            key, text);
+        if (hi - lo >= (unsigned long long)(max - *n))
+            SD_RETURN_ERROR(err, SD_EINVAL, "%s = '%s': more than %zu values",
+                            key, text, max);
+        for (; lo <= hi; lo++) {
+            out[(*n)++] = (uint64_t)lo;
+            if (lo == hi)
+                break;
+        }
+    }
+    for (a = 0; a < *n; a++)
+        for (b = a + 1; b < *n; b++)
+            if (out[a] == out[b])
+                SD_RETURN_ERROR(err, SD_EINVAL, "%s = '%s': %llu twice", key,
+                                text, (unsigned long long)out[a]);
+    return SD_OK;
 }

@@ -2,6 +2,8 @@
  * packing-to-packing errors (docs/ensemble.md). */
 #include "softdisk/ensemble.h"
 
+#include "softdisk/ensemble_sweep.h"
+
 #include "softdisk/corr.h"
 #include "softdisk/io.h"
 #include "softdisk/rng.h"
@@ -13,66 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-
-enum sd_status sd_ensemble_parse_list(const char *text, uint64_t fallback,
-                                      const char *key, uint64_t *out,
-                                      size_t max, size_t *n,
-                                      struct sd_error *err)
-{
-    const char *p = text;
-    size_t a, b;
-    *n = 0;
-    if (*p == '\0') {
-        out[(*n)++] = fallback;
-        return SD_OK;
-    }
-    while (*p) {
-        char *end = NULL;
-        unsigned long long lo, hi;
-        if (*p < '0' || *p > '9')
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "%s = '%s': '%s' is not a whole number (a list "
-                            "is comma-separated values and ranges a:b)",
-                            key, text, p);
-        lo = hi = strtoull(p, &end, 10);
-        p = end;
-        if (*p == ':') {
-            p++;
-            if (*p < '0' || *p > '9')
-                SD_RETURN_ERROR(err, SD_EINVAL,
-                                "%s = '%s': a range a:b needs a whole number "
-                                "after ':'",
-                                key, text);
-            hi = strtoull(p, &end, 10);
-            p = end;
-            if (hi < lo)
-                SD_RETURN_ERROR(err, SD_EINVAL,
-                                "%s = '%s': the range %llu:%llu is empty", key,
-                                text, lo, hi);
-        }
-        if (*p == ',')
-            p++;
-        else if (*p != '\0')
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "%s = '%s' is not a list of whole numbers and "
-                            "ranges a:b",
-                            key, text);
-        if (hi - lo >= (unsigned long long)(max - *n))
-            SD_RETURN_ERROR(err, SD_EINVAL, "%s = '%s': more than %zu values",
-                            key, text, max);
-        for (; lo <= hi; lo++) {
-            out[(*n)++] = (uint64_t)lo;
-            if (lo == hi)
-                break;
-        }
-    }
-    for (a = 0; a < *n; a++)
-        for (b = a + 1; b < *n; b++)
-            if (out[a] == out[b])
-                SD_RETURN_ERROR(err, SD_EINVAL, "%s = '%s': %llu twice", key,
-                                text, (unsigned long long)out[a]);
-    return SD_OK;
-}
 
 struct sd_ensemble_plan *sd_ensemble_plan_alloc(void)
 {
@@ -169,6 +111,15 @@ static uint64_t base_hash(const struct sd_params *p,
     return sd_params_hash(&q);
 }
 
+/* 1 if the keys that only an fc-sweep reads (so base_hash has not) are
+ * the same in @p a and @p b, member among them. */
+static int same_sweep_keys(const struct sd_params *a, const struct sd_params *b)
+{
+    return strcmp(a->member, b->member) == 0 && a->df == b->df &&
+           a->f_start == b->f_start && a->bracket == b->bracket &&
+           a->time_max == b->time_max;
+}
+
 /* OUT/ensemble.ini: an existing one must hold the same parameters, up to
  * added seeds, sizes and rates (n, seed and the rate key are compared
  * through ns, seeds and rates); then ours replace it. */
@@ -197,12 +148,12 @@ static enum sd_status check_out(const struct sd_params *p,
             return st;
         st = sd_params_read_file(&old, path, err);
         if (st == SD_OK)
-            st = sd_ensemble_parse_list(old.seeds, old.seed, "seeds", os,
-                                        SD_ENSEMBLE_MAX_SEEDS, &nos, err);
+            st = sd_params_parse_list(old.seeds, old.seed, "seeds", os,
+                                      SD_ENSEMBLE_MAX_SEEDS, &nos, err);
         if (st == SD_OK)
-            st = sd_ensemble_parse_list(old.ns, old.n, "ns", on,
-                                        SD_ENSEMBLE_MAX_NS, &non, err);
-        if (st == SD_OK)
+            st = sd_params_parse_list(old.ns, old.n, "ns", on,
+                                      SD_ENSEMBLE_MAX_NS, &non, err);
+        if (st == SD_OK && !plan->sweep)
             st = sd_flowcurve_parse_rates(old.rates, path, orates,
                                           SD_FLOWCURVE_MAX, &nor, err);
         for (k = 0; st == SD_OK && k < nor; k++) {
@@ -213,6 +164,7 @@ static enum sd_status check_out(const struct sd_params *p,
         }
         if (st == SD_OK &&
             (base_hash(&old, &plan->def) != base_hash(p, &plan->def) ||
+             !same_sweep_keys(&old, p) ||
              !subset_u64(os, nos, plan->seeds, plan->nseeds) ||
              !subset_u64(on, non, plan->ns, plan->nn) || !rates_kept))
             st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
@@ -324,7 +276,7 @@ static enum sd_status plan_curves(const struct sd_params *p,
     fc.log = ctl->log;
     fc.source = ctl->source;
     fc.dry_run = ctl->dry_run;
-    /* sd_ensemble_parse_list gives at least one N and one seed. */
+    /* sd_params_parse_list gives at least one N and one seed. */
     SD_ASSERT(plan->nn >= 1 && plan->nseeds >= 1);
     plan->ncurves = plan->nn * plan->nseeds;
     plan->outs = calloc(plan->ncurves, sizeof *plan->outs);
@@ -385,12 +337,13 @@ enum sd_status sd_ensemble_plan_make(const struct sd_params *p,
                         "ensemble: init = %s: an ensemble is over packings, "
                         "each seed makes its own (remove init)",
                         p->init);
-    st = sd_ensemble_parse_list(p->seeds, p->seed, "seeds", plan->seeds,
-                                SD_ENSEMBLE_MAX_SEEDS, &plan->nseeds, err);
+    st = sd_params_parse_list(p->seeds, p->seed, "seeds", plan->seeds,
+                              SD_ENSEMBLE_MAX_SEEDS, &plan->nseeds, err);
     if (st == SD_OK)
-        st = sd_ensemble_parse_list(p->ns, p->n, "ns", plan->ns,
-                                    SD_ENSEMBLE_MAX_NS, &plan->nn, err);
-    if (st == SD_OK)
+        st = sd_params_parse_list(p->ns, p->n, "ns", plan->ns,
+                                  SD_ENSEMBLE_MAX_NS, &plan->nn, err);
+    plan->sweep = strcmp(p->member, "fc-sweep") == 0;
+    if (st == SD_OK && !plan->sweep)
         st = plan_rates(p, sc, plan, err);
     if (st != SD_OK)
         return st;
@@ -402,11 +355,19 @@ enum sd_status sd_ensemble_plan_make(const struct sd_params *p,
                                 "ns: N = %llu must be even and at least 2",
                                 (unsigned long long)plan->ns[a]);
     }
-    st = check_out(p, plan, ctl->force, ctl->dry_run, err);
+    /* What no member could run is refused before the folder is made. */
+    if (plan->sweep)
+        st = sd_ensemble_sweep_check(p, plan, err);
     if (st == SD_OK)
+        st = check_out(p, plan, ctl->force, ctl->dry_run, err);
+    if (st == SD_OK && plan->sweep) {
+        st = sd_ensemble_sweep_plan(p, ctl, plan, err);
+        qsort(plan->tasks, plan->ntasks, sizeof *plan->tasks, by_cost);
+    } else if (st == SD_OK) {
         st = plan_curves(p, ctl, sc, plan, err);
-    if (st == SD_OK)
-        st = plan_tasks(plan, err);
+        if (st == SD_OK)
+            st = plan_tasks(plan, err);
+    }
     return st;
 }
 
@@ -439,10 +400,13 @@ enum sd_status sd_ensemble_task_do(const struct sd_ensemble_plan *plan,
                                    struct sd_error *err)
 {
     const struct sd_ensemble_task *t = &plan->tasks[i];
-    const struct sd_flowcurve_plan *fp = plan->curves[t->curve];
+    const struct sd_flowcurve_plan *fp;
     struct sd_flowcurve_control fc;
     enum sd_status st;
     SD_ASSERT(i < plan->ntasks);
+    if (plan->sweep)
+        return sd_ensemble_sweep_task_do(plan, i, ctl, err);
+    fp = plan->curves[t->curve];
     memset(&fc, 0, sizeof fc);
     fc.force = ctl->force;
     fc.verbose = ctl->verbose;
@@ -459,6 +423,8 @@ const char *sd_ensemble_task_path(const struct sd_ensemble_plan *plan, size_t i)
 {
     const struct sd_ensemble_task *t = &plan->tasks[i];
     SD_ASSERT(i < plan->ntasks);
+    if (plan->sweep)
+        return plan->outs[t->curve];
     return plan->curves[t->curve]->jobs[t->job].dir;
 }
 
@@ -792,6 +758,10 @@ void sd_ensemble_print(FILE *fp, const struct sd_params *p,
 {
     const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
     size_t a;
+    if (plan->sweep) {
+        sd_ensemble_sweep_print(fp, p, plan, res);
+        return;
+    }
     if (sc == NULL)
         return;
     fprintf(fp,
@@ -1239,6 +1209,8 @@ enum sd_status sd_ensemble_finish(const struct sd_params *p,
     struct sd_flowcurve_result *fr = NULL;
     enum sd_status st;
     size_t a;
+    if (plan->sweep)
+        return sd_ensemble_sweep_finish(p, plan, why, res, err);
     memset(res, 0, sizeof *res);
     if (sc == NULL)
         return SD_EINVAL;
@@ -1292,4 +1264,6 @@ void sd_ensemble_result_free(struct sd_ensemble_result *res)
 {
     free(res->pt);
     res->pt = NULL;
+    free(res->sweep);
+    res->sweep = NULL;
 }

@@ -9,6 +9,8 @@
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -16,43 +18,6 @@
 /* The factor between successive time limits. */
 #define LIMIT_FACTOR 4u
 
-/* Parse a comma-separated list of whole numbers; empty gives `fallback`. */
-static enum sd_status parse_list(const char *text, uint64_t fallback,
-                                 const char *key, uint64_t *out, size_t *n,
-                                 struct sd_error *err)
-{
-    const char *p = text;
-    *n = 0;
-    if (*p == '\0') {
-        out[(*n)++] = fallback;
-        return SD_OK;
-    }
-    while (*p) {
-        char *end = NULL;
-        unsigned long long u;
-        if (*p < '0' || *p > '9')
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "%s = '%s' is not a comma-separated list of "
-                            "whole numbers",
-                            key, text);
-        u = strtoull(p, &end, 10);
-        if (*n == SD_SWEEP_MAX)
-            SD_RETURN_ERROR(err, SD_EINVAL, "%s: more than %d values", key,
-                            SD_SWEEP_MAX);
-        out[(*n)++] = (uint64_t)u;
-        p = end;
-        if (*p == ',')
-            p++;
-        else if (*p != '\0')
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "%s = '%s' is not a comma-separated list of "
-                            "whole numbers",
-                            key, text);
-    }
-    return SD_OK;
-}
-
-/* Steps of the first time limit. */
 static uint64_t first_limit(const struct sd_params *p)
 {
     return (uint64_t)ceil(p->time / p->dt - 1e-9);
@@ -119,9 +84,7 @@ static const struct ignored_key ignored[] = {
     {SD_PARAM_f_c, "f_c", "it is a key of softdisk flowcurve"},
 };
 
-/* Everything that can be refused before any work. */
-static enum sd_status check_params(const struct sd_params *p,
-                                   struct sd_error *err)
+enum sd_status sd_sweep_check(const struct sd_params *p, struct sd_error *err)
 {
     size_t k;
     const struct sd_scene *sc = sd_scene_find(p->scene, NULL);
@@ -289,6 +252,7 @@ static double trend_exponent(const struct trend *tr)
 static enum sd_status relax(const struct sd_params *p, struct sd_state *s,
                             double f, uint64_t limit, int *stagnated,
                             double *speed, double *vmin, struct trend *tr,
+                            const volatile sig_atomic_t *stop,
                             struct sd_error *err)
 {
     struct sd_drive d;
@@ -330,6 +294,14 @@ static enum sd_status relax(const struct sd_params *p, struct sd_state *s,
             }
             if (*speed < p->stop_speed) {
                 *stagnated = 1;
+                break;
+            }
+            /* A signal: the sweep stops and leaves no summary (a rerun
+             * starts it again). */
+            if (stop != NULL && *stop) {
+                st = sd_error_set(err, SD_CONTINUE, __FILE__, __LINE__,
+                                  "stopped by a signal at f = %g, step %llu", f,
+                                  (unsigned long long)s->step);
                 break;
             }
         }
@@ -484,7 +456,8 @@ static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
         s->step = 0;
         vmin = HUGE_VAL;
         if (st == SD_OK)
-            st = relax(p, s, f, limit, &stag, &speed, &vmin, &tr, err);
+            st = relax(p, s, f, limit, &stag, &speed, &vmin, &tr, k->ctl->stop,
+                       err);
         if (st != SD_OK)
             break;
         if (stag) {
@@ -513,7 +486,8 @@ static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
         if (!reuse) {
             s->step = 0;
             vmin = HUGE_VAL;
-            st = relax(p, s, f, limit, &stag, &speed, &vmin, &tr, err);
+            st = relax(p, s, f, limit, &stag, &speed, &vmin, &tr, k->ctl->stop,
+                       err);
             if (st == SD_OK)
                 st = record(k, s, seed, 0, 0, f, limit, stag, speed, vmin, err);
             if (st != SD_OK)
@@ -533,7 +507,8 @@ static enum sd_status sweep_case(struct sink *k, struct sd_state *s,
             break;
         lev++;
         limit *= LIMIT_FACTOR;
-        st = relax(p, s, f, limit, &stag, &speed, &vmin, &tr, err);
+        st =
+            relax(p, s, f, limit, &stag, &speed, &vmin, &tr, k->ctl->stop, err);
         if (st == SD_OK)
             st = record(k, s, seed, 0, 1, f, limit, stag, speed, vmin, err);
         reuse = 1;
@@ -617,17 +592,43 @@ static void put_case(FILE *fp, const struct sd_sweep_case *c)
 
 /* f_c per size (mean and standard error over seeds), the f_c(N) fit, and
  * summary.txt. */
-static enum sd_status summarize(const struct sd_params *p, const uint64_t *ns,
-                                size_t nn, size_t levels, double phi,
-                                const char *potential,
-                                struct sd_sweep_result *res,
-                                struct sd_error *err)
+int sd_sweep_fc_mean(const struct sd_sweep_case *c, const size_t *idx, size_t m,
+                     double df, double *mean, double *se)
+{
+    double sum = 0.0, q = 0.0;
+    size_t j;
+    SD_ASSERT(m >= 1);
+    for (j = 0; j < m; j++) {
+        SD_ASSERT(c[idx[j]].found);
+        sum += c[idx[j]].fc;
+    }
+    *mean = sum / (double)m;
+    for (j = 0; j < m; j++)
+        q += (c[idx[j]].fc - *mean) * (c[idx[j]].fc - *mean);
+    /* One seed (or equal f_c): the resolution df/2 stands for the
+     * error. */
+    *se = m > 1 ? sqrt(q / (double)(m - 1) / (double)m) : 0.5 * df;
+    if (!(*se > 0.0)) {
+        *se = 0.5 * df;
+        return 0;
+    }
+    return m > 1;
+}
+
+enum sd_status sd_sweep_summarize(const struct sd_params *p, const uint64_t *ns,
+                                  size_t nn, double phi, const char *potential,
+                                  struct sd_sweep_result *res,
+                                  struct sd_error *err)
 {
     double x[SD_SWEEP_MAX], y[SD_SWEEP_MAX], e[SD_SWEEP_MAX];
-    char path[SD_PATH_MAX];
+    char path[SD_PATH_JOIN_MAX];
     struct sd_io_atomic sum;
     size_t a, b, m = 0;
+    const size_t levels = sd_sweep_levels(p, err);
     enum sd_status st;
+    SD_ASSERT(nn <= SD_SWEEP_MAX);
+    if (levels == 0)
+        return err != NULL ? err->code : SD_EINVAL;
     snprintf(path, sizeof path, "%s/summary.txt", p->out);
     st = sd_io_atomic_open(&sum, path, err);
     if (st != SD_OK)
@@ -655,15 +656,22 @@ static enum sd_status summarize(const struct sd_params *p, const uint64_t *ns,
     fprintf(sum.fp, "# fc_mean N mean[eps/r0] +- error (seeds)\n");
     res->fit_unconverged = 0;
     for (a = 0; a < nn; a++) {
-        double mean = 0.0, q = 0.0;
+        size_t idx[SD_SWEEP_MAX];
+        double mean;
         size_t c = 0, bounds = 0, unconv = 0;
+        int spread;
         for (b = 0; b < res->n; b++)
             if (res->c[b].N == ns[a]) {
-                mean += res->c[b].fc;
-                c++;
+                idx[c++] = b;
                 bounds += !res->c[b].found;
                 unconv += !res->c[b].converged;
             }
+        if (c == 0) {
+            /* Only in an ensemble, whose members may fail. */
+            fprintf(sum.fp, "fc_mean %llu none: no seed finished\n",
+                    (unsigned long long)ns[a]);
+            continue;
+        }
         if (bounds > 0) {
             /* An upper bound is not a measurement: no mean, no fit. */
             fprintf(sum.fp,
@@ -672,23 +680,15 @@ static enum sd_status summarize(const struct sd_params *p, const uint64_t *ns,
                     (unsigned long long)ns[a], bounds, c);
             continue;
         }
-        mean /= (double)c;
-        for (b = 0; b < res->n; b++)
-            if (res->c[b].N == ns[a])
-                q += (res->c[b].fc - mean) * (res->c[b].fc - mean);
-        /* One seed (or equal f_c): the resolution df/2 stands for the
-         * error. */
-        e[m] = c > 1 ? sqrt(q / (double)(c - 1) / (double)c) : 0.5 * p->df;
-        if (!(e[m] > 0.0))
-            e[m] = 0.5 * p->df;
+        spread = sd_sweep_fc_mean(res->c, idx, c, p->df, &mean, &e[m]);
         x[m] = (double)ns[a];
         y[m] = mean;
         fprintf(sum.fp,
                 "fc_mean %llu %.10g +- %.3g eps/r0 (seeds %zu; %s; %zu "
                 "not converged in the time limit%s)\n",
                 (unsigned long long)ns[a], mean, e[m], c,
-                c > 1 && q > 0.0 ? "standard error over seeds"
-                                 : "df/2 stands for the error",
+                spread ? "standard error over seeds"
+                       : "df/2 stands for the error",
                 unconv, unconv > 0 ? ": a lower bound" : "");
         res->fit_unconverged += unconv;
         m++;
@@ -731,15 +731,16 @@ enum sd_status sd_sweep_run(const struct sd_params *p,
     struct sink k;
     enum sd_status st;
     memset(res, 0, sizeof *res);
-    st = check_params(p, err);
+    st = sd_sweep_check(p, err);
     if (st != SD_OK)
         return st;
     levels = sd_sweep_levels(p, err);
     if (levels == 0)
         return err != NULL ? err->code : SD_EINVAL;
-    st = parse_list(p->ns, p->n, "ns", ns, &nn, err);
+    st = sd_params_parse_list(p->ns, p->n, "ns", ns, SD_SWEEP_MAX, &nn, err);
     if (st == SD_OK)
-        st = parse_list(p->seeds, p->seed, "seeds", seeds, &nseed, err);
+        st = sd_params_parse_list(p->seeds, p->seed, "seeds", seeds,
+                                  SD_SWEEP_MAX, &nseed, err);
     if (st != SD_OK)
         return st;
     if (nn * nseed > SD_SWEEP_MAX)
@@ -821,8 +822,155 @@ enum sd_status sd_sweep_run(const struct sd_params *p,
             phi = sd_state_phi(init);
             pname = sd_potential_name(pot);
         }
-        st = summarize(p, ns, nn, levels, phi, pname, res, err);
+        st = sd_sweep_summarize(p, ns, nn, phi, pname, res, err);
     }
     sd_state_free(init);
     return st;
+}
+
+/* The fields of a case file: name, then where the value goes. Arrays
+ * (limit, found_at, fc_at) are written as one line per level. */
+enum field_kind { F_SIZE, F_U64, F_INT, F_REAL };
+struct field {
+    const char *name;
+    enum field_kind kind;
+    size_t offset;
+};
+#define FIELD(name, kind)                                                      \
+    {                                                                          \
+#name, kind, offsetof(struct sd_sweep_case, name)                      \
+    }
+static const struct field case_fields[] = {
+    FIELD(N, F_SIZE),
+    FIELD(seed, F_U64),
+    FIELD(p0, F_REAL),
+    FIELD(f_first, F_REAL),
+    FIELD(found, F_INT),
+    FIELD(fc, F_REAL),
+    FIELD(f_flow, F_REAL),
+    FIELD(flow_min_speed, F_REAL),
+    FIELD(levels, F_SIZE),
+    FIELD(flow_trend, F_REAL),
+    FIELD(flow_stagnation_time, F_REAL),
+    FIELD(flow_slowing, F_INT),
+    FIELD(flow_mean_speed, F_REAL),
+    FIELD(flow_creeping, F_INT),
+    FIELD(rise, F_REAL),
+    FIELD(fc_upper, F_REAL),
+    FIELD(converged, F_INT),
+};
+#define NFIELDS (sizeof case_fields / sizeof case_fields[0])
+
+void sd_sweep_case_write(FILE *fp, const struct sd_sweep_case *c)
+{
+    size_t i, j;
+    SD_ASSERT(c->levels >= 1 && c->levels <= SD_SWEEP_LEVELS);
+    fprintf(fp, "# softdisk fc-sweep case: the exact values of one (N, seed) "
+                "(%%.17g, units of summary.txt); level lines: k limit[t0] "
+                "found f_c[eps/r0]\n");
+    for (i = 0; i < NFIELDS; i++) {
+        const char *slot = (const char *)c + case_fields[i].offset;
+        fprintf(fp, "%s ", case_fields[i].name);
+        switch (case_fields[i].kind) {
+        case F_SIZE:
+            fprintf(fp, "%zu\n", *(const size_t *)(const void *)slot);
+            break;
+        case F_U64:
+            fprintf(fp, "%llu\n",
+                    (unsigned long long)*(const uint64_t *)(const void *)slot);
+            break;
+        case F_INT:
+            fprintf(fp, "%d\n", *(const int *)(const void *)slot);
+            break;
+        case F_REAL:
+            fprintf(fp, "%.17g\n", *(const double *)(const void *)slot);
+            break;
+        }
+    }
+    for (j = 0; j < c->levels; j++)
+        fprintf(fp, "level %zu %.17g %d %.17g\n", j, c->limit[j],
+                c->found_at[j], c->fc_at[j]);
+}
+
+/* One "name value" line of a case file into its field; 0 if malformed. */
+static int read_field(const struct field *f, const char *v,
+                      struct sd_sweep_case *c)
+{
+    char *slot = (char *)c + f->offset, *end = NULL;
+    errno = 0;
+    switch (f->kind) {
+    case F_SIZE:
+    case F_U64: {
+        const unsigned long long u = strtoull(v, &end, 10);
+        if (f->kind == F_SIZE)
+            *(size_t *)(void *)slot = (size_t)u;
+        else
+            *(uint64_t *)(void *)slot = (uint64_t)u;
+        break;
+    }
+    case F_INT:
+        *(int *)(void *)slot = (int)strtol(v, &end, 10);
+        break;
+    case F_REAL:
+        *(double *)(void *)slot = strtod(v, &end);
+        break;
+    }
+    return end != v && *end == '\0' && errno == 0;
+}
+
+enum sd_status sd_sweep_case_read(const char *path, struct sd_sweep_case *c,
+                                  struct sd_error *err)
+{
+    FILE *fp = fopen(path, "r");
+    char line[256];
+    int seen[NFIELDS] = {0}, levels_seen = 0, lineno = 0;
+    size_t i;
+    memset(c, 0, sizeof *c);
+    if (fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
+                        strerror(errno));
+    while (fgets(line, sizeof line, fp) != NULL) {
+        char *v = strchr(line, ' ');
+        lineno++;
+        line[strcspn(line, "\n")] = '\0';
+        if (line[0] == '#' || line[0] == '\0')
+            continue;
+        if (v == NULL)
+            break;
+        *v++ = '\0';
+        if (strcmp(line, "level") == 0) {
+            unsigned k;
+            int found, used = 0;
+            double lim, fc;
+            if (sscanf(v, "%u %lf %d %lf%n", &k, &lim, &found, &fc, &used) !=
+                    4 ||
+                v[used] != '\0' || k != (unsigned)levels_seen ||
+                k >= SD_SWEEP_LEVELS)
+                break;
+            c->limit[k] = lim;
+            c->found_at[k] = found;
+            c->fc_at[k] = fc;
+            levels_seen++;
+            continue;
+        }
+        for (i = 0; i < NFIELDS && strcmp(case_fields[i].name, line) != 0; i++)
+            ;
+        if (i == NFIELDS || seen[i] || !read_field(&case_fields[i], v, c))
+            break;
+        seen[i] = 1;
+    }
+    {
+        const int eof = feof(fp);
+        fclose(fp);
+        for (i = 0; i < NFIELDS && seen[i]; i++)
+            ;
+        if (!eof || i < NFIELDS || c->levels < 1 ||
+            c->levels != (size_t)levels_seen)
+            SD_RETURN_ERROR(err, SD_EFORMAT,
+                            "%s: not a complete fc-sweep case file "
+                            "(line %d%s%s)",
+                            path, lineno, i < NFIELDS ? ": no " : "",
+                            i < NFIELDS ? case_fields[i].name : "");
+    }
+    return SD_OK;
 }
