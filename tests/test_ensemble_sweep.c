@@ -137,14 +137,15 @@ static void test_ensemble_sweep_is_the_sweep_in_parts(void **state)
 #define LAW_B 1.2
 static const double scatter[] = {-1.5e-4, -0.5e-4, 0.5e-4, 1.5e-4};
 
-static void write_case(const char *out, size_t N, uint64_t seed, double fc)
+/* The case file of member @p q (its folder made), from the law. */
+static void write_case(const struct sd_params *q, double fc)
 {
     struct sd_sweep_case c;
-    char dir[700], path[760];
+    char path[760];
     FILE *fp;
     memset(&c, 0, sizeof c);
-    c.N = N;
-    c.seed = seed;
+    c.N = (size_t)q->n;
+    c.seed = q->seed;
     c.p0 = 0.01;
     c.f_first = 1e-4;
     c.found = c.converged = 1;
@@ -155,15 +156,11 @@ static void write_case(const char *out, size_t N, uint64_t seed, double fc)
     c.found_at[0] = 1;
     c.fc_at[0] = fc;
     c.fc_upper = fc + 1e-4;
-    snprintf(dir, sizeof dir, "%s/%s/n-%zu", sd_test_base, out, N);
-    mkdir(dir, 0777);
-    snprintf(dir, sizeof dir, "%s/%s/n-%zu/seed-%llu", sd_test_base, out, N,
-             (unsigned long long)seed);
-    mkdir(dir, 0777);
-    snprintf(path, sizeof path, "%s/%s", dir, SD_ENSEMBLE_SWEEP_CASE);
+    mkdir(q->out, 0777);
+    snprintf(path, sizeof path, "%s/%s", q->out, SD_ENSEMBLE_SWEEP_CASE);
     fp = fopen(path, "w");
     assert_non_null(fp);
-    sd_sweep_case_write(fp, &c);
+    sd_ensemble_sweep_case_write(fp, q, &c);
     fclose(fp);
 }
 
@@ -181,14 +178,29 @@ static void test_ensemble_sweep_fit_recovers_a_known_law(void **state)
     char dir[600], *text;
     size_t a, s, ntasks = 99;
     (void)state;
-    snprintf(dir, sizeof dir, "%s/law", sd_test_base);
-    mkdir(dir, 0777);
-    for (a = 0; a < 5; a++)
-        for (s = 0; s < 4; s++)
-            write_case("law", ns[a], s + 1,
-                       F_INF + LAW_A * pow((double)ns[a], -LAW_B) + scatter[s]);
-    /* N = 2048: seed 3 only, the others missing (failed). */
-    write_case("law", 2048, 3, F_INF + LAW_A * pow(2048.0, -LAW_B));
+    {
+        /* A first plan gives each member's folder and parameters. */
+        struct sd_params p;
+        struct sd_ensemble_control ctl;
+        struct sd_ensemble_plan *plan = sd_ensemble_plan_alloc();
+        assert_int_equal(
+            params_of(&p, "law", extra, 3, SD_PARAMS_ENSEMBLE, &err), SD_OK);
+        memset(&ctl, 0, sizeof ctl);
+        if (sd_ensemble_plan_make(&p, &ctl, plan, &err) != SD_OK)
+            fail_msg("%s", err.msg);
+        assert_int_equal(plan->ntasks, 24);
+        for (a = 0; a < 5; a++) {
+            assert_int_equal(plan->cp[a * 4].n, ns[a]);
+            for (s = 0; s < 4; s++)
+                write_case(&plan->cp[a * 4 + s],
+                           F_INF + LAW_A * pow((double)ns[a], -LAW_B) +
+                               scatter[s]);
+        }
+        /* N = 2048: seed 3 only, the others missing (failed). */
+        write_case(&plan->cp[5 * 4 + 2], F_INF + LAW_A * pow(2048.0, -LAW_B));
+        sd_ensemble_plan_free(plan);
+        sd_params_free(&p);
+    }
     {
         /* ensemble() runs the tasks: here only the 3 missing members,
          * which would be real sweeps at N = 2048. Plan first to see. */
@@ -267,6 +279,30 @@ static void test_ensemble_sweep_refusals(void **state)
     assert_non_null(strstr(err.msg, "member = fc-sweep"));
     assert_int_equal(ensemble("r", ok, 2, &res, &ntasks, &err), SD_OK);
     sd_ensemble_result_free(&res);
+    /* A case file of other parameters (left by an interrupted --force
+     * with other keys) is not a finished member: it is redone, and
+     * gives the case file of these parameters again. */
+    {
+        char path[700], *before, *after;
+        FILE *fp;
+        snprintf(path, sizeof path, "%s/r/n-64/seed-1/%s", sd_test_base,
+                 SD_ENSEMBLE_SWEEP_CASE);
+        before = sd_test_slurp(path, NULL);
+        assert_non_null(before);
+        fp = fopen(path, "w");
+        assert_non_null(fp);
+        fputs("# member of the parameters with key 0123456789abcdef\n", fp);
+        fputs(strchr(before, '\n') + 1, fp);
+        fclose(fp);
+        assert_int_equal(ensemble("r", ok, 2, &res, &ntasks, &err), SD_OK);
+        assert_int_equal(ntasks, 1);
+        sd_ensemble_result_free(&res);
+        after = sd_test_slurp(path, NULL);
+        assert_non_null(after);
+        assert_string_equal(before, after);
+        free(before);
+        free(after);
+    }
     assert_int_equal(ensemble("r", other, 3, &res, &ntasks, &err), SD_EINVAL);
     if (strstr(err.msg, "other parameters") == NULL)
         fail_msg("%s", err.msg);

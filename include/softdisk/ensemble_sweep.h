@@ -3,8 +3,8 @@
  * `softdisk ensemble` with member = fc-sweep (docs/ensemble.md, "f_c over
  * packings"): each (N, seed) member is one fc-sweep (sweep.h) of one size
  * and one seed into OUT/n-N/seed-S, with its exact result in
- * OUT/n-N/seed-S/case.txt (sd_sweep_case_write), the mark of a finished
- * member. The reductions read only those files: OUT/summary.txt is the
+ * OUT/n-N/seed-S/case.txt (sd_ensemble_sweep_case_write), the mark of a
+ * finished member. The reductions read only those files: OUT/summary.txt is the
  * summary.txt of `softdisk fc-sweep` with the same ns and seeds (the same
  * bytes when every member finished), ensemble.csv holds f_c, f_c/p0 and p0
  * per N over the seeds, members.csv every member's, fit.txt the f_c(N)
@@ -45,6 +45,15 @@ enum sd_status sd_ensemble_sweep_plan(const struct sd_params *p,
                                       const struct sd_ensemble_control *ctl,
                                       struct sd_ensemble_plan *plan,
                                       struct sd_error *err);
+
+/**
+ * A member's case file: a first line with the key of its parameters @p q
+ * (a hash of the keys its runs and its sweep read), then
+ * sd_sweep_case_write. A case file whose key is not that of the plan's
+ * parameters is not a finished member.
+ */
+void sd_ensemble_sweep_case_write(FILE *fp, const struct sd_params *q,
+                                  const struct sd_sweep_case *c);
 
 /**
  * Run member task @p i: its sweep (sd_sweep_run, replacing what a stopped

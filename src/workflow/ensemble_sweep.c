@@ -19,14 +19,56 @@ static void case_path(const char *dir, char *path, size_t len)
     snprintf(path, len, "%s/%s", dir, SD_ENSEMBLE_SWEEP_CASE);
 }
 
+/* What decides a member's result: FNV-1a 64 over the hash of the keys
+ * its runs use (n and seed among them) and the keys only a sweep reads. */
+static uint64_t member_key(const struct sd_params *q)
+{
+    uint64_t v[5], h = 14695981039346656037u;
+    const unsigned char *b = (const unsigned char *)v;
+    size_t k;
+    v[0] = sd_params_hash(q);
+    memcpy(&v[1], &q->df, sizeof q->df);
+    memcpy(&v[2], &q->f_start, sizeof q->f_start);
+    memcpy(&v[3], &q->time_max, sizeof q->time_max);
+    v[4] = q->bracket;
+    for (k = 0; k < sizeof v; k++)
+        h = (h ^ b[k]) * 1099511628211u;
+    return h;
+}
+
+#define KEY_LINE "# member of the parameters with key %016llx\n"
+
+void sd_ensemble_sweep_case_write(FILE *fp, const struct sd_params *q,
+                                  const struct sd_sweep_case *c)
+{
+    fprintf(fp, KEY_LINE, (unsigned long long)member_key(q));
+    sd_sweep_case_write(fp, c);
+}
+
+/* 1 if @p path is the case file of a member of parameters @p q. */
+static int case_of(const char *path, const struct sd_params *q)
+{
+    char line[128], want[128];
+    FILE *fp = fopen(path, "r");
+    int ok;
+    if (fp == NULL)
+        return 0;
+    snprintf(want, sizeof want, KEY_LINE, (unsigned long long)member_key(q));
+    ok = fgets(line, sizeof line, fp) != NULL && strcmp(line, want) == 0;
+    fclose(fp);
+    return ok;
+}
+
 enum sd_status sd_ensemble_sweep_check(const struct sd_params *p,
                                        const struct sd_ensemble_plan *plan,
                                        struct sd_error *err)
 {
     struct sd_error e;
     enum sd_status st = sd_sweep_check(p, err);
-    if (st != SD_OK)
-        return sd_error_prefix(err, "ensemble, member = fc-sweep");
+    if (st != SD_OK) {
+        sd_error_prefix(err, "ensemble, member = fc-sweep");
+        return st;
+    }
     if (sd_sweep_levels(p, &e) == 0)
         SD_RETURN_ERROR(err, e.code, "ensemble, member = fc-sweep: %s", e.msg);
     if (plan->nn * plan->nseeds > SD_SWEEP_MAX)
@@ -76,8 +118,10 @@ enum sd_status sd_ensemble_sweep_plan(const struct sd_params *p,
             q->seeds = plan->def.seeds;
             q->ns = plan->def.ns;
             q->set[SD_PARAM_seeds] = q->set[SD_PARAM_ns] = 0;
+            /* Finished: its case file, of these parameters (one of others,
+             * left by an interrupted --force, is redone). */
             case_path(plan->outs[c], path, sizeof path);
-            if (!ctl->force && stat(path, &sb) == 0)
+            if (!ctl->force && case_of(path, q))
                 continue;
             plan->tasks[plan->ntasks].curve = c;
             plan->tasks[plan->ntasks].cost =
@@ -115,7 +159,7 @@ enum sd_status sd_ensemble_sweep_task_do(const struct sd_ensemble_plan *plan,
         SD_ASSERT(r->n == 1);
         st = sd_io_atomic_open(&at, path, err);
         if (st == SD_OK) {
-            sd_sweep_case_write(at.fp, &r->c[0]);
+            sd_ensemble_sweep_case_write(at.fp, q, &r->c[0]);
             st = sd_io_atomic_commit(&at, err);
         }
     }
@@ -138,7 +182,11 @@ static enum sd_status read_cases(const struct sd_ensemble_plan *plan,
         const char *reason =
             "no " SD_ENSEMBLE_SWEEP_CASE ": not run, stopped or failed";
         case_path(plan->outs[c], path, sizeof path);
-        if (stat(path, &sb) == 0) {
+        if (stat(path, &sb) == 0 && !case_of(path, &plan->cp[c]))
+            reason =
+                SD_ENSEMBLE_SWEEP_CASE " of other parameters (an "
+                                       "earlier ensemble) and not run again";
+        else if (stat(path, &sb) == 0) {
             struct sd_sweep_case *k = &res->sweep->c[res->sweep->n];
             enum sd_status st = sd_sweep_case_read(path, k, err);
             if (st != SD_OK)
@@ -221,6 +269,28 @@ static void reduce_sizes(const struct sd_params *p,
     }
 }
 
+static int by_value(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* 1 if the f_c of cases idx[0, n) are those of own[0, n), in any order. */
+static int same_values(const struct sd_sweep_case *c, const size_t *idx,
+                       const size_t *own, size_t n)
+{
+    double u[SD_SWEEP_MAX], v[SD_SWEEP_MAX];
+    size_t j;
+    SD_ASSERT(n <= SD_SWEEP_MAX);
+    for (j = 0; j < n; j++) {
+        u[j] = c[idx[j]].fc;
+        v[j] = c[own[j]].fc;
+    }
+    qsort(u, n, sizeof *u, by_value);
+    qsort(v, n, sizeof *v, by_value);
+    return memcmp(u, v, n * sizeof *u) == 0;
+}
+
 /* The f_c(N) fit on resampled seeds: within each fitted size, its cases
  * drawn with replacement; the standard deviation over the refits. */
 static void bootstrap(const struct sd_params *p,
@@ -252,13 +322,14 @@ static void bootstrap(const struct sd_params *p,
         int same = 1;
         for (a = 0; a < m; a++) {
             size_t idx[SD_SWEEP_MAX];
-            for (j = 0; j < nown[a]; j++) {
+            for (j = 0; j < nown[a]; j++)
                 idx[j] = own[a][gsl_rng_uniform_int(r, nown[a])];
-                same = same && idx[j] == own[a][j];
-            }
+            same = same && same_values(sr->c, idx, own[a], nown[a]);
             x[a] = (double)sr->c[own[a][0]].N;
             (void)sd_sweep_fc_mean(sr->c, idx, nown[a], p->df, &y[a], &e[a]);
         }
+        /* f_c lie on a grid of df, so seeds often agree: a resample
+         * with the data's values in another order is the data again. */
         if (same)
             continue;
         differ++;
@@ -301,8 +372,9 @@ static enum sd_status write_tables(const struct sd_params *p,
     fprintf(at.fp,
             "# softdisk ensemble, member = fc-sweep: per size the mean over "
             "seeds of f_c, f_c/p0 and p0, Q_se its standard error (n - 1; "
-            "f_c: df/2 when the seeds agree, as in summary.txt; nan below 2 "
-            "or while a seed stagnated at no f); found: seeds that "
+            "nan below 2 seeds, but for f_c: df/2 when one seed or the seeds "
+            "agree, as in summary.txt; f_c and f_c/p0 nan while a seed "
+            "stagnated at no f); found: seeds that "
             "stagnated at some f; converged: seeds converged in the time "
             "limit (the others are lower bounds)\n"
             "n,packings,found,converged");
@@ -513,10 +585,10 @@ void sd_ensemble_sweep_print(FILE *fp, const struct sd_params *p,
                     conv < pt->packings ? ": the mean is a lower bound" : "");
     }
     if (!sr->fit_ok) {
-        fprintf(fp,
-                "f_c(N): no fit (%zu size(s) with a mean f_c; it needs "
-                "4)\n",
-                sr->fit_sizes);
+        fprintf(fp, "f_c(N): no fit (%zu size(s) with a mean f_c; %s)\n",
+                sr->fit_sizes,
+                sr->fit_sizes < 4 ? "it needs 4"
+                                  : "the solver failed: summary.txt says why");
         return;
     }
     fprintf(fp, "f_c(N) = f_inf + a N^-b: f_inf = %.6g", sr->fit.xc);
