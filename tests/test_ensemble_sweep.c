@@ -178,16 +178,24 @@ static void test_ensemble_sweep_fit_recovers_a_known_law(void **state)
     char dir[600], *text;
     size_t a, s, ntasks = 99;
     (void)state;
-    {
-        /* A first plan gives each member's folder and parameters. */
-        struct sd_params p;
-        struct sd_ensemble_control ctl;
-        struct sd_ensemble_plan *plan = sd_ensemble_plan_alloc();
-        assert_int_equal(
-            params_of(&p, "law", extra, 3, SD_PARAMS_ENSEMBLE, &err), SD_OK);
-        memset(&ctl, 0, sizeof ctl);
+    struct sd_params p;
+    struct sd_ensemble_control ctl;
+    struct sd_ensemble_plan *plan;
+    int pass;
+    memset(&ctl, 0, sizeof ctl);
+    assert_int_equal(params_of(&p, "law", extra, 3, SD_PARAMS_ENSEMBLE, &err),
+                     SD_OK);
+    /* Pass 0: the plan gives each member's folder and parameters, and the
+     * case files are written. Pass 1: planned again, only the 3 missing
+     * members are tasks (real sweeps at N = 2048, not run here). */
+    for (pass = 0; pass < 2; pass++) {
+        plan = sd_ensemble_plan_alloc();
+        assert_non_null(plan);
         if (sd_ensemble_plan_make(&p, &ctl, plan, &err) != SD_OK)
             fail_msg("%s", err.msg);
+        assert_int_equal(plan->members, 24);
+        if (pass == 1)
+            break;
         assert_int_equal(plan->ntasks, 24);
         for (a = 0; a < 5; a++) {
             assert_int_equal(plan->cp[a * 4].n, ns[a]);
@@ -199,26 +207,12 @@ static void test_ensemble_sweep_fit_recovers_a_known_law(void **state)
         /* N = 2048: seed 3 only, the others missing (failed). */
         write_case(&plan->cp[5 * 4 + 2], F_INF + LAW_A * pow(2048.0, -LAW_B));
         sd_ensemble_plan_free(plan);
-        sd_params_free(&p);
     }
-    {
-        /* ensemble() runs the tasks: here only the 3 missing members,
-         * which would be real sweeps at N = 2048. Plan first to see. */
-        struct sd_params p;
-        struct sd_ensemble_control ctl;
-        struct sd_ensemble_plan *plan = sd_ensemble_plan_alloc();
-        assert_int_equal(
-            params_of(&p, "law", extra, 3, SD_PARAMS_ENSEMBLE, &err), SD_OK);
-        memset(&ctl, 0, sizeof ctl);
-        if (sd_ensemble_plan_make(&p, &ctl, plan, &err) != SD_OK)
-            fail_msg("%s", err.msg);
-        ntasks = plan->ntasks;
-        assert_int_equal(plan->members, 24);
-        assert_int_equal(plan->finished, 21);
-        assert_int_equal(sd_ensemble_finish(&p, plan, NULL, &res, &err), SD_OK);
-        sd_ensemble_plan_free(plan);
-        sd_params_free(&p);
-    }
+    ntasks = plan->ntasks;
+    assert_int_equal(plan->finished, 21);
+    assert_int_equal(sd_ensemble_finish(&p, plan, NULL, &res, &err), SD_OK);
+    sd_ensemble_plan_free(plan);
+    sd_params_free(&p);
     assert_int_equal(ntasks, 3);
     assert_int_equal(res.used, 21);
     assert_int_equal(res.failed, 3);
