@@ -114,12 +114,14 @@ static void test_ensemble_sweep_is_the_sweep_in_parts(void **state)
     /* N-major cases: the first two are N = 64. */
     assert_int_equal(res.npoints, 2);
     if (sr->c[0].found && sr->c[1].found)
-        sd_assert_close(res.pt[0].mean[0],
-                        (double)(((long double)sr->c[0].fc + sr->c[1].fc) / 2),
-                        1e-15, 0.0);
-    sd_assert_close(res.pt[0].mean[2],
-                    (double)(((long double)sr->c[0].p0 + sr->c[1].p0) / 2),
-                    1e-15, 0.0);
+        sd_assert_close(
+            res.pt[0].mean[0],
+            (double)(((long double)sr->c[0].fc + (long double)sr->c[1].fc) / 2),
+            1e-15, 0.0);
+    sd_assert_close(
+        res.pt[0].mean[2],
+        (double)(((long double)sr->c[0].p0 + (long double)sr->c[1].p0) / 2),
+        1e-15, 0.0);
     sd_ensemble_result_free(&res);
     /* Run again: nothing to do, the same bytes. */
     if (ensemble("es", extra, 3, &res, &ntasks, &err) != SD_OK)

@@ -65,6 +65,12 @@ enum sd_status app_pool_run(const struct app_pool *pool, size_t first,
 /** softdisk ensemble (src/app/cmd_ensemble.c). */
 int app_cmd_ensemble(int argc, char **argv);
 
+/** softdisk render (cmd_render.c). */
+int app_cmd_render(int argc, char **argv);
+
+/** Its usage text. */
+extern const char *const app_usage_render;
+
 /** The usage text of softdisk ensemble. */
 extern const char *const app_usage_ensemble;
 

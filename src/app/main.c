@@ -56,6 +56,8 @@ static const char *usage_main =
     "            packing-to-packing scatter\n"
     "  corr   G2(r), xi, G2(t) and t* from a run's velocity snapshots\n"
     "  plot   (re)make a run folder's series.png with gnuplot\n"
+    "  render draw a state file's disks to scale, coloured by a per-disk\n"
+    "         quantity\n"
     "\n"
     "'softdisk help COMMAND' (or 'softdisk COMMAND --help') describes\n"
     "each command, and lists the parameter keys of run, demo, flowcurve,\n"
@@ -1548,6 +1550,7 @@ static const struct command commands[] = {
     {"modulus", cmd_modulus, &usage_modulus, -1, 1},
     {"corr", cmd_corr, &usage_corr, -1, 1},
     {"plot", cmd_plot, &usage_plot, -1, 1},
+    {"render", app_cmd_render, &app_usage_render, -1, 1},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 

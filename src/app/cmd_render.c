@@ -1,0 +1,115 @@
+/* softdisk render: a state file's disks drawn to scale, coloured by one
+ * per-disk quantity (docs/render.md). */
+#include "app.h"
+
+#include "softdisk/render.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#define EXIT_USAGE 2
+
+const char *const app_usage_render =
+    "usage: softdisk render STATE.xyz [-o PIC.png] [--color C]\n"
+    "                       [--snapshot RUNDIR/snapshots/step-S.txt]\n"
+    "\n"
+    "Draws the disks of a state file to scale in their box, with the\n"
+    "periodic images (shifted by the Lees-Edwards offset across the top\n"
+    "and bottom) of the disks that cross its sides, coloured by one\n"
+    "per-disk quantity with a colour bar (gnuplot):\n"
+    "  species    the radius, r0 (default)\n"
+    "  contacts   the number of overlapping neighbours\n"
+    "  force      |F_i|, the contact force, eps/r0 (mobility 1: the\n"
+    "             velocity relative to the driving)\n"
+    "  nonaffine  |dv_i| of a run's velocity snapshot (--snapshot; its\n"
+    "             positions are drawn, the radii come from STATE.xyz, e.g.\n"
+    "             the run's final.xyz)\n"
+    "Writes PIC.png (default: STATE with .png for .xyz), and beside it\n"
+    "PIC.dat (one circle per line: x, y, radius, value, label) and PIC.gp\n"
+    "(the script). Prints name-value lines: circles (disks and images),\n"
+    "L, offset, the quantity's min and max. Exit status: 0 drawn, 1 an\n"
+    "error or no gnuplot (PIC.dat and PIC.gp are written), 2 bad\n"
+    "arguments.\n";
+
+int app_cmd_render(int argc, char **argv)
+{
+    const char *state = NULL, *out = NULL, *snapshot = NULL;
+    char png[SD_PATH_MAX];
+    enum sd_render_color color = SD_RENDER_SPECIES;
+    struct sd_io_plot plot;
+    struct sd_render_info info;
+    struct sd_error err;
+    int k, plotted = 0;
+    sd_error_clear(&err);
+    for (k = 1; k < argc; k++) {
+        const char *a = argv[k];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            fputs(app_usage_render, stdout);
+            return EXIT_SUCCESS;
+        }
+        if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0 ||
+            strcmp(a, "--color") == 0 || strcmp(a, "--snapshot") == 0) {
+            if (k + 1 >= argc) {
+                fprintf(stderr, "softdisk render: %s needs a value\n", a);
+                return EXIT_USAGE;
+            }
+            if (strcmp(a, "--color") == 0) {
+                if (sd_render_color_parse(argv[++k], &color, &err) != SD_OK) {
+                    fprintf(stderr, "softdisk render: %s\n", err.msg);
+                    return EXIT_USAGE;
+                }
+            } else if (strcmp(a, "--snapshot") == 0) {
+                snapshot = argv[++k];
+            } else {
+                out = argv[++k];
+            }
+        } else if (a[0] == '-') {
+            fprintf(stderr,
+                    "softdisk render: unknown option '%s' (see softdisk "
+                    "render --help)\n",
+                    a);
+            return EXIT_USAGE;
+        } else if (state == NULL) {
+            state = a;
+        } else {
+            fprintf(stderr,
+                    "softdisk render: one state file only ('%s' and '%s' "
+                    "given)\n",
+                    state, a);
+            return EXIT_USAGE;
+        }
+    }
+    if (state == NULL) {
+        fprintf(stderr, "softdisk render: missing STATE.xyz (see softdisk "
+                        "render --help)\n");
+        return EXIT_USAGE;
+    }
+    if (out == NULL) {
+        const size_t n = strlen(state);
+        const int xyz = n > 4 && strcmp(state + n - 4, ".xyz") == 0;
+        if (n + 5 > sizeof png) {
+            fprintf(stderr, "softdisk render: %s: too long a name\n", state);
+            return EXIT_USAGE;
+        }
+        snprintf(png, sizeof png, "%.*s.png", (int)(xyz ? n - 4 : n), state);
+        out = png;
+    }
+    if (sd_render_prepare(state, color, snapshot, out, &plot, &info, &err) !=
+        SD_OK) {
+        fprintf(stderr, "softdisk render: %s\n", err.msg);
+        return err.code == SD_EINVAL ? EXIT_USAGE : EXIT_FAILURE;
+    }
+    if (app_gnuplot(&plot, stderr, &plotted, &err) != SD_OK) {
+        fprintf(stderr, "softdisk render: %s\n", err.msg);
+        return EXIT_FAILURE;
+    }
+    printf("circles %zu (%zu disks and their images in the box)\n",
+           info.circles, info.N);
+    printf("L %.17g r0\n", info.L);
+    printf("offset %.17g r0\n", info.offset);
+    printf("min %.6g %s\n", info.vmin, info.label);
+    printf("max %.6g %s\n", info.vmax, info.label);
+    if (plotted)
+        printf("render %s\n", out);
+    return plotted ? EXIT_SUCCESS : EXIT_FAILURE;
+}

@@ -1,0 +1,277 @@
+/* softdisk render: a state's disks to scale, coloured by one per-disk
+ * quantity (docs/render.md). */
+#include "softdisk/render.h"
+
+#include "softdisk/cells.h"
+#include "softdisk/corr.h"
+#include "softdisk/force.h"
+#include "softdisk/potential.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const color_names[] = {"species", "contacts", "force",
+                                          "nonaffine"};
+#define NCOLORS (sizeof color_names / sizeof color_names[0])
+
+const char *sd_render_color_name(enum sd_render_color c)
+{
+    SD_ASSERT((size_t)c < NCOLORS);
+    return color_names[c];
+}
+
+enum sd_status sd_render_color_parse(const char *name, enum sd_render_color *c,
+                                     struct sd_error *err)
+{
+    size_t k;
+    for (k = 0; k < NCOLORS; k++)
+        if (strcmp(name, color_names[k]) == 0) {
+            *c = (enum sd_render_color)k;
+            return SD_OK;
+        }
+    SD_RETURN_ERROR(err, SD_EINVAL,
+                    "color = %s: not one of species, contacts, force, "
+                    "nonaffine",
+                    name);
+}
+
+size_t sd_render_images(const struct sd_state *s, struct sd_render_disk *out)
+{
+    const double L = s->box.L;
+    const double delta = s->box.lees_edwards ? s->box.offset : 0.0;
+    size_t i, n = 0;
+    int di, dj;
+    SD_ASSERT(s->id == NULL);
+    for (i = 0; i < s->N; i++)
+        for (dj = -1; dj <= 1; dj++)
+            for (di = -2; di <= 2; di++) {
+                /* The image one cell up sits at (x + Delta, y + L). */
+                const double x = s->x[i] + di * L + dj * delta;
+                const double y = s->y[i] + dj * L;
+                const double a = s->a[i];
+                if (x + a <= 0.0 || x - a >= L || y + a <= 0.0 || y - a >= L)
+                    continue;
+                SD_ASSERT(n < 9 * s->N);
+                out[n].x = x;
+                out[n].y = y;
+                out[n].a = a;
+                out[n].v = 0.0;
+                out[n].id = i;
+                n++;
+            }
+    return n;
+}
+
+/* Positions and |dv| of snapshot @p path into @p s and @p v. */
+static enum sd_status from_snapshot(struct sd_state *s, const char *path,
+                                    double *v, struct sd_error *err)
+{
+    struct sd_corr_snapshot snap;
+    enum sd_status st = sd_corr_snapshot_read(path, &snap, err);
+    size_t i;
+    if (st != SD_OK)
+        return st;
+    if (snap.N != s->N || snap.box.L != s->box.L) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "snapshot %s has N = %zu, L = %.17g; the state "
+                          "file N = %zu, L = %.17g: not the same run",
+                          path, snap.N, snap.box.L, s->N, s->box.L);
+        sd_corr_snapshot_free(&snap);
+        return st;
+    }
+    for (i = 0; i < s->N; i++) {
+        s->x[i] = snap.x[i];
+        s->y[i] = snap.y[i];
+        v[i] = sqrt(snap.dvx[i] * snap.dvx[i] + snap.dvy[i] * snap.dvy[i]);
+    }
+    s->box = snap.box;
+    sd_corr_snapshot_free(&snap);
+    return SD_OK;
+}
+
+enum sd_status sd_render_values(struct sd_state *s, enum sd_render_color c,
+                                const char *snapshot, double *v, char *label,
+                                size_t len, struct sd_error *err)
+{
+    struct sd_pairs pairs;
+    struct sd_forces *f;
+    enum sd_status st;
+    size_t i;
+    SD_ASSERT(s->id == NULL);
+    if ((c == SD_RENDER_NONAFFINE) != (snapshot != NULL))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        c == SD_RENDER_NONAFFINE
+                            ? "color = nonaffine needs snapshot = FILE (a "
+                              "run's snapshots/step-S.txt)"
+                            : "snapshot = FILE is for color = nonaffine "
+                              "only");
+    if (c == SD_RENDER_SPECIES) {
+        for (i = 0; i < s->N; i++)
+            v[i] = s->a[i];
+        snprintf(label, len, "radius [r0]");
+        return SD_OK;
+    }
+    if (c == SD_RENDER_NONAFFINE) {
+        snprintf(label, len, "|dv| [r0/t0]");
+        return from_snapshot(s, snapshot, v, err);
+    }
+    sd_cells_pairs_init(&pairs);
+    st = sd_cells_pairs_cell(s, 0.0, &pairs, err);
+    f = st == SD_OK ? sd_force_alloc(s, err) : NULL;
+    if (st == SD_OK && f == NULL)
+        st = SD_ENOMEM; /* err says why */
+    if (f != NULL)
+        st = sd_force_compute(s, &pairs, SD_FORCE_ALL, f, err);
+    for (i = 0; f != NULL && st == SD_OK && i < s->N; i++)
+        v[i] = c == SD_RENDER_CONTACTS
+                   ? (double)f->nc[i]
+                   : sqrt(f->fx[i] * f->fx[i] + f->fy[i] * f->fy[i]);
+    snprintf(label, len, "%s",
+             c == SD_RENDER_CONTACTS ? "contacts" : "|F| [eps/r0]");
+    sd_force_free(f);
+    sd_cells_pairs_free(&pairs);
+    return st;
+}
+
+/* PNG's path with ".png" replaced by @p ext. */
+static enum sd_status sibling(const char *png, const char *ext, char *buf,
+                              size_t len, struct sd_error *err)
+{
+    const size_t n = strlen(png);
+    if (n < 5 || strcmp(png + n - 4, ".png") != 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "out = %s: the picture's name must "
+                        "end in .png",
+                        png);
+    if (n + 1 > len || strpbrk(png, "'\"\\") != NULL)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "out = %s: too long, or a quote or backslash in it",
+                        png);
+    snprintf(buf, len, "%.*s%s", (int)(n - 4), png, ext);
+    return SD_OK;
+}
+
+/* The circles with their values into DAT. */
+static enum sd_status write_data(const char *dat,
+                                 const struct sd_render_disk *d, size_t n,
+                                 const char *label, struct sd_error *err)
+{
+    struct sd_io_atomic at;
+    enum sd_status st = sd_io_atomic_open(&at, dat, err);
+    size_t k;
+    if (st != SD_OK)
+        return st;
+    fprintf(at.fp,
+            "# softdisk render: one circle per disk and per image that "
+            "crosses into the box\n# x[r0] y[r0] radius[r0] %s label\n",
+            label);
+    for (k = 0; k < n; k++)
+        fprintf(at.fp, "%.10g %.10g %.10g %.10g %zu\n", d[k].x, d[k].y, d[k].a,
+                d[k].v, d[k].id);
+    return sd_io_atomic_commit(&at, err);
+}
+
+/* The script: the box to scale, the circles filled by the palette. */
+static enum sd_status write_script(const char *gp, const char *dat,
+                                   const char *png, const char *state,
+                                   enum sd_render_color c,
+                                   const struct sd_render_info *in,
+                                   struct sd_error *err)
+{
+    struct sd_io_atomic at;
+    enum sd_status st = sd_io_atomic_open(&at, gp, err);
+    double lo = in->vmin, hi = in->vmax;
+    char le[64] = "";
+    if (st != SD_OK)
+        return st;
+    if (in->lees_edwards)
+        snprintf(le, sizeof le, ", Lees-Edwards offset %.4g r0", in->offset);
+    if (!(hi > lo))
+        hi = lo + (lo != 0.0 ? fabs(lo) * 1e-3 : 1.0);
+    fprintf(at.fp,
+            "# softdisk render: gnuplot %s\n"
+            "if (!exists('suffix')) suffix = ''\n"
+            "set terminal pngcairo noenhanced size 900,820 font ',11'\n"
+            "set output '%s'.suffix\n"
+            "set size ratio -1\nset xrange [0:%.17g]\nset yrange [0:%.17g]\n"
+            "set xlabel 'x [r0]'\nset ylabel 'y [r0]'\n"
+            "set cblabel '%s'\nset cbrange [%.17g:%.17g]\n"
+            "set title \"%s: N = %zu, L = %.6g r0%s; colour: %s\"\n"
+            "set style fill solid 1.0 noborder\n",
+            gp, png, in->L, in->L, in->label, lo, hi, state, in->N, in->L, le,
+            sd_render_color_name(c));
+    if (c == SD_RENDER_SPECIES) {
+        fprintf(at.fp,
+                "set palette defined (0 '#3b6fb6', 1 '#e8892b')\n"
+                "set palette maxcolors 2\nset cbtics (%.6g, %.6g)\n",
+                lo, hi);
+    } else if (c == SD_RENDER_CONTACTS) {
+        /* One colour per whole number, centred on it. */
+        fprintf(at.fp,
+                "set cbrange [%.17g:%.17g]\nset cbtics 1\n"
+                "set palette maxcolors %d\nset palette rgb 33,13,10\n",
+                in->vmin - 0.5, in->vmax + 0.5, (int)(in->vmax - in->vmin) + 1);
+    } else {
+        fprintf(at.fp, "set palette rgb 33,13,10\n");
+    }
+    fprintf(at.fp, "plot '%s' using 1:2:3:4 with circles lc palette notitle\n",
+            dat);
+    return sd_io_atomic_commit(&at, err);
+}
+
+enum sd_status sd_render_prepare(const char *state, enum sd_render_color c,
+                                 const char *snapshot, const char *png,
+                                 struct sd_io_plot *plot,
+                                 struct sd_render_info *info,
+                                 struct sd_error *err)
+{
+    char dat[SD_PATH_MAX], gp[SD_PATH_MAX];
+    struct sd_state *s = NULL;
+    struct sd_render_disk *d = NULL;
+    double *v = NULL;
+    enum sd_status st;
+    size_t k, n = 0;
+    memset(info, 0, sizeof *info);
+    st = sibling(png, ".dat", dat, sizeof dat, err);
+    if (st == SD_OK)
+        st = sibling(png, ".gp", gp, sizeof gp, err);
+    if (st == SD_OK)
+        st = sd_io_read_xyz(state, -1, &s, err);
+    if (st != SD_OK)
+        return st;
+    v = malloc(s->N * sizeof *v);
+    d = malloc(9 * s->N * sizeof *d);
+    if (v == NULL || d == NULL)
+        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                          "no memory for %zu disks", s->N);
+    if (st == SD_OK)
+        st = sd_render_values(s, c, snapshot, v, info->label,
+                              sizeof info->label, err);
+    if (st == SD_OK) {
+        n = sd_render_images(s, d);
+        info->N = s->N;
+        info->circles = n;
+        info->L = s->box.L;
+        info->lees_edwards = s->box.lees_edwards;
+        info->offset = s->box.lees_edwards ? s->box.offset : 0.0;
+        info->vmin = HUGE_VAL;
+        info->vmax = -HUGE_VAL;
+        for (k = 0; k < n; k++) {
+            d[k].v = v[d[k].id];
+            info->vmin = fmin(info->vmin, d[k].v);
+            info->vmax = fmax(info->vmax, d[k].v);
+        }
+        st = write_data(dat, d, n, info->label, err);
+    }
+    if (st == SD_OK)
+        st = write_script(gp, dat, png, state, c, info, err);
+    if (st == SD_OK) {
+        sd_io_plot_init(plot, gp, "render", dat);
+        sd_io_plot_add(plot, png);
+    }
+    free(v);
+    free(d);
+    sd_state_free(s);
+    return st;
+}

@@ -1,0 +1,208 @@
+/* softdisk render: the images drawn, against hand-worked cases; the
+ * colour quantities against brute-force forces and a written snapshot. */
+#include "testlib.h"
+
+#include "softdisk/corr.h"
+#include "softdisk/force.h"
+#include "softdisk/io.h"
+#include "softdisk/render.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* A state of @p n disks in a box of side 10, positions and radii given. */
+static struct sd_state *tiny(size_t n, const double *x, const double *y,
+                             const double *a, int le, double offset)
+{
+    struct sd_state *s = sd_state_alloc(n);
+    struct sd_error err;
+    size_t i;
+    assert_non_null(s);
+    assert_int_equal(sd_box_init(&s->box, 10.0, le, &err), SD_OK);
+    if (le)
+        assert_int_equal(sd_box_set_shear(&s->box, offset / 10.0, offset, &err),
+                         SD_OK);
+    for (i = 0; i < n; i++) {
+        s->x[i] = x[i];
+        s->y[i] = y[i];
+        s->a[i] = a[i];
+    }
+    return s;
+}
+
+/* 1 if a circle at (x, y) of disk id is in out[0, n). */
+static int has(const struct sd_render_disk *out, size_t n, double x, double y,
+               size_t id)
+{
+    size_t k;
+    for (k = 0; k < n; k++)
+        if (fabs(out[k].x - x) < 1e-12 && fabs(out[k].y - y) < 1e-12 &&
+            out[k].id == id)
+            return 1;
+    return 0;
+}
+
+/* A disk in the corner of a periodic box is drawn 4 times, one in the
+ * middle once; under Lees-Edwards the image across the top sits at
+ * x + Delta, the one across the bottom at x - Delta. */
+static void test_render_images_periodic_and_lees_edwards(void **state)
+{
+    static const double x[] = {0.5, 5.0}, y[] = {0.5, 5.0}, a[] = {1.0, 1.0};
+    static const double xt[] = {4.0}, yt[] = {9.6}, at[] = {1.0};
+    struct sd_render_disk out[18];
+    struct sd_state *s = tiny(2, x, y, a, 0, 0.0);
+    size_t n;
+    (void)state;
+    n = sd_render_images(s, out);
+    assert_int_equal(n, 5);
+    assert_true(has(out, n, 0.5, 0.5, 0));
+    assert_true(has(out, n, 10.5, 0.5, 0));
+    assert_true(has(out, n, 0.5, 10.5, 0));
+    assert_true(has(out, n, 10.5, 10.5, 0));
+    assert_true(has(out, n, 5.0, 5.0, 1));
+    sd_state_free(s);
+    /* Offset 3: the corner disk's image one cell up is at (3.5, 10.5);
+     * to the right (10.5, 0.5); nothing at (0.5, 10.5) any more. */
+    s = tiny(2, x, y, a, 1, 3.0);
+    n = sd_render_images(s, out);
+    assert_int_equal(n, 4);
+    assert_true(has(out, n, 0.5, 0.5, 0));
+    assert_true(has(out, n, 10.5, 0.5, 0));
+    assert_true(has(out, n, 3.5, 10.5, 0));
+    assert_false(has(out, n, 0.5, 10.5, 0));
+    sd_state_free(s);
+    /* A disk at the top (y = 9.6) leaves through it: its image one cell
+     * down is at (4 - 3, 9.6 - 10) = (1, -0.4). */
+    s = tiny(1, xt, yt, at, 1, 3.0);
+    n = sd_render_images(s, out);
+    assert_int_equal(n, 2);
+    assert_true(has(out, n, 4.0, 9.6, 0));
+    assert_true(has(out, n, 1.0, -0.4, 0));
+    sd_state_free(s);
+}
+
+/* contacts and |F| are those of a brute-force pair list; species the
+ * radii; nonaffine |dv| of a snapshot, whose positions are drawn. */
+static void test_render_values_against_brute_force(void **state)
+{
+    struct sd_state *s = sd_test_random_state(64, 0.92, SD_POTENTIAL_HARMONIC,
+                                              1, sd_test_seed(7));
+    struct sd_forces *f;
+    struct sd_corr_snapshot snap;
+    struct sd_error err;
+    double v[64];
+    char label[64], path[600];
+    size_t i;
+    (void)state;
+    assert_non_null(s);
+    assert_int_equal(sd_box_set_shear(&s->box, 0.1, 0.1 * s->box.L, &err),
+                     SD_OK);
+    f = sd_test_forces_brute(s, SD_FORCE_ALL);
+    assert_int_equal(sd_render_values(s, SD_RENDER_CONTACTS, NULL, v, label,
+                                      sizeof label, &err),
+                     SD_OK);
+    for (i = 0; i < s->N; i++)
+        assert_true(v[i] == (double)f->nc[i]);
+    assert_int_equal(sd_render_values(s, SD_RENDER_FORCE, NULL, v, label,
+                                      sizeof label, &err),
+                     SD_OK);
+    assert_string_equal(label, "|F| [eps/r0]");
+    for (i = 0; i < s->N; i++)
+        sd_assert_bits_equal(v[i],
+                             sqrt(f->fx[i] * f->fx[i] + f->fy[i] * f->fy[i]));
+    assert_int_equal(sd_render_values(s, SD_RENDER_SPECIES, NULL, v, label,
+                                      sizeof label, &err),
+                     SD_OK);
+    for (i = 0; i < s->N; i++)
+        sd_assert_bits_equal(v[i], s->a[i]);
+    sd_force_free(f);
+    /* A snapshot of 3-4-5 velocities at shifted positions. */
+    assert_int_equal(sd_corr_snapshot_init(&snap, s->N, &err), SD_OK);
+    snap.box = s->box;
+    for (i = 0; i < s->N; i++) {
+        snap.x[i] = fmod(s->x[i] + 0.25, s->box.L);
+        snap.y[i] = s->y[i];
+        snap.dvx[i] = 3e-3 * (double)(i % 3);
+        snap.dvy[i] = 4e-3 * (double)(i % 3);
+    }
+    snprintf(path, sizeof path, "%s/snap.txt", sd_test_tmpdir());
+    assert_int_equal(sd_corr_snapshot_write(path, &snap, &err), SD_OK);
+    assert_int_equal(sd_render_values(s, SD_RENDER_NONAFFINE, NULL, v, label,
+                                      sizeof label, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "snapshot"));
+    assert_int_equal(sd_render_values(s, SD_RENDER_FORCE, path, v, label,
+                                      sizeof label, &err),
+                     SD_EINVAL);
+    assert_int_equal(sd_render_values(s, SD_RENDER_NONAFFINE, path, v, label,
+                                      sizeof label, &err),
+                     SD_OK);
+    for (i = 0; i < s->N; i++) {
+        sd_assert_close(v[i], 5e-3 * (double)(i % 3), 1e-15, 1e-18);
+        sd_assert_bits_equal(s->x[i], snap.x[i]);
+    }
+    sd_corr_snapshot_free(&snap);
+    sd_state_free(s);
+    /* A snapshot of another size is refused. */
+    s = sd_test_random_state(32, 0.9, SD_POTENTIAL_HARMONIC, 0, 3);
+    assert_int_equal(sd_render_values(s, SD_RENDER_NONAFFINE, path, v, label,
+                                      sizeof label, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "not the same run"));
+    sd_state_free(s);
+}
+
+/* The files of a render: data of every circle, a script that draws them
+ * to scale; a name without .png refused before anything is written. */
+static void test_render_prepare_writes_data_and_script(void **state)
+{
+    struct sd_state *s =
+        sd_test_random_state(32, 0.9, SD_POTENTIAL_HERTZIAN, 0, 5);
+    struct sd_io_plot plot;
+    struct sd_render_info info;
+    struct sd_error err;
+    char xyz[600], png[600], dat[600], gp[600], *text;
+    const char *dir = sd_test_tmpdir();
+    size_t lines = 0;
+    const char *c;
+    (void)state;
+    snprintf(xyz, sizeof xyz, "%s/s.xyz", dir);
+    snprintf(png, sizeof png, "%s/pic.png", dir);
+    snprintf(dat, sizeof dat, "%s/pic.dat", dir);
+    snprintf(gp, sizeof gp, "%s/pic.gp", dir);
+    assert_int_equal(sd_io_write_xyz(xyz, s, &err), SD_OK);
+    assert_int_equal(sd_render_prepare(xyz, SD_RENDER_CONTACTS, NULL, "pic.jpg",
+                                       &plot, &info, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, ".png"));
+    assert_int_equal(sd_render_prepare(xyz, SD_RENDER_CONTACTS, NULL, png,
+                                       &plot, &info, &err),
+                     SD_OK);
+    assert_int_equal(info.N, 32);
+    assert_true(info.circles >= 32);
+    assert_true(plot.ready);
+    text = sd_test_slurp(dat, NULL);
+    assert_non_null(text);
+    for (c = text; *c; c++)
+        lines += *c == '\n';
+    assert_int_equal(lines, info.circles + 2);
+    free(text);
+    text = sd_test_slurp(gp, NULL);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "with circles lc palette"));
+    assert_non_null(strstr(text, "set size ratio -1"));
+    assert_non_null(strstr(text, "set cbtics 1"));
+    free(text);
+    sd_state_free(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_render_images_periodic_and_lees_edwards),
+        cmocka_unit_test(test_render_values_against_brute_force),
+        cmocka_unit_test(test_render_prepare_writes_data_and_script),
+    };
+    return cmocka_run_group_tests_name("render", tests, NULL, NULL);
+}
