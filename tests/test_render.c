@@ -2,6 +2,7 @@
  * colour quantities against brute-force forces and a written snapshot. */
 #include "testlib.h"
 
+#include "softdisk/box.h"
 #include "softdisk/corr.h"
 #include "softdisk/force.h"
 #include "softdisk/io.h"
@@ -82,6 +83,16 @@ static void test_render_images_periodic_and_lees_edwards(void **state)
     sd_state_free(s);
 }
 
+/* The quantity of colour c (snapshot snap) into v. */
+static enum sd_status values(struct sd_state *s, struct sd_render_options *o,
+                             enum sd_render_color c, const char *snap,
+                             double *v, char *label, struct sd_error *err)
+{
+    o->color = c;
+    o->snapshot = snap;
+    return sd_render_values(s, o, v, label, 64, err);
+}
+
 /* contacts and |F| are those of a brute-force pair list; species the
  * radii; nonaffine |dv| of a snapshot, whose positions are drawn. */
 static void test_render_values_against_brute_force(void **state)
@@ -90,29 +101,28 @@ static void test_render_values_against_brute_force(void **state)
                                               1, sd_test_seed(7));
     struct sd_forces *f;
     struct sd_corr_snapshot snap;
+    struct sd_render_options o;
     struct sd_error err;
     double v[64];
     char label[64], path[600];
     size_t i;
     (void)state;
     assert_non_null(s);
+    sd_render_defaults(&o);
     assert_int_equal(sd_box_set_shear(&s->box, 0.1, 0.1 * s->box.L, &err),
                      SD_OK);
     f = sd_test_forces_brute(s, SD_FORCE_ALL);
-    assert_int_equal(sd_render_values(s, SD_RENDER_CONTACTS, NULL, v, label,
-                                      sizeof label, &err),
+    assert_int_equal(values(s, &o, SD_RENDER_CONTACTS, NULL, v, label, &err),
                      SD_OK);
     for (i = 0; i < s->N; i++)
         assert_true(v[i] == (double)f->nc[i]);
-    assert_int_equal(sd_render_values(s, SD_RENDER_FORCE, NULL, v, label,
-                                      sizeof label, &err),
+    assert_int_equal(values(s, &o, SD_RENDER_FORCE, NULL, v, label, &err),
                      SD_OK);
     assert_string_equal(label, "|F| [eps/r0]");
     for (i = 0; i < s->N; i++)
         sd_assert_bits_equal(v[i],
                              sqrt(f->fx[i] * f->fx[i] + f->fy[i] * f->fy[i]));
-    assert_int_equal(sd_render_values(s, SD_RENDER_SPECIES, NULL, v, label,
-                                      sizeof label, &err),
+    assert_int_equal(values(s, &o, SD_RENDER_SPECIES, NULL, v, label, &err),
                      SD_OK);
     for (i = 0; i < s->N; i++)
         sd_assert_bits_equal(v[i], s->a[i]);
@@ -128,15 +138,12 @@ static void test_render_values_against_brute_force(void **state)
     }
     snprintf(path, sizeof path, "%s/snap.txt", sd_test_tmpdir());
     assert_int_equal(sd_corr_snapshot_write(path, &snap, &err), SD_OK);
-    assert_int_equal(sd_render_values(s, SD_RENDER_NONAFFINE, NULL, v, label,
-                                      sizeof label, &err),
+    assert_int_equal(values(s, &o, SD_RENDER_NONAFFINE, NULL, v, label, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "snapshot"));
-    assert_int_equal(sd_render_values(s, SD_RENDER_FORCE, path, v, label,
-                                      sizeof label, &err),
+    assert_int_equal(values(s, &o, SD_RENDER_FORCE, path, v, label, &err),
                      SD_EINVAL);
-    assert_int_equal(sd_render_values(s, SD_RENDER_NONAFFINE, path, v, label,
-                                      sizeof label, &err),
+    assert_int_equal(values(s, &o, SD_RENDER_NONAFFINE, path, v, label, &err),
                      SD_OK);
     for (i = 0; i < s->N; i++) {
         sd_assert_close(v[i], 5e-3 * (double)(i % 3), 1e-15, 1e-18);
@@ -146,10 +153,94 @@ static void test_render_values_against_brute_force(void **state)
     sd_state_free(s);
     /* A snapshot of another size is refused. */
     s = sd_test_random_state(32, 0.9, SD_POTENTIAL_HARMONIC, 0, 3);
-    assert_int_equal(sd_render_values(s, SD_RENDER_NONAFFINE, path, v, label,
-                                      sizeof label, &err),
+    assert_int_equal(values(s, &o, SD_RENDER_NONAFFINE, path, v, label, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "not the same run"));
+    sd_state_free(s);
+}
+
+/* speed is |F_i + f n_i| with the state's directions; it needs f and
+ * directions, and f is refused for other colours. */
+static void test_render_speed_of_an_srf_state(void **state)
+{
+    struct sd_state *s = sd_test_packing(64, 0.9, SD_POTENTIAL_HARMONIC, 3, 1);
+    struct sd_forces *f;
+    struct sd_render_options o;
+    struct sd_error err;
+    double v[64];
+    char label[64];
+    size_t i;
+    (void)state;
+    assert_non_null(s);
+    assert_non_null(s->nx);
+    sd_render_defaults(&o);
+    assert_int_equal(values(s, &o, SD_RENDER_SPEED, NULL, v, label, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "f = F"));
+    o.f = 2.5e-3;
+    assert_int_equal(values(s, &o, SD_RENDER_FORCE, NULL, v, label, &err),
+                     SD_EINVAL);
+    assert_int_equal(values(s, &o, SD_RENDER_SPEED, NULL, v, label, &err),
+                     SD_OK);
+    assert_string_equal(label, "|v| [r0/t0]");
+    f = sd_test_forces_brute(s, SD_FORCE_ALL);
+    for (i = 0; i < s->N; i++) {
+        const double vx = f->fx[i] + 2.5e-3 * s->nx[i];
+        const double vy = f->fy[i] + 2.5e-3 * s->ny[i];
+        sd_assert_bits_equal(v[i], sqrt(vx * vx + vy * vy));
+    }
+    sd_force_free(f);
+    free(s->nx);
+    free(s->ny);
+    s->nx = s->ny = NULL;
+    assert_int_equal(values(s, &o, SD_RENDER_SPEED, NULL, v, label, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "no directions"));
+    sd_state_free(s);
+}
+
+/* The network: every overlapping pair of a brute-force search twice,
+ * once from each centre, pointing at the other's nearest image, with
+ * the harmonic |f_ij| = x / d. */
+static void test_render_bonds_are_the_contacts(void **state)
+{
+    struct sd_state *s = sd_test_random_state(48, 0.92, SD_POTENTIAL_HARMONIC,
+                                              1, sd_test_seed(11));
+    struct sd_render_bond *b = NULL;
+    struct sd_error err;
+    size_t n = 0, i, j, k, pairs = 0;
+    (void)state;
+    assert_non_null(s);
+    assert_int_equal(sd_box_set_shear(&s->box, 0.3, 0.3 * s->box.L, &err),
+                     SD_OK);
+    assert_int_equal(sd_render_bonds(s, &b, &n, &err), SD_OK);
+    for (i = 0; i < s->N; i++)
+        for (j = i + 1; j < s->N; j++) {
+            double dx = s->x[i] - s->x[j], dy = s->y[i] - s->y[j], x;
+            int found = 0;
+            sd_box_min_image(&s->box, &dx, &dy);
+            x = 1.0 - sqrt(dx * dx + dy * dy) / (s->a[i] + s->a[j]);
+            if (!(x > 0.0))
+                continue;
+            pairs++;
+            for (k = 0; k < n; k++) {
+                /* From i: i's centre plus the segment is j's image. */
+                double ex = b[k].x + b[k].dx - s->x[j];
+                double ey = b[k].y + b[k].dy - s->y[j];
+                if (b[k].x != s->x[i] || b[k].y != s->y[i])
+                    continue;
+                sd_box_min_image(&s->box, &ex, &ey);
+                if (fabs(ex) < 1e-12 && fabs(ey) < 1e-12) {
+                    found++;
+                    sd_assert_close(b[k].force, x / (s->a[i] + s->a[j]), 1e-15,
+                                    0.0);
+                }
+            }
+            assert_int_equal(found, 1);
+        }
+    assert_true(pairs > 0);
+    assert_int_equal(n, 2 * pairs);
+    free(b);
     sd_state_free(s);
 }
 
@@ -161,6 +252,7 @@ static void test_render_prepare_writes_data_and_script(void **state)
         sd_test_random_state(32, 0.9, SD_POTENTIAL_HERTZIAN, 0, 5);
     struct sd_io_plot plot;
     struct sd_render_info info;
+    struct sd_render_options o;
     struct sd_error err;
     char xyz[600], png[600], dat[600], gp[600], *text;
     const char *dir = sd_test_tmpdir();
@@ -172,12 +264,12 @@ static void test_render_prepare_writes_data_and_script(void **state)
     snprintf(dat, sizeof dat, "%s/pic.dat", dir);
     snprintf(gp, sizeof gp, "%s/pic.gp", dir);
     assert_int_equal(sd_io_write_xyz(xyz, s, &err), SD_OK);
-    assert_int_equal(sd_render_prepare(xyz, SD_RENDER_CONTACTS, NULL, "pic.jpg",
-                                       &plot, &info, &err),
+    sd_render_defaults(&o);
+    o.color = SD_RENDER_CONTACTS;
+    assert_int_equal(sd_render_prepare(xyz, &o, "pic.jpg", &plot, &info, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, ".png"));
-    assert_int_equal(sd_render_prepare(xyz, SD_RENDER_CONTACTS, NULL, png,
-                                       &plot, &info, &err),
+    assert_int_equal(sd_render_prepare(xyz, &o, png, &plot, &info, &err),
                      SD_OK);
     assert_int_equal(info.N, 32);
     assert_true(info.circles >= 32);
@@ -193,6 +285,22 @@ static void test_render_prepare_writes_data_and_script(void **state)
     assert_non_null(strstr(text, "with circles lc palette"));
     assert_non_null(strstr(text, "set size ratio -1"));
     assert_non_null(strstr(text, "set cbtics 1"));
+    assert_null(strstr(text, "with vectors"));
+    free(text);
+    /* With the network: a .net file of 2 segments per contact, drawn. */
+    o.network = 1;
+    assert_int_equal(sd_render_prepare(xyz, &o, png, &plot, &info, &err),
+                     SD_OK);
+    text = sd_test_slurp(gp, NULL);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "with vectors nohead lw 3.5"));
+    free(text);
+    snprintf(dat, sizeof dat, "%s/pic.net", dir);
+    text = sd_test_slurp(dat, NULL);
+    assert_non_null(text);
+    for (lines = 0, c = text; *c; c++)
+        lines += *c == '\n';
+    assert_int_equal(lines, info.bonds + 2);
     free(text);
     sd_state_free(s);
 }
@@ -202,6 +310,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_render_images_periodic_and_lees_edwards),
         cmocka_unit_test(test_render_values_against_brute_force),
+        cmocka_unit_test(test_render_speed_of_an_srf_state),
+        cmocka_unit_test(test_render_bonds_are_the_contacts),
         cmocka_unit_test(test_render_prepare_writes_data_and_script),
     };
     return cmocka_run_group_tests_name("render", tests, NULL, NULL);

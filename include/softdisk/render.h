@@ -18,15 +18,31 @@
 
 /** What colours each disk. */
 enum sd_render_color {
-    SD_RENDER_SPECIES,  /**< its radius, r0 (two species) */
-    SD_RENDER_CONTACTS, /**< its number of overlapping neighbours */
-    SD_RENDER_FORCE,    /**< |F_i|, the contact force on it, eps/r0 (with
-                             mobility 1 its velocity relative to the
-                             driving: the non-affine velocity under SS) */
-    SD_RENDER_NONAFFINE /**< |dv_i| of a run's velocity snapshot, r0/t0 */
+    SD_RENDER_SPECIES,   /**< its radius, r0 (two species) */
+    SD_RENDER_CONTACTS,  /**< its number of overlapping neighbours */
+    SD_RENDER_FORCE,     /**< |F_i|, the contact force on it, eps/r0 (with
+                              mobility 1 its velocity relative to the
+                              driving: the non-affine velocity under SS) */
+    SD_RENDER_NONAFFINE, /**< |dv_i| of a run's velocity snapshot, r0/t0 */
+    SD_RENDER_SPEED      /**< |v_i| = |F_i + f n_i| of an SRF state (its
+                              directions) at self-force f, r0/t0 */
 };
 
-/** The name of a colour ("species", "contacts", "force", "nonaffine"). */
+/** How to draw. */
+struct sd_render_options {
+    enum sd_render_color color; /**< what colours the disks */
+    const char *snapshot;       /**< SD_RENDER_NONAFFINE: the snapshot file
+                                     (else NULL) */
+    double f;                   /**< SD_RENDER_SPEED: the self-force,
+                                     eps/r0 (NaN: not given) */
+    int network;                /**< 1: the contact-force network too */
+};
+
+/** Options with color species, no snapshot, f NaN, no network. */
+void sd_render_defaults(struct sd_render_options *o);
+
+/** The name of a colour ("species", "contacts", "force", "nonaffine",
+ * "speed"). */
 const char *sd_render_color_name(enum sd_render_color c);
 
 /**
@@ -54,16 +70,36 @@ size_t sd_render_images(const struct sd_state *s, struct sd_render_disk *out);
 
 /**
  * The colour quantity of every disk of @p s, in label order, into @p v.
- * For SD_RENDER_NONAFFINE the snapshot file @p snapshot (of the same N)
+ * For SD_RENDER_NONAFFINE the snapshot file o->snapshot (of the same N)
  * gives |dv_i| and its positions replace those of @p s (the state file
- * gives the radii); for the others @p snapshot must be NULL.
+ * gives the radii); for the others o->snapshot must be NULL. For
+ * SD_RENDER_SPEED @p s must have directions and o->f be given.
  * @param[out] label the quantity with its unit, for the colour bar
- * @return SD_EINVAL (a snapshot missing or not wanted, another N);
- *         the errors of reading the snapshot or of the forces
+ * @return SD_EINVAL (a snapshot or f missing or not wanted, another N,
+ *         no directions); the errors of reading the snapshot or of the
+ *         forces
  */
-enum sd_status sd_render_values(struct sd_state *s, enum sd_render_color c,
-                                const char *snapshot, double *v, char *label,
-                                size_t len, struct sd_error *err);
+enum sd_status sd_render_values(struct sd_state *s,
+                                const struct sd_render_options *o, double *v,
+                                char *label, size_t len, struct sd_error *err);
+
+/** One segment of the contact-force network: centre to centre. */
+struct sd_render_bond {
+    double x, y;   /**< the centre of disk i, r0 */
+    double dx, dy; /**< to the nearest image of disk j, r0 */
+    double force;  /**< |f_ij|, eps/r0 */
+};
+
+/**
+ * The contact-force network of @p s: each overlapping pair i < j twice,
+ * from each centre towards the nearest image of the other (so a bond
+ * across a side shows at both), into @p out (room for 2 pairs), the
+ * count returned through @p n.
+ * @return the errors of the pair list; SD_ENOMEM
+ */
+enum sd_status sd_render_bonds(const struct sd_state *s,
+                               struct sd_render_bond **out, size_t *n,
+                               struct sd_error *err);
 
 /** What was drawn. */
 struct sd_render_info {
@@ -74,20 +110,23 @@ struct sd_render_info {
     double offset;     /**< Lees-Edwards offset, r0 (0 if periodic) */
     double vmin, vmax; /**< range of the colour quantity */
     char label[64];    /**< the quantity with its unit */
+    size_t bonds;      /**< network segments drawn (2 per contact) */
+    double fmax;       /**< largest |f_ij| of the network, eps/r0 */
 };
 
 /**
- * Draw state file @p state coloured by @p c into @p png: the circles in
- * PNG with ".png" replaced by ".dat" (x, y, radius, value, label), a
- * script with ".gp", both written atomically, and @p plot set up for the
- * caller's gnuplot (the PNG is written under a temporary name and
- * renamed). @p png must end in ".png".
+ * Draw state file @p state as @p o says into @p png: the circles in PNG
+ * with ".png" replaced by ".dat" (x, y, radius, value, label), with
+ * o->network the bonds in ".net" (x, y, dx, dy, |f_ij|, width class 1-4
+ * by |f_ij| / max |f_ij|), a script with ".gp", all written atomically,
+ * and @p plot set up for the caller's gnuplot (the PNG is written under
+ * a temporary name and renamed). @p png must end in ".png".
  * @return SD_EINVAL (a bad name, a snapshot mismatch), SD_EIO, the
  *         errors of reading the state
  */
-enum sd_status sd_render_prepare(const char *state, enum sd_render_color c,
-                                 const char *snapshot, const char *png,
-                                 struct sd_io_plot *plot,
+enum sd_status sd_render_prepare(const char *state,
+                                 const struct sd_render_options *o,
+                                 const char *png, struct sd_io_plot *plot,
                                  struct sd_render_info *info,
                                  struct sd_error *err);
 

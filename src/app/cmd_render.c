@@ -4,6 +4,7 @@
 
 #include "softdisk/render.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,6 +13,7 @@
 const char *const app_usage_render =
     "usage: softdisk render STATE.xyz [-o PIC.png] [--color C]\n"
     "                       [--snapshot RUNDIR/snapshots/step-S.txt]\n"
+    "                       [--f F] [--network 0|1]\n"
     "\n"
     "Draws the disks of a state file to scale in their box, with the\n"
     "periodic images (shifted by the Lees-Edwards offset across the top\n"
@@ -24,6 +26,10 @@ const char *const app_usage_render =
     "  nonaffine  |dv_i| of a run's velocity snapshot (--snapshot; its\n"
     "             positions are drawn, the radii come from STATE.xyz, e.g.\n"
     "             the run's final.xyz)\n"
+    "  speed      |v_i| = |F_i + f n_i| of an SRF state (its directions)\n"
+    "             at self-force F (--f; for srf-cpv the run's f then)\n"
+    "--network 1 draws the contact-force network over the disks: a line\n"
+    "between the centres of each contact, 4 widths by |f_ij| (PIC.net).\n"
     "Writes PIC.png (default: STATE with .png for .xyz), and beside it\n"
     "PIC.dat (one circle per line: x, y, radius, value, label) and PIC.gp\n"
     "(the script). Prints name-value lines: circles (disks and images),\n"
@@ -33,14 +39,15 @@ const char *const app_usage_render =
 
 int app_cmd_render(int argc, char **argv)
 {
-    const char *state = NULL, *out = NULL, *snapshot = NULL;
+    const char *state = NULL, *out = NULL;
     char png[SD_PATH_MAX];
-    enum sd_render_color color = SD_RENDER_SPECIES;
+    struct sd_render_options o;
     struct sd_io_plot plot;
     struct sd_render_info info;
     struct sd_error err;
     int k, plotted = 0;
     sd_error_clear(&err);
+    sd_render_defaults(&o);
     for (k = 1; k < argc; k++) {
         const char *a = argv[k];
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
@@ -48,20 +55,37 @@ int app_cmd_render(int argc, char **argv)
             return EXIT_SUCCESS;
         }
         if (strcmp(a, "-o") == 0 || strcmp(a, "--out") == 0 ||
-            strcmp(a, "--color") == 0 || strcmp(a, "--snapshot") == 0) {
-            if (k + 1 >= argc) {
+            strcmp(a, "--color") == 0 || strcmp(a, "--snapshot") == 0 ||
+            strcmp(a, "--f") == 0 || strcmp(a, "--network") == 0) {
+            const char *v = k + 1 < argc ? argv[++k] : NULL;
+            char *end = NULL;
+            if (v == NULL) {
                 fprintf(stderr, "softdisk render: %s needs a value\n", a);
                 return EXIT_USAGE;
             }
             if (strcmp(a, "--color") == 0) {
-                if (sd_render_color_parse(argv[++k], &color, &err) != SD_OK) {
+                if (sd_render_color_parse(v, &o.color, &err) != SD_OK) {
                     fprintf(stderr, "softdisk render: %s\n", err.msg);
                     return EXIT_USAGE;
                 }
             } else if (strcmp(a, "--snapshot") == 0) {
-                snapshot = argv[++k];
+                o.snapshot = v;
+            } else if (strcmp(a, "--f") == 0) {
+                o.f = strtod(v, &end);
+                if (end == v || *end != '\0' || !isfinite(o.f)) {
+                    fprintf(stderr, "softdisk render: --f %s: not a number\n",
+                            v);
+                    return EXIT_USAGE;
+                }
+            } else if (strcmp(a, "--network") == 0) {
+                if (strcmp(v, "0") != 0 && strcmp(v, "1") != 0) {
+                    fprintf(stderr, "softdisk render: --network %s: 0 or 1\n",
+                            v);
+                    return EXIT_USAGE;
+                }
+                o.network = v[0] == '1';
             } else {
-                out = argv[++k];
+                out = v;
             }
         } else if (a[0] == '-') {
             fprintf(stderr,
@@ -94,8 +118,7 @@ int app_cmd_render(int argc, char **argv)
         snprintf(png, sizeof png, "%.*s.png", (int)(xyz ? n - 4 : n), state);
         out = png;
     }
-    if (sd_render_prepare(state, color, snapshot, out, &plot, &info, &err) !=
-        SD_OK) {
+    if (sd_render_prepare(state, &o, out, &plot, &info, &err) != SD_OK) {
         fprintf(stderr, "softdisk render: %s\n", err.msg);
         return err.code == SD_EINVAL ? EXIT_USAGE : EXIT_FAILURE;
     }
@@ -109,6 +132,9 @@ int app_cmd_render(int argc, char **argv)
     printf("offset %.17g r0\n", info.offset);
     printf("min %.6g %s\n", info.vmin, info.label);
     printf("max %.6g %s\n", info.vmax, info.label);
+    if (o.network)
+        printf("bonds %zu (2 per contact), largest |f_ij| %.6g eps/r0\n",
+               info.bonds, info.fmax);
     if (plotted)
         printf("render %s\n", out);
     return plotted ? EXIT_SUCCESS : EXIT_FAILURE;

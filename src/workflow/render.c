@@ -12,7 +12,7 @@
 #include <string.h>
 
 static const char *const color_names[] = {"species", "contacts", "force",
-                                          "nonaffine"};
+                                          "nonaffine", "speed"};
 #define NCOLORS (sizeof color_names / sizeof color_names[0])
 
 const char *sd_render_color_name(enum sd_render_color c)
@@ -32,8 +32,15 @@ enum sd_status sd_render_color_parse(const char *name, enum sd_render_color *c,
         }
     SD_RETURN_ERROR(err, SD_EINVAL,
                     "color = %s: not one of species, contacts, force, "
-                    "nonaffine",
+                    "nonaffine, speed",
                     name);
+}
+
+void sd_render_defaults(struct sd_render_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->color = SD_RENDER_SPECIES;
+    o->f = (double)NAN;
 }
 
 size_t sd_render_images(const struct sd_state *s, struct sd_render_disk *out)
@@ -90,22 +97,45 @@ static enum sd_status from_snapshot(struct sd_state *s, const char *path,
     return SD_OK;
 }
 
-enum sd_status sd_render_values(struct sd_state *s, enum sd_render_color c,
-                                const char *snapshot, double *v, char *label,
-                                size_t len, struct sd_error *err)
+/* What a colour needs that the options may lack, or give in vain. */
+static enum sd_status check_options(const struct sd_state *s,
+                                    const struct sd_render_options *o,
+                                    struct sd_error *err)
 {
-    struct sd_pairs pairs;
-    struct sd_forces *f;
-    enum sd_status st;
-    size_t i;
-    SD_ASSERT(s->id == NULL);
-    if ((c == SD_RENDER_NONAFFINE) != (snapshot != NULL))
+    const enum sd_render_color c = o->color;
+    if ((c == SD_RENDER_NONAFFINE) != (o->snapshot != NULL))
         SD_RETURN_ERROR(err, SD_EINVAL,
                         c == SD_RENDER_NONAFFINE
                             ? "color = nonaffine needs snapshot = FILE (a "
                               "run's snapshots/step-S.txt)"
                             : "snapshot = FILE is for color = nonaffine "
                               "only");
+    if ((c == SD_RENDER_SPEED) != !isnan(o->f))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        c == SD_RENDER_SPEED
+                            ? "color = speed needs f = F, the self-force "
+                              "(eps/r0; for srf-cpv the run's f at that "
+                              "state, its series.csv)"
+                            : "f = F is for color = speed only");
+    if (c == SD_RENDER_SPEED && s->nx == NULL)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "color = speed: the state has no directions (an "
+                        "SRF run's state file has them)");
+    return SD_OK;
+}
+
+enum sd_status sd_render_values(struct sd_state *s,
+                                const struct sd_render_options *o, double *v,
+                                char *label, size_t len, struct sd_error *err)
+{
+    const enum sd_render_color c = o->color;
+    struct sd_pairs pairs;
+    struct sd_forces *f;
+    enum sd_status st = check_options(s, o, err);
+    size_t i;
+    SD_ASSERT(s->id == NULL);
+    if (st != SD_OK)
+        return st;
     if (c == SD_RENDER_SPECIES) {
         for (i = 0; i < s->N; i++)
             v[i] = s->a[i];
@@ -114,7 +144,7 @@ enum sd_status sd_render_values(struct sd_state *s, enum sd_render_color c,
     }
     if (c == SD_RENDER_NONAFFINE) {
         snprintf(label, len, "|dv| [r0/t0]");
-        return from_snapshot(s, snapshot, v, err);
+        return from_snapshot(s, o->snapshot, v, err);
     }
     sd_cells_pairs_init(&pairs);
     st = sd_cells_pairs_cell(s, 0.0, &pairs, err);
@@ -123,15 +153,72 @@ enum sd_status sd_render_values(struct sd_state *s, enum sd_render_color c,
         st = SD_ENOMEM; /* err says why */
     if (f != NULL)
         st = sd_force_compute(s, &pairs, SD_FORCE_ALL, f, err);
-    for (i = 0; f != NULL && st == SD_OK && i < s->N; i++)
-        v[i] = c == SD_RENDER_CONTACTS
-                   ? (double)f->nc[i]
-                   : sqrt(f->fx[i] * f->fx[i] + f->fy[i] * f->fy[i]);
+    for (i = 0; f != NULL && st == SD_OK && i < s->N; i++) {
+        double vx = f->fx[i], vy = f->fy[i];
+        if (c == SD_RENDER_SPEED) {
+            vx += o->f * s->nx[i];
+            vy += o->f * s->ny[i];
+        }
+        v[i] = c == SD_RENDER_CONTACTS ? (double)f->nc[i]
+                                       : sqrt(vx * vx + vy * vy);
+    }
     snprintf(label, len, "%s",
-             c == SD_RENDER_CONTACTS ? "contacts" : "|F| [eps/r0]");
+             c == SD_RENDER_CONTACTS ? "contacts"
+             : c == SD_RENDER_SPEED  ? "|v| [r0/t0]"
+                                     : "|F| [eps/r0]");
     sd_force_free(f);
     sd_cells_pairs_free(&pairs);
     return st;
+}
+
+enum sd_status sd_render_bonds(const struct sd_state *s,
+                               struct sd_render_bond **out, size_t *n,
+                               struct sd_error *err)
+{
+    struct sd_pairs pairs;
+    struct sd_render_bond *b = NULL;
+    enum sd_status st;
+    size_t k;
+    *out = NULL;
+    *n = 0;
+    sd_cells_pairs_init(&pairs);
+    st = sd_cells_pairs_cell(s, 0.0, &pairs, err);
+    if (st == SD_OK) {
+        b = malloc((2 * pairs.n + 1) * sizeof *b);
+        if (b == NULL)
+            st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                              "no memory for %zu bonds", 2 * pairs.n);
+    }
+    for (k = 0; st == SD_OK && k < pairs.n; k++) {
+        const size_t i = pairs.i[k], j = pairs.j[k];
+        const double d = s->a[i] + s->a[j];
+        double dx = s->x[i] - s->x[j], dy = s->y[i] - s->y[j], x, u, fm;
+        int side;
+        sd_box_min_image(&s->box, &dx, &dy);
+        x = 1.0 - sqrt(dx * dx + dy * dy) / d;
+        if (!(x > 0.0))
+            continue;
+        fm = s->potential == SD_POTENTIAL_HERTZIAN
+                 ? sd_potential_hertzian(x, 1.0 / d, &u)
+                 : sd_potential_harmonic(x, 1.0 / d, &u);
+        /* r_ij = r_i - r_j: from i the other centre is at -r_ij. */
+        for (side = 0; side < 2; side++) {
+            struct sd_render_bond *e = &b[(*n)++];
+            e->x = side ? s->x[j] : s->x[i];
+            e->y = side ? s->y[j] : s->y[i];
+            e->dx = side ? dx : -dx;
+            e->dy = side ? dy : -dy;
+            e->force = fm;
+        }
+    }
+    sd_cells_pairs_free(&pairs);
+    if (st != SD_OK) {
+        free(b);
+        *n = 0;
+        return st;
+    }
+    *out = b;
+    return SD_OK;
 }
 
 /* PNG's path with ".png" replaced by @p ext. */
@@ -172,10 +259,50 @@ static enum sd_status write_data(const char *dat,
     return sd_io_atomic_commit(&at, err);
 }
 
-/* The script: the box to scale, the circles filled by the palette. */
+/* The width class of each bond, 1 to 4 by |f| / max |f| in quarters. */
+static int width_class(double f, double fmax)
+{
+    const int k = fmax > 0.0 ? (int)ceil(4.0 * f / fmax) : 1;
+    return k < 1 ? 1 : (k > 4 ? 4 : k);
+}
+
+/* The network into NET: a segment per bond, with its width class. */
+static enum sd_status write_net(const char *net, const struct sd_state *s,
+                                struct sd_render_info *in, struct sd_error *err)
+{
+    struct sd_render_bond *b = NULL;
+    struct sd_io_atomic at;
+    size_t n = 0, k;
+    enum sd_status st = sd_render_bonds(s, &b, &n, err);
+    if (st == SD_OK)
+        st = sd_io_atomic_open(&at, net, err);
+    if (st != SD_OK) {
+        free(b);
+        return st;
+    }
+    in->bonds = n;
+    in->fmax = 0.0;
+    for (k = 0; k < n; k++)
+        in->fmax = fmax(in->fmax, b[k].force);
+    fprintf(at.fp,
+            "# softdisk render: the contact-force network, each contact from "
+            "both centres towards the other's nearest image\n"
+            "# x[r0] y[r0] dx[r0] dy[r0] |f_ij|[eps/r0] width_class(1-4: "
+            "|f_ij|/max in quarters; max %.6g eps/r0)\n",
+            in->fmax);
+    for (k = 0; k < n; k++)
+        fprintf(at.fp, "%.10g %.10g %.10g %.10g %.6g %d\n", b[k].x, b[k].y,
+                b[k].dx, b[k].dy, b[k].force,
+                width_class(b[k].force, in->fmax));
+    free(b);
+    return sd_io_atomic_commit(&at, err);
+}
+
+/* The script: the box to scale, the circles filled by the palette, the
+ * network over them (@p net, or NULL). */
 static enum sd_status write_script(const char *gp, const char *dat,
-                                   const char *png, const char *state,
-                                   enum sd_render_color c,
+                                   const char *net, const char *png,
+                                   const char *state, enum sd_render_color c,
                                    const struct sd_render_info *in,
                                    struct sd_error *err)
 {
@@ -198,7 +325,7 @@ static enum sd_status write_script(const char *gp, const char *dat,
             "set xlabel 'x [r0]'\nset ylabel 'y [r0]'\n"
             "set cblabel '%s'\nset cbrange [%.17g:%.17g]\n"
             "set title \"%s: N = %zu, L = %.6g r0%s; colour: %s\"\n"
-            "set style fill solid 1.0 noborder\n",
+            "set style fill solid 1.0 noborder\nset key below\n",
             gp, png, in->L, in->L, in->label, lo, hi, state, in->N, in->L, le,
             sd_render_color_name(c));
     if (c == SD_RENDER_SPECIES) {
@@ -215,18 +342,30 @@ static enum sd_status write_script(const char *gp, const char *dat,
     } else {
         fprintf(at.fp, "set palette rgb 33,13,10\n");
     }
-    fprintf(at.fp, "plot '%s' using 1:2:3:4 with circles lc palette notitle\n",
+    fprintf(at.fp, "plot '%s' using 1:2:3:4 with circles lc palette notitle",
             dat);
+    if (net != NULL) {
+        static const double lw[] = {0.5, 1.2, 2.2, 3.5};
+        int k;
+        for (k = 1; k <= 4; k++)
+            fprintf(
+                at.fp,
+                ", \\\n  '%s' using ($6 == %d ? $1 : NaN):2:3:4 with vectors "
+                "nohead lw %.1f lc rgb 'black' %s",
+                net, k, lw[k - 1],
+                k == 4 ? "title 'contact forces, width by |f_ij|'" : "notitle");
+    }
+    fputc('\n', at.fp);
     return sd_io_atomic_commit(&at, err);
 }
 
-enum sd_status sd_render_prepare(const char *state, enum sd_render_color c,
-                                 const char *snapshot, const char *png,
-                                 struct sd_io_plot *plot,
+enum sd_status sd_render_prepare(const char *state,
+                                 const struct sd_render_options *o,
+                                 const char *png, struct sd_io_plot *plot,
                                  struct sd_render_info *info,
                                  struct sd_error *err)
 {
-    char dat[SD_PATH_MAX], gp[SD_PATH_MAX];
+    char dat[SD_PATH_MAX], gp[SD_PATH_MAX], net[SD_PATH_MAX];
     struct sd_state *s = NULL;
     struct sd_render_disk *d = NULL;
     double *v = NULL;
@@ -237,6 +376,8 @@ enum sd_status sd_render_prepare(const char *state, enum sd_render_color c,
     if (st == SD_OK)
         st = sibling(png, ".gp", gp, sizeof gp, err);
     if (st == SD_OK)
+        st = sibling(png, ".net", net, sizeof net, err);
+    if (st == SD_OK)
         st = sd_io_read_xyz(state, -1, &s, err);
     if (st != SD_OK)
         return st;
@@ -246,8 +387,7 @@ enum sd_status sd_render_prepare(const char *state, enum sd_render_color c,
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                           "no memory for %zu disks", s->N);
     if (st == SD_OK)
-        st = sd_render_values(s, c, snapshot, v, info->label,
-                              sizeof info->label, err);
+        st = sd_render_values(s, o, v, info->label, sizeof info->label, err);
     if (st == SD_OK) {
         n = sd_render_images(s, d);
         info->N = s->N;
@@ -264,8 +404,11 @@ enum sd_status sd_render_prepare(const char *state, enum sd_render_color c,
         }
         st = write_data(dat, d, n, info->label, err);
     }
+    if (st == SD_OK && o->network)
+        st = write_net(net, s, info, err);
     if (st == SD_OK)
-        st = write_script(gp, dat, png, state, c, info, err);
+        st = write_script(gp, dat, o->network ? net : NULL, png, state,
+                          o->color, info, err);
     if (st == SD_OK) {
         sd_io_plot_init(plot, gp, "render", dat);
         sd_io_plot_add(plot, png);
