@@ -11,6 +11,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 /* A state of @p n disks in a box of side 10, positions and radii given. */
 static struct sd_state *tiny(size_t n, const double *x, const double *y,
@@ -305,6 +306,84 @@ static void test_render_prepare_writes_data_and_script(void **state)
     sd_state_free(s);
 }
 
+/* A run folder with 3 snapshots: every = 2 draws steps 0 and 20, one
+ * block each, with their times in the frame titles; no snapshots, a name
+ * not .gif, or color = speed refused. */
+static void test_render_animate_draws_every_kth_snapshot(void **state)
+{
+    struct sd_state *s =
+        sd_test_random_state(16, 0.85, SD_POTENTIAL_HARMONIC, 1, 9);
+    struct sd_corr_snapshot snap;
+    struct sd_render_options o;
+    struct sd_render_movie m;
+    struct sd_io_plot plot;
+    struct sd_error err;
+    char dir[600], path[700], gif[700], *text;
+    const char *c;
+    size_t k, i, blocks = 0;
+    (void)state;
+    snprintf(dir, sizeof dir, "%s/run", sd_test_tmpdir());
+    mkdir(dir, 0777);
+    snprintf(path, sizeof path, "%s/initial.xyz", dir);
+    assert_int_equal(sd_io_write_xyz(path, s, &err), SD_OK);
+    snprintf(gif, sizeof gif, "%s/film.gif", dir);
+    sd_render_defaults(&o);
+    o.color = SD_RENDER_NONAFFINE;
+    assert_int_equal(sd_render_animate(dir, &o, 1, gif, &plot, &m, &err),
+                     SD_EIO);
+    assert_non_null(strstr(err.msg, "snapshot_every"));
+    snprintf(path, sizeof path, "%s/%s", dir, SD_CORR_SNAPSHOT_DIR);
+    mkdir(path, 0777);
+    assert_int_equal(sd_corr_snapshot_init(&snap, s->N, &err), SD_OK);
+    for (k = 0; k < 3; k++) {
+        snap.step = 10 * k;
+        snap.t = 1.5 * (double)k;
+        snap.box = s->box;
+        assert_int_equal(sd_box_set_shear(&snap.box, 0.01 * (double)k,
+                                          0.01 * (double)k * s->box.L, &err),
+                         SD_OK);
+        for (i = 0; i < s->N; i++) {
+            snap.x[i] = s->x[i];
+            snap.y[i] = s->y[i];
+            snap.dvx[i] = 1e-3 * (double)k;
+            snap.dvy[i] = 0.0;
+        }
+        sd_corr_snapshot_path(path, sizeof path, dir, snap.step);
+        assert_int_equal(sd_corr_snapshot_write(path, &snap, &err), SD_OK);
+    }
+    sd_corr_snapshot_free(&snap);
+    assert_int_equal(sd_render_animate(dir, &o, 2, "film.png", &plot, &m, &err),
+                     SD_EINVAL);
+    o.color = SD_RENDER_SPEED;
+    o.f = 1e-3;
+    assert_int_equal(sd_render_animate(dir, &o, 2, gif, &plot, &m, &err),
+                     SD_EINVAL);
+    sd_render_defaults(&o);
+    o.color = SD_RENDER_NONAFFINE;
+    assert_int_equal(sd_render_animate(dir, &o, 2, gif, &plot, &m, &err),
+                     SD_OK);
+    assert_int_equal(m.snapshots, 3);
+    assert_int_equal(m.frames, 2);
+    assert_int_equal(m.first, 0);
+    assert_int_equal(m.last, 20);
+    sd_assert_close(m.vmax, 2e-3, 1e-15, 0.0);
+    snprintf(path, sizeof path, "%s/film.dat", dir);
+    text = sd_test_slurp(path, NULL);
+    assert_non_null(text);
+    for (c = text; (c = strstr(c, "\n\n\n")) != NULL; c += 3)
+        blocks++;
+    assert_int_equal(blocks, 2);
+    free(text);
+    snprintf(path, sizeof path, "%s/film.gp", dir);
+    text = sd_test_slurp(path, NULL);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "gif animate"));
+    assert_non_null(strstr(text, "T[2] = 3; G[2] = 0.02"));
+    assert_non_null(strstr(text, "do for [k = 1:2]"));
+    free(text);
+    sd_state_free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -313,6 +392,7 @@ int main(void)
         cmocka_unit_test(test_render_speed_of_an_srf_state),
         cmocka_unit_test(test_render_bonds_are_the_contacts),
         cmocka_unit_test(test_render_prepare_writes_data_and_script),
+        cmocka_unit_test(test_render_animate_draws_every_kth_snapshot),
     };
     return cmocka_run_group_tests_name("render", tests, NULL, NULL);
 }

@@ -65,6 +65,19 @@ enum sd_status sd_corr_snapshot_write(const char *path,
                                       struct sd_error *err);
 
 /**
+ * The snapshot files of run folder @p dir (DIR/snapshots/step-S.txt), as
+ * paths in step order (the zero-padded names sort so). Free with
+ * sd_corr_snapshot_list_free.
+ * @return SD_EIO if the folder cannot be opened; SD_EINVAL if it holds
+ *         none; SD_ENOMEM
+ */
+enum sd_status sd_corr_snapshot_list(const char *dir, char ***paths, size_t *n,
+                                     struct sd_error *err);
+
+/** Free a list of sd_corr_snapshot_list; NULL is allowed. */
+void sd_corr_snapshot_list_free(char **paths, size_t n);
+
+/**
  * Read a snapshot file.
  * @param[out] s filled (caller frees with sd_corr_snapshot_free)
  * @return SD_EIO, SD_EFORMAT naming file and line, SD_ENOMEM

@@ -15,6 +15,7 @@
 #include "softdisk/state.h"
 
 #include <stddef.h>
+#include <stdint.h>
 
 /** What colours each disk. */
 enum sd_render_color {
@@ -129,5 +130,39 @@ enum sd_status sd_render_prepare(const char *state,
                                  const char *png, struct sd_io_plot *plot,
                                  struct sd_render_info *info,
                                  struct sd_error *err);
+
+/** Most frames of an animation. */
+#define SD_RENDER_MAX_FRAMES 2000
+
+/** What an animation drew. */
+struct sd_render_movie {
+    size_t snapshots;  /**< snapshot files in the run folder */
+    size_t frames;     /**< frames drawn (every k-th snapshot) */
+    uint64_t first;    /**< step of the first frame */
+    uint64_t last;     /**< step of the last frame */
+    double vmin, vmax; /**< range of the colour over all frames (one
+                            colour bar for the whole film) */
+    char label[64];    /**< the quantity with its unit */
+};
+
+/**
+ * Draw the velocity snapshots of run folder @p rundir
+ * (RUNDIR/snapshots/step-S.txt, in step order, every @p every-th) as the
+ * frames of an animated GIF @p gif (must end in ".gif"): each frame the
+ * disks at the snapshot's positions (radii from RUNDIR/initial.xyz) with
+ * their images in the box of that moment (its Lees-Edwards offset),
+ * coloured by o->color (nonaffine: the snapshot's |dv|; species,
+ * contacts, force from the positions; speed is refused: f changes in
+ * time), one colour range for all frames, and the time and strain in
+ * each frame's title. Writes GIF's .dat (one block per frame) and .gp
+ * atomically and sets up @p plot for the caller's gnuplot.
+ * @return SD_EIO (no snapshots folder, sd_corr_snapshot_list), SD_EINVAL
+ *         (no snapshot in it, too many frames, a bad name or colour); the
+ *         errors of reading the files
+ */
+enum sd_status
+sd_render_animate(const char *rundir, const struct sd_render_options *o,
+                  size_t every, const char *gif, struct sd_io_plot *plot,
+                  struct sd_render_movie *info, struct sd_error *err);
 
 #endif

@@ -184,18 +184,24 @@ static int name_cmp(const void *a, const void *b)
     return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
-enum sd_status sd_corr_snapshots_read(const char *dir,
-                                      struct sd_corr_snapshot **out, size_t *n,
-                                      struct sd_error *err)
+void sd_corr_snapshot_list_free(char **paths, size_t n)
 {
-    char folder[SD_PATH_MAX], path[SD_PATH_JOIN_MAX];
+    size_t k;
+    for (k = 0; paths != NULL && k < n; k++)
+        free(paths[k]);
+    free(paths);
+}
+
+enum sd_status sd_corr_snapshot_list(const char *dir, char ***paths, size_t *n,
+                                     struct sd_error *err)
+{
+    char folder[SD_PATH_MAX];
     char **names = NULL;
-    size_t count = 0, cap = 0, k;
+    size_t count = 0, cap = 0;
     struct dirent *ent;
-    struct sd_corr_snapshot *snaps = NULL;
     enum sd_status st = SD_OK;
     DIR *d;
-    *out = NULL;
+    *paths = NULL;
     *n = 0;
     snprintf(folder, sizeof folder, "%s/%s", dir, SD_CORR_SNAPSHOT_DIR);
     d = opendir(folder);
@@ -204,9 +210,8 @@ enum sd_status sd_corr_snapshots_read(const char *dir,
                         "cannot open %s: %s (was the run made "
                         "with snapshot_every > 0?)",
                         folder, strerror(errno));
-    while ((ent = readdir(d)) != NULL) {
-        size_t len = strlen(ent->d_name);
-        char *copy;
+    while (st == SD_OK && (ent = readdir(d)) != NULL) {
+        const size_t len = strlen(ent->d_name);
         if (strncmp(ent->d_name, "step-", 5) != 0 || len < 9 ||
             strcmp(ent->d_name + len - 4, ".txt") != 0)
             continue;
@@ -217,54 +222,64 @@ enum sd_status sd_corr_snapshots_read(const char *dir,
             if (m == NULL) {
                 st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                                   "no memory for snapshot names");
-                goto out;
+                break;
             }
             names = m;
         }
-        copy = malloc(len + 1);
-        if (copy == NULL) {
+        names[count] = malloc(strlen(folder) + len + 2);
+        if (names[count] == NULL) {
             st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                               "no memory for snapshot names");
-            goto out;
+            break;
         }
-        memcpy(copy, ent->d_name, len + 1);
-        names[count++] = copy;
+        snprintf(names[count], strlen(folder) + len + 2, "%s/%s", folder,
+                 ent->d_name);
+        count++;
     }
-    if (count == 0) {
+    closedir(d);
+    if (st == SD_OK && count == 0)
         st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
                           "%s holds no snapshots", folder);
-        goto out;
+    if (st != SD_OK) {
+        sd_corr_snapshot_list_free(names, count);
+        return st;
     }
     /* Zero-padded steps: name order is step order. */
     qsort(names, count, sizeof *names, name_cmp);
+    *paths = names;
+    *n = count;
+    return SD_OK;
+}
+
+enum sd_status sd_corr_snapshots_read(const char *dir,
+                                      struct sd_corr_snapshot **out, size_t *n,
+                                      struct sd_error *err)
+{
+    char **names = NULL;
+    size_t count = 0, k;
+    struct sd_corr_snapshot *snaps = NULL;
+    enum sd_status st = sd_corr_snapshot_list(dir, &names, &count, err);
+    *out = NULL;
+    *n = 0;
+    if (st != SD_OK)
+        return st;
     snaps = calloc(count, sizeof *snaps);
-    if (snaps == NULL) {
+    if (snaps == NULL)
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                           "no memory for %zu snapshots", count);
-        goto out;
-    }
-    for (k = 0; k < count; k++) {
-        snprintf(path, sizeof path, "%s/%s", folder, names[k]);
-        st = sd_corr_snapshot_read(path, &snaps[k], err);
-        if (st != SD_OK)
-            goto out;
-        if (snaps[k].N != snaps[0].N) {
+    for (k = 0; st == SD_OK && k < count; k++) {
+        st = sd_corr_snapshot_read(names[k], &snaps[k], err);
+        if (st == SD_OK && snaps[k].N != snaps[0].N)
             st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
-                              "%s has N = %zu, the first snapshot %zu", path,
-                              snaps[k].N, snaps[0].N);
-            goto out;
-        }
+                              "%s has N = %zu, the first snapshot %zu",
+                              names[k], snaps[k].N, snaps[0].N);
     }
-out:
-    closedir(d);
-    for (k = 0; k < count; k++)
-        free(names[k]);
-    free(names);
+    sd_corr_snapshot_list_free(names, count);
     if (st != SD_OK && snaps != NULL) {
         for (k = 0; k < count; k++)
             sd_corr_snapshot_free(&snaps[k]);
         free(snaps);
-        snaps = NULL;
+        return st;
     }
     if (st == SD_OK) {
         *out = snaps;

@@ -71,6 +71,10 @@ int app_cmd_render(int argc, char **argv);
 /** Its usage text. */
 extern const char *const app_usage_render;
 
+/** softdisk animate (cmd_render.c), and its usage text. */
+int app_cmd_animate(int argc, char **argv);
+extern const char *const app_usage_animate;
+
 /** The usage text of softdisk ensemble. */
 extern const char *const app_usage_ensemble;
 

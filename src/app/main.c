@@ -58,6 +58,7 @@ static const char *usage_main =
     "  plot   (re)make a run folder's series.png with gnuplot\n"
     "  render draw a state file's disks to scale, coloured by a per-disk\n"
     "         quantity\n"
+    "  animate  a run's velocity snapshots as an animated GIF\n"
     "\n"
     "'softdisk help COMMAND' (or 'softdisk COMMAND --help') describes\n"
     "each command, and lists the parameter keys of run, demo, flowcurve,\n"
@@ -1551,6 +1552,7 @@ static const struct command commands[] = {
     {"corr", cmd_corr, &usage_corr, -1, 1},
     {"plot", cmd_plot, &usage_plot, -1, 1},
     {"render", app_cmd_render, &app_usage_render, -1, 1},
+    {"animate", app_cmd_animate, &app_usage_animate, -1, 1},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 

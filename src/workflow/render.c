@@ -8,6 +8,7 @@
 #include "softdisk/potential.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -222,15 +223,16 @@ enum sd_status sd_render_bonds(const struct sd_state *s,
 }
 
 /* PNG's path with ".png" replaced by @p ext. */
-static enum sd_status sibling(const char *png, const char *ext, char *buf,
-                              size_t len, struct sd_error *err)
+static enum sd_status sibling(const char *png, const char *suffix,
+                              const char *ext, char *buf, size_t len,
+                              struct sd_error *err)
 {
     const size_t n = strlen(png);
-    if (n < 5 || strcmp(png + n - 4, ".png") != 0)
+    if (n < 5 || strcmp(png + n - 4, suffix) != 0)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "out = %s: the picture's name must "
-                        "end in .png",
-                        png);
+                        "end in %s",
+                        png, suffix);
     if (n + 1 > len || strpbrk(png, "'\"\\") != NULL)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "out = %s: too long, or a quote or backslash in it",
@@ -257,6 +259,26 @@ static enum sd_status write_data(const char *dat,
         fprintf(at.fp, "%.10g %.10g %.10g %.10g %zu\n", d[k].x, d[k].y, d[k].a,
                 d[k].v, d[k].id);
     return sd_io_atomic_commit(&at, err);
+}
+
+/* The colour bar of colour @p c over [lo, hi]: two colours for the
+ * species, one per whole number for contacts, a rainbow otherwise. */
+static void put_palette(FILE *fp, enum sd_render_color c, double lo, double hi)
+{
+    if (c == SD_RENDER_SPECIES) {
+        fprintf(fp,
+                "set palette defined (0 '#3b6fb6', 1 '#e8892b')\n"
+                "set palette maxcolors 2\nset cbtics (%.6g, %.6g)\n",
+                lo, hi);
+    } else if (c == SD_RENDER_CONTACTS) {
+        /* One colour per whole number, centred on it. */
+        fprintf(fp,
+                "set cbrange [%.17g:%.17g]\nset cbtics 1\n"
+                "set palette maxcolors %d\nset palette rgb 33,13,10\n",
+                lo - 0.5, hi + 0.5, (int)(hi - lo) + 1);
+    } else {
+        fprintf(fp, "set palette rgb 33,13,10\n");
+    }
 }
 
 /* The width class of each bond, 1 to 4 by |f| / max |f| in quarters. */
@@ -328,20 +350,7 @@ static enum sd_status write_script(const char *gp, const char *dat,
             "set style fill solid 1.0 noborder\nset key below\n",
             gp, png, in->L, in->L, in->label, lo, hi, state, in->N, in->L, le,
             sd_render_color_name(c));
-    if (c == SD_RENDER_SPECIES) {
-        fprintf(at.fp,
-                "set palette defined (0 '#3b6fb6', 1 '#e8892b')\n"
-                "set palette maxcolors 2\nset cbtics (%.6g, %.6g)\n",
-                lo, hi);
-    } else if (c == SD_RENDER_CONTACTS) {
-        /* One colour per whole number, centred on it. */
-        fprintf(at.fp,
-                "set cbrange [%.17g:%.17g]\nset cbtics 1\n"
-                "set palette maxcolors %d\nset palette rgb 33,13,10\n",
-                in->vmin - 0.5, in->vmax + 0.5, (int)(in->vmax - in->vmin) + 1);
-    } else {
-        fprintf(at.fp, "set palette rgb 33,13,10\n");
-    }
+    put_palette(at.fp, c, lo, hi);
     fprintf(at.fp, "plot '%s' using 1:2:3:4 with circles lc palette notitle",
             dat);
     if (net != NULL) {
@@ -372,11 +381,11 @@ enum sd_status sd_render_prepare(const char *state,
     enum sd_status st;
     size_t k, n = 0;
     memset(info, 0, sizeof *info);
-    st = sibling(png, ".dat", dat, sizeof dat, err);
+    st = sibling(png, ".png", ".dat", dat, sizeof dat, err);
     if (st == SD_OK)
-        st = sibling(png, ".gp", gp, sizeof gp, err);
+        st = sibling(png, ".png", ".gp", gp, sizeof gp, err);
     if (st == SD_OK)
-        st = sibling(png, ".net", net, sizeof net, err);
+        st = sibling(png, ".png", ".net", net, sizeof net, err);
     if (st == SD_OK)
         st = sd_io_read_xyz(state, -1, &s, err);
     if (st != SD_OK)
@@ -415,6 +424,182 @@ enum sd_status sd_render_prepare(const char *state,
     }
     free(v);
     free(d);
+    sd_state_free(s);
+    return st;
+}
+
+/* One frame: snapshot @p path into @p s (positions, box) and its
+ * circles with the colour quantity, as block @p k of @p fp. */
+static enum sd_status put_frame(FILE *fp, const char *path, struct sd_state *s,
+                                const struct sd_render_options *o, double *v,
+                                struct sd_render_disk *d,
+                                struct sd_render_movie *m, double *t,
+                                double *strain, struct sd_error *err)
+{
+    struct sd_corr_snapshot snap;
+    struct sd_render_options oo = *o;
+    enum sd_status st = sd_corr_snapshot_read(path, &snap, err);
+    size_t i, n;
+    if (st != SD_OK)
+        return st;
+    if (snap.N != s->N) {
+        sd_corr_snapshot_free(&snap);
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s has N = %zu, the run's initial.xyz %zu", path,
+                        snap.N, s->N);
+    }
+    for (i = 0; i < s->N; i++) {
+        s->x[i] = snap.x[i];
+        s->y[i] = snap.y[i];
+        if (o->color == SD_RENDER_NONAFFINE)
+            v[i] = sqrt(snap.dvx[i] * snap.dvx[i] + snap.dvy[i] * snap.dvy[i]);
+    }
+    s->box = snap.box;
+    *t = snap.t;
+    *strain = snap.box.gamma;
+    if (m->frames == 0)
+        m->first = snap.step;
+    m->last = snap.step;
+    sd_corr_snapshot_free(&snap);
+    if (o->color == SD_RENDER_NONAFFINE) {
+        snprintf(m->label, sizeof m->label, "|dv| [r0/t0]");
+    } else {
+        oo.snapshot = NULL;
+        st = sd_render_values(s, &oo, v, m->label, sizeof m->label, err);
+        if (st != SD_OK)
+            return st;
+    }
+    n = sd_render_images(s, d);
+    for (i = 0; i < n; i++) {
+        d[i].v = v[d[i].id];
+        m->vmin = fmin(m->vmin, d[i].v);
+        m->vmax = fmax(m->vmax, d[i].v);
+        fprintf(fp, "%.8g %.8g %.8g %.8g\n", d[i].x, d[i].y, d[i].a, d[i].v);
+    }
+    fprintf(fp, "\n\n");
+    return SD_OK;
+}
+
+/* The film's script: one frame per block, the title from the arrays. */
+static enum sd_status write_movie_script(const char *gp, const char *dat,
+                                         const char *gif, const char *rundir,
+                                         const struct sd_state *s,
+                                         const struct sd_render_options *o,
+                                         const struct sd_render_movie *m,
+                                         const double *t, const double *strain,
+                                         struct sd_error *err)
+{
+    struct sd_io_atomic at;
+    enum sd_status st = sd_io_atomic_open(&at, gp, err);
+    double lo = m->vmin, hi = m->vmax;
+    size_t k;
+    if (st != SD_OK)
+        return st;
+    if (!(hi > lo))
+        hi = lo + (lo != 0.0 ? fabs(lo) * 1e-3 : 1.0);
+    fprintf(at.fp,
+            "# softdisk animate: gnuplot %s\n"
+            "if (!exists('suffix')) suffix = ''\n"
+            "set terminal gif animate delay 20 size 700,640 font ',10'\n"
+            "set output '%s'.suffix\n"
+            "set size ratio -1\nset xrange [0:%.17g]\nset yrange [0:%.17g]\n"
+            "set xlabel 'x [r0]'\nset ylabel 'y [r0]'\n"
+            "set cblabel '%s'\nset cbrange [%.17g:%.17g]\n"
+            "set style fill solid 1.0 noborder\n",
+            gp, gif, s->box.L, s->box.L, m->label, lo, hi);
+    put_palette(at.fp, o->color, lo, hi);
+    fprintf(at.fp, "array T[%zu]\narray G[%zu]\n", m->frames, m->frames);
+    for (k = 0; k < m->frames; k++)
+        fprintf(at.fp, "T[%zu] = %.10g; G[%zu] = %.10g\n", k + 1, t[k], k + 1,
+                strain[k]);
+    fprintf(at.fp,
+            "do for [k = 1:%zu] {\n"
+            "  set title sprintf(\"%s: t = %%.6g t0, strain %%.4g, frame %%d "
+            "of %zu; colour: %s\", T[k], G[k], k)\n"
+            "  plot '%s' index (k - 1) using 1:2:3:4 with circles lc palette "
+            "notitle\n}\n",
+            m->frames, rundir, m->frames, sd_render_color_name(o->color), dat);
+    return sd_io_atomic_commit(&at, err);
+}
+
+enum sd_status
+sd_render_animate(const char *rundir, const struct sd_render_options *o,
+                  size_t every, const char *gif, struct sd_io_plot *plot,
+                  struct sd_render_movie *info, struct sd_error *err)
+{
+    char dat[SD_PATH_MAX], gp[SD_PATH_MAX], init[SD_PATH_MAX];
+    char **names = NULL;
+    struct sd_state *s = NULL;
+    struct sd_render_disk *d = NULL;
+    struct sd_io_atomic at;
+    double *v = NULL, *t = NULL, *g = NULL;
+    size_t k, n = 0;
+    enum sd_status st;
+    memset(info, 0, sizeof *info);
+    info->vmin = HUGE_VAL;
+    info->vmax = -HUGE_VAL;
+    SD_ASSERT(every >= 1);
+    if (o->color == SD_RENDER_SPEED || o->snapshot != NULL || o->network)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "animate: color = speed, snapshot and network are "
+                        "for softdisk render (f changes in time; the "
+                        "snapshots are the run's)");
+    st = sibling(gif, ".gif", ".dat", dat, sizeof dat, err);
+    if (st == SD_OK)
+        st = sibling(gif, ".gif", ".gp", gp, sizeof gp, err);
+    if (st == SD_OK)
+        st = sd_corr_snapshot_list(rundir, &names, &n, err);
+    if (st == SD_OK) {
+        info->snapshots = n;
+        info->frames = (n + every - 1) / every;
+        if (info->frames > SD_RENDER_MAX_FRAMES)
+            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                              "%zu snapshots at every = %zu give %zu frames, "
+                              "more than %d: use a larger every",
+                              n, every, info->frames, SD_RENDER_MAX_FRAMES);
+    }
+    snprintf(init, sizeof init, "%s/initial.xyz", rundir);
+    if (st == SD_OK)
+        st = sd_io_read_xyz(init, -1, &s, err);
+    if (st == SD_OK) {
+        v = malloc(s->N * sizeof *v);
+        d = malloc(9 * s->N * sizeof *d);
+        t = malloc(info->frames * sizeof *t);
+        g = malloc(info->frames * sizeof *g);
+        if (v == NULL || d == NULL || t == NULL || g == NULL)
+            st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                              "no memory for the frames");
+    }
+    if (st == SD_OK)
+        st = sd_io_atomic_open(&at, dat, err);
+    if (st == SD_OK) {
+        const size_t frames = info->frames;
+        fprintf(at.fp,
+                "# softdisk animate: one block per frame (every %zu-th "
+                "snapshot); x[r0] y[r0] radius[r0] value\n",
+                every);
+        for (info->frames = 0, k = 0; st == SD_OK && k < n; k += every) {
+            st = put_frame(at.fp, names[k], s, o, v, d, info, &t[info->frames],
+                           &g[info->frames], err);
+            info->frames += st == SD_OK;
+        }
+        SD_ASSERT(st != SD_OK || info->frames == frames);
+        if (st == SD_OK)
+            st = sd_io_atomic_commit(&at, err);
+        else
+            sd_io_atomic_abort(&at);
+    }
+    if (st == SD_OK)
+        st = write_movie_script(gp, dat, gif, rundir, s, o, info, t, g, err);
+    if (st == SD_OK) {
+        sd_io_plot_init(plot, gp, "animate", dat);
+        sd_io_plot_add(plot, gif);
+    }
+    sd_corr_snapshot_list_free(names, n);
+    free(v);
+    free(d);
+    free(t);
+    free(g);
     sd_state_free(s);
     return st;
 }
