@@ -134,6 +134,7 @@ check: $(BIN) $(TESTBINS)
 	       "check-refs:sh tools/check_refs.sh" \
 	       "check-layers:sh tools/check_layers.sh" \
 	       "check-length:sh tools/check_length.sh" \
+	       "check-index:sh tools/check_index.sh" \
 	       "check-lib:$(MAKE) -s --no-print-directory check-lib" \
 	       "kill-resume:sh tests/kill_resume.sh $(BIN)" \
 	       "ensemble-launchers:sh tests/ensemble.sh $(BIN)"
