@@ -285,6 +285,10 @@ static void test_render_prepare_writes_data_and_script(void **state)
     assert_non_null(text);
     assert_non_null(strstr(text, "with circles lc palette"));
     assert_non_null(strstr(text, "set size ratio -1"));
+    /* The range reaches beyond the box, so that gnuplot draws the images
+     * whose centres lie outside it; panels in front hide the rest. */
+    assert_non_null(strstr(text, "set xrange [-"));
+    assert_non_null(strstr(text, "set object 5 rect from 0,0 to"));
     assert_non_null(strstr(text, "set cbtics 1"));
     assert_null(strstr(text, "with vectors"));
     free(text);

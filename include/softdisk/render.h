@@ -108,6 +108,7 @@ struct sd_render_info {
     size_t circles;    /**< circles drawn, images included */
     double L;          /**< box side, r0 */
     int lees_edwards;  /**< 1: a sheared (Lees-Edwards) box */
+    double amax;       /**< the largest radius, r0 */
     double offset;     /**< Lees-Edwards offset, r0 (0 if periodic) */
     double vmin, vmax; /**< range of the colour quantity */
     char label[64];    /**< the quantity with its unit */

@@ -261,6 +261,43 @@ static enum sd_status write_data(const char *dat,
     return sd_io_atomic_commit(&at, err);
 }
 
+/* The box [0, L]^2 drawn to scale. gnuplot leaves out every circle whose
+ * centre is outside the plotted range, so the range reaches @p amax (the
+ * largest radius) beyond the box, where the centres of the images that
+ * cross into it lie, and white panels in front cover what is outside the
+ * box; its outline is the frame. */
+static void put_box(FILE *fp, double L, double amax)
+{
+    /* The panels reach a little beyond the range, over the seam where
+     * the circles are cut at it. */
+    const double m = 1.02 * amax, w = 1.1 * m;
+    fprintf(fp,
+            "set size ratio -1\nset xrange [%.17g:%.17g]\n"
+            "set yrange [%.17g:%.17g]\nunset border\nset tics out nomirror\n"
+            "set object 1 rect from %.17g,%.17g to 0,%.17g front noclip fc "
+            "rgb 'white' fs solid noborder\n"
+            "set object 2 rect from %.17g,%.17g to %.17g,%.17g front noclip "
+            "fc rgb 'white' fs solid noborder\n"
+            "set object 3 rect from 0,%.17g to %.17g,0 front noclip fc rgb "
+            "'white' fs solid noborder\n"
+            "set object 4 rect from 0,%.17g to %.17g,%.17g front noclip fc "
+            "rgb 'white' fs solid noborder\n"
+            "set object 5 rect from 0,0 to %.17g,%.17g front fs empty border "
+            "lc rgb 'black' lw 1.5\n",
+            -m, L + m, -m, L + m, -w, -w, L + w, L, -w, L + w, L + w, -w, L, L,
+            L, L + w, L, L);
+}
+
+/* The largest radius of @p s. */
+static double largest_radius(const struct sd_state *s)
+{
+    double a = 0.0;
+    size_t i;
+    for (i = 0; i < s->N; i++)
+        a = fmax(a, s->a[i]);
+    return a;
+}
+
 /* The colour bar of colour @p c over [lo, hi]: two colours for the
  * species, one per whole number for contacts, a rainbow otherwise. */
 static void put_palette(FILE *fp, enum sd_render_color c, double lo, double hi)
@@ -343,13 +380,13 @@ static enum sd_status write_script(const char *gp, const char *dat,
             "if (!exists('suffix')) suffix = ''\n"
             "set terminal pngcairo noenhanced size 900,820 font ',11'\n"
             "set output '%s'.suffix\n"
-            "set size ratio -1\nset xrange [0:%.17g]\nset yrange [0:%.17g]\n"
             "set xlabel 'x [r0]'\nset ylabel 'y [r0]'\n"
             "set cblabel '%s'\nset cbrange [%.17g:%.17g]\n"
             "set title \"%s: N = %zu, L = %.6g r0%s; colour: %s\"\n"
             "set style fill solid 1.0 noborder\nset key below\n",
-            gp, png, in->L, in->L, in->label, lo, hi, state, in->N, in->L, le,
+            gp, png, in->label, lo, hi, state, in->N, in->L, le,
             sd_render_color_name(c));
+    put_box(at.fp, in->L, in->amax);
     put_palette(at.fp, c, lo, hi);
     fprintf(at.fp, "plot '%s' using 1:2:3:4 with circles lc palette notitle",
             dat);
@@ -403,6 +440,7 @@ enum sd_status sd_render_prepare(const char *state,
         info->circles = n;
         info->L = s->box.L;
         info->lees_edwards = s->box.lees_edwards;
+        info->amax = largest_radius(s);
         info->offset = s->box.lees_edwards ? s->box.offset : 0.0;
         info->vmin = HUGE_VAL;
         info->vmax = -HUGE_VAL;
@@ -502,11 +540,11 @@ static enum sd_status write_movie_script(const char *gp, const char *dat,
             "if (!exists('suffix')) suffix = ''\n"
             "set terminal gif animate delay 20 size 700,640 font ',10'\n"
             "set output '%s'.suffix\n"
-            "set size ratio -1\nset xrange [0:%.17g]\nset yrange [0:%.17g]\n"
             "set xlabel 'x [r0]'\nset ylabel 'y [r0]'\n"
             "set cblabel '%s'\nset cbrange [%.17g:%.17g]\n"
             "set style fill solid 1.0 noborder\n",
-            gp, gif, s->box.L, s->box.L, m->label, lo, hi);
+            gp, gif, m->label, lo, hi);
+    put_box(at.fp, s->box.L, largest_radius(s));
     put_palette(at.fp, o->color, lo, hi);
     fprintf(at.fp, "array T[%zu]\narray G[%zu]\n", m->frames, m->frames);
     for (k = 0; k < m->frames; k++)
