@@ -61,7 +61,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   expm1 log log2 log10 log1p pow cbrt hypot erf erfc tgamma \
                   lgamma
 
-.PHONY: mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden golden-oracle docs clean validate-jamming format format-check lint cppcheck
 
 all: $(BIN) $(LIB)
@@ -441,6 +441,12 @@ reproduce-small: $(BIN) $(BUILD)/tools/powfit
 	@scripts/ensure-deps.sh gnuplot-nox
 	BIN=$(BIN) POWFIT=$(BUILD)/tools/powfit OUT=$(REPRO_OUT) \
 	    DOC=$(REPRO_DOC) tools/reproduce_small.sh
+
+# Every command of the tutorial (docs/tutorial/*.md) prints what its text
+# shows (tools/check_tutorial.py).
+check-tutorial: $(BIN)
+	@scripts/ensure-deps.sh gnuplot-nox python3
+	python3 tools/check_tutorial.py $(BIN)
 
 # Wall time of one ensemble under --jobs 1, 2 and mpirun -n 1, 2, with the
 # bytes compared (docs/ensemble.md, "Measured scaling").
