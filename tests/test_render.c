@@ -388,6 +388,42 @@ static void test_render_animate_draws_every_kth_snapshot(void **state)
     sd_state_free(s);
 }
 
+/* A box below 4 times the largest radius is refused before anything is
+ * drawn; disks that all have one contact get a palette of two colours. */
+static void test_render_refuses_too_small_a_box(void **state)
+{
+    static const double x[] = {4.0, 6.2}, y[] = {5.0, 5.0}, a[] = {1.0, 1.4};
+    struct sd_state *s = tiny(2, x, y, a, 0, 0.0);
+    struct sd_render_options o;
+    struct sd_render_info info;
+    struct sd_io_plot plot;
+    struct sd_error err;
+    char xyz[600], png[600], gp[600], *text;
+    const char *dir = sd_test_tmpdir();
+    (void)state;
+    snprintf(xyz, sizeof xyz, "%s/two.xyz", dir);
+    snprintf(png, sizeof png, "%s/two.png", dir);
+    snprintf(gp, sizeof gp, "%s/two.gp", dir);
+    assert_int_equal(sd_io_write_xyz(xyz, s, &err), SD_OK);
+    sd_render_defaults(&o);
+    o.color = SD_RENDER_CONTACTS;
+    assert_int_equal(sd_render_prepare(xyz, &o, png, &plot, &info, &err),
+                     SD_OK);
+    text = sd_test_slurp(gp, NULL);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "set palette maxcolors 2"));
+    free(text);
+    assert_int_equal(sd_box_init(&s->box, 5.0, 0, &err), SD_OK);
+    s->x[0] = 1.5;
+    s->x[1] = 3.7;
+    s->y[0] = s->y[1] = 2.5;
+    assert_int_equal(sd_io_write_xyz(xyz, s, &err), SD_OK);
+    assert_int_equal(sd_render_prepare(xyz, &o, png, &plot, &info, &err),
+                     SD_EINVAL);
+    assert_non_null(strstr(err.msg, "4 times the largest radius"));
+    sd_state_free(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -397,6 +433,7 @@ int main(void)
         cmocka_unit_test(test_render_bonds_are_the_contacts),
         cmocka_unit_test(test_render_prepare_writes_data_and_script),
         cmocka_unit_test(test_render_animate_draws_every_kth_snapshot),
+        cmocka_unit_test(test_render_refuses_too_small_a_box),
     };
     return cmocka_run_group_tests_name("render", tests, NULL, NULL);
 }

@@ -7,10 +7,12 @@ on a line starting with "$ ", each followed by the lines it prints on
 standard output. The chapter's commands run in order, in one fresh
 temporary folder (so a file one command writes, the next can read), with
 `softdisk` the build's binary; each command's standard output must be
-exactly the lines that follow it. Usage:
+exactly the lines that follow it (blank lines after them aside; an
+output line may not start with "$ "). Usage:
   tools/check_tutorial.py BUILD/softdisk [CHAPTER.md ...]
 """
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -62,6 +64,8 @@ def main():
             r = subprocess.run(cmd, shell=True, cwd=work, env=env,
                                capture_output=True, text=True)
             got = r.stdout.rstrip("\n").split("\n") if r.stdout else []
+            while want and want[-1] == "":
+                want = want[:-1]  # blank lines between commands
             if got != want or r.returncode != 0:
                 failed += 1
                 print(f"check-tutorial: {ch}:{n}: $ {cmd}")
@@ -71,7 +75,9 @@ def main():
                     w = want[k] if k < len(want) else "(nothing)"
                     if g != w:
                         print(f"  line {k + 1}: the text says {w!r}, it printed {g!r}")
+        shutil.rmtree(work)
         print(f"check-tutorial: {ch}: {len(cmds)} commands")
+    shutil.rmtree(bindir)
     if failed:
         print(f"check-tutorial: {failed} of {total} commands print other than the text")
         return 1

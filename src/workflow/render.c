@@ -222,6 +222,35 @@ enum sd_status sd_render_bonds(const struct sd_state *s,
     return SD_OK;
 }
 
+/* A name that goes into a gnuplot string: no quote, backslash or %. */
+static enum sd_status plain_name(const char *what, const char *name,
+                                 struct sd_error *err)
+{
+    if (strpbrk(name, "'\"\\%") != NULL)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s = %s: a quote, backslash or %% in it would break "
+                        "the gnuplot script; rename it",
+                        what, name);
+    return SD_OK;
+}
+
+/* Disks that fit the box: with a side of at least 4 times the largest
+ * radius every disk meets the box at most 4 times (the images drawn). */
+static enum sd_status fits(const struct sd_state *s, const char *path,
+                           struct sd_error *err)
+{
+    double a = 0.0;
+    size_t i;
+    for (i = 0; i < s->N; i++)
+        a = fmax(a, s->a[i]);
+    if (!(s->box.L >= 4.0 * a))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s: box side L = %.17g is below 4 times the largest "
+                        "radius %.17g: not a state softdisk can draw",
+                        path, s->box.L, a);
+    return SD_OK;
+}
+
 /* PNG's path with ".png" replaced by @p ext. */
 static enum sd_status sibling(const char *png, const char *suffix,
                               const char *ext, char *buf, size_t len,
@@ -308,7 +337,10 @@ static void put_palette(FILE *fp, enum sd_render_color c, double lo, double hi)
                 "set palette maxcolors 2\nset cbtics (%.6g, %.6g)\n",
                 lo, hi);
     } else if (c == SD_RENDER_CONTACTS) {
-        /* One colour per whole number, centred on it. */
+        /* One colour per whole number, centred on it; at least two (a
+         * palette of one colour is no palette to gnuplot). */
+        lo = floor(lo + 0.5);
+        hi = floor(hi + 0.5) > lo ? floor(hi + 0.5) : lo + 1.0;
         fprintf(fp,
                 "set cbrange [%.17g:%.17g]\nset cbtics 1\n"
                 "set palette maxcolors %d\nset palette rgb 33,13,10\n",
@@ -424,9 +456,15 @@ enum sd_status sd_render_prepare(const char *state,
     if (st == SD_OK)
         st = sibling(png, ".png", ".net", net, sizeof net, err);
     if (st == SD_OK)
+        st = plain_name("state", state, err);
+    if (st == SD_OK)
         st = sd_io_read_xyz(state, -1, &s, err);
-    if (st != SD_OK)
+    if (st == SD_OK)
+        st = fits(s, state, err);
+    if (st != SD_OK) {
+        sd_state_free(s);
         return st;
+    }
     v = malloc(s->N * sizeof *v);
     d = malloc(9 * s->N * sizeof *d);
     if (v == NULL || d == NULL)
@@ -535,15 +573,16 @@ static enum sd_status write_movie_script(const char *gp, const char *dat,
         return st;
     if (!(hi > lo))
         hi = lo + (lo != 0.0 ? fabs(lo) * 1e-3 : 1.0);
-    fprintf(at.fp,
-            "# softdisk animate: gnuplot %s\n"
-            "if (!exists('suffix')) suffix = ''\n"
-            "set terminal gif animate delay 20 size 700,640 font ',10'\n"
-            "set output '%s'.suffix\n"
-            "set xlabel 'x [r0]'\nset ylabel 'y [r0]'\n"
-            "set cblabel '%s'\nset cbrange [%.17g:%.17g]\n"
-            "set style fill solid 1.0 noborder\n",
-            gp, gif, m->label, lo, hi);
+    fprintf(
+        at.fp,
+        "# softdisk animate: gnuplot %s\n"
+        "if (!exists('suffix')) suffix = ''\n"
+        "set terminal gif animate noenhanced delay 20 size 700,640 font ',10'\n"
+        "set output '%s'.suffix\n"
+        "set xlabel 'x [r0]'\nset ylabel 'y [r0]'\n"
+        "set cblabel '%s'\nset cbrange [%.17g:%.17g]\n"
+        "set style fill solid 1.0 noborder\n",
+        gp, gif, m->label, lo, hi);
     put_box(at.fp, s->box.L, largest_radius(s));
     put_palette(at.fp, o->color, lo, hi);
     fprintf(at.fp, "array T[%zu]\narray G[%zu]\n", m->frames, m->frames);
@@ -586,6 +625,8 @@ sd_render_animate(const char *rundir, const struct sd_render_options *o,
     if (st == SD_OK)
         st = sibling(gif, ".gif", ".gp", gp, sizeof gp, err);
     if (st == SD_OK)
+        st = plain_name("RUNDIR", rundir, err);
+    if (st == SD_OK)
         st = sd_corr_snapshot_list(rundir, &names, &n, err);
     if (st == SD_OK) {
         info->snapshots = n;
@@ -599,6 +640,8 @@ sd_render_animate(const char *rundir, const struct sd_render_options *o,
     snprintf(init, sizeof init, "%s/initial.xyz", rundir);
     if (st == SD_OK)
         st = sd_io_read_xyz(init, -1, &s, err);
+    if (st == SD_OK)
+        st = fits(s, init, err);
     if (st == SD_OK) {
         v = malloc(s->N * sizeof *v);
         d = malloc(9 * s->N * sizeof *d);
