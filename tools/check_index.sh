@@ -12,7 +12,7 @@ for f in $(grep -o 'src/[a-z_/]*\.c\|include/softdisk/[a-z_]*\.h\|docs/[a-z_]*\.
     n=$((n + 1))
     [ -f "$f" ] || { echo "check-index: docs/README.md names $f, which does not exist"; bad=1; }
 done
-for f in $(grep -o '(tutorial/[0-9a-z-]*\.md)' docs/README.md | tr -d '()' | sort -u); do
+for f in $(grep -o '(tutorial/[^)]*)' docs/README.md | tr -d '()' | sort -u); do
     n=$((n + 1))
     [ -f "docs/$f" ] || { echo "check-index: docs/README.md links $f, which does not exist"; bad=1; }
 done
