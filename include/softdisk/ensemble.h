@@ -180,8 +180,15 @@ struct sd_ensemble_result {
     struct sd_fit_power fc_boot;   /**< its bootstrap over seeds: the
                                         standard deviations of xc (f_inf),
                                         A and beta (b) over the refits */
-    size_t fc_boot_ok, fc_boot_differ; /**< refits that succeeded;
-                                            resamples unlike the data */
+    size_t fc_boot_ok, fc_boot_differ;       /**< refits that succeeded;
+                                                  resamples unlike the data */
+    size_t fc_found[SD_ENSEMBLE_MAX_NS];     /**< per N: seeds that stagnated
+                                                  at some f */
+    size_t fc_converged[SD_ENSEMBLE_MAX_NS]; /**< per N: seeds converged in
+                                                  the time limit */
+    int fc_spread[SD_ENSEMBLE_MAX_NS];       /**< per N: 1 if f_c's error is
+                                                  the scatter over seeds, 0 if
+                                                  df/2 */
 };
 
 /**

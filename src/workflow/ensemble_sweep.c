@@ -233,9 +233,9 @@ static const char *const sweep_q[] = {"fc[eps/r0]", "fc_over_p0",
  * summary.txt; none while a seed stagnated at no f). */
 static void reduce_sizes(const struct sd_params *p,
                          const struct sd_ensemble_plan *plan,
-                         struct sd_ensemble_result *res, size_t *found,
-                         size_t *conv)
+                         struct sd_ensemble_result *res)
 {
+    size_t *found = res->fc_found, *conv = res->fc_converged;
     const struct sd_sweep_result *sr = res->sweep;
     size_t a, j;
     res->nq = SWEEP_NQ;
@@ -258,9 +258,10 @@ static void reduce_sizes(const struct sd_params *p,
             }
         pt->packings = m;
         pt->mean[0] = pt->se[0] = pt->mean[1] = pt->se[1] = (double)NAN;
+        res->fc_spread[a] = 0;
         if (m > 0 && found[a] == m) {
-            (void)sd_sweep_fc_mean(sr->c, idx, m, p->df, &pt->mean[0],
-                                   &pt->se[0]);
+            res->fc_spread[a] = sd_sweep_fc_mean(sr->c, idx, m, p->df,
+                                                 &pt->mean[0], &pt->se[0]);
             mean_se(v[0], m, &pt->mean[1], &pt->se[1]);
         }
         mean_se(v[1], m, &pt->mean[2], &pt->se[2]);
@@ -358,7 +359,6 @@ static void bootstrap(const struct sd_params *p,
 static enum sd_status write_tables(const struct sd_params *p,
                                    const struct sd_ensemble_plan *plan,
                                    const struct sd_ensemble_result *res,
-                                   const size_t *found, const size_t *conv,
                                    struct sd_error *err)
 {
     char path[SD_PATH_JOIN_MAX];
@@ -385,7 +385,7 @@ static enum sd_status write_tables(const struct sd_params *p,
     for (a = 0; a < plan->nn; a++) {
         const struct sd_ensemble_point *pt = &res->pt[a];
         fprintf(at.fp, "%llu,%zu,%zu,%zu", (unsigned long long)pt->n,
-                pt->packings, found[a], conv[a]);
+                pt->packings, res->fc_found[a], res->fc_converged[a]);
         for (j = 0; j < res->nq; j++)
             fprintf(at.fp, ",%.10g,%.3g", pt->mean[j], pt->se[j]);
         fputc('\n', at.fp);
@@ -505,7 +505,6 @@ enum sd_status sd_ensemble_sweep_finish(const struct sd_params *p,
 {
     char path[SD_PATH_JOIN_MAX];
     struct sd_io_atomic fail;
-    size_t found[SD_ENSEMBLE_MAX_NS], conv[SD_ENSEMBLE_MAX_NS];
     enum sd_status st;
     SD_ASSERT(plan->sweep);
     memset(res, 0, sizeof *res);
@@ -534,9 +533,9 @@ enum sd_status sd_ensemble_sweep_finish(const struct sd_params *p,
                                 res->sweep, err);
     if (st != SD_OK)
         return st;
-    reduce_sizes(p, plan, res, found, conv);
+    reduce_sizes(p, plan, res);
     bootstrap(p, plan, res);
-    st = write_tables(p, plan, res, found, conv, err);
+    st = write_tables(p, plan, res, err);
     if (st == SD_OK)
         st = write_fit(p, res, err);
     if (st == SD_OK)
@@ -549,7 +548,8 @@ void sd_ensemble_sweep_print(FILE *fp, const struct sd_params *p,
                              const struct sd_ensemble_result *res)
 {
     const struct sd_sweep_result *sr = res->sweep;
-    size_t a, j;
+    size_t a;
+    (void)p; /* the signature of sd_ensemble_print */
     fprintf(fp,
             "members %zu (%zu sizes x %zu seeds, fc-sweep): %zu reduced, "
             "%zu failed or missing%s\n",
@@ -557,14 +557,7 @@ void sd_ensemble_sweep_print(FILE *fp, const struct sd_params *p,
             res->failed ? " (failures.txt)" : "");
     for (a = 0; a < plan->nn; a++) {
         const struct sd_ensemble_point *pt = &res->pt[a];
-        size_t conv = 0, found = 0, idx[SD_SWEEP_MAX];
-        double mean, se;
-        for (j = 0; j < sr->n; j++)
-            if (sr->c[j].N == plan->ns[a]) {
-                conv += sr->c[j].converged;
-                idx[found] = j;
-                found += sr->c[j].found;
-            }
+        const size_t found = res->fc_found[a], conv = res->fc_converged[a];
         fprintf(fp, "N = %llu: ", (unsigned long long)plan->ns[a]);
         if (pt->packings == 0)
             fprintf(fp, "f_c: no seed finished\n");
@@ -578,9 +571,8 @@ void sd_ensemble_sweep_print(FILE *fp, const struct sd_params *p,
                     "f_c = %.6g +- %.2g eps/r0 (%zu seeds; %s), f_c/p0 = "
                     "%.4g; %zu of %zu converged in the time limit%s\n",
                     pt->mean[0], pt->se[0], pt->packings,
-                    sd_sweep_fc_mean(sr->c, idx, found, p->df, &mean, &se)
-                        ? "standard error over seeds"
-                        : "df/2 stands for the error",
+                    res->fc_spread[a] ? "standard error over seeds"
+                                      : "df/2 stands for the error",
                     pt->mean[1], conv, pt->packings,
                     conv < pt->packings ? ": the mean is a lower bound" : "");
     }
