@@ -334,7 +334,8 @@ test_quasistatic_detector_finds_exactly_the_planted_drops(void **state)
     sd_assert_close(d[2].size, thr + 1e-4, 1e-9, 0.0);
     assert_int_equal(d[3].first, 198);
     assert_int_equal(d[3].last, 198);
-    sd_assert_close(d[3].before - d[3].after, d[3].size, 0.0, 0.0);
+    sd_assert_close(d[3].size, 0.03, 1e-12, 0.0);
+    sd_assert_close(d[3].before, y[198], 0.0, 0.0);
     /* Counted beyond the room given. */
     assert_int_equal(sd_avalanche_find(y, n, thr, d, 1), 4);
     assert_int_equal(sd_avalanche_find(y, n, thr, NULL, 0), 4);

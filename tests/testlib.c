@@ -305,3 +305,11 @@ enum sd_status sd_test_run_words(const char *const *words, size_t n,
     sd_params_free(&p);
     return st;
 }
+
+void sd_test_write_file(const char *path, const char *text)
+{
+    FILE *fp = fopen(path, "w");
+    assert_non_null(fp);
+    assert_true(fputs(text, fp) >= 0);
+    assert_int_equal(fclose(fp), 0);
+}

@@ -113,6 +113,10 @@ size_t sd_test_pair_keys(const struct sd_pairs *p, size_t N, uint64_t **keys);
 /** Read a whole file into a NUL-terminated buffer (caller frees). */
 char *sd_test_slurp(const char *path, size_t *len);
 
+/** Write @p text to @p path (created or truncated); fails the test if the
+ * file cannot be written. */
+void sd_test_write_file(const char *path, const char *text);
+
 /** 1 if the files at @p a and @p b exist and have the same bytes. */
 int sd_test_same_bytes(const char *a, const char *b);
 

@@ -411,6 +411,8 @@ enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s, double rmax,
     /* Every product |d_i d_j| <= dmax^2 is at most 2^52 once scaled. */
     shift = dmax > 0.0 ? sd_accum_force_shift(dmax * dmax) : 0;
     scale = ldexp(1.0, shift);
+    /* Pairs within rmax of an ideal gas, N^2/2 pi rmax^2 / L^2: only the
+     * choice of loop depends on it (π to 15 digits is plenty for that). */
     expected = 0.5 * (double)N * (double)N * 3.14159265358979 * rmax * rmax /
                (s->box.L * s->box.L);
     if (brute || expected > SD_CORR_CELL_PAIRS_MAX) {
