@@ -27,12 +27,8 @@ static int teardown(void **state)
 static void write_text(const char *name, const char *text)
 {
     char path[700];
-    FILE *fp;
     snprintf(path, sizeof path, "%s/%s", dir, name);
-    fp = fopen(path, "w");
-    assert_non_null(fp);
-    fputs(text, fp);
-    fclose(fp);
+    sd_test_write_file(path, text);
 }
 
 static const char *in_dir(const char *name, char *buf, size_t len)
@@ -278,6 +274,58 @@ static void test_compare_undefined_zero_and_mismatched_tables(void **state)
     (void)p2;
 }
 
+/* A series column constant to rounding on both sides (v_par of CPV) is
+ * compared exactly: 2e-15 apart agrees whatever its z, 1e-9 apart does
+ * not; a fluctuating column beside it stays statistical. */
+static void test_compare_series_column_fixed_to_rounding(void **state)
+{
+    char a[700], b[700], row[128];
+    char ta[4096] = "step,vpar[r0/t0],x\n", tb[4096] = "step,vpar[r0/t0],x\n";
+    struct sd_compare_options o;
+    struct sd_compare_result *r = malloc(sizeof *r);
+    struct sd_error err;
+    int k;
+    (void)state;
+    assert_non_null(r);
+    assert_int_equal(mkdir(in_dir("a", a, sizeof a), 0777), 0);
+    assert_int_equal(mkdir(in_dir("b", b, sizeof b), 0777), 0);
+    for (k = 0; k < 64; k++) {
+        snprintf(row, sizeof row, "%d,%.17g,%d\n", 10 * k,
+                 k % 2 ? 1e-3 : 1e-3 * (1.0 + 2.2e-16), k % 7);
+        strcat(ta, row);
+        snprintf(row, sizeof row, "%d,%.17g,%d\n", 10 * k,
+                 k % 3 ? 1e-3 * (1.0 + 2e-15) : 1e-3 * (1.0 + 2.2e-15), k % 7);
+        strcat(tb, row);
+    }
+    write_text("a/series.csv", ta);
+    write_text("b/series.csv", tb);
+    sd_compare_defaults(&o);
+    sd_error_clear(&err);
+    assert_int_equal(sd_compare_paths(in_dir("a/series.csv", a, sizeof a),
+                                      in_dir("b/series.csv", b, sizeof b), &o,
+                                      r, &err),
+                     SD_OK);
+    assert_int_equal(r->n, 2);
+    assert_string_equal(r->row[0].name, "vpar[r0/t0]");
+    assert_int_equal(r->row[0].kind, SD_COMPARE_EXACT);
+    assert_true(r->row[0].agree);
+    assert_int_equal(r->row[1].kind, SD_COMPARE_STATISTICAL);
+    assert_int_equal(r->disagree, 0);
+    /* 1e-9 apart: a real difference, refused. */
+    strcpy(tb, "step,vpar[r0/t0],x\n");
+    for (k = 0; k < 64; k++) {
+        snprintf(row, sizeof row, "%d,%.17g,%d\n", 10 * k, 1e-3 * (1.0 + 1e-9),
+                 k % 7);
+        strcat(tb, row);
+    }
+    write_text("b/series.csv", tb);
+    assert_int_equal(sd_compare_paths(a, b, &o, r, &err), SD_OK);
+    assert_int_equal(r->row[0].kind, SD_COMPARE_EXACT);
+    assert_false(r->row[0].agree);
+    assert_int_equal(r->disagree, 1);
+    free(r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -291,6 +339,8 @@ int main(void)
                                         setup, teardown),
         cmocka_unit_test_setup_teardown(
             test_compare_undefined_zero_and_mismatched_tables, setup, teardown),
+        cmocka_unit_test_setup_teardown(
+            test_compare_series_column_fixed_to_rounding, setup, teardown),
     };
     return cmocka_run_group_tests_name("compare", tests, NULL, NULL);
 }

@@ -7,13 +7,18 @@
  * - Two state files (extended XYZ): the box side, the Lees–Edwards offset
  *   and every disk's radius and position, in file order; positions by the
  *   minimum-image distance, against tol_pos × L.
+ * - Two forces files (softdisk eval --forces: i,fx,fy): the largest
+ *   |F_B - F_A| over the disks relative to the largest |F_A|, against
+ *   tol_rel.
  * - Two run folders (their summary.txt), two summary.txt files, two
  *   ensemble folders (ensemble.csv, rows matched by size and rate) or two
  *   series.csv files (each column's mean and block-averaging error over
- *   its rows): per quantity the difference, the joint standard error
- *   e = sqrt(e_A² + e_B²) and z = difference / e; the quantity agrees when
- *   |z| <= z_max. A quantity the scene holds fixed (`fixed 1` in a
- *   summary, whose spread is rounding) agrees when the relative
+ *   its rows; the columns both hold, matched by name, the others listed
+ *   in sd_compare_result.only; a column whose spread is rounding on both
+ *   sides, SD_COMPARE_ROUNDING, compared exactly): per quantity the difference,
+ * the joint standard error e = sqrt(e_A² + e_B²) and z = difference / e; the
+ * quantity agrees when |z| <= z_max. A quantity the scene holds fixed (`fixed
+ * 1` in a summary, whose spread is rounding) agrees when the relative
  *   difference is at most tol_rel (or the difference at most the sum of
  *   their spreads, for a target of 0). A quantity NaN in both (p/p0
  *   without a p0) agrees as "n/a". An error that is a lower bound (no
@@ -55,6 +60,11 @@ struct sd_compare_row {
     int lower; /**< 1 if an error was a lower bound (z an upper bound) */
 };
 
+/** A series column whose block error is at most this fraction of its
+ * mean on both sides has a spread of rounding (a quantity the scene holds
+ * fixed): it is compared exactly, against tol_rel. */
+#define SD_COMPARE_ROUNDING 1e-12
+
 /** The most rows one comparison holds. */
 #define SD_COMPARE_MAX_ROWS 4096
 
@@ -64,6 +74,8 @@ struct sd_compare_result {
     size_t n;         /**< rows */
     struct sd_compare_row row[SD_COMPARE_MAX_ROWS];
     size_t disagree; /**< rows that do not agree */
+    char only[1024]; /**< series: the columns only one side holds, not
+                          compared ("A: x, y; B: z"), or empty */
 };
 
 /** The default tolerances (docs/crossval.md). */

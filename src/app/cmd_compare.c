@@ -17,9 +17,12 @@ const char *const app_usage_compare =
     "  two state files (.xyz): L, the Lees-Edwards offset, every disk's\n"
     "    radius and position (file order, minimum image), agreeing when\n"
     "    the largest distance is at most P L (default 1e-12);\n"
+    "  two forces files (.csv of eval --forces, i,fx,fy): the largest\n"
+    "    |F_B - F_A| relative to the largest |F_A|, at most R;\n"
     "  two run folders or summary.txt files, two ensemble folders or\n"
     "    ensemble.csv files (rows by size and rate), two series.csv files\n"
-    "    (each column's mean and block error over all rows): per quantity\n"
+    "    (each column's mean and block error over all rows; the columns\n"
+    "    both hold, the others listed as not compared): per quantity\n"
     "    the difference B - A, the joint standard error sqrt(eA^2 + eB^2)\n"
     "    and z = difference / error, agreeing when |z| <= Z (default 3);\n"
     "    a quantity the scene holds fixed agrees when the relative\n"
@@ -124,6 +127,8 @@ int app_cmd_compare(int argc, char **argv)
                    w->a, w->ea, w->b, w->eb, w->diff, w->z, v,
                    w->lower ? " (lower: an error is a lower bound)" : "");
     }
+    if (r->only[0] != '\0')
+        printf("# not compared, in one side only: %s\n", r->only);
     if (r->disagree == 0)
         printf("verdict agree (%zu quantities)\n", r->n);
     else

@@ -160,6 +160,115 @@ out:
     return st;
 }
 
+/* ---- force files ---------------------------------------------------- */
+
+/* A forces file of softdisk eval --forces: comment lines, the header
+ * i,fx,fy, then one row per disk in file order. */
+static enum sd_status read_forces(const char *path, double **f, size_t *n,
+                                  struct sd_error *err)
+{
+    char line[512];
+    size_t cap = 0, lineno = 0;
+    int header = 0;
+    enum sd_status st = SD_OK;
+    FILE *fp = fopen(path, "r");
+    *f = NULL;
+    *n = 0;
+    if (fp == NULL)
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s", path);
+    while (st == SD_OK && fgets(line, sizeof line, fp) != NULL) {
+        unsigned long long i;
+        double fx, fy;
+        char extra;
+        lineno++;
+        if (line[0] == '#')
+            continue;
+        if (!header) {
+            header = strncmp(line, "i,fx,fy", 7) == 0 &&
+                     (line[7] == '\n' || line[7] == '\r' || line[7] == '\0');
+            if (!header)
+                st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                                  "%s:%zu: expected the header i,fx,fy", path,
+                                  lineno);
+            continue;
+        }
+        if (sscanf(line, "%llu,%lf,%lf %c", &i, &fx, &fy, &extra) != 3 ||
+            i != *n || !isfinite(fx) || !isfinite(fy)) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s:%zu: expected disk %zu as i,fx,fy with "
+                              "finite forces",
+                              path, lineno, *n);
+            break;
+        }
+        if (2 * (*n + 1) > cap) {
+            double *g;
+            cap = cap ? 2 * cap : 1024;
+            g = realloc(*f, cap * sizeof *g);
+            if (g == NULL) {
+                st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
+                                  "no memory for %s", path);
+                break;
+            }
+            *f = g;
+        }
+        (*f)[2 * *n] = fx;
+        (*f)[2 * *n + 1] = fy;
+        (*n)++;
+    }
+    fclose(fp);
+    if (st == SD_OK && *n == 0)
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s: no forces (a file of softdisk eval --forces)",
+                          path);
+    if (st != SD_OK) {
+        free(*f);
+        *f = NULL;
+    }
+    return st;
+}
+
+static enum sd_status compare_forces(const char *pa, const char *pb,
+                                     const struct sd_compare_options *o,
+                                     struct sd_compare_result *r,
+                                     struct sd_error *err)
+{
+    double *fa = NULL, *fb = NULL, dmax = 0.0, scale = 0.0;
+    size_t na, nb, i, imax = 0;
+    struct sd_compare_row *w;
+    enum sd_status st = read_forces(pa, &fa, &na, err);
+    if (st == SD_OK)
+        st = read_forces(pb, &fb, &nb, err);
+    if (st == SD_OK && na != nb)
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "%s has %zu disks, %s has %zu: not the same system",
+                          pa, na, pb, nb);
+    if (st == SD_OK) {
+        r->what = "force files (relative to the largest |F| of A)";
+        for (i = 0; i < na; i++) {
+            const double dx = fb[2 * i] - fa[2 * i];
+            const double dy = fb[2 * i + 1] - fa[2 * i + 1];
+            const double d = sqrt(dx * dx + dy * dy);
+            scale = fmax(scale, hypot(fa[2 * i], fa[2 * i + 1]));
+            if (d > dmax) {
+                dmax = d;
+                imax = i;
+            }
+        }
+        w = add_row(r, "max |F_B - F_A| / max |F_A|", SD_COMPARE_CONFIG, err);
+        SD_ASSERT(w != NULL);
+        w->a = (double)imax; /* the disk where it is largest */
+        w->b = (double)imax;
+        w->diff =
+            scale > 0.0 ? dmax / scale : (dmax > 0.0 ? (double)INFINITY : 0.0);
+        w->z = w->diff / o->tol_rel;
+        w->agree = w->z <= 1.0;
+        r->disagree += !w->agree;
+    }
+    free(fa);
+    free(fb);
+    return st;
+}
+
 /* ---- summaries ------------------------------------------------------ */
 
 struct quantity {
@@ -496,6 +605,22 @@ static enum sd_status series_means(const char *path, char (*names)[64],
     return st;
 }
 
+/* A column only one series holds, listed in r->only ("A: x, y; B: z"). */
+static void note_only(struct sd_compare_result *r, const char *side,
+                      const char *name)
+{
+    size_t len = strlen(r->only);
+    const char *last = strrchr(r->only, ';');
+    int same = len > 0 && strncmp(last ? last + 2 : r->only, side, 1) == 0;
+    snprintf(r->only + len, sizeof r->only - len, "%s%s%s",
+             len == 0 ? "" : (same ? ", " : "; "), same ? "" : side,
+             same ? name : ": ");
+    if (!same) {
+        len = strlen(r->only);
+        snprintf(r->only + len, sizeof r->only - len, "%s", name);
+    }
+}
+
 static enum sd_status compare_series(const char *pa, const char *pb,
                                      const struct sd_compare_options *o,
                                      struct sd_compare_result *r,
@@ -512,34 +637,54 @@ static enum sd_status compare_series(const char *pa, const char *pb,
     if (st != SD_OK)
         return st;
     r->what = "series (means over all rows, block-averaging errors)";
-    if (ka != kb)
-        SD_RETURN_ERROR(err, SD_EINVAL,
-                        "%s has %zu columns, %s %zu: not the same scene", pa,
-                        ka, pb, kb);
+    r->only[0] = '\0';
     for (q = 0; q < ka; q++) {
         struct sd_compare_row *w;
-        if (strcmp(na[q], nb[q]) != 0)
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "column %zu is %s in %s and %s in %s", q + 1, na[q],
-                            pa, nb[q], pb);
-        if (!isfinite(ma[q]) || !isfinite(mb[q]))
+        size_t j;
+        for (j = 0; j < kb && strcmp(na[q], nb[j]) != 0; j++)
+            ;
+        if (j == kb) {
+            note_only(r, "A", na[q]);
             continue;
-        w = add_row(r, na[q], SD_COMPARE_STATISTICAL, err);
+        }
+        if (!isfinite(ma[q]) || !isfinite(mb[j]))
+            continue;
+        /* A column whose spread is rounding on both sides (one the scene
+         * holds fixed, v_par in CPV, f in CSF) is compared exactly: its
+         * z would be rounding over rounding. */
+        w = add_row(r, na[q],
+                    ea[q] <= SD_COMPARE_ROUNDING * fabs(ma[q]) &&
+                            eb[j] <= SD_COMPARE_ROUNDING * fabs(mb[j])
+                        ? SD_COMPARE_EXACT
+                        : SD_COMPARE_STATISTICAL,
+                    err);
         SD_ASSERT(w != NULL); /* at most SD_IO_MAX_COLUMNS rows */
         w->a = ma[q];
         w->ea = ea[q];
-        w->b = mb[q];
-        w->eb = eb[q];
-        w->lower = !pla[q] || !plb[q];
+        w->b = mb[j];
+        w->eb = eb[j];
+        w->lower = w->kind == SD_COMPARE_STATISTICAL && (!pla[q] || !plb[j]);
         judge(r, w, o);
     }
+    for (q = 0; q < kb; q++) {
+        size_t j;
+        for (j = 0; j < ka && strcmp(nb[q], na[j]) != 0; j++)
+            ;
+        if (j == ka)
+            note_only(r, "B", nb[q]);
+    }
+    if (r->n == 0)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "%s and %s have no column in common: not the same "
+                        "scene",
+                        pa, pb);
     return SD_OK;
 }
 
 /* ---- dispatch ------------------------------------------------------- */
 
 /* What a path holds, and the file to read. */
-enum kind { K_NONE, K_STATE, K_SUMMARY, K_TABLE, K_SERIES };
+enum kind { K_NONE, K_STATE, K_SUMMARY, K_TABLE, K_SERIES, K_FORCES };
 
 static enum kind kind_of(const char *p, char *file, size_t len)
 {
@@ -562,6 +707,8 @@ static enum kind kind_of(const char *p, char *file, size_t len)
         return K_TABLE;
     if (ends_with(p, "series.csv"))
         return K_SERIES;
+    if (ends_with(p, ".csv"))
+        return K_FORCES;
     return K_NONE;
 }
 
@@ -583,8 +730,8 @@ enum sd_status sd_compare_paths(const char *a, const char *b,
     if (ka == K_NONE || kb == K_NONE)
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "%s is not a state file (.xyz), a summary.txt, a "
-                        "series.csv, an ensemble.csv, or a run or ensemble "
-                        "folder",
+                        "series.csv, an ensemble.csv, a forces file (.csv "
+                        "of eval --forces), or a run or ensemble folder",
                         ka == K_NONE ? a : b);
     if (ka != kb)
         SD_RETURN_ERROR(err, SD_EINVAL,
@@ -598,6 +745,8 @@ enum sd_status sd_compare_paths(const char *a, const char *b,
         return compare_tables(fa, fb, o, r, err);
     case K_SERIES:
         return compare_series(fa, fb, o, r, err);
+    case K_FORCES:
+        return compare_forces(fa, fb, o, r, err);
     case K_NONE:
         break;
     }
