@@ -32,7 +32,7 @@ MODULES_core := error par accum params box potential state rng cells force \
 MODULES_io := io checkpoint
 MODULES_dynamics := integrate stability fire packing quasistatic
 MODULES_analysis := stats fit corr reversal modulus mips avalanche
-MODULES_workflow := quasistatic_run run sweep flowcurve ensemble ensemble_sweep plot render compare
+MODULES_workflow := quasistatic_run run sweep flowcurve ensemble ensemble_sweep plot render compare lammps
 MODULES := $(foreach l,$(LAYERS),$(MODULES_$(l)))
 SRCS := $(foreach l,$(LAYERS),$(MODULES_$(l):%=src/$(l)/%.c))
 # src/app/mpi_*.c is the MPI launcher: only build/softdisk-mpi has it.
@@ -50,7 +50,7 @@ TESTS := testlib error par accum box potential state rng cells force observe \
          scene \
          fire packing io fit stats integrate stability checkpoint params \
          run srf sweep mips flowcurve ensemble ensemble_sweep modulus plot corr \
-         reversal hard golden render quasistatic compare \
+         reversal hard golden render quasistatic compare lammps \
          cli
 TESTBINS := $(TESTS:%=$(BUILD)/test/test_%)
 
@@ -62,7 +62,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   lgamma
 
 PHONY_QS := quasistatic
-.PHONY: $(PHONY_QS) mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: $(PHONY_QS) crossval-lammps mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden golden-oracle docs clean validate-jamming format format-check lint cppcheck
 
 all: $(BIN) $(LIB)
@@ -416,6 +416,12 @@ bench-callgrind: $(BUILD)/tools/bench
 # Side by side with Debian's LAMMPS on the same SS scene (installs lammps).
 bench-lammps: $(BIN)
 	tools/bench_lammps.sh
+
+# softdisk against stock LAMMPS through export-lammps / import-lammps: one
+# Euler step to rounding and a short run statistically, for SS, CSF and
+# CPV at N = 1024 (docs/crossval.md; installs lammps; about a minute).
+crossval-lammps: $(BIN)
+	tools/crossval_lammps.sh
 
 # Speed against error: Euler and Heun over dt (docs/performance.md).
 # The small example scenes of docs/examples against their printed output

@@ -221,12 +221,8 @@ static void test_cli_usage_errors_exit_2_with_one_line(void **state)
 static void write_file(const char *name, const char *text)
 {
     char path[512];
-    FILE *fp;
     snprintf(path, sizeof path, "%s/%s", dir_path, name);
-    fp = fopen(path, "w");
-    assert_non_null(fp);
-    fputs(text, fp);
-    fclose(fp);
+    sd_test_write_file(path, text);
 }
 
 #define HDR                                                                    \
@@ -671,6 +667,51 @@ static void test_cli_compare_verdicts_and_exit_status(void **state)
     assert_non_null(strstr(err_text, "different kinds of result"));
 }
 
+/* export-lammps and import-lammps: the files, the potential taken from a
+ * state file, the refusals as usage errors (exit 2), and a dump read back
+ * through the command line (the LAMMPS run itself: make crossval-lammps). */
+static void test_cli_lammps_bridge(void **state)
+{
+    (void)state;
+    assert_int_equal(run("init --n 16 --phi 0.9 --potential hertzian --seed 2 "
+                         "--quiet -o h.xyz"),
+                     0);
+    assert_int_equal(
+        run("export-lammps h.xyz scene=ss integrator=euler steps=3 out=x"), 0);
+    assert_non_null(strstr(out_text, "x/{initial.xyz,data.lmp,in.lmp,"
+                                     "softdisk.ini}"));
+    assert_int_equal(run("eval x/initial.xyz"), 0);
+    /* softdisk.ini is the scene (run in its folder: init = initial.xyz). */
+    assert_int_equal(run("run x/softdisk.ini init=x/initial.xyz out=x/sd "
+                         "--quiet"),
+                     0);
+    {
+        char path[600], *summary;
+        snprintf(path, sizeof path, "%s/x/sd/summary.txt", dir_path);
+        summary = sd_test_slurp(path, NULL);
+        assert_non_null(summary);
+        assert_non_null(strstr(summary, "\nsteps 3\n"));
+        free(summary);
+    }
+    assert_int_equal(run("export-lammps h.xyz scene=ss steps=3 out=y"), 2);
+    assert_non_null(strstr(err_text, "integrator = heun (default)"));
+    assert_int_equal(run("export-lammps h.xyz scene=ss potential=harmonic "
+                         "integrator=euler steps=3 out=y"),
+                     2);
+    assert_non_null(strstr(err_text, "potential=hertzian"));
+    write_file("a.dump", "ITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp "
+                         "pp\n0 10\n0 10\n-0.5 0.5\nITEM: ATOMS id radius "
+                         "x y\n1 1 3 4\n");
+    assert_int_equal(run("import-lammps a.dump -o a.xyz"), 2);
+    assert_non_null(strstr(err_text, "--potential"));
+    assert_int_equal(run("import-lammps a.dump --potential hertzian -o a.xyz"),
+                     0);
+    assert_int_equal(run("eval a.xyz"), 0);
+    assert_non_null(strstr(out_text, "contacts 0"));
+    assert_int_equal(run("import-lammps x"), 1);
+    assert_non_null(strstr(err_text, "final.dump"));
+}
+
 static void test_cli_state_file_potential_is_respected(void **state)
 {
     double p_h, p_harm, pxx, pyy;
@@ -824,6 +865,8 @@ int main(void)
                                         setup, teardown),
         cmocka_unit_test_setup_teardown(
             test_cli_compare_verdicts_and_exit_status, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_cli_lammps_bridge, setup,
+                                        teardown),
         cmocka_unit_test_setup_teardown(
             test_cli_state_file_potential_is_respected, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cli_plot_and_modulus_caveats,

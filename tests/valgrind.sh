@@ -33,4 +33,19 @@ $vg "$bin" fc-sweep "$dir/w.ini" --quiet >/dev/null
 printf "scene = srf-csf\nseed = 2\ntime = 20\ndf = 1e-3\nstop_speed = 1e-5\n" >"$dir/w2.ini"
 $vg "$bin" fc-sweep "$dir/w2.ini" init="$dir/sweep/states/N64-seed2-f0.001.xyz" \
     out="$dir/sweep2" --quiet >/dev/null
-echo "valgrind: init, eval, run, resume, a failing run and fc-sweep clean (no errors, no leaks)"
+# The quasi-static scenes with refinement and fields.
+printf "scene = aqs\nn = 32\nsteps = 30\ndgamma = 1e-3\nrefine = 2\nfields = 1\nout = %s/aqs\n" "$dir" >"$dir/q.ini"
+$vg "$bin" run "$dir/q.ini" --quiet >/dev/null
+printf "scene = aqrd\nn = 32\nsteps = 20\ndeps = 1e-2\nout = %s/aqrd\n" "$dir" >"$dir/r.ini"
+$vg "$bin" run "$dir/r.ini" --quiet >/dev/null
+# compare: run folders, state files, forces files.
+$vg "$bin" compare "$dir/run" "$dir/run" >/dev/null
+$vg "$bin" compare "$dir/run/final.xyz" "$dir/run/initial.xyz" >/dev/null || true
+$vg "$bin" compare "$dir/f.csv" "$dir/f.csv" >/dev/null
+# The LAMMPS bridge: export, and a dump back (no LAMMPS needed).
+$vg "$bin" export-lammps "$dir/run/final.xyz" scene=ss integrator=euler \
+    steps=3 out="$dir/lmp" >/dev/null
+printf "ITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS xy xz yz pp pp pp\n-1 10 -1\n0 10 0\n-0.5 0.5 0\nITEM: ATOMS id radius x y fx fy\n2 1.4 5 5 0 0\n1 1 1 1 0 0\n" >"$dir/lmp/final.dump"
+printf "# x\n# TimeStep v_t v_strain v_pxx v_pyy v_pxy\n0 0 0 1 2 3\n" >"$dir/lmp/series.txt"
+$vg "$bin" import-lammps "$dir/lmp" >/dev/null
+echo "valgrind: init, eval, run, resume, a failing run, fc-sweep, aqs, aqrd, compare, export-lammps and import-lammps clean (no errors, no leaks)"

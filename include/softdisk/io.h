@@ -76,6 +76,15 @@ enum sd_status sd_io_read_xyz(const char *path, int default_potential,
 enum sd_status sd_io_xyz_potential(const char *path, int *potential,
                                    struct sd_error *err);
 
+/**
+ * Write per-disk forces as `softdisk eval --forces` does, atomically: a
+ * comment line, the header `i,fx,fy`, then `i,fx,fy` per disk in file
+ * order (eps/r0, %.17g).
+ * @return SD_EIO
+ */
+enum sd_status sd_io_write_forces(const char *path, size_t N, const double *fx,
+                                  const double *fy, struct sd_error *err);
+
 /** Most PNGs one gnuplot script writes. */
 #define SD_IO_PLOT_MAX 4
 

@@ -10,6 +10,7 @@
 
 #include "softdisk/error.h"
 #include "softdisk/params.h"
+#include "softdisk/state.h"
 
 #include <signal.h>
 #include <stdint.h>
@@ -100,6 +101,17 @@ enum sd_status sd_run_start(const struct sd_params *p,
  */
 enum sd_status sd_run_resolve_init(struct sd_params *p, const char *source,
                                    struct sd_error *err);
+
+/**
+ * The state a run of @p p starts from, as sd_run_start makes it: the init
+ * file (its potential checked against @p p), or a fresh FIRE packing; a
+ * Lees–Edwards box for a sheared scene, the quenched directions of an SRF
+ * scene (the file's, else drawn from the seed). A line on @p log (or NULL)
+ * for a fresh packing. Nothing is left allocated on failure.
+ */
+enum sd_status sd_run_initial_state(const struct sd_params *p,
+                                    struct sd_state **out, FILE *log,
+                                    struct sd_error *err);
 
 /** Continue the run in folder @p dir from its checkpoint. */
 enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,

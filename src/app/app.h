@@ -69,6 +69,13 @@ int app_cmd_ensemble(int argc, char **argv);
 int app_cmd_compare(int argc, char **argv);
 extern const char *const app_usage_compare;
 
+/** softdisk export-lammps and import-lammps (cmd_lammps.c), and their
+ * usage texts. */
+int app_cmd_export_lammps(int argc, char **argv);
+int app_cmd_import_lammps(int argc, char **argv);
+extern const char *const app_usage_export_lammps;
+extern const char *const app_usage_import_lammps;
+
 /** softdisk render (cmd_render.c). */
 int app_cmd_render(int argc, char **argv);
 

@@ -60,6 +60,8 @@ static const char *usage_main =
     "         quantity\n"
     "  animate  a run's velocity snapshots as an animated GIF\n"
     "  compare  two results side by side: z per quantity, a verdict\n"
+    "  export-lammps  a scene as a stock LAMMPS run (docs/crossval.md)\n"
+    "  import-lammps  LAMMPS's dump and series in softdisk's formats\n"
     "\n"
     "'softdisk help COMMAND' (or 'softdisk COMMAND --help') describes\n"
     "each command, and lists the parameter keys of run, demo, flowcurve,\n"
@@ -343,22 +345,6 @@ static int cmd_init(int argc, char **argv)
     return rc;
 }
 
-static enum sd_status write_forces(const char *path, const struct sd_forces *f,
-                                   struct sd_error *err)
-{
-    struct sd_io_atomic a;
-    size_t i;
-    enum sd_status st = sd_io_atomic_open(&a, path, err);
-    if (st != SD_OK)
-        return st;
-    fprintf(a.fp, "# i: disk index in file order; fx, fy: total contact "
-                  "force on the disk, eps/r0\n");
-    fprintf(a.fp, "i,fx,fy\n");
-    for (i = 0; i < f->N; i++)
-        fprintf(a.fp, "%zu,%.17g,%.17g\n", i, f->fx[i], f->fy[i]);
-    return sd_io_atomic_commit(&a, err);
-}
-
 static int cmd_eval(int argc, char **argv)
 {
     const char *cmd = "eval";
@@ -461,7 +447,8 @@ static int cmd_eval(int argc, char **argv)
         rc = fail(cmd, &err);
         goto out;
     }
-    if (forces_out != NULL && write_forces(forces_out, f, &err) != SD_OK) {
+    if (forces_out != NULL &&
+        sd_io_write_forces(forces_out, f->N, f->fx, f->fy, &err) != SD_OK) {
         rc = fail(cmd, &err);
         goto out;
     }
@@ -1567,6 +1554,9 @@ static const struct command commands[] = {
     {"render", app_cmd_render, &app_usage_render, -1, 1},
     {"animate", app_cmd_animate, &app_usage_animate, -1, 1},
     {"compare", app_cmd_compare, &app_usage_compare, -1, 1},
+    {"export-lammps", app_cmd_export_lammps, &app_usage_export_lammps,
+     SD_PARAMS_RUN, 0},
+    {"import-lammps", app_cmd_import_lammps, &app_usage_import_lammps, -1, 1},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 

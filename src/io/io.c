@@ -666,6 +666,26 @@ enum sd_status sd_io_xyz_potential(const char *path, int *potential,
     return st;
 }
 
+enum sd_status sd_io_write_forces(const char *path, size_t N, const double *fx,
+                                  const double *fy, struct sd_error *err)
+{
+    struct sd_io_atomic a;
+    size_t i;
+    enum sd_status st = sd_io_atomic_open(&a, path, err);
+    if (st != SD_OK)
+        return st;
+    fprintf(a.fp, "# i: disk index in file order; fx, fy: total contact "
+                  "force on the disk, eps/r0\n");
+    fprintf(a.fp, "i,fx,fy\n");
+    for (i = 0; i < N; i++)
+        fprintf(a.fp, "%zu,%.17g,%.17g\n", i, fx[i], fy[i]);
+    if (ferror(a.fp)) {
+        sd_io_atomic_abort(&a);
+        SD_RETURN_ERROR(err, SD_EIO, "cannot write %s", path);
+    }
+    return sd_io_atomic_commit(&a, err);
+}
+
 void sd_io_plot_init(struct sd_io_plot *job, const char *script,
                      const char *who, const char *kept)
 {

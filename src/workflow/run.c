@@ -927,9 +927,7 @@ static enum sd_status initial_state_(const struct sd_params *p,
                                      struct sd_state **out, FILE *log,
                                      struct sd_error *err);
 
-/* The starting state: a file, or a fresh FIRE packing; nothing is left
- * allocated on failure. */
-static enum sd_status initial_state(const struct sd_params *p,
+enum sd_status sd_run_initial_state(const struct sd_params *p,
                                     struct sd_state **out, FILE *log,
                                     struct sd_error *err)
 {
@@ -1079,7 +1077,7 @@ enum sd_status sd_run_start(const struct sd_params *p,
         st = check_dir(p->out, ctl->force, err);
     if (st != SD_OK)
         return st;
-    st = initial_state(p, &s, ctl->verbose ? ctl->log : NULL, err);
+    st = sd_run_initial_state(p, &s, ctl->verbose ? ctl->log : NULL, err);
     if (st == SD_OK)
         st = prepare_dir(p->out, err);
     if (st == SD_OK)

@@ -1,0 +1,17 @@
+# Sourced by tools/bench_lammps.sh and tools/crossval_lammps.sh: makes sure
+# Debian's LAMMPS (lmp) is there, installing it as root, else printing the
+# apt-get line and exiting 1; sets LMP_VERSION. Needs say and die.
+if ! command -v lmp >/dev/null 2>&1; then
+    if [ "$(id -u)" -ne 0 ]; then
+        say "LAMMPS (lmp) is missing. Install it with:"
+        say "    sudo apt-get install -y --no-install-recommends lammps"
+        exit 1
+    fi
+    say "installing Debian's lammps"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y -q --no-install-recommends lammps >&2 ||
+        { apt-get update -q >&2 &&
+            apt-get install -y -q --no-install-recommends lammps >&2; } ||
+        die "apt-get could not install lammps"
+fi
+LMP_VERSION=$(dpkg-query -W -f='${Version}' lammps 2>/dev/null || echo unknown)
