@@ -62,7 +62,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   lgamma
 
 PHONY_QS := quasistatic
-.PHONY: $(PHONY_QS) crossval-lammps mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: $(PHONY_QS) crossval-lammps verify golden-reference mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden golden-oracle docs clean validate-jamming format format-check lint cppcheck
 
 all: $(BIN) $(LIB)
@@ -416,6 +416,14 @@ bench-callgrind: $(BUILD)/tools/bench
 # Side by side with Debian's LAMMPS on the same SS scene (installs lammps).
 bench-lammps: $(BIN)
 	tools/bench_lammps.sh
+
+# Every reference case of golden/reference (docs/reference-cases.md): the
+# exact ones in a second, the statistical ensembles in a few minutes (CI).
+verify: $(BIN)
+	$(BIN) verify golden/reference
+# Re-make the statistical references (their own seeds; about as long).
+golden-reference: $(BIN)
+	$(BIN) verify golden/reference --write
 
 # softdisk against stock LAMMPS through export-lammps / import-lammps: one
 # Euler step to rounding and a short run statistically, for SS, CSF and

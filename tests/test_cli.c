@@ -4,6 +4,7 @@
 #include "testlib.h"
 
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -712,6 +713,89 @@ static void test_cli_lammps_bridge(void **state)
     assert_non_null(strstr(err_text, "final.dump"));
 }
 
+/* mkdir of a folder in the test's folder. */
+static int mkdir_in(const char *name)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/%s", dir_path, name);
+    return mkdir(path, 0777);
+}
+
+/* softdisk verify: an exact forces case and a dynamics case pass; the
+ * same forces case against an oracle file with one force changed by
+ * 1e-12 of the largest fails (exit 1) naming the row; a packings case
+ * --write writes its means, and verify then compares them on other
+ * seeds. */
+static void test_cli_verify_reference_cases(void **state)
+{
+    char cwd[400], text[4096], *oracle, *at;
+    (void)state;
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    snprintf(text, sizeof text,
+             "# test cases\nforces fp %s/golden/force/harmonic_periodic.xyz "
+             "%s/golden/force/harmonic_periodic.txt\ndynamics dy "
+             "%s/golden/dynamics/csf_hertzian_euler.ini "
+             "%s/golden/dynamics/csf_hertzian_euler.txt\n",
+             cwd, cwd, cwd, cwd);
+    assert_int_equal(mkdir_in("ref"), 0);
+    write_file("ref/cases.txt", text);
+    assert_int_equal(run("verify ref"), 0);
+    assert_non_null(strstr(out_text, "verify: 2 of 2 cases pass"));
+    assert_non_null(strstr(out_text, "| dy | step 20: positions, / L |"));
+    /* One force off by 1e-12 of the largest component. */
+    snprintf(text, sizeof text, "%s/golden/force/harmonic_periodic.txt", cwd);
+    oracle = sd_test_slurp(text, NULL);
+    assert_non_null(oracle);
+    at = strstr(oracle, "\nforce 0 ");
+    assert_non_null(at);
+    {
+        double fx = strtod(at + 9, NULL), big = 0.0;
+        char *line = oracle, *copy;
+        size_t len = strlen(oracle);
+        while ((line = strstr(line, "\nforce ")) != NULL) {
+            double a, b;
+            unsigned long i;
+            if (sscanf(line + 7, "%lu %lf %lf", &i, &a, &b) == 3)
+                big = fmax(big, fmax(fabs(a), fabs(b)));
+            line++;
+        }
+        copy = malloc(len + 64);
+        assert_non_null(copy);
+        snprintf(copy, len + 64, "%.*s\nforce 0 %.20e%s", (int)(at - oracle),
+                 oracle, fx + 1e-12 * big, strchr(at + 9, ' '));
+        write_file("ref/bad.txt", copy);
+        free(copy);
+    }
+    free(oracle);
+    snprintf(text, sizeof text,
+             "forces bad %s/golden/force/harmonic_periodic.xyz bad.txt\n", cwd);
+    write_file("ref/cases.txt", text);
+    assert_int_equal(run("verify ref"), 1);
+    at = strstr(out_text, "| bad | forces, / max |F component| | ");
+    assert_non_null(at);
+    /* measured about 1e-12 (the change) against 1e-14 */
+    assert_true(fabs(strtod(at + 38, NULL) - 1e-12) < 2e-14);
+    assert_true(strstr(at, "| FAIL |") < strchr(at, '\n'));
+    assert_non_null(strstr(at, "| FAIL |"));
+    assert_non_null(strstr(out_text, "verify: 0 of 1 cases pass"));
+    /* A packings case: --write, then verify on other seeds. */
+    write_file("ref/p.ini", "n = 16\npotential = harmonic\nphis = 0.88,0.9\n"
+                            "seeds = 1:4\nz_max = 4.5\n");
+    write_file("ref/cases.txt", "packings fire p.ini p.txt\n");
+    assert_int_equal(run("verify ref --write"), 0);
+    snprintf(text, sizeof text, "%s/ref/p.txt", dir_path);
+    oracle = sd_test_slurp(text, NULL);
+    assert_non_null(oracle);
+    assert_non_null(strstr(oracle, "\n0.88 p0 "));
+    assert_non_null(strstr(oracle, "\n0.9 z "));
+    free(oracle);
+    run("verify ref");
+    assert_non_null(strstr(out_text, "| fire | phi 0.88: p0 "));
+    assert_non_null(strstr(out_text, "| fire | phi 0.9: z "));
+    assert_int_equal(run("verify nowhere"), 1);
+    assert_int_equal(run("verify"), 2);
+}
+
 static void test_cli_state_file_potential_is_respected(void **state)
 {
     double p_h, p_harm, pxx, pyy;
@@ -866,6 +950,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(
             test_cli_compare_verdicts_and_exit_status, setup, teardown),
         cmocka_unit_test_setup_teardown(test_cli_lammps_bridge, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_cli_verify_reference_cases, setup,
                                         teardown),
         cmocka_unit_test_setup_teardown(
             test_cli_state_file_potential_is_respected, setup, teardown),

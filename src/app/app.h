@@ -76,6 +76,10 @@ int app_cmd_import_lammps(int argc, char **argv);
 extern const char *const app_usage_export_lammps;
 extern const char *const app_usage_import_lammps;
 
+/** softdisk verify (cmd_verify.c), and its usage text. */
+int app_cmd_verify(int argc, char **argv);
+extern const char *const app_usage_verify;
+
 /** softdisk render (cmd_render.c). */
 int app_cmd_render(int argc, char **argv);
 

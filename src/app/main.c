@@ -62,6 +62,7 @@ static const char *usage_main =
     "  compare  two results side by side: z per quantity, a verdict\n"
     "  export-lammps  a scene as a stock LAMMPS run (docs/crossval.md)\n"
     "  import-lammps  LAMMPS's dump and series in softdisk's formats\n"
+    "  verify  re-run the reference cases of golden/reference, pass/fail\n"
     "\n"
     "'softdisk help COMMAND' (or 'softdisk COMMAND --help') describes\n"
     "each command, and lists the parameter keys of run, demo, flowcurve,\n"
@@ -1557,6 +1558,7 @@ static const struct command commands[] = {
     {"export-lammps", app_cmd_export_lammps, &app_usage_export_lammps,
      SD_PARAMS_RUN, 0},
     {"import-lammps", app_cmd_import_lammps, &app_usage_import_lammps, -1, 1},
+    {"verify", app_cmd_verify, &app_usage_verify, -1, 0},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 
