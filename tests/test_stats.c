@@ -69,11 +69,30 @@ static void test_stats_block_independent_and_constant(void **state)
     gsl_rng_free(r);
 }
 
+/* The mean and its standard error from the scatter: 1, 2, 3, 4 by hand
+ * (2.5, and sqrt(5/3 / 4): the squares sum to 5 over n - 1 = 3, over n
+ * = 4), one sample (no error), none. */
+static void test_stats_mean_se_by_hand(void **state)
+{
+    const double x[4] = {1.0, 2.0, 3.0, 4.0};
+    double m, se;
+    (void)state;
+    sd_stats_mean_se(x, 4, &m, &se);
+    sd_assert_close(m, 2.5, 0.0, 0.0);
+    sd_assert_close(se, sqrt(5.0 / 3.0 / 4.0), 1e-15, 0.0);
+    sd_stats_mean_se(x + 2, 1, &m, &se);
+    sd_assert_close(m, 3.0, 0.0, 0.0);
+    assert_true(isnan(se));
+    sd_stats_mean_se(NULL, 0, &m, &se);
+    assert_true(isnan(m) && isnan(se));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stats_block_error_of_ar1_matches_closed_form),
         cmocka_unit_test(test_stats_block_independent_and_constant),
+        cmocka_unit_test(test_stats_mean_se_by_hand),
     };
     return cmocka_run_group_tests_name("stats", tests, NULL, NULL);
 }

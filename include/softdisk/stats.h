@@ -43,4 +43,11 @@ struct sd_stats_block {
 enum sd_status sd_stats_block(const double *x, size_t n,
                               struct sd_stats_block *out, struct sd_error *err);
 
+/**
+ * The mean of @p n independent samples and its standard error from their
+ * scatter, sqrt(sum (x - mean)^2 / (n - 1) / n): NaN for the mean when n
+ * is 0, for the error when n < 2.
+ */
+void sd_stats_mean_se(const double *x, size_t n, double *mean, double *se);
+
 #endif

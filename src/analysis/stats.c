@@ -73,3 +73,16 @@ enum sd_status sd_stats_block(const double *x, size_t n,
                        : 0.0;
     return SD_OK;
 }
+
+void sd_stats_mean_se(const double *x, size_t n, double *mean, double *se)
+{
+    double s = 0.0, q = 0.0;
+    size_t j;
+    SD_ASSERT(x != NULL || n == 0);
+    for (j = 0; j < n; j++)
+        s += x[j];
+    *mean = n > 0 ? s / (double)n : (double)NAN;
+    for (j = 0; j < n; j++)
+        q += (x[j] - *mean) * (x[j] - *mean);
+    *se = n > 1 ? sqrt(q / (double)(n - 1) / (double)n) : (double)NAN;
+}

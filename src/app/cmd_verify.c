@@ -10,6 +10,7 @@
 #include "softdisk/packing.h"
 #include "softdisk/run.h"
 #include "softdisk/state.h"
+#include "softdisk/stats.h"
 
 #include <fcntl.h>
 #include <math.h>
@@ -431,19 +432,6 @@ static const char *ini_get(const char *path, const char *key, char *buf,
     return r;
 }
 
-/* mean and standard error of x[0..n-1]. */
-static void mean_se(const double *x, size_t n, double *m, double *se)
-{
-    double s = 0.0, q = 0.0;
-    size_t i;
-    for (i = 0; i < n; i++)
-        s += x[i];
-    *m = s / (double)n;
-    for (i = 0; i < n; i++)
-        q += (x[i] - *m) * (x[i] - *m);
-    *se = n > 1 ? sqrt(q / (double)(n - 1) / (double)n) : (double)NAN;
-}
-
 /* packings NAME P.ini P.txt: FIRE packings of n disks at each phi of
  * phis over seeds first..first+count-1 (the reference's, or SEED_SHIFT
  * above); p0 and z without rattlers, mean and standard error over the
@@ -505,8 +493,8 @@ static enum sd_status case_packings(struct verify *v, const char *name,
             z[k] = rep.z_no_rattlers;
         }
         if (st == SD_OK) {
-            mean_se(p0, count, &m[0], &se[0]);
-            mean_se(z, count, &m[1], &se[1]);
+            sd_stats_mean_se(p0, count, &m[0], &se[0]);
+            sd_stats_mean_se(z, count, &m[1], &se[1]);
         }
         if (st == SD_OK && out != NULL)
             fprintf(out, "%s p0 %.17g %.3g %llu\n%s z %.17g %.3g %llu\n", tok,

@@ -6,6 +6,7 @@
 #include "softdisk/io.h"
 #include "softdisk/rng.h"
 #include "softdisk/scene.h"
+#include "softdisk/stats.h"
 
 #include <errno.h>
 #include <math.h>
@@ -209,19 +210,6 @@ static enum sd_status read_cases(const struct sd_ensemble_plan *plan,
     return SD_OK;
 }
 
-/* Mean and standard error (n - 1; NaN below 2) of v[0, n). */
-static void mean_se(const double *v, size_t n, double *mean, double *se)
-{
-    double s = 0.0, q = 0.0;
-    size_t j;
-    for (j = 0; j < n; j++)
-        s += v[j];
-    *mean = n > 0 ? s / (double)n : (double)NAN;
-    for (j = 0; j < n; j++)
-        q += (v[j] - *mean) * (v[j] - *mean);
-    *se = n > 1 ? sqrt(q / (double)(n - 1) / (double)n) : (double)NAN;
-}
-
 /* The columns of ensemble.csv after n and packings: count columns, then
  * each quantity with its standard error over the seeds. */
 static const char *const sweep_q[] = {"fc[eps/r0]", "fc_over_p0",
@@ -262,9 +250,9 @@ static void reduce_sizes(const struct sd_params *p,
         if (m > 0 && found[a] == m) {
             res->fc_spread[a] = sd_sweep_fc_mean(sr->c, idx, m, p->df,
                                                  &pt->mean[0], &pt->se[0]);
-            mean_se(v[0], m, &pt->mean[1], &pt->se[1]);
+            sd_stats_mean_se(v[0], m, &pt->mean[1], &pt->se[1]);
         }
-        mean_se(v[1], m, &pt->mean[2], &pt->se[2]);
+        sd_stats_mean_se(v[1], m, &pt->mean[2], &pt->se[2]);
         for (j = 0; j < SWEEP_NQ; j++)
             pt->block[j] = (double)NAN;
     }
