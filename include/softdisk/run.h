@@ -113,6 +113,20 @@ enum sd_status sd_run_initial_state(const struct sd_params *p,
                                     struct sd_state **out, FILE *log,
                                     struct sd_error *err);
 
+/** The monotonic clock, in seconds (for progress and wall times). */
+double sd_run_seconds(void);
+
+/**
+ * The progress of a loop of @p total steps on ctl->log, at most every 0.5 s
+ * (a terminal line rewritten with a carriage return, when ctl->progress) or
+ * every ctl->progress_every s (whole lines "DIR: P% (step k/n), R steps/s, ETA
+ * T s"); the rate counts the steps since @p start, done at time @p t0;
+ * *last is the time of the last line (updated).
+ */
+void sd_run_progress(const struct sd_run_control *ctl, const char *dir,
+                     uint64_t done, uint64_t total, uint64_t start, double t0,
+                     double *last);
+
 /** Continue the run in folder @p dir from its checkpoint. */
 enum sd_status sd_run_resume(const char *dir, const struct sd_run_control *ctl,
                              struct sd_run_result *res, struct sd_error *err);

@@ -13,14 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* One row of series.csv: the state after nominal step k. */
 struct qs_row {
@@ -274,25 +266,6 @@ static enum sd_status write_avalanches(const struct qs_run *R, uint64_t first,
     return st;
 }
 
-static void show_progress(const struct sd_run_control *ctl, const char *dir,
-                          uint64_t k, uint64_t nsteps, double t0, double *last)
-{
-    const double t = now_seconds();
-    const int lines = ctl->progress_every > 0.0;
-    double rate;
-    if (ctl->log == NULL || !(ctl->progress || lines) ||
-        t - *last < (lines ? ctl->progress_every : 0.5))
-        return;
-    rate = (double)k / (t - t0);
-    fprintf(ctl->log,
-            lines ? "%s: %.1f%% (step %llu/%llu), %.1f steps/s, ETA %.0f s\n"
-                  : "%s\r%5.1f%%  step %llu/%llu  %.1f steps/s  ETA %.0f s ",
-            lines ? dir : "", 100.0 * (double)k / (double)nsteps,
-            (unsigned long long)k, (unsigned long long)nsteps, rate,
-            (double)(nsteps - k) / rate);
-    *last = t;
-}
-
 enum sd_status sd_quasistatic_run_steps(const struct sd_params *p,
                                         struct sd_state *s, const char *dir,
                                         const struct sd_run_control *ctl,
@@ -307,7 +280,7 @@ enum sd_status sd_quasistatic_run_steps(const struct sd_params *p,
     struct qs_run R;
     struct sd_io_atomic a;
     char path[SD_PATH_MAX];
-    double t0 = now_seconds(), last = t0;
+    double t0 = sd_run_seconds(), last = t0;
     uint64_t k;
     size_t level;
     enum sd_status st = SD_OK;
@@ -389,7 +362,7 @@ enum sd_status sd_quasistatic_run_steps(const struct sd_params *p,
         rows[k].pt.moved = R.moved;
         rows[k].pt.max_move = R.max_move;
         s->step = k;
-        show_progress(ctl, dir, k, nsteps, t0, &last);
+        sd_run_progress(ctl, dir, k, nsteps, 0, t0, &last);
     }
     if (st != SD_OK)
         goto out;

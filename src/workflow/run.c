@@ -51,11 +51,36 @@ static enum sd_status check_length(const struct sd_params *p,
     return SD_OK;
 }
 
-static double now_seconds(void)
+double sd_run_seconds(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void sd_run_progress(const struct sd_run_control *ctl, const char *dir,
+                     uint64_t done, uint64_t total, uint64_t start, double t0,
+                     double *last)
+{
+    const int lines = ctl->progress_every > 0.0;
+    double t, rate;
+    if (ctl->log == NULL || !(lines || ctl->progress))
+        return;
+    t = sd_run_seconds();
+    if (t - *last < (lines ? ctl->progress_every : 0.5))
+        return;
+    rate = (double)(done - start) / (t - t0);
+    fprintf(ctl->log,
+            lines ? "%s: %.1f%% (step %llu/%llu), %.*f steps/s, "
+                    "ETA %.0f s\n"
+                  : "%s\r%5.1f%%  step %llu/%llu  %.*f steps/s  "
+                    "ETA %.0f s ",
+            lines ? dir : "", 100.0 * (double)done / (double)total,
+            (unsigned long long)done, (unsigned long long)total,
+            rate < 100.0 ? 1 : 0, rate, (double)(total - done) / rate);
+    if (lines)
+        fflush(ctl->log);
+    *last = t;
 }
 
 /* The row of step n from its forces and k1 (observe.h): the columns of
@@ -643,27 +668,8 @@ static enum sd_status sample_step(struct loop *lp, uint64_t n,
  * terminal line rewritten every 0.5 s; step n has just been made. */
 static void show_progress(struct loop *lp, uint64_t n)
 {
-    const struct sd_run_control *ctl = lp->ctl;
-    const int lines = ctl->progress_every > 0.0;
-    const uint64_t nsteps = lp->nsteps, done = n + 1;
-    double t, rate;
-    if (ctl->log == NULL || !(lines || ctl->progress))
-        return;
-    t = now_seconds();
-    if (t - lp->last < (lines ? ctl->progress_every : 0.5))
-        return;
-    rate = (double)(done - lp->start) / (t - lp->t0);
-    fprintf(ctl->log,
-            lines ? "%s: %.1f%% (step %llu/%llu), %.0f steps/s, "
-                    "ETA %.0f s\n"
-                  : "%s\r%5.1f%%  step %llu/%llu  %.0f steps/s  "
-                    "ETA %.0f s ",
-            lines ? lp->dir : "", 100.0 * (double)done / (double)nsteps,
-            (unsigned long long)done, (unsigned long long)nsteps, rate,
-            (double)(nsteps - done) / rate);
-    if (lines)
-        fflush(ctl->log);
-    lp->last = t;
+    sd_run_progress(lp->ctl, lp->dir, n + 1, lp->nsteps, lp->start, lp->t0,
+                    &lp->last);
 }
 
 /* The buffers of the loop: the integrator, the label slots, the snapshot
@@ -762,7 +768,7 @@ static enum sd_status steps(struct loop *lp, struct sd_checkpoint_meta *meta,
     if (ctl->progress && ctl->log != NULL)
         fprintf(ctl->log, "\r%5.1f%%  step %llu/%llu  done in %.1f s%20s\n",
                 100.0, (unsigned long long)lp->nsteps,
-                (unsigned long long)lp->nsteps, now_seconds() - lp->t0, "");
+                (unsigned long long)lp->nsteps, sd_run_seconds() - lp->t0, "");
     st = series_sync(lp->series, lp->dir, &meta->series_bytes, err);
     /* A stagnated run's checkpoint leaves its last row out (a resume makes
      * it again and stops there); a finished one is final. */
@@ -797,7 +803,7 @@ static enum sd_status loop(const struct sd_params *p, struct sd_state *s,
     lp.nsteps = sd_params_steps(p);
     lp.first_avg = sd_params_transient_steps(p);
     lp.snap_every = sd_params_snapshot_steps(p);
-    lp.t0 = lp.last = now_seconds();
+    lp.t0 = lp.last = sd_run_seconds();
     meta.params_hash = sd_params_hash(p);
     meta.version = SD_CHECKPOINT_VERSION;
     st = describe_state(s, res, err);
