@@ -326,6 +326,46 @@ static void test_compare_series_column_fixed_to_rounding(void **state)
     free(r);
 }
 
+/* The directions of SRF states: equal agree, 1e-9 apart disagree at
+ * tol_rel 1e-12; a state with directions against one without is refused. */
+static void test_compare_state_directions(void **state)
+{
+#define DIR_HDR                                                                \
+    "2\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"       \
+    "radius:R:1:dir:R:2 potential=harmonic\n"
+    char a[700], b[700], c[700];
+    struct sd_compare_options o;
+    struct sd_compare_result *r = malloc(sizeof *r);
+    struct sd_error err;
+    (void)state;
+    assert_non_null(r);
+    write_text("a.xyz", DIR_HDR "Sm 1 1 0 1 0.6 0.8\nSm 5 5 0 1 -0.6 -0.8\n");
+    write_text("b.xyz", DIR_HDR "Sm 1 1 0 1 0.6 0.8\nSm 5 5 0 1 -0.600000001 "
+                                "-0.8\n");
+    write_text("c.xyz", "2\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:"
+                        "S:1:pos:R:3:radius:R:1 potential=harmonic\nSm 1 1 0 "
+                        "1\nSm 5 5 0 1\n");
+    sd_compare_defaults(&o);
+    sd_error_clear(&err);
+    assert_int_equal(sd_compare_paths(in_dir("a.xyz", a, sizeof a),
+                                      in_dir("a.xyz", a, sizeof a), &o, r,
+                                      &err),
+                     SD_OK);
+    assert_int_equal(r->disagree, 0);
+    assert_int_equal(
+        sd_compare_paths(a, in_dir("b.xyz", b, sizeof b), &o, r, &err), SD_OK);
+    assert_int_equal(r->disagree, 1);
+    assert_string_equal(r->row[r->n - 2].name, "max |n_B - n_A|");
+    sd_assert_close(r->row[r->n - 2].diff, 1e-9, 1e-6, 0.0);
+    assert_int_equal(
+        sd_compare_paths(a, in_dir("c.xyz", c, sizeof c), &o, r, &err),
+        SD_EINVAL);
+    assert_non_null(strstr(err.msg, "has directions, "));
+    assert_non_null(strstr(err.msg, "has none: not the same scene"));
+    free(r);
+#undef DIR_HDR
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -341,6 +381,8 @@ int main(void)
             test_compare_undefined_zero_and_mismatched_tables, setup, teardown),
         cmocka_unit_test_setup_teardown(
             test_compare_series_column_fixed_to_rounding, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_compare_state_directions, setup,
+                                        teardown),
     };
     return cmocka_run_group_tests_name("compare", tests, NULL, NULL);
 }

@@ -6,7 +6,10 @@
  *
  * - Two state files (extended XYZ): the box side, the Lees–Edwards offset
  *   and every disk's radius and position, in file order; positions by the
- *   minimum-image distance, against tol_pos × L.
+ *   minimum-image distance, against tol_pos × L; the directions of SRF
+ *   states against tol_rel (both or neither must have them). The strain
+ *   is not compared (a state made from a LAMMPS dump knows only the
+ *   offset).
  * - Two forces files (softdisk eval --forces: i,fx,fy): the largest
  *   |F_B - F_A| over the disks relative to the largest |F_A|, against
  *   tol_rel.

@@ -103,7 +103,7 @@ static enum sd_status compare_states(const char *pa, const char *pb,
                           pa, a->N, pb, b->N);
         goto out;
     }
-    /* Five rows: the result has room for them. */
+    /* Six rows at most: the result has room for them. */
     w = add_row(r, "L[r0]", SD_COMPARE_EXACT, err);
     SD_ASSERT(w != NULL);
     w->a = a->box.L;
@@ -147,6 +147,25 @@ static enum sd_status compare_states(const char *pa, const char *pb,
     w->z = amax == 0.0 ? 0.0 : (double)INFINITY;
     w->agree = amax == 0.0;
     r->disagree += !w->agree;
+    if ((a->nx != NULL) != (b->nx != NULL)) {
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "%s has %s, %s %s: not the same scene", pa,
+                          a->nx ? "directions" : "no directions", pb,
+                          b->nx ? "has directions" : "has none");
+        goto out;
+    }
+    if (a->nx != NULL) {
+        /* The quenched directions n_i (SRF): copies, so exactly. */
+        double nmax = 0.0;
+        for (i = 0; i < a->N; i++)
+            nmax = fmax(nmax, hypot(b->nx[i] - a->nx[i], b->ny[i] - a->ny[i]));
+        w = add_row(r, "max |n_B - n_A|", SD_COMPARE_CONFIG, err);
+        SD_ASSERT(w != NULL);
+        w->diff = nmax;
+        w->z = nmax / o->tol_rel;
+        w->agree = nmax <= o->tol_rel;
+        r->disagree += !w->agree;
+    }
     w = add_row(r, "potential", SD_COMPARE_CONFIG, err);
     SD_ASSERT(w != NULL);
     w->a = (double)a->potential;
