@@ -48,4 +48,7 @@ $vg "$bin" export-lammps "$dir/run/final.xyz" scene=ss integrator=euler \
 printf "ITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS xy xz yz pp pp pp\n-1 10 -1\n0 10 0\n-0.5 0.5 0\nITEM: ATOMS id radius x y fx fy\n2 1.4 5 5 0 0\n1 1 1 1 0 0\n" >"$dir/lmp/final.dump"
 printf "# x\n# TimeStep v_t v_strain v_pxx v_pyy v_pxy\n0 0 0 1 2 3\n" >"$dir/lmp/series.txt"
 $vg "$bin" import-lammps "$dir/lmp" >/dev/null
-echo "valgrind: init, eval, run, resume, a failing run, fc-sweep, aqs, aqrd, compare, export-lammps and import-lammps clean (no errors, no leaks)"
+# verify: an exact forces case and a dynamics case.
+SOFTDISK_VERIFY_TMP="$dir/verify" $vg "$bin" verify golden/reference \
+    --cases harmonic_corner_le,cpv_hertzian_heun >/dev/null
+echo "valgrind: init, eval, run, resume, a failing run, fc-sweep, aqs, aqrd, compare, export-lammps, import-lammps and verify clean (no errors, no leaks)"
