@@ -287,6 +287,37 @@ static enum sd_status dynamics_params(const char *ini, const char *dir,
     return st;
 }
 
+/* A dynamics row's positions (minimum image, against L) and the forces
+ * of those positions (against F_s) in @p cur, against the oracle's. */
+static enum sd_status check_config(struct verify *v, const char *name,
+                                   long step, const struct sd_state *cur,
+                                   const struct oracle *o, double Fs,
+                                   struct sd_error *err)
+{
+    char what[96];
+    struct sd_forces *f;
+    double dm = 0.0;
+    size_t i;
+    for (i = 0; i < cur->N; i++) {
+        double dx = cur->x[i] - o->x[i], dy = cur->y[i] - o->y[i];
+        sd_box_min_image(&cur->box, &dx, &dy);
+        dm = fmax(dm, hypot(dx, dy));
+    }
+    snprintf(what, sizeof what, "step %ld: positions, / L", step);
+    verdict(v, name, what, dm / cur->box.L, 1e-14);
+    f = forces_of(cur, err);
+    if (f == NULL)
+        return err->code;
+    dm = 0.0;
+    for (i = 0; i < cur->N; i++)
+        dm = fmax(dm, hypot(f->fx[i] - o->fx[i], f->fy[i] - o->fy[i]));
+    sd_force_free(f);
+    snprintf(what, sizeof what,
+             "step %ld: forces, / F_s = max(max |F_i|, eps/d_min)", step);
+    verdict(v, name, what, dm / Fs, 1e-14);
+    return SD_OK;
+}
+
 /* dynamics NAME CASE.ini ORACLE.txt: the scene run by softdisk run, its
  * series rows of step 0 and the last step and its final positions
  * against the dynamics oracle at the tolerances of docs/golden.md §2. */
@@ -299,7 +330,7 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
     struct sd_params p;
     struct sd_run_control ctl;
     struct sd_run_result res;
-    struct sd_state *s = NULL;
+    struct sd_state *s = NULL, *s0 = NULL;
     struct oracle o;
     long K, step;
     enum sd_status st;
@@ -324,6 +355,12 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
     snprintf(xyz, sizeof xyz, "%s/final.xyz", out);
     if (st == SD_OK)
         st = sd_io_read_xyz(xyz, -1, &s, err);
+    snprintf(xyz, sizeof xyz, "%s/initial.xyz", out);
+    if (st == SD_OK)
+        st = sd_io_read_xyz(xyz, -1, &s0, err);
+    if (st == SD_OK && s0->N != s->N)
+        st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                          "%s: %zu disks, final.xyz %zu", xyz, s0->N, s->N);
     if (st == SD_OK) {
         o.x = calloc(s->N, sizeof *o.x);
         o.y = calloc(s->N, sizeof *o.y);
@@ -372,33 +409,10 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
                          (fabs(v0) + sc)),
                 1e-14);
         }
-        if (step == K) {
-            double dm = 0.0;
-            for (i = 0; i < s->N; i++) {
-                double dx = s->x[i] - o.x[i], dy = s->y[i] - o.y[i];
-                sd_box_min_image(&s->box, &dx, &dy);
-                dm = fmax(dm, hypot(dx, dy));
-            }
-            snprintf(what, sizeof what, "step %ld: positions, / L", step);
-            verdict(v, name, what, dm / s->box.L, 1e-14);
-            /* The forces of the final positions, against F_s. */
-            {
-                struct sd_forces *f = forces_of(s, err);
-                if (f == NULL) {
-                    st = err->code;
-                    break;
-                }
-                dm = 0.0;
-                for (i = 0; i < s->N; i++)
-                    dm =
-                        fmax(dm, hypot(f->fx[i] - o.fx[i], f->fy[i] - o.fy[i]));
-                sd_force_free(f);
-                snprintf(what, sizeof what,
-                         "step %ld: forces, / F_s = max(max |F_i|, eps/d_min)",
-                         step);
-                verdict(v, name, what, dm / Fs, 1e-14);
-            }
-        }
+        /* The state of the row: the run's initial.xyz, or final.xyz. */
+        st = check_config(v, name, step, step == 0 ? s0 : s, &o, Fs, err);
+        if (st != SD_OK)
+            break;
         if (K == 0)
             break;
     }
@@ -407,6 +421,7 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
     free(o.fx);
     free(o.fy);
     sd_state_free(s);
+    sd_state_free(s0);
     return st;
 }
 
