@@ -61,13 +61,7 @@ SKIN=0.4
 SAMPLE=10 # steps between sigma samples, both codes
 export OMP_NUM_THREADS=1
 
-say() { printf '%s\n' "bench-lammps: $*" >&2; }
-die() {
-    say "$*"
-    exit 1
-}
-
-[ -x "$BIN" ] || die "$BIN is missing: run make first"
+SAY_AS=bench-lammps
 
 # --- 1. LAMMPS from Debian -------------------------------------------------
 . tools/need_lammps.sh

@@ -30,13 +30,7 @@ N=${CROSSVAL_N:-1024}
 STEPS=${CROSSVAL_STEPS:-5000}
 PRE=2000
 
-say() { printf '%s\n' "crossval-lammps: $*" >&2; }
-die() {
-    say "$*"
-    exit 1
-}
-
-[ -x "$BIN" ] || die "$BIN is missing: run make first"
+SAY_AS=crossval-lammps
 . tools/need_lammps.sh
 BIN_ABS=$(cd "$(dirname "$BIN")" && pwd)/$(basename "$BIN")
 
@@ -89,6 +83,14 @@ maxz() { awk '$0 !~ /^#/ { for (i = 1; i < NF; i++) if ($i == "z") { z = $(i + 1
 
 le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a == a + 0 && a <= b) }'; }
 
+# judge SCENE POT CHECK MEASURED TOLERANCE: a row, agreeing when
+# MEASURED <= TOLERANCE.
+judge() {
+    local ok=0
+    le "$4" "$5" && ok=1
+    row "$1" "$2" "$3" "$4" "$5" $ok
+}
+
 # both DIR: LAMMPS and softdisk in an exported folder, then the import.
 both() {
     (cd "$1" && lmp -in in.lmp -log log.lammps -screen none) ||
@@ -124,18 +126,15 @@ for case in "ss gdot=1e-3 harmonic" "srf-csf f=1e-2 harmonic" \
     both "$d/step"
     for s in 0 1; do
         read -r v at < <(rowdiff "$d/step/lammps/series.csv" "$d/step/softdisk/series.csv" $s)
-        ok=0; le "$v" 1e-12 && ok=1
-        row "$scene" "$pot" "step $s: series row (largest: $at), relative" "$v" 1e-12 $ok
+        judge "$scene" "$pot" "step $s: series row (largest: $at), relative" "$v" 1e-12
     done
     v=$("$BIN" compare "$d/step/lammps/final.xyz" "$d/step/softdisk/final.xyz" --tol-pos 1e-15 | grep 'max |r_B' | largest)
     L=$(awk 'NR == 2 { match($0, /Lattice="[^ ]*/); print substr($0, RSTART + 9, RLENGTH - 9) }' "$d/step/initial.xyz")
     rel=$(awk -v a="$v" -v l="$L" 'BEGIN { printf "%.3g", a / l }')
-    ok=0; le "$rel" 1e-15 && ok=1
-    row "$scene" "$pot" "step 1: positions, max distance / L" "$rel" 1e-15 $ok
+    judge "$scene" "$pot" "step 1: positions, max distance / L" "$rel" 1e-15
     "$BIN" eval "$d/step/softdisk/final.xyz" --forces "$d/step/softdisk/forces.csv" >/dev/null
     v=$("$BIN" compare "$d/step/lammps/forces.csv" "$d/step/softdisk/forces.csv" --tol-rel 1e-9 | largest)
-    ok=0; le "$v" 1e-9 && ok=1
-    row "$scene" "$pot" "step 1: contact forces, max difference / max F" "$v" 1e-9 $ok
+    judge "$scene" "$pot" "step 1: contact forces, max difference / max F" "$v" 1e-9
 
     say "$scene ($pot): $STEPS Euler steps in both codes"
     "$BIN" export-lammps "$d/pre/final.xyz" scene="$scene" "$drive" \
@@ -145,8 +144,7 @@ for case in "ss gdot=1e-3 harmonic" "srf-csf f=1e-2 harmonic" \
     row "$scene" "$pot" "$STEPS steps: series means (softdisk compare), max abs(z)" "$(maxz <"$d/run/compare.txt")" "3" $ok
     v=$("$BIN" compare "$d/run/lammps/final.xyz" "$d/run/softdisk/final.xyz" | grep 'max |r_B' | largest || true)
     rel=$(awk -v a="$v" -v l="$L" 'BEGIN { printf "%.3g", a / l }')
-    ok=0; le "$rel" 1e-8 && ok=1
-    row "$scene" "$pot" "$STEPS steps: positions, max distance / L" "$rel" 1e-8 $ok
+    judge "$scene" "$pot" "$STEPS steps: positions, max distance / L" "$rel" 1e-8
 done
 
 # What LAMMPS cannot run: Heun moves the results by this much at dt = 0.1.

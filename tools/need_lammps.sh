@@ -1,6 +1,14 @@
-# Sourced by tools/bench_lammps.sh and tools/crossval_lammps.sh: makes sure
-# Debian's LAMMPS (lmp) is there, installing it as root, else printing the
-# apt-get line and exiting 1; sets LMP_VERSION. Needs say and die.
+# Sourced by tools/bench_lammps.sh and tools/crossval_lammps.sh: defines
+# say and die (messages on stderr prefixed by $SAY_AS), checks that $BIN is
+# built, and makes sure Debian's LAMMPS (lmp) is there, installing it as
+# root, else printing the apt-get line and exiting 1; sets LMP_VERSION.
+say() { printf '%s\n' "$SAY_AS: $*" >&2; }
+die() {
+    say "$*"
+    exit 1
+}
+
+[ -x "$BIN" ] || die "$BIN is missing: run make first"
 if ! command -v lmp >/dev/null 2>&1; then
     if [ "$(id -u)" -ne 0 ]; then
         say "LAMMPS (lmp) is missing. Install it with:"
