@@ -213,36 +213,46 @@ static enum sd_status case_forces(struct verify *v, const char *name,
     return st;
 }
 
-/* The value of column @p name in the row of step @p step of a series. */
-static double series_value(const char *csv, const char *name, long step)
+/* The values of columns @p names (matched up to their unit bracket) in
+ * the row of step @p step of a series, in one pass; NaN for a column or
+ * row the file does not have. */
+static void series_values(const char *csv, long step, const char *const *names,
+                          size_t k, double *vals)
 {
     char line[LINE], *tok, *save = NULL;
-    int col = -1, k;
-    double v = (double)NAN;
+    int col[8], c;
+    size_t q;
     FILE *fp = fopen(csv, "r");
+    SD_ASSERT(k <= 8);
+    for (q = 0; q < k; q++) {
+        vals[q] = (double)NAN;
+        col[q] = -1;
+    }
     if (fp == NULL || fgets(line, sizeof line, fp) == NULL) {
         if (fp != NULL)
             fclose(fp);
-        return v;
+        return;
     }
     line[strcspn(line, "\r\n")] = '\0';
-    for (k = 0, tok = strtok_r(line, ",", &save); tok != NULL;
-         tok = strtok_r(NULL, ",", &save), k++)
-        if (strncmp(tok, name, strlen(name)) == 0 &&
-            (tok[strlen(name)] == '[' || tok[strlen(name)] == '\0'))
-            col = k;
-    while (col >= 0 && fgets(line, sizeof line, fp) != NULL)
+    for (c = 0, tok = strtok_r(line, ",", &save); tok != NULL;
+         tok = strtok_r(NULL, ",", &save), c++)
+        for (q = 0; q < k; q++) {
+            const size_t n = strlen(names[q]);
+            if (strncmp(tok, names[q], n) == 0 &&
+                (tok[n] == '[' || tok[n] == '\0'))
+                col[q] = c;
+        }
+    while (fgets(line, sizeof line, fp) != NULL)
         if (strtol(line, NULL, 10) == step) {
             save = NULL;
-            for (k = 0, tok = strtok_r(line, ",", &save);
-                 tok != NULL && k < col; tok = strtok_r(NULL, ",", &save), k++)
-                ;
-            if (tok != NULL)
-                v = strtod(tok, NULL);
+            for (c = 0, tok = strtok_r(line, ",", &save); tok != NULL;
+                 tok = strtok_r(NULL, ",", &save), c++)
+                for (q = 0; q < k; q++)
+                    if (col[q] == c)
+                        vals[q] = strtod(tok, NULL);
             break;
         }
     fclose(fp);
-    return v;
 }
 
 /* The keys of a dynamics case .ini (state = FILE, scene, integrator, dt,
@@ -325,7 +335,9 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
                                     const char *ini, const char *txt,
                                     struct sd_error *err)
 {
-    static const char *const pc[3] = {"pxx_c", "pyy_c", "pxy_c"};
+    /* The series columns checked, in this order. */
+    static const char *const col[6] = {"pxx_c", "pyy_c", "pxy_c",
+                                       "energy_per_disk", "f", "vpar"};
     char out[SD_PATH_MAX + 64], csv[SD_PATH_MAX + 80], xyz[SD_PATH_MAX + 80];
     struct sd_params p;
     struct sd_run_control ctl;
@@ -371,7 +383,7 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
     }
     for (step = 0; st == SD_OK && step <= K; step += K) {
         char what[96];
-        double pmax = 0.0, pd = 0.0, Fs = 0.5, e0, e1;
+        double pmax = 0.0, pd = 0.0, Fs = 0.5, e0, got[6];
         size_t i, q;
         st = read_oracle(txt, step, s->N, &o, err);
         if (st != SD_OK || o.disks != s->N) {
@@ -382,16 +394,16 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
                                             txt, step, s->N);
             break;
         }
+        series_values(csv, step, col, 6, got);
         for (q = 0; q < 3; q++) {
-            const double a = oracle_value(&o, pc[q]);
+            const double a = oracle_value(&o, col[q]);
             pmax = fmax(pmax, fabs(a));
-            pd = fmax(pd, fabs(series_value(csv, pc[q], step) - a));
+            pd = fmax(pd, fabs(got[q] - a));
         }
         e0 = oracle_value(&o, "energy_per_disk");
-        e1 = series_value(csv, "energy_per_disk", step);
         snprintf(what, sizeof what, "step %ld: energy per disk, relative",
                  step);
-        verdict(v, name, what, fabs(e1 - e0) / fabs(e0), 1e-14);
+        verdict(v, name, what, fabs(got[3] - e0) / fabs(e0), 1e-14);
         snprintf(what, sizeof what, "step %ld: P^c, / max |P^c|", step);
         verdict(v, name, what, pd / pmax, 1e-14);
         for (i = 0; i < s->N; i++)
@@ -404,9 +416,8 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
                      "step %ld: f, vpar, / (|value| + |f| + F_s)", step);
             verdict(
                 v, name, what,
-                fmax(fabs(series_value(csv, "f", step) - f0) / (fabs(f0) + sc),
-                     fabs(series_value(csv, "vpar", step) - v0) /
-                         (fabs(v0) + sc)),
+                fmax(fabs(got[4] - f0) / (fabs(f0) + sc),
+                     fabs(got[5] - v0) / (fabs(v0) + sc)),
                 1e-14);
         }
         /* The state of the row: the run's initial.xyz, or final.xyz. */
