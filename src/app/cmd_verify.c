@@ -336,8 +336,8 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
                                     struct sd_error *err)
 {
     /* The series columns checked, in this order. */
-    static const char *const col[6] = {"pxx_c", "pyy_c", "pxy_c",
-                                       "energy_per_disk", "f", "vpar"};
+    static const char *const col[6] = {"pxx_c",           "pyy_c", "pxy_c",
+                                       "energy_per_disk", "f",     "vpar"};
     char out[SD_PATH_MAX + 64], csv[SD_PATH_MAX + 80], xyz[SD_PATH_MAX + 80];
     struct sd_params p;
     struct sd_run_control ctl;
@@ -414,11 +414,10 @@ static enum sd_status case_dynamics(struct verify *v, const char *name,
             const double sc = fabs(f0) + Fs;
             snprintf(what, sizeof what,
                      "step %ld: f, vpar, / (|value| + |f| + F_s)", step);
-            verdict(
-                v, name, what,
-                fmax(fabs(got[4] - f0) / (fabs(f0) + sc),
-                     fabs(got[5] - v0) / (fabs(v0) + sc)),
-                1e-14);
+            verdict(v, name, what,
+                    fmax(fabs(got[4] - f0) / (fabs(f0) + sc),
+                         fabs(got[5] - v0) / (fabs(v0) + sc)),
+                    1e-14);
         }
         /* The state of the row: the run's initial.xyz, or final.xyz. */
         st = check_config(v, name, step, step == 0 ? s0 : s, &o, Fs, err);
