@@ -27,6 +27,7 @@ DEB_PACKAGES := libgsl-dev libcmocka-dev
 # make check-layers checks. The application (src/app) is above them all.
 LAYERS := core io dynamics analysis workflow
 MODULES_core := error par accum params box potential state rng cells force \
+                force_avx2 \
                 observe scene \
                 $(sort $(patsubst src/core/%.c,%,$(wildcard src/core/scene_*.c)))
 MODULES_io := io checkpoint
@@ -73,6 +74,13 @@ deps:
 # Every object depends on every public header: a changed struct must not
 # leave an object built against its old layout.
 HEADERS := $(wildcard include/softdisk/*.h)
+
+# The AVX2 force kernel (src/core/force_avx2.c, docs/performance.md) is
+# built on x86-64 unless SIMD= is given; it runs only on a CPU with AVX2
+# and gives the scalar kernel's bits. Without it the file is a stub.
+SIMD ?= avx2
+AVX2_FLAGS := $(if $(and $(SIMD),$(filter x86_64%,$(shell $(CC) -dumpmachine))),-mavx2)
+$(BUILD)/force_avx2.o $(BUILD)/test/force_avx2.o: override CFLAGS += $(AVX2_FLAGS)
 
 $(BUILD)/%.o: %.c $(HEADERS) | deps
 	@mkdir -p $(@D)

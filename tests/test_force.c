@@ -3,6 +3,7 @@
 #include "testlib.h"
 
 #include "softdisk/force.h"
+#include "softdisk/force_avx2.h"
 
 static double energy_of(const struct sd_state *s)
 {
@@ -213,6 +214,146 @@ static void test_force_brute_cell_verlet_same_bits(void **state)
     }
 }
 
+/* Every result of sd_force_compute under the AVX2 kernel against the
+ * scalar reference, bit for bit. */
+static void assert_kernels_same_bits(const struct sd_state *s,
+                                     const struct sd_pairs *p, unsigned flags)
+{
+    struct sd_error err;
+    struct sd_forces *a = sd_force_alloc(s, &err);
+    struct sd_forces *b = sd_force_alloc(s, &err);
+    size_t i;
+    assert_non_null(a);
+    assert_non_null(b);
+    a->kernel = SD_FORCE_KERNEL_SCALAR;
+    b->kernel = SD_FORCE_KERNEL_AVX2;
+    assert_int_equal(sd_force_compute(s, p, flags, a, &err), SD_OK);
+    assert_int_equal(sd_force_compute(s, p, flags, b, &err), SD_OK);
+    assert_same_force_bits(a, b);
+    for (i = 0; i < s->N; i++) {
+        assert_int_equal(a->qx[i], b->qx[i]);
+        assert_int_equal(a->qy[i], b->qy[i]);
+        assert_int_equal(a->nc[i], b->nc[i]);
+    }
+    sd_assert_bits_equal(a->pyx, b->pyx);
+    sd_assert_bits_equal(a->xmax, b->xmax);
+    assert_int_equal(a->xmax_i, b->xmax_i);
+    assert_int_equal(a->xmax_j, b->xmax_j);
+    assert_int_equal(a->qmax, b->qmax);
+    sd_force_free(a);
+    sd_force_free(b);
+}
+
+static void test_force_avx2_kernel_gives_scalar_bits(void **state)
+{
+    const enum sd_potential pots[] = {SD_POTENTIAL_HARMONIC,
+                                      SD_POTENTIAL_HERTZIAN};
+    /* Lees-Edwards offsets: none, half, next to L (wraps), tiny, any. */
+    const double offs[] = {0.0, 0.5, 1.0 - 1e-12 / 80.0, 1e-14, 0.613};
+    int p;
+    (void)state;
+    if (!sd_force_avx2_available())
+        skip();
+    for (p = 0; p < 2; p++) {
+        /* Random (overlaps of every size, up to nearly coincident: |f|
+         * 2^k beyond 2^51, where the kernel's rounding hands over to
+         * llrint), jammed, and random at phi = 0.99; the lists then cut
+         * by one to three pairs, so the last block of four is partly
+         * empty. */
+        struct sd_state *ss[3];
+        size_t q, k, t;
+        ss[0] = sd_test_random_state(702, 0.9137, pots[p], 1, 61 + (uint64_t)p);
+        ss[1] = sd_test_packing(334, 0.9, pots[p], 7 + (uint64_t)p, 0);
+        ss[2] = sd_test_random_state(258, 0.99, pots[p], 1, 71 + (uint64_t)p);
+        for (q = 0; q < 3; q++) {
+            struct sd_error err;
+            struct sd_pairs pc, pv;
+            assert_non_null(ss[q]);
+            sd_cells_pairs_init(&pc);
+            if (q == 0) {
+                /* Some block of the random state is rounded by llrint. */
+                struct sd_forces *f = sd_force_alloc(ss[q], &err);
+                struct sd_force_avx2_block *b = malloc(sizeof *b);
+                size_t at;
+                int handed_over = 0;
+                assert_non_null(f);
+                assert_non_null(b);
+                assert_int_equal(sd_cells_pairs_cell(ss[q], 0.0, &pc, &err),
+                                 SD_OK);
+                for (at = 0; at < pc.n; at += SD_FORCE_AVX2_BLOCK) {
+                    const size_t n = pc.n - at < SD_FORCE_AVX2_BLOCK
+                                         ? pc.n - at
+                                         : SD_FORCE_AVX2_BLOCK;
+                    assert_int_equal(sd_force_avx2_block(ss[q], pc.i + at,
+                                                         pc.j + at, n, p,
+                                                         f->scale, b),
+                                     0);
+                    handed_over |= !b->rounded;
+                }
+                assert_true(handed_over);
+                free(b);
+                sd_force_free(f);
+            }
+            sd_cells_pairs_init(&pv);
+            for (k = 0; k < (ss[q]->box.lees_edwards ? 5u : 1u); k++) {
+                ss[q]->box.offset = offs[k] * ss[q]->box.L;
+                if (ss[q]->box.offset >= ss[q]->box.L)
+                    ss[q]->box.offset = 0.0;
+                /* Contacts only, and a Verlet-like list with a skin
+                 * (non-overlapping pairs in every block). */
+                assert_int_equal(sd_cells_pairs_cell(ss[q], 0.0, &pc, &err),
+                                 SD_OK);
+                assert_int_equal(sd_cells_pairs_cell(ss[q], 0.4, &pv, &err),
+                                 SD_OK);
+                assert_true(pv.n > SD_FORCE_AVX2_BLOCK);
+                assert_kernels_same_bits(ss[q], &pc, SD_FORCE_ALL);
+                assert_kernels_same_bits(ss[q], &pv, SD_FORCE_ALL);
+                assert_kernels_same_bits(ss[q], &pv, 0u);
+                for (t = 0; t < 3; t++) {
+                    pv.n--;
+                    assert_kernels_same_bits(ss[q], &pv, SD_FORCE_ALL);
+                }
+            }
+            sd_cells_pairs_free(&pc);
+            sd_cells_pairs_free(&pv);
+            sd_state_free(ss[q]);
+        }
+    }
+}
+
+/* A pair whose x image needs more than two corrections (a disk far
+ * outside the box, which a run never has): the kernel declines its block
+ * and the scalar loop takes it, so the bits still match. */
+static void test_force_avx2_kernel_declines_far_images(void **state)
+{
+    struct sd_state *s =
+        sd_test_random_state(64, 0.9, SD_POTENTIAL_HARMONIC, 1, 83);
+    struct sd_force_avx2_block *b = malloc(sizeof *b);
+    struct sd_error err;
+    struct sd_pairs p;
+    (void)state;
+    if (!sd_force_avx2_available()) {
+        free(b);
+        sd_state_free(s);
+        skip();
+    }
+    assert_non_null(b);
+    sd_cells_pairs_init(&p);
+    assert_int_equal(sd_cells_pairs_brute(s, 0.4, &p, &err), SD_OK);
+    assert_true(p.n > 0);
+    assert_int_equal(
+        sd_force_avx2_block(s, p.i, p.j, p.n < 256 ? p.n : 256, 0, 0x1p52, b),
+        0);
+    s->x[p.i[0]] += 3.0 * s->box.L;
+    assert_int_equal(
+        sd_force_avx2_block(s, p.i, p.j, p.n < 256 ? p.n : 256, 0, 0x1p52, b),
+        -1);
+    assert_kernels_same_bits(s, &p, SD_FORCE_ALL);
+    sd_cells_pairs_free(&p);
+    free(b);
+    sd_state_free(s);
+}
+
 static void test_force_relabelling_permutes_forces_bits(void **state)
 {
     struct sd_state *s =
@@ -326,6 +467,8 @@ int main(void)
         cmocka_unit_test(test_force_pair_is_antisymmetric_bits),
         cmocka_unit_test(test_force_sum_is_exactly_zero),
         cmocka_unit_test(test_force_brute_cell_verlet_same_bits),
+        cmocka_unit_test(test_force_avx2_kernel_gives_scalar_bits),
+        cmocka_unit_test(test_force_avx2_kernel_declines_far_images),
         cmocka_unit_test(test_force_relabelling_permutes_forces_bits),
         cmocka_unit_test(test_force_coincident_disks_name_the_pair),
         cmocka_unit_test(test_force_contact_bound_exceeded_is_an_error),

@@ -16,6 +16,7 @@
  * 10 untimed ones (the first sorts the disks when reordering is on), with
  * no sampling (the run's measurement rows cost O(N) per sample on top).
  * Prints one CSV row (header with --header). */
+#include "softdisk/force.h"
 #include "softdisk/integrate.h"
 #include "softdisk/io.h"
 #include "softdisk/packing.h"
@@ -182,7 +183,8 @@ int main(int argc, char **argv)
         printf("scene,potential,integrator,n,threads,reorder_every,steps,"
                "seconds[s],particle_steps_per_s[1/s],"
                "force_evals_per_step,rebuilds_per_1000_steps,"
-               "setup_seconds[s],peak_rss[KiB],bytes_per_disk[B]\n");
+               "setup_seconds[s],peak_rss[KiB],bytes_per_disk[B],"
+               "force_kernel\n");
         return 0;
     }
     if (sd_potential_parse(potname, &pot, &err) != SD_OK)
@@ -243,12 +245,13 @@ int main(int argc, char **argv)
     timed_steps(in, s, &d, steps);
     t1 = now();
     getrusage(RUSAGE_SELF, &ru);
-    printf("%s,%s,%s,%zu,%d,%u,%zu,%.6g,%.6g,%.3g,%.4g,%.3g,%ld,%.1f\n",
+    printf("%s,%s,%s,%zu,%d,%u,%zu,%.6g,%.6g,%.3g,%.4g,%.3g,%ld,%.1f,%s\n",
            scene, potname, method, N, sd_par_threads(), reorder, steps,
            t1 - t0, (double)N * (double)steps / (t1 - t0),
            (double)(in->evaluations - evals0) / (double)steps,
            1000.0 * (double)(in->cells->rebuilds - reb0) / (double)steps,
-           setup, ru.ru_maxrss, 1024.0 * (double)ru.ru_maxrss / (double)N);
+           setup, ru.ru_maxrss, 1024.0 * (double)ru.ru_maxrss / (double)N,
+           sd_force_kernel_name(in->f1->kernel));
     sd_integrate_free(in);
     sd_state_free(s);
     return 0;

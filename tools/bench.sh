@@ -39,6 +39,29 @@ echo "bench: reordering off" >&2
 for n in $ns; do one 1 0 ss harmonic euler "$n"; done
 mv "$raw" "$out/bench.csv"
 
+# The force kernels against each other: SS, one thread, the scalar
+# reference and the default (AVX2 where the CPU has it) run alternately,
+# so that both see the same load.
+kns=${BENCH_KERNEL_N:-"16384 65536"}
+kraw=$out/kernel.csv.tmp
+"$bin" --header >"$kraw"
+echo "bench: force kernels, scalar against the default, alternately" >&2
+for n in $kns; do
+    for pot in harmonic hertzian; do
+        for m in euler heun; do
+            for k in $(seq "$reps"); do
+                for kern in scalar default; do
+                    SOFTDISK_FORCE_KERNEL=$kern OMP_NUM_THREADS=1 "$bin" --n "$n" \
+                        --scene ss --potential "$pot" --integrator "$m" \
+                        --base "$out" >>"$kraw"
+                done
+            done
+            tail -n 2 "$kraw" | awk -F, '{printf "  ss %s %s N=%s %s: %.3g particle-steps/s\n", $2, $3, $4, $15, $9}' >&2
+        done
+    done
+done
+mv "$kraw" "$out/kernel.csv"
+
 # Medians over the repeats of each configuration (columns 1-6 name it).
 awk -F, 'NR == 1 { next }
     { key = $1 "," $2 "," $3 "," $4 "," $5 "," $6
@@ -109,6 +132,25 @@ awk -F, 'NR == 1 { next }
       for (j = 1; j <= nn; j++) { v = val["ss harmonic euler", ns[j], 1, 8]; printf " %s |", v == "" ? "-" : sprintf("%.2f", v / 1e6) }
       printf "\n"
     }' "$out/summary.csv" >"$out/bench.md.tmp"
+# The kernel table: medians per kernel and their ratio.
+awk -F, 'NR == 1 { next }
+    { key = $2 " " $3 "," $4; k = $15
+      if (!(key in seen)) { seen[key] = 1; keys[++nk] = key }
+      if (k != "scalar") other = k
+      n[key, k]++; v[key, k, n[key, k]] = $9 }
+    function median(key, k,   m, i, j, x, a) {
+      m = n[key, k]; if (m == 0) return 0
+      for (i = 1; i <= m; i++) a[i] = v[key, k, i]
+      for (i = 2; i <= m; i++) { x = a[i]; for (j = i - 1; j >= 1 && a[j] > x; j--) a[j + 1] = a[j]; a[j + 1] = x }
+      return (m % 2) ? a[(m + 1) / 2] : 0.5 * (a[m / 2] + a[m / 2 + 1]) }
+    END {
+      printf "\n### Force kernels: SS, one thread, scalar and %s run alternately (1e6 particle-steps/s, medians)\n\n", other == "" ? "(no other kernel on this CPU)" : other
+      printf "| potential integrator | N | scalar | %s | ratio |\n|---|---|---|---|---|\n", other
+      for (q = 1; q <= nk; q++) {
+        split(keys[q], kk, ","); a = median(keys[q], "scalar"); b = other == "" ? 0 : median(keys[q], other)
+        printf "| %s | %s | %.2f | %s | %s |\n", kk[1], kk[2], a / 1e6, b > 0 ? sprintf("%.2f", b / 1e6) : "-", b > 0 ? sprintf("%.2f", b / a) : "-"
+      }
+    }' "$out/kernel.csv" >>"$out/bench.md.tmp"
 mv "$out/bench.md.tmp" "$out/bench.md"
 cat "$out/bench.md"
 echo "bench: wrote $out/bench.csv, $out/summary.csv, $out/bench.md" >&2

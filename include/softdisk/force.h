@@ -36,29 +36,41 @@ enum sd_force_flags {
     SD_FORCE_ALL = 7u
 };
 
+/**
+ * The pair loop that runs (docs/performance.md): the scalar loop is the
+ * reference; the AVX2 one computes four pairs' terms at a time with the
+ * same operations in the same order and gives the same bits (a test
+ * compares the two bit for bit).
+ */
+enum sd_force_kernel {
+    SD_FORCE_KERNEL_SCALAR = 0, /**< one pair at a time */
+    SD_FORCE_KERNEL_AVX2 = 1    /**< four pairs at a time, AVX2 */
+};
+
 /** Force workspace and results. */
 struct sd_forces {
-    size_t N;         /**< number of disks */
-    int shift;        /**< force scale exponent k: F = Q * 2^-k */
-    double scale;     /**< 2^k */
-    double inv_scale; /**< 2^-k */
-    int64_t *qx;      /**< fixed-point force sums, x */
-    int64_t *qy;      /**< fixed-point force sums, y */
-    double *fx;       /**< F_i,x = qx * 2^-k, eps/r0 */
-    double *fy;       /**< F_i,y, eps/r0 */
-    uint32_t *nc;     /**< contacts of each disk (SD_FORCE_CONTACTS) */
-    double energy;    /**< total energy U, eps (SD_FORCE_ENERGY) */
-    double pxx;       /**< contact P_xx = (1/L^2) sum r_x f_x, eps/r0^2 */
-    double pyy;       /**< contact P_yy, eps/r0^2 */
-    double pxy;       /**< contact P_xy, eps/r0^2 */
-    double pyx;       /**< contact P_yx (equals pxy for central forces) */
-    size_t contacts;  /**< number of pairs with x > 0 */
-    double xmax;      /**< largest overlap x = 1 - r/d_ij (0 if none) */
-    size_t xmax_i;    /**< first disk of that pair (its label) */
-    size_t xmax_j;    /**< second disk of that pair */
-    uint64_t qmax;    /**< largest |Q_x| + |Q_y| over the disks */
-    int threads;      /**< threads the scratch sums below have room for */
-    int64_t *tqx;     /**< per-thread sums of threads 1.., (threads-1) N */
+    enum sd_force_kernel kernel; /**< chosen by sd_force_alloc */
+    size_t N;                    /**< number of disks */
+    int shift;                   /**< force scale exponent k: F = Q * 2^-k */
+    double scale;                /**< 2^k */
+    double inv_scale;            /**< 2^-k */
+    int64_t *qx;                 /**< fixed-point force sums, x */
+    int64_t *qy;                 /**< fixed-point force sums, y */
+    double *fx;                  /**< F_i,x = qx * 2^-k, eps/r0 */
+    double *fy;                  /**< F_i,y, eps/r0 */
+    uint32_t *nc;    /**< contacts of each disk (SD_FORCE_CONTACTS) */
+    double energy;   /**< total energy U, eps (SD_FORCE_ENERGY) */
+    double pxx;      /**< contact P_xx = (1/L^2) sum r_x f_x, eps/r0^2 */
+    double pyy;      /**< contact P_yy, eps/r0^2 */
+    double pxy;      /**< contact P_xy, eps/r0^2 */
+    double pyx;      /**< contact P_yx (equals pxy for central forces) */
+    size_t contacts; /**< number of pairs with x > 0 */
+    double xmax;     /**< largest overlap x = 1 - r/d_ij (0 if none) */
+    size_t xmax_i;   /**< first disk of that pair (its label) */
+    size_t xmax_j;   /**< second disk of that pair */
+    uint64_t qmax;   /**< largest |Q_x| + |Q_y| over the disks */
+    int threads;     /**< threads the scratch sums below have room for */
+    int64_t *tqx;    /**< per-thread sums of threads 1.., (threads-1) N */
     int64_t *tqy;
     uint32_t *tnc;
 };
@@ -70,6 +82,15 @@ struct sd_forces {
  */
 struct sd_forces *sd_force_alloc(const struct sd_state *s,
                                  struct sd_error *err);
+
+/**
+ * The kernel sd_force_alloc chooses: AVX2 when this build has it and the
+ * CPU runs it, unless the environment sets SOFTDISK_FORCE_KERNEL=scalar.
+ */
+enum sd_force_kernel sd_force_kernel_default(void);
+
+/** "scalar" or "avx2". */
+const char *sd_force_kernel_name(enum sd_force_kernel k);
 
 /** Free a force workspace; NULL is allowed. */
 void sd_force_free(struct sd_forces *f);

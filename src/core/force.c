@@ -1,6 +1,7 @@
 /* Forces, energy, contact virial in fixed point (physics.md §2, §5, §6). */
 #include "softdisk/force.h"
 
+#include "softdisk/force_avx2.h"
 #include "softdisk/par.h"
 #include "softdisk/potential.h"
 
@@ -25,6 +26,7 @@ struct sd_forces *sd_force_alloc(const struct sd_state *s, struct sd_error *err)
     }
     f->N = N;
     f->threads = 1;
+    f->kernel = sd_force_kernel_default();
     /* The largest pair force is eps/d_ij at x = 1, i.e. 1/(2 a_min). */
     f->shift = sd_accum_force_shift(1.0 / (2.0 * amin));
     f->scale = ldexp(1.0, f->shift);
@@ -43,6 +45,20 @@ nomem:
     sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
                  "no memory for the forces of %zu disks", N);
     return NULL;
+}
+
+enum sd_force_kernel sd_force_kernel_default(void)
+{
+    const char *e = getenv("SOFTDISK_FORCE_KERNEL");
+    if (e != NULL && strcmp(e, "scalar") == 0)
+        return SD_FORCE_KERNEL_SCALAR;
+    return sd_force_avx2_available() ? SD_FORCE_KERNEL_AVX2
+                                     : SD_FORCE_KERNEL_SCALAR;
+}
+
+const char *sd_force_kernel_name(enum sd_force_kernel k)
+{
+    return k == SD_FORCE_KERNEL_AVX2 ? "avx2" : "scalar";
 }
 
 void sd_force_free(struct sd_forces *f)
@@ -140,6 +156,82 @@ static inline void pair_loop(const struct sd_state *s,
             sd_accum_wide_add(&pt->vyy, sd_accum_round(dy * fyp, gscale));
             sd_accum_wide_add(&pt->vxy, sd_accum_round(dx * fyp, gscale));
             sd_accum_wide_add(&pt->vyx, sd_accum_round(dy * fxp, gscale));
+        }
+    }
+    *out = local;
+}
+
+/* The same sums as pair_loop, with the pair terms of each block of
+ * SD_FORCE_AVX2_BLOCK pairs from the vector kernel (force_avx2.h) and only the
+ * overlapping pairs visited here, in pair order. A block the kernel
+ * declines goes through pair_loop. */
+static void pair_loop_blocked(const struct sd_state *s,
+                              const struct sd_pairs *pairs, size_t lo,
+                              size_t hi, unsigned flags, double scale,
+                              uint64_t *qx, uint64_t *qy, uint32_t *nc,
+                              struct part *out)
+{
+    struct sd_force_avx2_block b;
+    struct part local = *out, *pt = &local;
+    const double gscale = ldexp(1.0, SD_ACCUM_GLOBAL_SHIFT);
+    const int want_e = (flags & SD_FORCE_ENERGY) != 0;
+    const int want_v = (flags & SD_FORCE_VIRIAL) != 0;
+    const int hertz = s->potential == SD_POTENTIAL_HERTZIAN;
+    size_t base;
+    for (base = lo; base < hi; base += SD_FORCE_AVX2_BLOCK) {
+        const size_t n =
+            hi - base < SD_FORCE_AVX2_BLOCK ? hi - base : SD_FORCE_AVX2_BLOCK;
+        size_t c;
+        if (sd_force_avx2_block(s, pairs->i + base, pairs->j + base, n, hertz,
+                                scale, &b) != 0) {
+            *out = local;
+            pair_loop(s, pairs, base, base + n, flags, s->potential, scale, qx,
+                      qy, nc, out);
+            local = *out;
+            if (pt->coincident)
+                break;
+            continue;
+        }
+        for (c = 0; c < b.contacts; c++) {
+            const size_t m = b.at[c], i = pairs->i[base + m],
+                         j = pairs->j[base + m];
+            const double x = b.x[c], fxp = b.fx[c], fyp = b.fy[c];
+            int64_t q1, q2;
+            if (b.r2[c] == 0.0) {
+                pt->coincident = 1;
+                pt->ci = i;
+                pt->cj = j;
+                *out = local;
+                return;
+            }
+            if (x > pt->xmax) {
+                pt->xmax = x;
+                pt->xi = i;
+                pt->xj = j;
+            }
+            if (b.rounded) {
+                q1 = b.qx[c];
+                q2 = b.qy[c];
+            } else {
+                q1 = sd_accum_round(fxp, scale);
+                q2 = sd_accum_round(fyp, scale);
+            }
+            qx[i] += (uint64_t)q1;
+            qx[j] -= (uint64_t)q1;
+            qy[i] += (uint64_t)q2;
+            qy[j] -= (uint64_t)q2;
+            nc[i]++;
+            nc[j]++;
+            pt->contacts++;
+            if (want_e)
+                sd_accum_wide_add(&pt->eu, sd_accum_round(b.u[c], gscale));
+            if (want_v) {
+                const double dx = b.dx[c], dy = b.dy[c];
+                sd_accum_wide_add(&pt->vxx, sd_accum_round(dx * fxp, gscale));
+                sd_accum_wide_add(&pt->vyy, sd_accum_round(dy * fyp, gscale));
+                sd_accum_wide_add(&pt->vxy, sd_accum_round(dx * fyp, gscale));
+                sd_accum_wide_add(&pt->vyx, sd_accum_round(dy * fxp, gscale));
+            }
         }
     }
     *out = local;
@@ -254,7 +346,10 @@ enum sd_status sd_force_compute(const struct sd_state *s,
         memset(qy, 0, N * sizeof *qy);
         memset(nc, 0, N * sizeof *nc);
         sd_par_chunk(pairs->n, me, team, &lo, &hi);
-        if (s->potential == SD_POTENTIAL_HARMONIC)
+        if (f->kernel == SD_FORCE_KERNEL_AVX2)
+            pair_loop_blocked(s, pairs, lo, hi, flags, f->scale, qx, qy, nc,
+                              pt);
+        else if (s->potential == SD_POTENTIAL_HARMONIC)
             pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HARMONIC, f->scale,
                       qx, qy, nc, pt);
         else

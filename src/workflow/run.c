@@ -3,6 +3,7 @@
 
 #include "softdisk/checkpoint.h"
 #include "softdisk/corr.h"
+#include "softdisk/force.h"
 #include "softdisk/integrate.h"
 #include "softdisk/io.h"
 #include "softdisk/observe.h"
@@ -404,8 +405,11 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
         sd_io_atomic_abort(&a);
         goto out;
     }
-    fprintf(a.fp, "N %zu disks\nL %.17g r0\nphi %.10g\n", res->N, res->L,
-            res->phi);
+    fprintf(a.fp,
+            "N %zu disks\nL %.17g r0\nphi %.10g\nforce_kernel %s (the "
+            "pair loop that ran: each gives the same bits)\n",
+            res->N, res->L, res->phi,
+            sd_force_kernel_name(sd_force_kernel_default()));
     if (isfinite(res->p0))
         fprintf(a.fp, "p0 %.10g eps/r0^2 (pressure of the jammed packing)\n",
                 res->p0);

@@ -1,0 +1,61 @@
+/**
+ * @file force_avx2.h
+ * The pair terms of a block of pairs computed ahead of their sums: the
+ * vector force kernel (docs/performance.md). For every pair of the block
+ * the geometry (minimum image, r^2, d^2) and, for all of them, the same
+ * operations as the scalar loop of force.c in the same order (no FMA, IEEE
+ * + - * / sqrt, correctly rounded in the vector units too), so the stored
+ * terms are the scalar loop's bits; force.c then adds the overlapping
+ * pairs' terms into the fixed-point sums one by one, in pair order.
+ * Internal to the force module, exposed for tests.
+ */
+#ifndef SOFTDISK_FORCE_AVX2_H
+#define SOFTDISK_FORCE_AVX2_H
+
+#include "softdisk/state.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/** Pairs per block. */
+#define SD_FORCE_AVX2_BLOCK 256
+
+/** One block's overlapping pairs, c < contacts, in pair order. The arrays
+ * have room for 3 more entries: the kernel works four at a time. */
+struct sd_force_avx2_block {
+    size_t contacts; /**< overlapping pairs (r^2 < d^2) */
+    uint16_t
+        at[SD_FORCE_AVX2_BLOCK + 4];     /**< each one's place m in the block */
+    double dx[SD_FORCE_AVX2_BLOCK + 4];  /**< r_ij,x after the minimum image */
+    double dy[SD_FORCE_AVX2_BLOCK + 4];  /**< r_ij,y */
+    double r2[SD_FORCE_AVX2_BLOCK + 4];  /**< r_ij^2 */
+    double d[SD_FORCE_AVX2_BLOCK + 4];   /**< d_ij = a_i + a_j */
+    double x[SD_FORCE_AVX2_BLOCK + 4];   /**< overlap 1 - r/d_ij */
+    double u[SD_FORCE_AVX2_BLOCK + 4];   /**< pair energy */
+    double fx[SD_FORCE_AVX2_BLOCK + 4];  /**< f_ij,x */
+    double fy[SD_FORCE_AVX2_BLOCK + 4];  /**< f_ij,y */
+    int64_t qx[SD_FORCE_AVX2_BLOCK + 4]; /**< round(f_ij,x 2^k), if rounded */
+    int64_t qy[SD_FORCE_AVX2_BLOCK + 4]; /**< round(f_ij,y 2^k), if rounded */
+    int rounded; /**< 1: every |f 2^k| < 2^51, so qx, qy hold llrint's
+                      integers; 0: they are not filled */
+};
+
+/**
+ * Whether this build has the AVX2 kernel and this CPU can run it.
+ */
+int sd_force_avx2_available(void);
+
+/**
+ * The terms of pairs (pi[m], pj[m]), m < n <= SD_FORCE_AVX2_BLOCK, with AVX2.
+ * Fills b->contacts and the first b->contacts entries.
+ * @param hertzian 1 for the Hertzian potential, 0 for the harmonic one
+ * @param scale the fixed-point scale 2^k of the forces (sd_forces.scale)
+ * @return 0, or -1 when a pair needs more than two corrections of its x
+ *         image (the scalar loop's while loops would run on; not met for
+ *         disks inside the box): the block is then not filled
+ */
+int sd_force_avx2_block(const struct sd_state *s, const uint32_t *pi,
+                        const uint32_t *pj, size_t n, int hertzian,
+                        double scale, struct sd_force_avx2_block *b);
+
+#endif

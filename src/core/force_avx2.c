@@ -1,0 +1,203 @@
+/* The vector force kernel (force_avx2.h): four pairs at a time in AVX2,
+ * the scalar loop's operations in its order. Built with -mavx2 on x86-64
+ * (Makefile) and called only when the CPU has AVX2; elsewhere a stub that
+ * says it is not there. */
+#include "softdisk/force_avx2.h"
+
+#if defined(__AVX2__)
+#include <immintrin.h>
+
+int sd_force_avx2_available(void)
+{
+    return __builtin_cpu_supports("avx2") ? 1 : 0;
+}
+
+/* pack_perm[bits]: the 32-bit source lanes that move the 64-bit lanes
+ * set in bits (of 4) to the front, in order. */
+static const int32_t pack_perm[16][8] = {
+    {0, 1, 2, 3, 4, 5, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7},
+    {2, 3, 0, 1, 4, 5, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7},
+    {4, 5, 0, 1, 2, 3, 6, 7}, {0, 1, 4, 5, 2, 3, 6, 7},
+    {2, 3, 4, 5, 0, 1, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7},
+    {6, 7, 0, 1, 2, 3, 4, 5}, {0, 1, 6, 7, 2, 3, 4, 5},
+    {2, 3, 6, 7, 0, 1, 4, 5}, {0, 1, 2, 3, 6, 7, 4, 5},
+    {4, 5, 6, 7, 0, 1, 2, 3}, {0, 1, 4, 5, 6, 7, 2, 3},
+    {2, 3, 4, 5, 6, 7, 0, 1}, {0, 1, 2, 3, 4, 5, 6, 7}};
+
+/* 1. Every pair's geometry; the overlapping ones packed into b, in
+ * order. Nonzero when an x image needed a third correction. */
+static int pack_overlaps(const struct sd_state *s, const uint32_t *pi,
+                         const uint32_t *pj, size_t n,
+                         struct sd_force_avx2_block *b)
+{
+    const double hL = 0.5 * s->box.L;
+    const __m256d L = _mm256_set1_pd(s->box.L), half = _mm256_set1_pd(hL);
+    const __m256d nhalf = _mm256_set1_pd(-hL);
+    const __m256d off = _mm256_set1_pd(s->box.offset);
+    size_t m, c = 0;
+    int bad = 0;
+    SD_ASSERT(n <= SD_FORCE_AVX2_BLOCK);
+    for (m = 0; m < n; m += 4) {
+        __m256d dx, dy, d, up, dn, t, r2;
+        int bits, l;
+        {
+            /* Four scalar loads per vector, not vgatherdpd: measured
+             * faster here (gathers are slow under the Gather Data
+             * Sampling mitigation). The empty lanes of the last group
+             * repeat its last pair and are masked below. */
+            size_t q[4];
+            for (l = 0; l < 4; l++)
+                q[l] = m + (size_t)l < n ? m + (size_t)l : n - 1;
+#define SD_LANES(arr, idx)                                                     \
+    _mm256_set_pd(arr[idx[q[3]]], arr[idx[q[2]]], arr[idx[q[1]]],              \
+                  arr[idx[q[0]]])
+            dx = _mm256_sub_pd(SD_LANES(s->x, pi), SD_LANES(s->x, pj));
+            dy = _mm256_sub_pd(SD_LANES(s->y, pi), SD_LANES(s->y, pj));
+            d = _mm256_add_pd(SD_LANES(s->a, pi), SD_LANES(s->a, pj));
+#undef SD_LANES
+        }
+        /* sd_box_min_image: the y image with the Lees-Edwards offset,
+         * both tests on the y before it moves (if / else if), then up to
+         * two x corrections each way (the while loops). */
+        up = _mm256_cmp_pd(dy, half, _CMP_GT_OQ);
+        dn = _mm256_cmp_pd(dy, nhalf, _CMP_LT_OQ);
+        dy = _mm256_blendv_pd(dy, _mm256_sub_pd(dy, L), up);
+        dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, off), up);
+        dy = _mm256_blendv_pd(dy, _mm256_add_pd(dy, L), dn);
+        dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, off), dn);
+        for (l = 0; l < 2; l++) {
+            t = _mm256_cmp_pd(dx, half, _CMP_GT_OQ);
+            dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, L), t);
+        }
+        bad |= _mm256_movemask_pd(_mm256_cmp_pd(dx, half, _CMP_GT_OQ));
+        for (l = 0; l < 2; l++) {
+            t = _mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ);
+            dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, L), t);
+        }
+        bad |= _mm256_movemask_pd(_mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ));
+        r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+        /* r2 < d^2 is false for NaN, as the scalar test. */
+        bits = _mm256_movemask_pd(
+            _mm256_cmp_pd(r2, _mm256_mul_pd(d, d), _CMP_LT_OQ));
+        if (n - m < 4)
+            bits &= (1 << (n - m)) - 1;
+        if (bits == 0)
+            continue;
+        {
+            /* Left-packed by a permutation of the 32-bit halves (the
+             * overlapping lanes first, in order), stored whole at c: the
+             * lanes past the packed ones are overwritten later or never
+             * read (c + 4 <= SD_FORCE_AVX2_BLOCK + 4). */
+            const __m256i perm = _mm256_loadu_si256(
+                (const __m256i *)(const void *)pack_perm[bits]);
+#define SD_PACK(v)                                                             \
+    _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm))
+            _mm256_storeu_pd(b->dx + c, SD_PACK(dx));
+            _mm256_storeu_pd(b->dy + c, SD_PACK(dy));
+            _mm256_storeu_pd(b->r2 + c, SD_PACK(r2));
+            _mm256_storeu_pd(b->d + c, SD_PACK(d));
+#undef SD_PACK
+            for (l = 0; l < 4; l++) {
+                b->at[c] = (uint16_t)(m + (size_t)l);
+                c += (size_t)((bits >> l) & 1);
+            }
+        }
+    }
+    b->contacts = c;
+    return bad;
+}
+
+/* 2. The pair terms of force.c's loop for the packed pairs, four at a
+ * time (the lanes past b->contacts compute on whatever is there and are
+ * never read), with the forces rounded to 2^-k when every one is below
+ * 2^51 2^-k: rint(v) for |v| < 2^51 is v + 1.5 2^52, which lands on the
+ * integers of [2^52, 2^53) rounded to nearest even as llrint, less 1.5
+ * 2^52 in the integer bits. */
+static void pair_terms(struct sd_force_avx2_block *b, int hertzian,
+                       double scale)
+{
+    const __m256d one = _mm256_set1_pd(1.0), c05 = _mm256_set1_pd(0.5);
+    const __m256d c04 = _mm256_set1_pd(0.4);
+    const __m256d magic = _mm256_set1_pd(0x1.8p52);
+    const __m256d lim = _mm256_set1_pd(0x1p51);
+    const __m256d sc = _mm256_set1_pd(scale), sign = _mm256_set1_pd(-0.0);
+    const size_t c = b->contacts;
+    size_t m;
+    int far = 0;
+    for (m = 0; m < c; m += 4) {
+        const __m256d dx = _mm256_loadu_pd(b->dx + m);
+        const __m256d dy = _mm256_loadu_pd(b->dy + m);
+        const __m256d d = _mm256_loadu_pd(b->d + m);
+        const __m256d r = _mm256_sqrt_pd(_mm256_loadu_pd(b->r2 + m));
+        const __m256d inv_d = _mm256_div_pd(one, d);
+        const __m256d x = _mm256_sub_pd(one, _mm256_mul_pd(r, inv_d));
+        __m256d fmag, u;
+        if (hertzian) {
+            const __m256d xs = _mm256_mul_pd(x, _mm256_sqrt_pd(x));
+            u = _mm256_mul_pd(_mm256_mul_pd(c04, x), xs);
+            fmag = _mm256_mul_pd(xs, inv_d);
+        } else {
+            u = _mm256_mul_pd(_mm256_mul_pd(c05, x), x);
+            fmag = _mm256_mul_pd(x, inv_d);
+        }
+        _mm256_storeu_pd(b->x + m, x);
+        _mm256_storeu_pd(b->u + m, u);
+        {
+            const __m256d fx = _mm256_mul_pd(fmag, _mm256_div_pd(dx, r));
+            const __m256d fy = _mm256_mul_pd(fmag, _mm256_div_pd(dy, r));
+            const __m256d vx = _mm256_mul_pd(fx, sc),
+                          vy = _mm256_mul_pd(fy, sc);
+            int big = _mm256_movemask_pd(_mm256_or_pd(
+                _mm256_cmp_pd(_mm256_andnot_pd(sign, vx), lim, _CMP_NLT_UQ),
+                _mm256_cmp_pd(_mm256_andnot_pd(sign, vy), lim, _CMP_NLT_UQ)));
+            if (c - m < 4)
+                big &= (1 << (c - m)) - 1;
+            far |= big;
+            _mm256_storeu_pd(b->fx + m, fx);
+            _mm256_storeu_pd(b->fy + m, fy);
+            _mm256_storeu_si256(
+                (__m256i *)(void *)(b->qx + m),
+                _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(vx, magic)),
+                                 _mm256_castpd_si256(magic)));
+            _mm256_storeu_si256(
+                (__m256i *)(void *)(b->qy + m),
+                _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(vy, magic)),
+                                 _mm256_castpd_si256(magic)));
+        }
+    }
+    b->rounded = far == 0;
+}
+
+int sd_force_avx2_block(const struct sd_state *s, const uint32_t *pi,
+                        const uint32_t *pj, size_t n, int hertzian,
+                        double scale, struct sd_force_avx2_block *b)
+{
+    SD_ASSERT(n <= SD_FORCE_AVX2_BLOCK);
+    if (pack_overlaps(s, pi, pj, n, b) != 0)
+        return -1;
+    pair_terms(b, hertzian, scale);
+    return 0;
+}
+
+#else
+
+int sd_force_avx2_available(void)
+{
+    return 0;
+}
+
+int sd_force_avx2_block(const struct sd_state *s, const uint32_t *pi,
+                        const uint32_t *pj, size_t n, int hertzian,
+                        double scale, struct sd_force_avx2_block *b)
+{
+    (void)scale;
+    (void)s;
+    (void)pi;
+    (void)pj;
+    (void)n;
+    (void)hertzian;
+    b->contacts = 0;
+    return -1;
+}
+
+#endif
