@@ -374,6 +374,8 @@ TIDY_FLAGS := $(CPPFLAGS) -Isrc/app -std=c99 $(OPENMP)
 # Open MPI's headers clang's MPI checker reports its MPI_Test polling
 # loops as requests without a wait; to be resolved.
 LINT_SRCS := $(filter-out src/app/mpi_ensemble.c,$(wildcard src/*/*.c))
+# The AVX2 kernel is linted as it is built (its vector path, not the stub).
+$(BUILD)/lint/src/core/force_avx2.ok: TIDY_FLAGS += $(AVX2_FLAGS)
 LINT_STAMPS := $(patsubst %.c,$(BUILD)/lint/%.ok,$(LINT_SRCS))
 lint: $(LINT_STAMPS)
 	@echo "lint: clang-tidy finds nothing in $(words $(LINT_STAMPS)) files"

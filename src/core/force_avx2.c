@@ -24,6 +24,21 @@ static const int32_t pack_perm[16][8] = {
     {4, 5, 6, 7, 0, 1, 2, 3}, {0, 1, 4, 5, 6, 7, 2, 3},
     {2, 3, 4, 5, 6, 7, 0, 1}, {0, 1, 2, 3, 4, 5, 6, 7}};
 
+/* arr[idx[q[l]]] in lane l. */
+static inline __m256d lanes(const double *arr, const uint32_t *idx,
+                            const size_t q[4])
+{
+    return _mm256_set_pd(arr[idx[q[3]]], arr[idx[q[2]]], arr[idx[q[1]]],
+                         arr[idx[q[0]]]);
+}
+
+/* v's 64-bit lanes moved by perm (a row of pack_perm). */
+static inline __m256d left_pack(__m256d v, __m256i perm)
+{
+    return _mm256_castps_pd(
+        _mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
+}
+
 /* 1. Every pair's geometry; the overlapping ones packed into b, in
  * order. Nonzero when an x image needed a third correction. */
 static int pack_overlaps(const struct sd_state *s, const uint32_t *pi,
@@ -48,13 +63,9 @@ static int pack_overlaps(const struct sd_state *s, const uint32_t *pi,
             size_t q[4];
             for (l = 0; l < 4; l++)
                 q[l] = m + (size_t)l < n ? m + (size_t)l : n - 1;
-#define SD_LANES(arr, idx)                                                     \
-    _mm256_set_pd(arr[idx[q[3]]], arr[idx[q[2]]], arr[idx[q[1]]],              \
-                  arr[idx[q[0]]])
-            dx = _mm256_sub_pd(SD_LANES(s->x, pi), SD_LANES(s->x, pj));
-            dy = _mm256_sub_pd(SD_LANES(s->y, pi), SD_LANES(s->y, pj));
-            d = _mm256_add_pd(SD_LANES(s->a, pi), SD_LANES(s->a, pj));
-#undef SD_LANES
+            dx = _mm256_sub_pd(lanes(s->x, pi, q), lanes(s->x, pj, q));
+            dy = _mm256_sub_pd(lanes(s->y, pi, q), lanes(s->y, pj, q));
+            d = _mm256_add_pd(lanes(s->a, pi, q), lanes(s->a, pj, q));
         }
         /* sd_box_min_image: the y image with the Lees-Edwards offset,
          * both tests on the y before it moves (if / else if), then up to
@@ -90,13 +101,10 @@ static int pack_overlaps(const struct sd_state *s, const uint32_t *pi,
              * read (c + 4 <= SD_FORCE_AVX2_BLOCK + 4). */
             const __m256i perm = _mm256_loadu_si256(
                 (const __m256i *)(const void *)pack_perm[bits]);
-#define SD_PACK(v)                                                             \
-    _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm))
-            _mm256_storeu_pd(b->dx + c, SD_PACK(dx));
-            _mm256_storeu_pd(b->dy + c, SD_PACK(dy));
-            _mm256_storeu_pd(b->r2 + c, SD_PACK(r2));
-            _mm256_storeu_pd(b->d + c, SD_PACK(d));
-#undef SD_PACK
+            _mm256_storeu_pd(b->dx + c, left_pack(dx, perm));
+            _mm256_storeu_pd(b->dy + c, left_pack(dy, perm));
+            _mm256_storeu_pd(b->r2 + c, left_pack(r2, perm));
+            _mm256_storeu_pd(b->d + c, left_pack(d, perm));
             for (l = 0; l < 4; l++) {
                 b->at[c] = (uint16_t)(m + (size_t)l);
                 c += (size_t)((bits >> l) & 1);
