@@ -354,6 +354,56 @@ static void test_force_avx2_kernel_declines_far_images(void **state)
     sd_state_free(s);
 }
 
+/* SOFTDISK_FORCE_KERNEL picks the kernel; a value it does not know, or
+ * avx2 where there is none, is refused naming the value. */
+static void test_force_kernel_from_environment(void **state)
+{
+    struct sd_state *s =
+        sd_test_random_state(16, 0.5, SD_POTENTIAL_HARMONIC, 1, 5);
+    const enum sd_force_kernel best = sd_force_avx2_available()
+                                          ? SD_FORCE_KERNEL_AVX2
+                                          : SD_FORCE_KERNEL_SCALAR;
+    const char *env = getenv("SOFTDISK_FORCE_KERNEL");
+    char *saved = env != NULL ? strdup(env) : NULL;
+    struct sd_error err;
+    struct sd_forces *f;
+    (void)state;
+    assert_int_equal(setenv("SOFTDISK_FORCE_KERNEL", "scalar", 1), 0);
+    f = sd_force_alloc(s, &err);
+    assert_non_null(f);
+    assert_int_equal(f->kernel, SD_FORCE_KERNEL_SCALAR);
+    sd_force_free(f);
+    assert_int_equal(setenv("SOFTDISK_FORCE_KERNEL", "auto", 1), 0);
+    f = sd_force_alloc(s, &err);
+    assert_non_null(f);
+    assert_int_equal(f->kernel, best);
+    sd_force_free(f);
+    assert_int_equal(setenv("SOFTDISK_FORCE_KERNEL", "avx", 1), 0);
+    assert_null(sd_force_alloc(s, &err));
+    assert_int_equal(err.code, SD_EINVAL);
+    assert_non_null(strstr(err.msg, "SOFTDISK_FORCE_KERNEL=avx:"));
+    assert_int_equal(setenv("SOFTDISK_FORCE_KERNEL", "avx2", 1), 0);
+    f = sd_force_alloc(s, &err);
+    if (best == SD_FORCE_KERNEL_AVX2) {
+        assert_non_null(f);
+        assert_int_equal(f->kernel, SD_FORCE_KERNEL_AVX2);
+    } else {
+        assert_null(f);
+        assert_non_null(strstr(err.msg, "no AVX2"));
+    }
+    sd_force_free(f);
+    assert_int_equal(unsetenv("SOFTDISK_FORCE_KERNEL"), 0);
+    f = sd_force_alloc(s, &err);
+    assert_non_null(f);
+    assert_int_equal(f->kernel, best);
+    sd_force_free(f);
+    sd_state_free(s);
+    /* The caller's choice back for the tests that follow. */
+    if (saved != NULL)
+        assert_int_equal(setenv("SOFTDISK_FORCE_KERNEL", saved, 1), 0);
+    free(saved);
+}
+
 static void test_force_relabelling_permutes_forces_bits(void **state)
 {
     struct sd_state *s =
@@ -469,6 +519,7 @@ int main(void)
         cmocka_unit_test(test_force_brute_cell_verlet_same_bits),
         cmocka_unit_test(test_force_avx2_kernel_gives_scalar_bits),
         cmocka_unit_test(test_force_avx2_kernel_declines_far_images),
+        cmocka_unit_test(test_force_kernel_from_environment),
         cmocka_unit_test(test_force_relabelling_permutes_forces_bits),
         cmocka_unit_test(test_force_coincident_disks_name_the_pair),
         cmocka_unit_test(test_force_contact_bound_exceeded_is_an_error),

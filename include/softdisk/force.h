@@ -84,10 +84,14 @@ struct sd_forces *sd_force_alloc(const struct sd_state *s,
                                  struct sd_error *err);
 
 /**
- * The kernel sd_force_alloc chooses: AVX2 when this build has it and the
- * CPU runs it, unless the environment sets SOFTDISK_FORCE_KERNEL=scalar.
+ * The kernel sd_force_alloc chooses. The environment's
+ * SOFTDISK_FORCE_KERNEL picks one: `scalar`, or `avx2` (refused when this
+ * build or CPU lacks it); unset, empty or `auto`, AVX2 when this build has
+ * it and the CPU runs it, the scalar loop otherwise.
+ * @return SD_OK, or SD_EINVAL naming the value
  */
-enum sd_force_kernel sd_force_kernel_default(void);
+enum sd_status sd_force_kernel_choose(enum sd_force_kernel *k,
+                                      struct sd_error *err);
 
 /** "scalar" or "avx2". */
 const char *sd_force_kernel_name(enum sd_force_kernel k);

@@ -9,6 +9,7 @@
 #define SOFTDISK_RUN_H
 
 #include "softdisk/error.h"
+#include "softdisk/force.h"
 #include "softdisk/params.h"
 #include "softdisk/state.h"
 
@@ -70,6 +71,7 @@ struct sd_run_result {
     double phi;               /**< packing fraction sum pi a_i^2 / L^2 */
     double p0;                /**< pressure of the jammed packing, eps/r0^2
                                    (NaN if the state does not carry it) */
+    enum sd_force_kernel force_kernel; /**< the pair loop of the run */
     int stagnated;            /**< 1 if a CSF run stagnated (stop_speed) */
     double stagnation_time;   /**< when, t0 */
     size_t reversals;         /**< shear reversals made (reverse_every) */

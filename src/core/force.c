@@ -24,9 +24,12 @@ struct sd_forces *sd_force_alloc(const struct sd_state *s, struct sd_error *err)
                      amin);
         return NULL;
     }
+    if (sd_force_kernel_choose(&f->kernel, err) != SD_OK) {
+        sd_force_free(f);
+        return NULL;
+    }
     f->N = N;
     f->threads = 1;
-    f->kernel = sd_force_kernel_default();
     /* The largest pair force is eps/d_ij at x = 1, i.e. 1/(2 a_min). */
     f->shift = sd_accum_force_shift(1.0 / (2.0 * amin));
     f->scale = ldexp(1.0, f->shift);
@@ -47,13 +50,26 @@ nomem:
     return NULL;
 }
 
-enum sd_force_kernel sd_force_kernel_default(void)
+enum sd_status sd_force_kernel_choose(enum sd_force_kernel *k,
+                                      struct sd_error *err)
 {
     const char *e = getenv("SOFTDISK_FORCE_KERNEL");
-    if (e != NULL && strcmp(e, "scalar") == 0)
-        return SD_FORCE_KERNEL_SCALAR;
-    return sd_force_avx2_available() ? SD_FORCE_KERNEL_AVX2
-                                     : SD_FORCE_KERNEL_SCALAR;
+    const int avx2 = sd_force_avx2_available();
+    *k = avx2 ? SD_FORCE_KERNEL_AVX2 : SD_FORCE_KERNEL_SCALAR;
+    if (e == NULL || *e == '\0' || strcmp(e, "auto") == 0)
+        return SD_OK;
+    if (strcmp(e, "scalar") == 0) {
+        *k = SD_FORCE_KERNEL_SCALAR;
+        return SD_OK;
+    }
+    if (strcmp(e, "avx2") == 0 && avx2)
+        return SD_OK;
+    return sd_error_set(
+        err, SD_EINVAL, __FILE__, __LINE__,
+        "environment SOFTDISK_FORCE_KERNEL=%s: %s", e,
+        strcmp(e, "avx2") == 0
+            ? "this build or this CPU has no AVX2 (scalar or auto can run)"
+            : "unknown kernel (scalar, avx2 or auto)");
 }
 
 const char *sd_force_kernel_name(enum sd_force_kernel k)

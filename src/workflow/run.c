@@ -408,8 +408,7 @@ static enum sd_status summarize(const char *dir, const struct sd_params *p,
     fprintf(a.fp,
             "N %zu disks\nL %.17g r0\nphi %.10g\nforce_kernel %s (the "
             "pair loop that ran: each gives the same bits)\n",
-            res->N, res->L, res->phi,
-            sd_force_kernel_name(sd_force_kernel_default()));
+            res->N, res->L, res->phi, sd_force_kernel_name(res->force_kernel));
     if (isfinite(res->p0))
         fprintf(a.fp, "p0 %.10g eps/r0^2 (pressure of the jammed packing)\n",
                 res->p0);
@@ -501,7 +500,7 @@ static enum sd_status describe_state(const struct sd_state *s,
     res->phi = sd_state_phi(ls);
     res->p0 = s->p0;
     sd_state_free(copy);
-    return SD_OK;
+    return sd_force_kernel_choose(&res->force_kernel, err);
 }
 
 /* The loop from the state's step to the end; s is the state at that step.
