@@ -643,8 +643,8 @@ static void test_cli_quasistatic_runs_and_refusals(void **state)
 }
 
 /* softdisk compare: a run folder against itself agrees (exit 0); two
- * summaries 10 standard errors apart disagree (exit 1); bad arguments
- * exit 2. */
+ * summaries 10 standard errors apart disagree (exit 1); bad arguments and
+ * results it cannot compare exit 2, never 1. */
 static void test_cli_compare_verdicts_and_exit_status(void **state)
 {
     (void)state;
@@ -664,8 +664,9 @@ static void test_cli_compare_verdicts_and_exit_status(void **state)
     assert_non_null(strstr(err_text, "needs two results"));
     assert_int_equal(run("compare o o --z -1"), 2);
     assert_non_null(strstr(err_text, "--z -1: not a finite positive number"));
-    assert_int_equal(run("compare o o/final.xyz"), 1);
+    assert_int_equal(run("compare o o/final.xyz"), 2);
     assert_non_null(strstr(err_text, "different kinds of result"));
+    assert_int_equal(run("compare o no-such-summary.txt"), 2);
 }
 
 /* export-lammps and import-lammps: the files, the potential taken from a

@@ -14,6 +14,11 @@
 #include <stddef.h>
 #include <stdio.h>
 
+/* Exit status of a command line that cannot run (bad arguments). compare
+ * also gives it for a result it cannot read, as diff(1) and cmp(1) do, so
+ * that 1 always means "ran and disagrees". */
+#define EXIT_USAGE 2
+
 /**
  * Run gnuplot on the script of @p job (`gnuplot -e "suffix='.tmp'"
  * SCRIPT`), then put its PNGs in place (sd_io_plot_finish). A missing or

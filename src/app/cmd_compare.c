@@ -8,8 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define EXIT_USAGE 2
-
 const char *const app_usage_compare =
     "usage: softdisk compare A B [--z Z] [--tol-pos P] [--tol-rel R]\n"
     "\n"
@@ -30,8 +28,9 @@ const char *const app_usage_compare =
     "    whose error is a lower bound (no blocking plateau): its |z| is\n"
     "    then an upper bound, and a disagreement there may be the error's.\n"
     "Prints one row per quantity and a last line 'verdict agree' or\n"
-    "'verdict disagree (K of N)'. Exit status: 0 agree, 1 disagree or an\n"
-    "error (then a message on stderr and no verdict), 2 bad arguments.\n";
+    "'verdict disagree (K of N)'. Exit status: 0 agree, 1 disagree, 2 bad\n"
+    "arguments or a result it cannot read or compare (then a message on\n"
+    "stderr and no verdict).\n";
 
 static int number(const char *flag, const char *v, double *out)
 {
@@ -98,12 +97,12 @@ int app_cmd_compare(int argc, char **argv)
     r = malloc(sizeof *r);
     if (r == NULL) {
         fprintf(stderr, "softdisk compare: no memory\n");
-        return EXIT_FAILURE;
+        return EXIT_USAGE;
     }
     if (sd_compare_paths(path[0], path[1], &o, r, &err) != SD_OK) {
         fprintf(stderr, "softdisk compare: %s\n", err.msg);
         free(r);
-        return EXIT_FAILURE;
+        return EXIT_USAGE;
     }
     printf("# softdisk compare: A = %s, B = %s (%s); agree: |z| <= %g, "
            "positions within %g L, fixed quantities within %g relative\n",

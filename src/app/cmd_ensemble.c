@@ -16,7 +16,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define EXIT_USAGE 2
 #define EXIT_STOPPED 3
 
 const char *const app_usage_ensemble =

@@ -9,8 +9,6 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define EXIT_USAGE 2
-
 const char *const app_usage_export_lammps =
     "usage: softdisk export-lammps SCENE.ini|STATE.xyz [key=value ...] "
     "out=DIR\n"

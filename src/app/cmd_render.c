@@ -9,8 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define EXIT_USAGE 2
-
 const char *const app_usage_render =
     "usage: softdisk render STATE.xyz [-o PIC.png] [--color C]\n"
     "                       [--snapshot RUNDIR/snapshots/step-S.txt]\n"

@@ -28,8 +28,6 @@
 #include <string.h>
 #include <unistd.h>
 
-#define EXIT_USAGE 2
-
 /* The release; a build from a git checkout adds its commit. */
 #ifndef SD_VERSION
 #define SD_VERSION "0.9"

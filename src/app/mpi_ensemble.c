@@ -16,8 +16,6 @@
 #include <omp.h>
 #endif
 
-#define EXIT_USAGE 2
-
 /* The counters of rank 0's window: one per phase, so neither is reset. */
 #define SLOT_PACKINGS 0
 #define SLOT_MEMBERS 1
