@@ -366,6 +366,48 @@ static void test_compare_state_directions(void **state)
 #undef DIR_HDR
 }
 
+/* A state file's potential is compared where both headers name one:
+ * harmonic against hertzian disagrees, a file that names none (another
+ * program's) is listed as not compared, never read as harmonic. */
+static void test_compare_state_potential_only_where_named(void **state)
+{
+#define POT_HDR                                                                \
+    "2\nLattice=\"10 0 0 0 10 0 0 0 1\" Properties=species:S:1:pos:R:3:"       \
+    "radius:R:1"
+#define POT_DISKS "Sm 1 1 0 1\nSm 5 5 0 1\n"
+    char a[700], b[700], c[700];
+    struct sd_compare_options o;
+    struct sd_compare_result *r = malloc(sizeof *r);
+    struct sd_error err;
+    (void)state;
+    assert_non_null(r);
+    write_text("h.xyz", POT_HDR " potential=hertzian\n" POT_DISKS);
+    write_text("k.xyz", POT_HDR " potential=harmonic\n" POT_DISKS);
+    write_text("n.xyz", POT_HDR "\n" POT_DISKS);
+    in_dir("h.xyz", a, sizeof a);
+    in_dir("k.xyz", b, sizeof b);
+    in_dir("n.xyz", c, sizeof c);
+    sd_compare_defaults(&o);
+    sd_error_clear(&err);
+    assert_int_equal(sd_compare_paths(a, b, &o, r, &err), SD_OK);
+    assert_int_equal(r->disagree, 1);
+    assert_string_equal(r->row[r->n - 1].name, "potential");
+    assert_false(r->row[r->n - 1].agree);
+    assert_int_equal(sd_compare_paths(a, c, &o, r, &err), SD_OK);
+    assert_int_equal(r->disagree, 0);
+    assert_string_not_equal(r->row[r->n - 1].name, "potential");
+    assert_string_equal(r->only, "A: potential");
+    assert_int_equal(sd_compare_paths(c, a, &o, r, &err), SD_OK);
+    assert_int_equal(r->disagree, 0);
+    assert_string_equal(r->only, "B: potential");
+    assert_int_equal(sd_compare_paths(c, c, &o, r, &err), SD_OK);
+    assert_int_equal(r->disagree, 0);
+    assert_string_equal(r->only, "");
+    free(r);
+#undef POT_DISKS
+#undef POT_HDR
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -381,6 +423,8 @@ int main(void)
             test_compare_undefined_zero_and_mismatched_tables, setup, teardown),
         cmocka_unit_test_setup_teardown(
             test_compare_series_column_fixed_to_rounding, setup, teardown),
+        cmocka_unit_test_setup_teardown(
+            test_compare_state_potential_only_where_named, setup, teardown),
         cmocka_unit_test_setup_teardown(test_compare_state_directions, setup,
                                         teardown),
     };

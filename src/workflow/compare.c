@@ -80,6 +80,23 @@ static int ends_with(const char *s, const char *tail)
     return n >= m && strcmp(s + n - m, tail) == 0;
 }
 
+/* A quantity only one side holds (a series column, a state file's
+ * potential), listed in r->only ("A: x, y; B: z"). */
+static void note_only(struct sd_compare_result *r, const char *side,
+                      const char *name)
+{
+    size_t len = strlen(r->only);
+    const char *last = strrchr(r->only, ';');
+    int same = len > 0 && strncmp(last ? last + 2 : r->only, side, 1) == 0;
+    snprintf(r->only + len, sizeof r->only - len, "%s%s%s",
+             len == 0 ? "" : (same ? ", " : "; "), same ? "" : side,
+             same ? name : ": ");
+    if (!same) {
+        len = strlen(r->only);
+        snprintf(r->only + len, sizeof r->only - len, "%s", name);
+    }
+}
+
 /* ---- state files ---------------------------------------------------- */
 
 static enum sd_status compare_states(const char *pa, const char *pb,
@@ -91,7 +108,12 @@ static enum sd_status compare_states(const char *pa, const char *pb,
     struct sd_compare_row *w;
     double dmax = 0.0, amax = 0.0;
     size_t i, imax = 0;
-    enum sd_status st = sd_io_read_xyz(pa, 0, &a, err);
+    int pot_a = -1, pot_b = -1;
+    enum sd_status st = sd_io_xyz_potential(pa, &pot_a, err);
+    if (st == SD_OK)
+        st = sd_io_xyz_potential(pb, &pot_b, err);
+    if (st == SD_OK)
+        st = sd_io_read_xyz(pa, 0, &a, err);
     if (st == SD_OK)
         st = sd_io_read_xyz(pb, 0, &b, err);
     if (st != SD_OK)
@@ -166,13 +188,19 @@ static enum sd_status compare_states(const char *pa, const char *pb,
         w->agree = nmax <= o->tol_rel;
         r->disagree += !w->agree;
     }
-    w = add_row(r, "potential", SD_COMPARE_CONFIG, err);
-    SD_ASSERT(w != NULL);
-    w->a = (double)a->potential;
-    w->b = (double)b->potential;
-    w->agree = a->potential == b->potential;
-    w->z = w->agree ? 0.0 : (double)INFINITY;
-    r->disagree += !w->agree;
+    /* The potential where both headers name one; a file that names none
+     * (from another program) is not taken to be harmonic. */
+    if (pot_a >= 0 && pot_b >= 0) {
+        w = add_row(r, "potential", SD_COMPARE_CONFIG, err);
+        SD_ASSERT(w != NULL);
+        w->a = (double)pot_a;
+        w->b = (double)pot_b;
+        w->agree = pot_a == pot_b;
+        w->z = w->agree ? 0.0 : (double)INFINITY;
+        r->disagree += !w->agree;
+    } else if (pot_a >= 0 || pot_b >= 0) {
+        note_only(r, pot_a >= 0 ? "A" : "B", "potential");
+    }
 out:
     sd_state_free(a);
     sd_state_free(b);
@@ -622,22 +650,6 @@ static enum sd_status series_means(const char *path, char (*names)[64],
         free(cols[q]);
     *k = m;
     return st;
-}
-
-/* A column only one series holds, listed in r->only ("A: x, y; B: z"). */
-static void note_only(struct sd_compare_result *r, const char *side,
-                      const char *name)
-{
-    size_t len = strlen(r->only);
-    const char *last = strrchr(r->only, ';');
-    int same = len > 0 && strncmp(last ? last + 2 : r->only, side, 1) == 0;
-    snprintf(r->only + len, sizeof r->only - len, "%s%s%s",
-             len == 0 ? "" : (same ? ", " : "; "), same ? "" : side,
-             same ? name : ": ");
-    if (!same) {
-        len = strlen(r->only);
-        snprintf(r->only + len, sizeof r->only - len, "%s", name);
-    }
 }
 
 static enum sd_status compare_series(const char *pa, const char *pb,
