@@ -41,8 +41,9 @@ static void mean_sem(const double *v, size_t n, double *m, double *s)
     a /= (double)n;
     for (i = 0; i < n; i++)
         q += (v[i] - a) * (v[i] - a);
-    *m = a;
-    *s = n > 1 ? sqrt(q / (double)(n - 1) / (double)n) : 0.0;
+    *m = n > 0 ? a : (double)NAN;
+    /* No standard error from one value: NaN, never 0. */
+    *s = n > 1 ? sqrt(q / (double)(n - 1) / (double)n) : (double)NAN;
 }
 
 int main(int argc, char **argv)
@@ -111,10 +112,8 @@ int main(int argc, char **argv)
                 sd_state_free(st);
             }
             mean_sem(p, nseeds, &pt[pot][k].p_mean, &pt[pot][k].p_sem);
-            if (nz > 0)
-                mean_sem(z, nz, &pt[pot][k].z_mean, &pt[pot][k].z_sem);
-            else
-                pt[pot][k].z_mean = pt[pot][k].z_sem = 0.0;
+            /* NaN when no seed jammed: no z, not z = 0. */
+            mean_sem(z, nz, &pt[pot][k].z_mean, &pt[pot][k].z_sem);
             pt[pot][k].rat_frac = rat / (double)nseeds;
             pt[pot][k].iters = it / (double)nseeds;
             pt[pot][k].jammed_all = nj == nseeds;
