@@ -365,6 +365,80 @@ static void test_io_read_columns_refuses_what_it_cannot_parse(void **state)
     sd_test_rmdir(dir);
 }
 
+/* summary.txt read back: the averaged lines with all nine fields (nan
+ * drift included), a line of four (the rest NaN, plateau 1), the system
+ * lines and line 1's step; the run's other lines skipped; a missing file
+ * said to be missing; more quantities than it holds refused. */
+static void test_io_read_summary_fields_and_limits(void **state)
+{
+    const char *dir = sd_test_tmpdir();
+    char path[512], *text;
+    struct sd_io_summary *sum = malloc(sizeof *sum);
+    const struct sd_io_summary_line *l;
+    struct sd_error err;
+    size_t len = 0;
+    int k;
+    (void)state;
+    assert_non_null(sum);
+    snprintf(path, sizeof path, "%s/summary.txt", dir);
+    write_text(path,
+               "# softdisk run summary: time averages of series.csv rows "
+               "with step >= 400 (after the transient), 2 samples;\n"
+               "# quantity[unit] mean stderr samples tau_int block_len "
+               "plateau drift fixed\n"
+               "sigma[eps/r0^2] -0.000222369737 2.51e-05 2 0.5 1 0 nan 0\n"
+               "vpar[r0/t0] 0.001 1e-19 40 1.5 4 1 0.25 1\n"
+               "z 4.890625 0.0156 2\n"
+               "steps 10\nlambda_max 1.09576 eps/r0^2\n"
+               "stability_margin 0.0548 (dt lambda_max / 2; stable below 1)\n"
+               "N 64 disks\nL 18.183376295336512 r0\nphi 0.9\n"
+               "force_kernel avx2 (the pair loop that ran)\n"
+               "p0 0.005465956481 eps/r0^2 (pressure of the jammed "
+               "packing)\n");
+    sd_error_clear(&err);
+    assert_int_equal(sd_io_read_summary(path, sum, &err), SD_OK);
+    assert_int_equal(sum->missing, 0);
+    assert_int_equal(sum->has_first, 1);
+    assert_int_equal(sum->first, 400);
+    assert_int_equal(sum->n, 3);
+    assert_true(sum->N == 64.0 && sum->L == 18.183376295336512 &&
+                sum->phi == 0.9);
+    l = sd_io_summary_find(sum, "sigma[eps/r0^2]");
+    assert_non_null(l);
+    assert_true(l->mean == -0.000222369737 && l->err == 2.51e-05);
+    assert_true(l->samples == 2 && l->tau_int == 0.5 && l->block == 1);
+    assert_true(l->plateau == 0 && isnan(l->drift) && l->fixed == 0);
+    l = sd_io_summary_find(sum, "vpar[r0/t0]");
+    assert_non_null(l);
+    assert_true(l->plateau == 1 && l->drift == 0.25 && l->fixed == 1);
+    l = sd_io_summary_find(sum, "z");
+    assert_non_null(l);
+    assert_true(l->mean == 4.890625 && l->samples == 2);
+    assert_true(isnan(l->tau_int) && l->plateau == 1 && l->fixed == 0);
+    assert_null(sd_io_summary_find(sum, "steps"));
+    assert_null(sd_io_summary_find(sum, "lambda_max"));
+    /* No first line, no system lines: NaN, has_first 0. */
+    write_text(path, "z 4.89 0.01 2 0.5 1 1 0.1 0\n");
+    assert_int_equal(sd_io_read_summary(path, sum, &err), SD_OK);
+    assert_int_equal(sum->has_first, 0);
+    assert_true(isnan(sum->N) && isnan(sum->L) && isnan(sum->phi));
+    /* One quantity more than it holds. */
+    text = malloc(64 * (SD_IO_SUMMARY_MAX_Q + 1));
+    assert_non_null(text);
+    for (k = 0; k <= SD_IO_SUMMARY_MAX_Q; k++)
+        len += (size_t)sprintf(text + len, "q%d 1 0.1 2 0.5 1 1 0 0\n", k);
+    write_text(path, text);
+    free(text);
+    assert_int_equal(sd_io_read_summary(path, sum, &err), SD_EFORMAT);
+    assert_non_null(strstr(err.msg, "more than 64 averaged quantities"));
+    snprintf(path, sizeof path, "%s/none/summary.txt", dir);
+    assert_int_equal(sd_io_read_summary(path, sum, &err), SD_EIO);
+    assert_int_equal(sum->missing, 1);
+    assert_non_null(strstr(err.msg, "cannot open "));
+    free(sum);
+    sd_test_rmdir(dir);
+}
+
 /* sd_io_shortest: the text reads back to the same double, and one digit
  * fewer would not (or it is a single digit); 3e-3 is "0.003". */
 static void test_io_shortest_round_trips(void **state)
@@ -410,6 +484,7 @@ int main(void)
         cmocka_unit_test(test_io_malformed_files_name_file_and_line),
         cmocka_unit_test(test_io_doc_counts_the_provoked_errors),
         cmocka_unit_test(test_io_read_columns_refuses_what_it_cannot_parse),
+        cmocka_unit_test(test_io_read_summary_fields_and_limits),
         cmocka_unit_test(test_io_shortest_round_trips),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);

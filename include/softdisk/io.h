@@ -147,4 +147,48 @@ enum sd_status sd_io_read_columns(const char *dir, const char *const *names,
                                   size_t k, uint64_t first, double **cols,
                                   size_t *n, struct sd_error *err);
 
+/** Most averaged quantities one summary.txt holds (sd_io_read_summary). */
+#define SD_IO_SUMMARY_MAX_Q 64
+
+/** One averaged line of summary.txt (docs/run.md). */
+struct sd_io_summary_line {
+    char name[64];            /**< quantity[unit] */
+    double mean;              /**< time average after the transient */
+    double err;               /**< block-averaging standard error */
+    unsigned long samples;    /**< rows averaged */
+    double tau_int;           /**< integrated correlation time, samples */
+    unsigned long long block; /**< block length the error is taken at */
+    int plateau;              /**< 0: the error is a lower bound */
+    double drift;             /**< first half against second, in errors */
+    int fixed;                /**< 1: the scene holds it (rounding) */
+};
+
+/** What the summary.txt of softdisk run says. */
+struct sd_io_summary {
+    int missing;    /**< 1 if there is no such file (then SD_EIO) */
+    int has_first;  /**< 1 if line 1 says from which step it averages */
+    uint64_t first; /**< that step ("rows with step >= N") */
+    size_t n;       /**< averaged quantities, in file order */
+    struct sd_io_summary_line q[SD_IO_SUMMARY_MAX_Q];
+    double N, L, phi; /**< the system lines; NaN when absent */
+};
+
+/**
+ * Read a summary.txt: its averaged lines "name mean stderr samples
+ * tau_int block_len plateau drift fixed" (a line of the first four only
+ * leaves the rest NaN or 0, plateau 1), the N, L and phi lines and the
+ * first line's step. Comments and other lines are skipped; the one reader
+ * of the format that run.c writes.
+ * @return SD_EIO if it cannot be opened (out->missing when it does not
+ *         exist); SD_EFORMAT for more than SD_IO_SUMMARY_MAX_Q quantities
+ */
+enum sd_status sd_io_read_summary(const char *path, struct sd_io_summary *out,
+                                  struct sd_error *err);
+
+/**
+ * The line of @p name in @p s, or NULL.
+ */
+const struct sd_io_summary_line *
+sd_io_summary_find(const struct sd_io_summary *s, const char *name);
+
 #endif

@@ -822,3 +822,63 @@ const char *sd_io_shortest(double v, char *buf, size_t len)
     snprintf(buf, len, "%.17g", v);
     return buf;
 }
+
+enum sd_status sd_io_read_summary(const char *path, struct sd_io_summary *out,
+                                  struct sd_error *err)
+{
+    char line[1024];
+    size_t lineno = 0;
+    FILE *fp;
+    memset(out, 0, sizeof *out);
+    out->N = out->L = out->phi = (double)NAN;
+    fp = fopen(path, "r");
+    if (fp == NULL) {
+        const int e = errno;
+        out->missing = e == ENOENT;
+        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path, strerror(e));
+    }
+    while (fgets(line, sizeof line, fp) != NULL) {
+        struct sd_io_summary_line x;
+        const char *at;
+        unsigned long long first;
+        int got;
+        if (++lineno == 1 && (at = strstr(line, "step >= ")) != NULL &&
+            sscanf(at + 8, "%llu", &first) == 1) {
+            out->has_first = 1;
+            out->first = (uint64_t)first;
+        }
+        if (line[0] == '#')
+            continue;
+        if (sscanf(line, "N %lf disks", &out->N) == 1 ||
+            sscanf(line, "L %lf r0", &out->L) == 1 ||
+            sscanf(line, "phi %lf", &out->phi) == 1)
+            continue;
+        memset(&x, 0, sizeof x);
+        x.tau_int = x.drift = (double)NAN;
+        x.plateau = 1;
+        got = sscanf(line, "%63s %lf %lf %lu %lf %llu %d %lf %d", x.name,
+                     &x.mean, &x.err, &x.samples, &x.tau_int, &x.block,
+                     &x.plateau, &x.drift, &x.fixed);
+        if (got < 4)
+            continue;
+        if (out->n == SD_IO_SUMMARY_MAX_Q) {
+            fclose(fp);
+            SD_RETURN_ERROR(err, SD_EFORMAT,
+                            "%s:%zu: more than %d averaged quantities", path,
+                            lineno, SD_IO_SUMMARY_MAX_Q);
+        }
+        out->q[out->n++] = x;
+    }
+    fclose(fp);
+    return SD_OK;
+}
+
+const struct sd_io_summary_line *
+sd_io_summary_find(const struct sd_io_summary *s, const char *name)
+{
+    size_t q;
+    for (q = 0; q < s->n; q++)
+        if (strcmp(s->q[q].name, name) == 0)
+            return &s->q[q];
+    return NULL;
+}

@@ -318,58 +318,18 @@ static enum sd_status compare_forces(const char *pa, const char *pb,
 
 /* ---- summaries ------------------------------------------------------ */
 
-struct quantity {
-    char name[64];
-    double mean, err;
-    int plateau, fixed;
-};
-
-/* The system of a summary: N, L and phi lines (0 when absent). */
-struct system {
-    double N, L, phi;
-};
-
-/* The averaged lines of a summary.txt: "name mean stderr samples tau_int
- * block_len plateau drift fixed". */
-static enum sd_status read_summary(const char *path, struct quantity *q,
-                                   size_t max, size_t *n, struct system *sys,
-                                   struct sd_error *err)
+/* A summary.txt of softdisk run with at least one averaged quantity. */
+static enum sd_status summary_of(const char *path, struct sd_io_summary *s,
+                                 struct sd_error *err)
 {
-    char line[1024];
-    FILE *fp = fopen(path, "r");
-    *n = 0;
-    memset(sys, 0, sizeof *sys);
-    if (fp == NULL)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s", path);
-    while (fgets(line, sizeof line, fp) != NULL) {
-        struct quantity x;
-        double samples, tau, blk, drift;
-        if (line[0] == '#')
-            continue;
-        if (sscanf(line, "N %lf disks", &sys->N) == 1 ||
-            sscanf(line, "L %lf r0", &sys->L) == 1 ||
-            sscanf(line, "phi %lf", &sys->phi) == 1)
-            continue;
-        if (sscanf(line, "%63s %lf %lf %lf %lf %lf %d %lf %d", x.name, &x.mean,
-                   &x.err, &samples, &tau, &blk, &x.plateau, &drift,
-                   &x.fixed) == 9) {
-            if (*n == max) {
-                fclose(fp);
-                SD_RETURN_ERROR(err, SD_EINVAL,
-                                "%s averages more than %zu quantities", path,
-                                max);
-            }
-            q[(*n)++] = x;
-        }
-    }
-    fclose(fp);
-    if (*n == 0)
+    enum sd_status st = sd_io_read_summary(path, s, err);
+    if (st == SD_OK && s->n == 0)
         SD_RETURN_ERROR(err, SD_EFORMAT,
                         "%s has no averaged quantities (lines 'name mean "
                         "stderr samples tau_int block_len plateau drift "
                         "fixed', docs/run.md)",
                         path);
-    return SD_OK;
+    return st;
 }
 
 static enum sd_status compare_summaries(const char *pa, const char *pb,
@@ -377,14 +337,16 @@ static enum sd_status compare_summaries(const char *pa, const char *pb,
                                         struct sd_compare_result *r,
                                         struct sd_error *err)
 {
-    struct quantity qa[64], qb[64];
-    struct system sa, sb;
+    struct sd_io_summary sa, sb;
+    const struct sd_io_summary_line *qa = sa.q, *qb = sb.q;
     size_t na, nb, i, j;
-    enum sd_status st = read_summary(pa, qa, 64, &na, &sa, err);
+    enum sd_status st = summary_of(pa, &sa, err);
     if (st == SD_OK)
-        st = read_summary(pb, qb, 64, &nb, &sb, err);
+        st = summary_of(pb, &sb, err);
     if (st != SD_OK)
         return st;
+    na = sa.n;
+    nb = sb.n;
     r->what = "summaries";
     /* The same system first: N, L and phi exactly. */
     {
@@ -392,7 +354,7 @@ static enum sd_status compare_summaries(const char *pa, const char *pb,
         const double va[] = {sa.N, sa.L, sa.phi}, vb[] = {sb.N, sb.L, sb.phi};
         for (i = 0; i < 3; i++) {
             struct sd_compare_row *w;
-            if (va[i] == 0.0 && vb[i] == 0.0)
+            if (isnan(va[i]) && isnan(vb[i]))
                 continue;
             w = add_row(r, names[i], SD_COMPARE_EXACT, err);
             SD_ASSERT(w != NULL); /* at most 3 rows so far */

@@ -435,44 +435,35 @@ static enum sd_status read_member(const char *dir, char (*names)[64],
                                   double *mean, double *serr, size_t *nq,
                                   int *present, struct sd_error *err)
 {
-    char path[SD_PATH_JOIN_MAX], *line = NULL;
-    size_t cap = 0;
-    FILE *fp;
+    char path[SD_PATH_JOIN_MAX];
+    struct sd_io_summary sum;
+    size_t q;
+    enum sd_status st;
     *nq = 0;
     snprintf(path, sizeof path, "%s/summary.txt", dir);
-    fp = fopen(path, "r");
-    *present = fp != NULL;
-    if (fp == NULL)
-        return errno == ENOENT
-                   ? SD_OK
-                   : sd_error_set(err, SD_EIO, __FILE__, __LINE__,
-                                  "cannot open %s: %s", path, strerror(errno));
-    while (getline(&line, &cap, fp) >= 0) {
-        char name[64];
-        double m, e;
-        unsigned long n;
-        if (line[0] == '#' ||
-            sscanf(line, "%63s %lf %lf %lu", name, &m, &e, &n) != 4)
-            continue;
-        if (*nq == SD_ENSEMBLE_MAX_Q) {
-            free(line);
-            fclose(fp);
-            SD_RETURN_ERROR(err, SD_EFORMAT,
-                            "%s: more than %d averaged quantities", path,
-                            SD_ENSEMBLE_MAX_Q);
-        }
-        snprintf(names[*nq], 64, "%s", name);
-        mean[*nq] = m;
-        serr[*nq] = e;
-        (*nq)++;
+    st = sd_io_read_summary(path, &sum, err);
+    if (st != SD_OK) {
+        *present = 0;
+        if (!sum.missing)
+            return st;
+        sd_error_clear(err);
+        return SD_OK;
     }
-    free(line);
-    fclose(fp);
-    if (*nq == 0)
+    *present = 1;
+    if (sum.n > SD_ENSEMBLE_MAX_Q)
+        SD_RETURN_ERROR(err, SD_EFORMAT, "%s: more than %d averaged quantities",
+                        path, SD_ENSEMBLE_MAX_Q);
+    if (sum.n == 0)
         SD_RETURN_ERROR(err, SD_EFORMAT,
                         "%s has no averages (too few samples after the "
                         "transient?)",
                         path);
+    for (q = 0; q < sum.n; q++) {
+        snprintf(names[q], 64, "%s", sum.q[q].name);
+        mean[q] = sum.q[q].mean;
+        serr[q] = sum.q[q].err;
+    }
+    *nq = sum.n;
     return SD_OK;
 }
 

@@ -182,39 +182,27 @@ static enum sd_status check_folder(const struct sd_params *p,
     return sd_io_atomic_commit(&at, err);
 }
 
-/* summary.txt: "name mean stderr samples tau_int" lines. Missing names
- * give NaN. */
+/* The lines of DIR/summary.txt named in names; missing names give NaN. */
 static enum sd_status read_summary(const char *dir, const char *const *names,
                                    size_t k, double *mean, double *serr,
                                    size_t *samples, struct sd_error *err)
 {
-    char path[SD_PATH_JOIN_MAX], *line = NULL;
-    size_t cap = 0, q;
-    FILE *fp;
+    char path[SD_PATH_JOIN_MAX];
+    struct sd_io_summary sum;
+    enum sd_status st;
+    size_t q;
     snprintf(path, sizeof path, "%s/summary.txt", dir);
-    for (q = 0; q < k; q++)
-        mean[q] = serr[q] = (double)NAN;
+    st = sd_io_read_summary(path, &sum, err);
     *samples = 0;
-    fp = fopen(path, "r");
-    if (fp == NULL)
-        SD_RETURN_ERROR(err, SD_EIO, "cannot open %s: %s", path,
-                        strerror(errno));
-    while (getline(&line, &cap, fp) >= 0) {
-        char name[128];
-        double m, e;
-        unsigned long n;
-        if (sscanf(line, "%127s %lf %lf %lu", name, &m, &e, &n) != 4)
-            continue;
-        for (q = 0; q < k; q++)
-            if (strcmp(name, names[q]) == 0) {
-                mean[q] = m;
-                serr[q] = e;
-                *samples = (size_t)n;
-            }
+    for (q = 0; q < k; q++) {
+        const struct sd_io_summary_line *l =
+            st == SD_OK ? sd_io_summary_find(&sum, names[q]) : NULL;
+        mean[q] = l != NULL ? l->mean : (double)NAN;
+        serr[q] = l != NULL ? l->err : (double)NAN;
+        if (l != NULL)
+            *samples = (size_t)l->samples;
     }
-    free(line);
-    fclose(fp);
-    return SD_OK;
+    return st;
 }
 
 /* What to do with a rate's folder: start, resume or skip it. */

@@ -147,51 +147,38 @@ static void make_title(const char *dir, const struct sd_params *p, char *buf,
 static enum sd_status read_summary(const char *dir, struct sd_plot_series *ps,
                                    struct sd_error *err)
 {
-    char path[SD_PATH_MAX], line[1024];
-    const char *at;
-    unsigned long long from;
-    FILE *fp;
+    char path[SD_PATH_MAX];
+    struct sd_io_summary sum;
     size_t k;
     snprintf(path, sizeof path, "%s/summary.txt", dir);
-    fp = fopen(path, "r");
-    if (fp == NULL)
+    if (sd_io_read_summary(path, &sum, err) != SD_OK) {
+        if (!sum.missing)
+            return err->code;
+        sd_error_clear(err);
         return SD_OK;
-    if (fgets(line, sizeof line, fp) == NULL ||
-        (at = strstr(line, "step >= ")) == NULL ||
-        sscanf(at + 8, "%llu", &from) != 1) {
-        fclose(fp);
+    }
+    if (!sum.has_first)
         SD_RETURN_ERROR(err, SD_EFORMAT,
                         "%s:1: no 'rows with step >= N' (not a summary of "
                         "softdisk run)",
                         path);
-    }
-    if ((uint64_t)from != ps->first) {
-        fclose(fp);
+    if (sum.first != ps->first)
         SD_RETURN_ERROR(err, SD_EFORMAT,
                         "%s:1: averages from step %llu, but the transient "
                         "of params.ini ends at step %llu (a summary of "
                         "other parameters)",
-                        path, from, (unsigned long long)ps->first);
-    }
-    while (fgets(line, sizeof line, fp) != NULL) {
-        char name[128];
-        double mean, se, tau;
-        size_t n;
-        unsigned long long block;
-        int plateau;
-        if (line[0] == '#' ||
-            sscanf(line, "%127s %lf %lf %zu %lf %llu %d", name, &mean, &se, &n,
-                   &tau, &block, &plateau) != 7)
+                        path, (unsigned long long)sum.first,
+                        (unsigned long long)ps->first);
+    for (k = 0; k < ps->layout.panels; k++) {
+        const struct sd_io_summary_line *l =
+            sd_io_summary_find(&sum, ps->layout.name[k]);
+        if (l == NULL)
             continue;
-        for (k = 0; k < ps->layout.panels; k++)
-            if (strcmp(name, ps->layout.name[k]) == 0) {
-                ps->has_mean[k] = 1;
-                ps->mean[k] = mean;
-                ps->err[k] = se;
-                ps->plateau[k] = plateau;
-            }
+        ps->has_mean[k] = 1;
+        ps->mean[k] = l->mean;
+        ps->err[k] = l->err;
+        ps->plateau[k] = l->plateau;
     }
-    fclose(fp);
     return SD_OK;
 }
 
