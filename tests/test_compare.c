@@ -8,33 +8,11 @@
 
 #include <sys/stat.h>
 
-static char dir[512];
-
-static int setup(void **state)
-{
-    (void)state;
-    snprintf(dir, sizeof dir, "%s", sd_test_tmpdir());
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    sd_test_rmdir(dir);
-    return 0;
-}
-
 static void write_text(const char *name, const char *text)
 {
     char path[700];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
+    sd_test_in_base(name, path, sizeof path);
     sd_test_write_file(path, text);
-}
-
-static const char *in_dir(const char *name, char *buf, size_t len)
-{
-    snprintf(buf, len, "%s/%s", dir, name);
-    return buf;
 }
 
 /* A summary of the format of docs/run.md with sigma = s +- e and vpar
@@ -62,8 +40,9 @@ static struct sd_compare_result *compare(const char *a, const char *b,
     struct sd_error err;
     char pa[700], pb[700];
     sd_compare_defaults(&o);
-    assert_int_equal(sd_compare_paths(in_dir(a, pa, sizeof pa),
-                                      in_dir(b, pb, sizeof pb), &o, &r, &err),
+    assert_int_equal(sd_compare_paths(sd_test_in_base(a, pa, sizeof pa),
+                                      sd_test_in_base(b, pb, sizeof pb), &o, &r,
+                                      &err),
                      want);
     return &r;
 }
@@ -135,15 +114,18 @@ static void test_compare_state_files_minimum_image(void **state)
     const double L = s->box.L;
     (void)state;
     assert_int_equal(
-        sd_io_write_xyz(in_dir("a.xyz", path, sizeof path), s, &err), SD_OK);
+        sd_io_write_xyz(sd_test_in_base("a.xyz", path, sizeof path), s, &err),
+        SD_OK);
     /* Disk 3 across the side of the box by 2e-13 L: the minimum-image
      * distance is tiny, the coordinates differ by L. */
     s->x[3] = 1e-13 * L;
     assert_int_equal(
-        sd_io_write_xyz(in_dir("b.xyz", path, sizeof path), s, &err), SD_OK);
+        sd_io_write_xyz(sd_test_in_base("b.xyz", path, sizeof path), s, &err),
+        SD_OK);
     s->x[3] = L - 1e-13 * L;
     assert_int_equal(
-        sd_io_write_xyz(in_dir("c.xyz", path, sizeof path), s, &err), SD_OK);
+        sd_io_write_xyz(sd_test_in_base("c.xyz", path, sizeof path), s, &err),
+        SD_OK);
     r = compare("b.xyz", "c.xyz", SD_OK);
     assert_int_equal(r->disagree, 0);
     assert_true(row(r, "max |r_B - r_A| (minimum image)[r0]")->diff <
@@ -151,7 +133,8 @@ static void test_compare_state_files_minimum_image(void **state)
     /* Moved by 1e-9 L: disagree, and the row says by how much. */
     s->x[3] = 1e-13 * L + 1e-9 * L;
     assert_int_equal(
-        sd_io_write_xyz(in_dir("d.xyz", path, sizeof path), s, &err), SD_OK);
+        sd_io_write_xyz(sd_test_in_base("d.xyz", path, sizeof path), s, &err),
+        SD_OK);
     r = compare("b.xyz", "d.xyz", SD_OK);
     assert_int_equal(r->disagree, 1);
     sd_assert_close(row(r, "max |r_B - r_A| (minimum image)[r0]")->diff,
@@ -160,7 +143,8 @@ static void test_compare_state_files_minimum_image(void **state)
     /* Another N is another system. */
     s = sd_test_random_state(32, 0.8, SD_POTENTIAL_HARMONIC, 0, 5);
     assert_int_equal(
-        sd_io_write_xyz(in_dir("e.xyz", path, sizeof path), s, &err), SD_OK);
+        sd_io_write_xyz(sd_test_in_base("e.xyz", path, sizeof path), s, &err),
+        SD_OK);
     sd_state_free(s);
     (void)compare("a.xyz", "e.xyz", SD_EINVAL);
 }
@@ -186,13 +170,14 @@ static void test_compare_ensemble_tables_and_series(void **state)
              head, 0.0009 + 4.0 * sqrt(2.0) * 3e-5);
     write_text("b.csv", text);
     /* A table is compared as ensemble.csv. */
-    assert_int_equal(rename(in_dir("a.csv", path, sizeof path),
-                            in_dir("ensemble.csv", text, sizeof text)),
+    assert_int_equal(rename(sd_test_in_base("a.csv", path, sizeof path),
+                            sd_test_in_base("ensemble.csv", text, sizeof text)),
                      0);
-    assert_int_equal(mkdir(in_dir("B", path, sizeof path), 0777), 0);
-    assert_int_equal(rename(in_dir("b.csv", path, sizeof path),
-                            in_dir("B/ensemble.csv", text, sizeof text)),
-                     0);
+    assert_int_equal(mkdir(sd_test_in_base("B", path, sizeof path), 0777), 0);
+    assert_int_equal(
+        rename(sd_test_in_base("b.csv", path, sizeof path),
+               sd_test_in_base("B/ensemble.csv", text, sizeof text)),
+        0);
     r = compare("ensemble.csv", "B", SD_OK);
     assert_int_equal(r->n, 2);
     assert_int_equal(r->disagree, 1);
@@ -205,8 +190,9 @@ static void test_compare_ensemble_tables_and_series(void **state)
     {
         FILE *fp;
         int k;
-        assert_int_equal(mkdir(in_dir("S", path, sizeof path), 0777), 0);
-        fp = fopen(in_dir("S/series.csv", path, sizeof path), "w");
+        assert_int_equal(mkdir(sd_test_in_base("S", path, sizeof path), 0777),
+                         0);
+        fp = fopen(sd_test_in_base("S/series.csv", path, sizeof path), "w");
         assert_non_null(fp);
         fprintf(fp, "step,t[t0],sigma[eps/r0^2],z\n");
         for (k = 0; k < 200; k++)
@@ -246,8 +232,8 @@ static void test_compare_undefined_zero_and_mismatched_tables(void **state)
     r = compare("a-summary.txt", "c-summary.txt", SD_OK);
     assert_false(row(r, "vpar[r0/t0]")->agree);
     /* B with a row more than A: refused both ways. */
-    assert_int_equal(mkdir(in_dir("A", path, sizeof path), 0777), 0);
-    assert_int_equal(mkdir(in_dir("B", path, sizeof path), 0777), 0);
+    assert_int_equal(mkdir(sd_test_in_base("A", path, sizeof path), 0777), 0);
+    assert_int_equal(mkdir(sd_test_in_base("B", path, sizeof path), 0777), 0);
     snprintf(text, sizeof text, "%s1024,0.001,8,0.0015,2e-05,1e-05\n", head);
     write_text("A/ensemble.csv", text);
     snprintf(text, sizeof text,
@@ -287,8 +273,8 @@ static void test_compare_series_column_fixed_to_rounding(void **state)
     int k;
     (void)state;
     assert_non_null(r);
-    assert_int_equal(mkdir(in_dir("a", a, sizeof a), 0777), 0);
-    assert_int_equal(mkdir(in_dir("b", b, sizeof b), 0777), 0);
+    assert_int_equal(mkdir(sd_test_in_base("a", a, sizeof a), 0777), 0);
+    assert_int_equal(mkdir(sd_test_in_base("b", b, sizeof b), 0777), 0);
     for (k = 0; k < 64; k++) {
         snprintf(row, sizeof row, "%d,%.17g,%d\n", 10 * k,
                  k % 2 ? 1e-3 : 1e-3 * (1.0 + 2.2e-16), k % 7);
@@ -301,10 +287,11 @@ static void test_compare_series_column_fixed_to_rounding(void **state)
     write_text("b/series.csv", tb);
     sd_compare_defaults(&o);
     sd_error_clear(&err);
-    assert_int_equal(sd_compare_paths(in_dir("a/series.csv", a, sizeof a),
-                                      in_dir("b/series.csv", b, sizeof b), &o,
-                                      r, &err),
-                     SD_OK);
+    assert_int_equal(
+        sd_compare_paths(sd_test_in_base("a/series.csv", a, sizeof a),
+                         sd_test_in_base("b/series.csv", b, sizeof b), &o, r,
+                         &err),
+        SD_OK);
     assert_int_equal(r->n, 2);
     assert_string_equal(r->row[0].name, "vpar[r0/t0]");
     assert_int_equal(r->row[0].kind, SD_COMPARE_EXACT);
@@ -347,18 +334,19 @@ static void test_compare_state_directions(void **state)
                         "1\nSm 5 5 0 1\n");
     sd_compare_defaults(&o);
     sd_error_clear(&err);
-    assert_int_equal(sd_compare_paths(in_dir("a.xyz", a, sizeof a),
-                                      in_dir("a.xyz", a, sizeof a), &o, r,
-                                      &err),
+    assert_int_equal(sd_compare_paths(sd_test_in_base("a.xyz", a, sizeof a),
+                                      sd_test_in_base("a.xyz", a, sizeof a), &o,
+                                      r, &err),
                      SD_OK);
     assert_int_equal(r->disagree, 0);
     assert_int_equal(
-        sd_compare_paths(a, in_dir("b.xyz", b, sizeof b), &o, r, &err), SD_OK);
+        sd_compare_paths(a, sd_test_in_base("b.xyz", b, sizeof b), &o, r, &err),
+        SD_OK);
     assert_int_equal(r->disagree, 1);
     assert_string_equal(r->row[r->n - 2].name, "max |n_B - n_A|");
     sd_assert_close(r->row[r->n - 2].diff, 1e-9, 1e-6, 0.0);
     assert_int_equal(
-        sd_compare_paths(a, in_dir("c.xyz", c, sizeof c), &o, r, &err),
+        sd_compare_paths(a, sd_test_in_base("c.xyz", c, sizeof c), &o, r, &err),
         SD_EINVAL);
     assert_non_null(strstr(err.msg, "has directions, "));
     assert_non_null(strstr(err.msg, "has none: not the same scene"));
@@ -384,9 +372,9 @@ static void test_compare_state_potential_only_where_named(void **state)
     write_text("h.xyz", POT_HDR " potential=hertzian\n" POT_DISKS);
     write_text("k.xyz", POT_HDR " potential=harmonic\n" POT_DISKS);
     write_text("n.xyz", POT_HDR "\n" POT_DISKS);
-    in_dir("h.xyz", a, sizeof a);
-    in_dir("k.xyz", b, sizeof b);
-    in_dir("n.xyz", c, sizeof c);
+    sd_test_in_base("h.xyz", a, sizeof a);
+    sd_test_in_base("k.xyz", b, sizeof b);
+    sd_test_in_base("n.xyz", c, sizeof c);
     sd_compare_defaults(&o);
     sd_error_clear(&err);
     assert_int_equal(sd_compare_paths(a, b, &o, r, &err), SD_OK);
@@ -411,22 +399,30 @@ static void test_compare_state_potential_only_where_named(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup_teardown(test_compare_summaries_by_z, setup,
-                                        teardown),
+        cmocka_unit_test_setup_teardown(test_compare_summaries_by_z,
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(test_compare_fixed_quantities_exactly,
-                                        setup, teardown),
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(test_compare_state_files_minimum_image,
-                                        setup, teardown),
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(test_compare_ensemble_tables_and_series,
-                                        setup, teardown),
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
-            test_compare_undefined_zero_and_mismatched_tables, setup, teardown),
+            test_compare_undefined_zero_and_mismatched_tables,
+            sd_test_base_setup, sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
-            test_compare_series_column_fixed_to_rounding, setup, teardown),
+            test_compare_series_column_fixed_to_rounding, sd_test_base_setup,
+            sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
-            test_compare_state_potential_only_where_named, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_compare_state_directions, setup,
-                                        teardown),
+            test_compare_state_potential_only_where_named, sd_test_base_setup,
+            sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(test_compare_state_directions,
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
     };
     return cmocka_run_group_tests_name("compare", tests, NULL, NULL);
 }

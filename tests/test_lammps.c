@@ -14,29 +14,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
-static char dir[512];
-
-static int setup(void **state)
-{
-    (void)state;
-    snprintf(dir, sizeof dir, "%s", sd_test_tmpdir());
-    return 0;
-}
-
-static int teardown(void **state)
-{
-    (void)state;
-    sd_test_rmdir(dir);
-    return 0;
-}
-
-static const char *in_dir(const char *name, char *buf, size_t len)
-{
-    snprintf(buf, len, "%s/%s", dir, name);
-    return buf;
-}
-
-/* Export the scene of parameter words into dir/out; the status, with
+/* Export the scene of parameter words into sd_test_base/out; the status, with
  * err set. */
 static enum sd_status export_words(const char *const *w, size_t n,
                                    struct sd_error *err)
@@ -49,7 +27,8 @@ static enum sd_status export_words(const char *const *w, size_t n,
     assert_int_equal(sd_params_init(&p, err), SD_OK);
     for (k = 0; k < n; k++)
         assert_int_equal(sd_params_set_arg(&p, w[k], err), SD_OK);
-    snprintf(word, sizeof word, "out=%s", in_dir("out", out, sizeof out));
+    snprintf(word, sizeof word, "out=%s",
+             sd_test_in_base("out", out, sizeof out));
     assert_int_equal(sd_params_set_arg(&p, word, err), SD_OK);
     st = sd_run_resolve_init(&p, "test", err);
     if (st == SD_OK)
@@ -86,12 +65,13 @@ static void test_lammps_export_holds_the_initial_state(void **state)
     (void)state;
     assert_int_equal(export_words(w, sizeof w / sizeof w[0], &err), SD_OK);
     assert_int_equal(
-        sd_io_read_xyz(in_dir("out/initial.xyz", path, sizeof path), 0, &s,
-                       &err),
+        sd_io_read_xyz(sd_test_in_base("out/initial.xyz", path, sizeof path), 0,
+                       &s, &err),
         SD_OK);
     assert_non_null(s->nx);
-    data = sd_test_slurp(in_dir("out/data.lmp", path, sizeof path), NULL);
-    in = sd_test_slurp(in_dir("out/in.lmp", path, sizeof path), NULL);
+    data =
+        sd_test_slurp(sd_test_in_base("out/data.lmp", path, sizeof path), NULL);
+    in = sd_test_slurp(sd_test_in_base("out/in.lmp", path, sizeof path), NULL);
     assert_non_null(data);
     assert_non_null(in);
     assert_non_null(strstr(data, "\n16 atoms\n2 atom types\n"));
@@ -161,8 +141,9 @@ static void test_lammps_export_hertzian_stiffness_and_tilt(void **state)
     int i, j, k;
     (void)state;
     assert_int_equal(export_words(w, sizeof w / sizeof w[0], &err), SD_OK);
-    in = sd_test_slurp(in_dir("out/in.lmp", path, sizeof path), NULL);
-    data = sd_test_slurp(in_dir("out/data.lmp", path, sizeof path), NULL);
+    in = sd_test_slurp(sd_test_in_base("out/in.lmp", path, sizeof path), NULL);
+    data =
+        sd_test_slurp(sd_test_in_base("out/data.lmp", path, sizeof path), NULL);
     assert_non_null(in);
     assert_non_null(data);
     for (i = 1; i <= 2; i++)
@@ -202,7 +183,7 @@ static void test_lammps_export_refusals(void **state)
     assert_int_equal(export_words(rev, 5, &err), SD_EINVAL);
     assert_non_null(strstr(err.msg, "reverse_every"));
     /* A radius the two LAMMPS types do not have. */
-    sd_test_write_file(in_dir("odd.xyz", xyz, sizeof xyz),
+    sd_test_write_file(sd_test_in_base("odd.xyz", xyz, sizeof xyz),
                        "2\nLattice=\"10 0 0 0 10 0 0 0 1\" "
                        "Properties=species:S:1:pos:R:3:radius:R:1 "
                        "potential=harmonic\nX 1 1 0 1.2\nSm 5 5 0 1\n");
@@ -213,7 +194,7 @@ static void test_lammps_export_refusals(void **state)
         assert_int_equal(export_words(odd, 4, &err), SD_EINVAL);
         assert_non_null(strstr(err.msg, "radius 1.2"));
     }
-    assert_null(fopen(in_dir("out/in.lmp", path, sizeof path), "r"));
+    assert_null(fopen(sd_test_in_base("out/in.lmp", path, sizeof path), "r"));
 }
 
 /* A hand-written dump: the triclinic bounds undone (xlo_bound = xlo +
@@ -226,7 +207,7 @@ static void test_lammps_import_dump(void **state)
     struct sd_state *s = NULL;
     struct sd_error err;
     (void)state;
-    sd_test_write_file(in_dir("a.dump", dump, sizeof dump),
+    sd_test_write_file(sd_test_in_base("a.dump", dump, sizeof dump),
                        "ITEM: TIMESTEP\n7\nITEM: NUMBER OF ATOMS\n3\n"
                        "ITEM: BOX BOUNDS xy xz yz pp pp pp\n"
                        "-2 10 -2\n0 10 0\n-0.5 0.5 0\n"
@@ -235,11 +216,11 @@ static void test_lammps_import_dump(void **state)
                        "1 1 1 1 1 1e-3 2e-3\n"
                        "2 1 1 -1 5 -1e-3 -2e-3\n");
     sd_error_clear(&err);
-    assert_int_equal(
-        sd_lammps_dump_to_xyz(dump, SD_POTENTIAL_HERTZIAN,
-                              in_dir("a.xyz", xyz, sizeof xyz),
-                              in_dir("a.csv", forces, sizeof forces), &err),
-        SD_OK);
+    assert_int_equal(sd_lammps_dump_to_xyz(
+                         dump, SD_POTENTIAL_HERTZIAN,
+                         sd_test_in_base("a.xyz", xyz, sizeof xyz),
+                         sd_test_in_base("a.csv", forces, sizeof forces), &err),
+                     SD_OK);
     assert_int_equal(sd_io_read_xyz(xyz, 0, &s, &err), SD_OK);
     assert_int_equal(s->N, 3);
     assert_int_equal(s->potential, SD_POTENTIAL_HERTZIAN);
@@ -303,20 +284,23 @@ static void test_lammps_import_folder_series(void **state)
     assert_non_null(r);
     assert_int_equal(export_words(w, sizeof w / sizeof w[0], &err), SD_OK);
     snprintf(buf, sizeof buf, "%s0 0 0 1 2 -3\n", head);
-    sd_test_write_file(in_dir("out/series0.txt", path, sizeof path), buf);
+    sd_test_write_file(sd_test_in_base("out/series0.txt", path, sizeof path),
+                       buf);
     snprintf(buf, sizeof buf,
              "%s0 0 0 9 9 9\n1 0.1 0.0001 1.5 2.5 -3.5\n2 0.2 0.0002 1 2 "
              "-3\n",
              head);
-    sd_test_write_file(in_dir("out/series.txt", path, sizeof path), buf);
-    sd_test_write_file(in_dir("out/final.dump", path, sizeof path),
+    sd_test_write_file(sd_test_in_base("out/series.txt", path, sizeof path),
+                       buf);
+    sd_test_write_file(sd_test_in_base("out/final.dump", path, sizeof path),
                        "ITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS xy xz yz "
                        "pp pp pp\n0 10 0\n0 10 0\n-0.5 0.5 0\nITEM: ATOMS id "
                        "radius x y fx fy\n1 1 1 1 0 0\n");
     assert_int_equal(
-        sd_lammps_import_dir(in_dir("out", path, sizeof path), &err), SD_OK);
-    text =
-        sd_test_slurp(in_dir("out/lammps/series.csv", path, sizeof path), NULL);
+        sd_lammps_import_dir(sd_test_in_base("out", path, sizeof path), &err),
+        SD_OK);
+    text = sd_test_slurp(
+        sd_test_in_base("out/lammps/series.csv", path, sizeof path), NULL);
     assert_non_null(text);
     assert_string_equal(text, "step,t[t0],strain,pxx_c[eps/r0^2],"
                               "pyy_c[eps/r0^2],pxy_c[eps/r0^2]\n"
@@ -324,26 +308,27 @@ static void test_lammps_import_folder_series(void **state)
                               "2,0.2,0.0002,1,2,-3\n");
     free(text);
     /* Against a softdisk series with more columns: the common ones. */
-    assert_int_equal(mkdir(in_dir("sd", path, sizeof path), 0777), 0);
-    sd_test_write_file(in_dir("sd/series.csv", path, sizeof path),
+    assert_int_equal(mkdir(sd_test_in_base("sd", path, sizeof path), 0777), 0);
+    sd_test_write_file(sd_test_in_base("sd/series.csv", path, sizeof path),
                        "step,t[t0],strain,sigma[eps/r0^2],pxx_c[eps/r0^2],"
                        "pyy_c[eps/r0^2],pxy_c[eps/r0^2]\n"
                        "0,0,0,3,1,2,-3\n1,0.1,0.0001,3.5,1.5,2.5,-3.5\n"
                        "2,0.2,0.0002,3,1,2,-3\n");
     sd_compare_defaults(&o);
-    assert_int_equal(
-        sd_compare_paths(in_dir("out/lammps/series.csv", buf, sizeof buf), path,
-                         &o, r, &err),
-        SD_OK);
+    assert_int_equal(sd_compare_paths(sd_test_in_base("out/lammps/series.csv",
+                                                      buf, sizeof buf),
+                                      path, &o, r, &err),
+                     SD_OK);
     assert_int_equal(r->n, 4); /* strain, pxx_c, pyy_c, pxy_c */
     assert_int_equal(r->disagree, 0);
     assert_string_equal(r->only, "B: sigma[eps/r0^2]");
     /* An unknown column is refused, naming it. */
     snprintf(buf, sizeof buf, "# x\n# TimeStep v_t v_energy\n0 0 1\n");
-    sd_test_write_file(in_dir("out/series.txt", path, sizeof path), buf);
-    remove(in_dir("out/series0.txt", path, sizeof path));
+    sd_test_write_file(sd_test_in_base("out/series.txt", path, sizeof path),
+                       buf);
+    remove(sd_test_in_base("out/series0.txt", path, sizeof path));
     assert_int_equal(
-        sd_lammps_import_dir(in_dir("out", path, sizeof path), &err),
+        sd_lammps_import_dir(sd_test_in_base("out", path, sizeof path), &err),
         SD_EFORMAT);
     assert_non_null(strstr(err.msg, "v_energy"));
     free(r);
@@ -359,9 +344,9 @@ static void test_compare_forces_files(void **state)
     struct sd_error err;
     (void)state;
     assert_non_null(r);
-    sd_test_write_file(in_dir("fa.csv", a, sizeof a),
+    sd_test_write_file(sd_test_in_base("fa.csv", a, sizeof a),
                        "# i: disk\ni,fx,fy\n0,1,0\n1,-0.5,0.25\n");
-    sd_test_write_file(in_dir("fb.csv", b, sizeof b),
+    sd_test_write_file(sd_test_in_base("fb.csv", b, sizeof b),
                        "i,fx,fy\n0,1,0\n1,-0.5,0.250000000003\n");
     sd_compare_defaults(&o);
     sd_error_clear(&err);
@@ -386,17 +371,22 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(
-            test_lammps_export_holds_the_initial_state, setup, teardown),
+            test_lammps_export_holds_the_initial_state, sd_test_base_setup,
+            sd_test_base_teardown),
         cmocka_unit_test_setup_teardown(
-            test_lammps_export_hertzian_stiffness_and_tilt, setup, teardown),
-        cmocka_unit_test_setup_teardown(test_lammps_export_refusals, setup,
-                                        teardown),
-        cmocka_unit_test_setup_teardown(test_lammps_import_dump, setup,
-                                        teardown),
-        cmocka_unit_test_setup_teardown(test_lammps_import_folder_series, setup,
-                                        teardown),
-        cmocka_unit_test_setup_teardown(test_compare_forces_files, setup,
-                                        teardown),
+            test_lammps_export_hertzian_stiffness_and_tilt, sd_test_base_setup,
+            sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(test_lammps_export_refusals,
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(
+            test_lammps_import_dump, sd_test_base_setup, sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(test_lammps_import_folder_series,
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
+        cmocka_unit_test_setup_teardown(test_compare_forces_files,
+                                        sd_test_base_setup,
+                                        sd_test_base_teardown),
     };
     return cmocka_run_group_tests_name("lammps", tests, NULL, NULL);
 }

@@ -106,6 +106,12 @@ int sd_test_base_teardown(void **state)
     return system(cmd) == 0 ? 0 : -1;
 }
 
+const char *sd_test_in_base(const char *name, char *buf, size_t len)
+{
+    snprintf(buf, len, "%s/%s", sd_test_base, name);
+    return buf;
+}
+
 void sd_test_assert_same_file(const char *a, const char *b, const char *name)
 {
     char pa[600], pb[600];

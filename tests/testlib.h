@@ -66,6 +66,8 @@ void sd_test_rmdir(const char *dir);
 extern char sd_test_base[256];
 int sd_test_base_setup(void **state);
 int sd_test_base_teardown(void **state);
+/** sd_test_base/NAME in @p buf (of @p len bytes); returns @p buf. */
+const char *sd_test_in_base(const char *name, char *buf, size_t len);
 
 /** Fail unless sd_test_base/A/NAME and sd_test_base/B/NAME have the same
  * bytes. */
