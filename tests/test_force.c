@@ -309,6 +309,9 @@ static void test_force_avx2_kernel_gives_scalar_bits(void **state)
                 assert_kernels_same_bits(ss[q], &pc, SD_FORCE_ALL);
                 assert_kernels_same_bits(ss[q], &pv, SD_FORCE_ALL);
                 assert_kernels_same_bits(ss[q], &pv, 0u);
+                assert_kernels_same_bits(ss[q], &pc, 0u);
+                assert_kernels_same_bits(ss[q], &pv, SD_FORCE_ENERGY);
+                assert_kernels_same_bits(ss[q], &pv, SD_FORCE_VIRIAL);
                 for (t = 0; t < 3; t++) {
                     pv.n--;
                     assert_kernels_same_bits(ss[q], &pv, SD_FORCE_ALL);
@@ -449,6 +452,8 @@ static void test_force_relabelling_permutes_forces_bits(void **state)
     sd_state_free(t);
 }
 
+/* Under either kernel, with and without energy and virial (the AVX2
+ * kernel adds the common case, forces only, in a loop of its own). */
 static void test_force_coincident_disks_name_the_pair(void **state)
 {
     struct sd_state *s =
@@ -456,14 +461,23 @@ static void test_force_coincident_disks_name_the_pair(void **state)
     struct sd_error err;
     struct sd_pairs p;
     struct sd_forces *f = sd_force_alloc(s, &err);
+    const unsigned flags[] = {SD_FORCE_ALL, 0u};
+    int k, q;
     (void)state;
     s->x[31] = s->x[12];
     s->y[31] = s->y[12];
     sd_cells_pairs_init(&p);
     assert_int_equal(sd_cells_pairs_brute(s, 0.0, &p, &err), SD_OK);
-    assert_int_equal(sd_force_compute(s, &p, SD_FORCE_ALL, f, &err),
-                     SD_ECOINCIDENT);
-    assert_non_null(strstr(err.msg, "disks 12 and 31 coincide"));
+    for (k = 0; k < 2; k++)
+        for (q = 0; q < 2; q++) {
+            if (k == 1 && !sd_force_avx2_available())
+                continue;
+            f->kernel = k == 0 ? SD_FORCE_KERNEL_SCALAR : SD_FORCE_KERNEL_AVX2;
+            sd_error_clear(&err);
+            assert_int_equal(sd_force_compute(s, &p, flags[q], f, &err),
+                             SD_ECOINCIDENT);
+            assert_non_null(strstr(err.msg, "disks 12 and 31 coincide"));
+        }
     sd_cells_pairs_free(&p);
     sd_force_free(f);
     sd_state_free(s);

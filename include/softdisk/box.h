@@ -42,10 +42,24 @@ enum sd_status sd_box_set_shear(struct sd_box *box, double gamma, double offset,
 void sd_box_shear(struct sd_box *box, double dgamma);
 
 /**
+ * sd_box_wrap for a position outside [0, L)^2 (or not finite): the
+ * out-of-line part, with the arithmetic.
+ */
+void sd_box_wrap_outside(const struct sd_box *box, double *x, double *y);
+
+/**
  * Bring a position into the box: y into [0, L), and for every box height
  * crossed x is shifted by -Delta (up) or +Delta (down); then x into [0, L).
+ * A position already inside is left as it is (the test inline, so the
+ * integrator's loops call nothing for the disks that stay in the box).
  */
-void sd_box_wrap(const struct sd_box *box, double *x, double *y);
+static inline void sd_box_wrap(const struct sd_box *box, double *x, double *y)
+{
+    const double L = box->L;
+    if (*x >= 0.0 && *x < L && *y >= 0.0 && *y < L)
+        return;
+    sd_box_wrap_outside(box, x, y);
+}
 
 /**
  * Minimum image of a separation (physics.md §4), in place:

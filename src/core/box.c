@@ -70,7 +70,7 @@ static double wrap_interval(double v, double L)
     return v;
 }
 
-void sd_box_wrap(const struct sd_box *box, double *x, double *y)
+void sd_box_wrap_outside(const struct sd_box *box, double *x, double *y)
 {
     const double L = box->L;
     double yy = *y;

@@ -105,6 +105,19 @@ struct part {
     uint64_t qmax;   /* largest |Q_x| + |Q_y| of the chunk's disks */
 };
 
+/* One pair's integer force q into the sums: +q on i, -q on j (so the
+ * total is exactly zero), and a contact each. */
+static inline void add_pair(uint64_t *qx, uint64_t *qy, uint32_t *nc, size_t i,
+                            size_t j, int64_t q1, int64_t q2)
+{
+    qx[i] += (uint64_t)q1;
+    qx[j] -= (uint64_t)q1;
+    qy[i] += (uint64_t)q2;
+    qy[j] -= (uint64_t)q2;
+    nc[i]++;
+    nc[j]++;
+}
+
 /* The pair loop over pairs [lo, hi), specialised per potential by inlining
  * with a constant argument. The int64 sums are kept in uint64 (wrap-around
  * is defined) and the contact bound checked afterwards guarantees that the
@@ -157,12 +170,7 @@ static inline void pair_loop(const struct sd_state *s,
         fyp = fmag * (dy / r);
         q1 = sd_accum_round(fxp, scale);
         q2 = sd_accum_round(fyp, scale);
-        qx[i] += (uint64_t)q1;
-        qx[j] -= (uint64_t)q1;
-        qy[i] += (uint64_t)q2;
-        qy[j] -= (uint64_t)q2;
-        nc[i]++;
-        nc[j]++;
+        add_pair(qx, qy, nc, i, j, q1, q2);
         pt->contacts++;
         if (want_e)
             sd_accum_wide_add(&pt->eu, sd_accum_round(u, gscale));
@@ -175,6 +183,65 @@ static inline void pair_loop(const struct sd_state *s,
         }
     }
     *out = local;
+}
+
+/* Add a block's overlapping pairs (the vector kernel's terms, b) into the
+ * sums, in pair order: the scalar loop's operations on the same terms.
+ * Inlined with constant want_e, want_v and rounded, so the common step
+ * (no energy, no virial, every term rounded in the kernel) runs a loop
+ * with no test for them. The count, the largest overlap and b's fields
+ * are kept in locals: the stores to qx, qy (uint64) may alias b.contacts
+ * and pt's size_t members, which would otherwise be reloaded for every
+ * contact. Returns 1 if a pair with r = 0 was met (pt says which). */
+static inline int add_block(const struct sd_force_avx2_block *b,
+                            const uint32_t *bi, const uint32_t *bj, int want_e,
+                            int want_v, int rounded, double scale,
+                            double gscale, uint64_t *qx, uint64_t *qy,
+                            uint32_t *nc, struct part *pt)
+{
+    const size_t nb = b->contacts;
+    double xmax = pt->xmax;
+    size_t xi = pt->xi, xj = pt->xj, c;
+    int hit = 0;
+    for (c = 0; c < nb; c++) {
+        const size_t m = b->at[c], i = bi[m], j = bj[m];
+        const double x = b->x[c], fxp = b->fx[c], fyp = b->fy[c];
+        int64_t q1, q2;
+        if (b->r2[c] == 0.0) {
+            pt->coincident = 1;
+            pt->ci = i;
+            pt->cj = j;
+            hit = 1;
+            break;
+        }
+        if (x > xmax) {
+            xmax = x;
+            xi = i;
+            xj = j;
+        }
+        if (rounded) {
+            q1 = b->qx[c];
+            q2 = b->qy[c];
+        } else {
+            q1 = sd_accum_round(fxp, scale);
+            q2 = sd_accum_round(fyp, scale);
+        }
+        add_pair(qx, qy, nc, i, j, q1, q2);
+        if (want_e)
+            sd_accum_wide_add(&pt->eu, sd_accum_round(b->u[c], gscale));
+        if (want_v) {
+            const double dx = b->dx[c], dy = b->dy[c];
+            sd_accum_wide_add(&pt->vxx, sd_accum_round(dx * fxp, gscale));
+            sd_accum_wide_add(&pt->vyy, sd_accum_round(dy * fyp, gscale));
+            sd_accum_wide_add(&pt->vxy, sd_accum_round(dx * fyp, gscale));
+            sd_accum_wide_add(&pt->vyx, sd_accum_round(dy * fxp, gscale));
+        }
+    }
+    pt->contacts += c;
+    pt->xmax = xmax;
+    pt->xi = xi;
+    pt->xj = xj;
+    return hit;
 }
 
 /* The same sums as pair_loop, with the pair terms of each block of
@@ -197,9 +264,9 @@ static void pair_loop_blocked(const struct sd_state *s,
     for (base = lo; base < hi; base += SD_FORCE_AVX2_BLOCK) {
         const size_t n =
             hi - base < SD_FORCE_AVX2_BLOCK ? hi - base : SD_FORCE_AVX2_BLOCK;
-        size_t c;
-        if (sd_force_avx2_block(s, pairs->i + base, pairs->j + base, n, hertz,
-                                scale, &b) != 0) {
+        const uint32_t *bi = pairs->i + base, *bj = pairs->j + base;
+        int hit;
+        if (sd_force_avx2_block(s, bi, bj, n, hertz, scale, &b) != 0) {
             *out = local;
             pair_loop(s, pairs, base, base + n, flags, s->potential, scale, qx,
                       qy, nc, out);
@@ -208,47 +275,13 @@ static void pair_loop_blocked(const struct sd_state *s,
                 break;
             continue;
         }
-        for (c = 0; c < b.contacts; c++) {
-            const size_t m = b.at[c], i = pairs->i[base + m],
-                         j = pairs->j[base + m];
-            const double x = b.x[c], fxp = b.fx[c], fyp = b.fy[c];
-            int64_t q1, q2;
-            if (b.r2[c] == 0.0) {
-                pt->coincident = 1;
-                pt->ci = i;
-                pt->cj = j;
-                *out = local;
-                return;
-            }
-            if (x > pt->xmax) {
-                pt->xmax = x;
-                pt->xi = i;
-                pt->xj = j;
-            }
-            if (b.rounded) {
-                q1 = b.qx[c];
-                q2 = b.qy[c];
-            } else {
-                q1 = sd_accum_round(fxp, scale);
-                q2 = sd_accum_round(fyp, scale);
-            }
-            qx[i] += (uint64_t)q1;
-            qx[j] -= (uint64_t)q1;
-            qy[i] += (uint64_t)q2;
-            qy[j] -= (uint64_t)q2;
-            nc[i]++;
-            nc[j]++;
-            pt->contacts++;
-            if (want_e)
-                sd_accum_wide_add(&pt->eu, sd_accum_round(b.u[c], gscale));
-            if (want_v) {
-                const double dx = b.dx[c], dy = b.dy[c];
-                sd_accum_wide_add(&pt->vxx, sd_accum_round(dx * fxp, gscale));
-                sd_accum_wide_add(&pt->vyy, sd_accum_round(dy * fyp, gscale));
-                sd_accum_wide_add(&pt->vxy, sd_accum_round(dx * fyp, gscale));
-                sd_accum_wide_add(&pt->vyx, sd_accum_round(dy * fxp, gscale));
-            }
-        }
+        if (!want_e && !want_v && b.rounded)
+            hit = add_block(&b, bi, bj, 0, 0, 1, scale, gscale, qx, qy, nc, pt);
+        else
+            hit = add_block(&b, bi, bj, want_e, want_v, b.rounded, scale,
+                            gscale, qx, qy, nc, pt);
+        if (hit)
+            break;
     }
     *out = local;
 }
@@ -329,6 +362,59 @@ static void merge_parts(const struct sd_state *s, struct part *parts, int used)
     }
 }
 
+/* Per disk of slots [lo, hi): the threads' integer sums (in any order:
+ * integers) into f->qx, qy, nc, the contact bound, the exact conversion to
+ * f->fx, fy, and the chunk's sums and largest |Q| into pt. */
+static void reduce_chunk(struct sd_forces *f, int team, size_t lo, size_t hi,
+                         struct part *pt)
+{
+    const size_t N = f->N;
+    size_t i;
+    int u;
+    /* The chunk's sums in locals (the part is in memory that the
+     * stores below might alias), written to it once at the end. */
+    uint64_t tsx = 0, tsy = 0, qmax = 0;
+    size_t crowded = N;
+    const double inv_scale = f->inv_scale;
+    for (i = lo; i < hi; i++) {
+        uint64_t sx = (uint64_t)f->qx[i], sy = (uint64_t)f->qy[i];
+        uint32_t c = f->nc[i];
+        if (team > 1) {
+            for (u = 1; u < team; u++) {
+                sx += (uint64_t)f->tqx[(size_t)(u - 1) * N + i];
+                sy += (uint64_t)f->tqy[(size_t)(u - 1) * N + i];
+                c += f->tnc[(size_t)(u - 1) * N + i];
+            }
+            f->qx[i] = (int64_t)sx;
+            f->qy[i] = (int64_t)sy;
+            f->nc[i] = c;
+        }
+        /* Each pair term is at most 2^52 in magnitude, so with at
+         * most 2^10 contacts the true int64 sum cannot have
+         * overflowed. */
+        if (c > SD_ACCUM_MAX_CONTACTS && crowded == N)
+            crowded = i;
+        tsx += sx;
+        tsy += sy;
+        {
+            const int64_t ax = (int64_t)sx, ay = (int64_t)sy;
+            const uint64_t m =
+                (uint64_t)(ax < 0 ? -ax : ax) + (uint64_t)(ay < 0 ? -ay : ay);
+            if (m > qmax)
+                qmax = m;
+        }
+        /* Scaling by a power of two is exact (no subnormals). */
+        f->fx[i] = (double)(int64_t)sx * inv_scale;
+        f->fy[i] = (double)(int64_t)sy * inv_scale;
+    }
+    pt->sx += tsx;
+    pt->sy += tsy;
+    if (qmax > pt->qmax)
+        pt->qmax = qmax;
+    if (crowded < pt->crowded)
+        pt->crowded = crowded;
+}
+
 enum sd_status sd_force_compute(const struct sd_state *s,
                                 const struct sd_pairs *pairs, unsigned flags,
                                 struct sd_forces *f, struct sd_error *err)
@@ -354,8 +440,7 @@ enum sd_status sd_force_compute(const struct sd_state *s,
                                : (uint64_t *)f->tqy + (size_t)(me - 1) * N;
         uint32_t *nc = me == 0 ? f->nc : f->tnc + (size_t)(me - 1) * N;
         struct part *pt = &parts[me];
-        size_t lo, hi, i;
-        int u;
+        size_t lo, hi;
         if (me == 0)
             used = team;
         memset(qx, 0, N * sizeof *qx);
@@ -372,37 +457,8 @@ enum sd_status sd_force_compute(const struct sd_state *s,
             pair_loop(s, pairs, lo, hi, flags, SD_POTENTIAL_HERTZIAN, f->scale,
                       qx, qy, nc, pt);
 #pragma omp barrier
-        /* Per disk: the threads' integer sums (in any order: integers),
-         * the contact bound, and the exact conversion. */
         sd_par_chunk(N, me, team, &lo, &hi);
-        for (i = lo; i < hi; i++) {
-            uint64_t sx = (uint64_t)f->qx[i], sy = (uint64_t)f->qy[i];
-            uint32_t c = f->nc[i];
-            for (u = 1; u < team; u++) {
-                sx += (uint64_t)f->tqx[(size_t)(u - 1) * N + i];
-                sy += (uint64_t)f->tqy[(size_t)(u - 1) * N + i];
-                c += f->tnc[(size_t)(u - 1) * N + i];
-            }
-            /* Each pair term is at most 2^52 in magnitude, so with at most
-             * 2^10 contacts the true int64 sum cannot have overflowed. */
-            if (c > SD_ACCUM_MAX_CONTACTS && pt->crowded == N)
-                pt->crowded = i;
-            f->qx[i] = (int64_t)sx;
-            f->qy[i] = (int64_t)sy;
-            f->nc[i] = c;
-            pt->sx += sx;
-            pt->sy += sy;
-            {
-                const int64_t ax = (int64_t)sx, ay = (int64_t)sy;
-                const uint64_t m = (uint64_t)(ax < 0 ? -ax : ax) +
-                                   (uint64_t)(ay < 0 ? -ay : ay);
-                if (m > pt->qmax)
-                    pt->qmax = m;
-            }
-            /* Scaling by a power of two is exact (no subnormals here). */
-            f->fx[i] = (double)(int64_t)sx * f->inv_scale;
-            f->fy[i] = (double)(int64_t)sy * f->inv_scale;
-        }
+        reduce_chunk(f, team, lo, hi, pt);
     }
     merge_parts(s, parts, used);
     all = &parts[0];
