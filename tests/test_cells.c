@@ -2,6 +2,7 @@
 #include "testlib.h"
 
 #include "softdisk/cells.h"
+#include "softdisk/force_avx2.h"
 
 /* Pair sets of the cell search and of brute force are the same. */
 static void assert_same_pairs(const struct sd_state *s, double skin)
@@ -239,6 +240,124 @@ static void test_cells_affine_flow_keeps_the_list(void **state)
     sd_state_free(s);
 }
 
+/* The scalar list check's two largest squared displacements (cells.c). */
+static void scalar_top2(const struct sd_state *s, const double *x0,
+                        const double *y0, double dg, size_t lo, size_t hi,
+                        double *u1, double *u2)
+{
+    size_t i;
+    for (i = lo; i < hi; i++) {
+        double dx = s->x[i] - x0[i] - dg * y0[i], dy = s->y[i] - y0[i], v;
+        sd_box_min_image(&s->box, &dx, &dy);
+        v = dx * dx + dy * dy;
+        if (v > *u1) {
+            *u2 = *u1;
+            *u1 = v;
+        } else if (v > *u2) {
+            *u2 = v;
+        }
+    }
+}
+
+/* The list check four disks at a time (sd_force_avx2_top2) against the
+ * scalar loop, bit for bit: random moves from 1e-3 to 3 r0 on top of a
+ * strain since the rebuild, disks wrapped across every side of the
+ * sheared box, unmoved disks (zeros), two disks with the same
+ * displacement (a tie for the largest), a NaN, and ranges whose length is
+ * no multiple of four; sd_cells_stale's verdict is the same with the
+ * vector path on and off; a disk needing a third x image is declined. */
+static void test_cells_stale_vector_gives_scalar_result(void **state)
+{
+    const size_t ranges[][2] = {{0, 202}, {1, 202}, {3, 199}, {5, 6},
+                                {0, 3},   {7, 7},   {8, 16}};
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    int trial;
+    (void)state;
+    if (!sd_force_avx2_available()) {
+        gsl_rng_free(r);
+        skip();
+    }
+    gsl_rng_set(r, sd_test_seed(23));
+    for (trial = 0; trial < 40; trial++) {
+        struct sd_state *s = sd_test_random_state(
+            202, 0.9, SD_POTENTIAL_HARMONIC, 1, 11 + (uint64_t)trial);
+        struct sd_error err;
+        struct sd_cells *c = sd_cells_alloc(s, 0.4, &err);
+        const double amp = 1e-3 * pow(3e3, (double)(trial % 8) / 7.0);
+        const double dg = 0.004 * (double)(trial % 3) * gsl_rng_uniform(r);
+        double *x0 = malloc(s->N * sizeof *x0), *y0 = malloc(s->N * sizeof *y0);
+        size_t i, k;
+        int stale[2];
+        assert_non_null(c);
+        assert_non_null(x0);
+        assert_non_null(y0);
+        assert_int_equal(sd_cells_rebuild(c, s, &err), SD_OK);
+        for (i = 0; i < s->N; i++) {
+            if (i % 9 == 4)
+                continue; /* carried by nothing: r2 = 0 */
+            s->x[i] += dg * s->y[i] + amp * (gsl_rng_uniform(r) - 0.5);
+            s->y[i] += amp * (gsl_rng_uniform(r) - 0.5);
+            sd_box_wrap(&s->box, &s->x[i], &s->y[i]);
+        }
+        sd_box_shear(&s->box, dg);
+        for (k = 0; k < 2; k++) {
+            c->vector = (int)k;
+            stale[k] = sd_cells_stale(c, s);
+        }
+        assert_int_equal(stale[0], stale[1]);
+        memcpy(x0, c->x0, s->N * sizeof *x0);
+        memcpy(y0, c->y0, s->N * sizeof *y0);
+        /* In every eighth trial disk 10 makes the largest move (2.5 r0
+         * against at most 1.5 r0 per component for the others), and disk
+         * 11 the same one from the same place (a tie); in another eighth
+         * the largest move is alone and followed in its lane of four by a
+         * NaN (disk 14), which must not make it the second largest too. */
+        if (trial % 4 == 3) {
+            s->x[10] = x0[10] + 2.5;
+            s->y[10] = y0[10];
+            sd_box_wrap(&s->box, &s->x[10], &s->y[10]);
+        }
+        if (trial % 8 == 7) {
+            x0[11] = x0[10];
+            y0[11] = y0[10];
+            s->x[11] = s->x[10];
+            s->y[11] = s->y[10];
+        }
+        if (trial % 8 == 3)
+            s->y[14] = (double)NAN;
+        if (trial % 4 == 1)
+            s->y[17] = (double)NAN;
+        for (k = 0; k < sizeof ranges / sizeof ranges[0]; k++) {
+            double a1 = 0.0, a2 = 0.0, b1 = 0.0, b2 = 0.0;
+            scalar_top2(s, x0, y0, s->box.gamma - c->gamma0, ranges[k][0],
+                        ranges[k][1], &a1, &a2);
+            assert_int_equal(
+                sd_force_avx2_top2(s, x0, y0, s->box.gamma - c->gamma0,
+                                   ranges[k][0], ranges[k][1], &b1, &b2),
+                0);
+            sd_assert_bits_equal(a1, b1);
+            sd_assert_bits_equal(a2, b2);
+            if (k == 0 && trial % 8 == 7)
+                assert_true(a1 == a2); /* the tie is the largest move */
+            if (k == 0 && trial % 8 == 3)
+                assert_true(a1 > a2 && a1 > 4.5);
+        }
+        /* A disk 3 L away from its rebuild place: declined, untouched. */
+        {
+            double b1 = 0.5, b2 = 0.25;
+            x0[40] = s->x[40] + 3.0 * s->box.L;
+            assert_int_equal(
+                sd_force_avx2_top2(s, x0, y0, 0.0, 0, s->N, &b1, &b2), -1);
+            assert_true(b1 == 0.5 && b2 == 0.25);
+        }
+        free(x0);
+        free(y0);
+        sd_cells_free(c);
+        sd_state_free(s);
+    }
+    gsl_rng_free(r);
+}
+
 static void test_cells_narrow_box_is_an_error(void **state)
 {
     struct sd_state *s =
@@ -290,6 +409,7 @@ int main(void)
         cmocka_unit_test(test_cells_verlet_list_covers_contacts_until_stale),
         cmocka_unit_test(test_cells_stale_after_moving_half_the_skin),
         cmocka_unit_test(test_cells_affine_flow_keeps_the_list),
+        cmocka_unit_test(test_cells_stale_vector_gives_scalar_result),
         cmocka_unit_test(test_cells_narrow_box_is_an_error),
         cmocka_unit_test(test_cells_memory_and_pairs_linear_in_n),
     };

@@ -42,6 +42,9 @@ struct sd_cells {
     double offset0;        /**< Lees–Edwards offset at the last rebuild, r0 */
     double gamma0;         /**< strain at the last rebuild */
     uint64_t rebuilds;     /**< number of rebuilds so far */
+    int vector; /**< 1: sd_cells_stale takes four disks at a time (AVX2,
+                     the same result); set where the CPU has it, and by the
+                     integrator and FIRE as their force kernel */
 };
 
 /** Initialise an empty pair list. */

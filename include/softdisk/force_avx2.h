@@ -58,4 +58,20 @@ int sd_force_avx2_block(const struct sd_state *s, const uint32_t *pi,
                         const uint32_t *pj, size_t n, int hertzian,
                         double scale, struct sd_force_avx2_block *b);
 
+/**
+ * The two largest squared displacements from the affine flow, for the list
+ * check of cells.c (sd_cells_stale): over disks lo <= i < hi,
+ * |delta u_i|^2 with delta u_i the minimum image of
+ * (x_i - x0_i - dg y0_i, y_i - y0_i), the scalar check's operations in its
+ * order, four disks at a time. *u1 >= *u2 come in as the running values and
+ * go out updated: the two largest of the multiset of values, so the same
+ * numbers as the scalar loop in any order (NaN values are skipped by both).
+ * @return 0, or -1 when a displacement needs more than two corrections of
+ *         its x image (then *u1, *u2 are unchanged and the caller takes
+ *         the scalar loop)
+ */
+int sd_force_avx2_top2(const struct sd_state *s, const double *x0,
+                       const double *y0, double dg, size_t lo, size_t hi,
+                       double *u1, double *u2);
+
 #endif

@@ -2,6 +2,7 @@
  */
 #include "softdisk/cells.h"
 
+#include "softdisk/force_avx2.h"
 #include "softdisk/par.h"
 
 #include <float.h>
@@ -252,6 +253,7 @@ struct sd_cells *sd_cells_alloc(const struct sd_state *s, double skin,
     c->L = s->box.L;
     c->nx = g.nx;
     c->ny = g.ny;
+    c->vector = sd_force_avx2_available();
     sd_cells_pairs_init(&c->pairs);
     c->start = malloc((g.nx * g.ny + 1) * sizeof *c->start);
     /* Every rebuild writes order and cell for the N disks before reading
@@ -350,12 +352,14 @@ int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
         if (me == 0)
             used = sd_par_team();
         sd_par_chunk(s->N, me, sd_par_team(), &lo, &hi);
-        for (i = lo; i < hi; i++) {
-            double dx = s->x[i] - c->x0[i] - dg * c->y0[i];
-            double dy = s->y[i] - c->y0[i];
-            sd_box_min_image(&s->box, &dx, &dy);
-            top2(dx * dx + dy * dy, &a1, &a2);
-        }
+        if (!c->vector ||
+            sd_force_avx2_top2(s, c->x0, c->y0, dg, lo, hi, &a1, &a2) != 0)
+            for (i = lo; i < hi; i++) {
+                double dx = s->x[i] - c->x0[i] - dg * c->y0[i];
+                double dy = s->y[i] - c->y0[i];
+                sd_box_min_image(&s->box, &dx, &dy);
+                top2(dx * dx + dy * dy, &a1, &a2);
+            }
         t1[me] = a1;
         t2[me] = a2;
     }

@@ -187,6 +187,79 @@ int sd_force_avx2_block(const struct sd_state *s, const uint32_t *pi,
     return 0;
 }
 
+/* The scalar check's top-2 update (cells.c): *u1 >= *u2. */
+static void top2(double v, double *u1, double *u2)
+{
+    if (v > *u1) {
+        *u2 = *u1;
+        *u1 = v;
+    } else if (v > *u2) {
+        *u2 = v;
+    }
+}
+
+int sd_force_avx2_top2(const struct sd_state *s, const double *x0,
+                       const double *y0, double dg, size_t lo, size_t hi,
+                       double *u1, double *u2)
+{
+    const double hL = 0.5 * s->box.L;
+    const __m256d L = _mm256_set1_pd(s->box.L), half = _mm256_set1_pd(hL);
+    const __m256d nhalf = _mm256_set1_pd(-hL);
+    const __m256d off = _mm256_set1_pd(s->box.offset);
+    const __m256d g = _mm256_set1_pd(dg);
+    __m256d a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd();
+    double l1[4], l2[4], v1 = *u1, v2 = *u2;
+    size_t i;
+    int bad = 0, l;
+    for (i = lo; i + 4 <= hi; i += 4) {
+        __m256d dx, dy, up, dn, t, r2;
+        dx = _mm256_sub_pd(
+            _mm256_sub_pd(_mm256_loadu_pd(s->x + i), _mm256_loadu_pd(x0 + i)),
+            _mm256_mul_pd(g, _mm256_loadu_pd(y0 + i)));
+        dy = _mm256_sub_pd(_mm256_loadu_pd(s->y + i), _mm256_loadu_pd(y0 + i));
+        /* sd_box_min_image, as in pack_overlaps. */
+        up = _mm256_cmp_pd(dy, half, _CMP_GT_OQ);
+        dn = _mm256_cmp_pd(dy, nhalf, _CMP_LT_OQ);
+        dy = _mm256_blendv_pd(dy, _mm256_sub_pd(dy, L), up);
+        dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, off), up);
+        dy = _mm256_blendv_pd(dy, _mm256_add_pd(dy, L), dn);
+        dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, off), dn);
+        for (l = 0; l < 2; l++) {
+            t = _mm256_cmp_pd(dx, half, _CMP_GT_OQ);
+            dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, L), t);
+        }
+        bad |= _mm256_movemask_pd(_mm256_cmp_pd(dx, half, _CMP_GT_OQ));
+        for (l = 0; l < 2; l++) {
+            t = _mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ);
+            dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, L), t);
+        }
+        bad |= _mm256_movemask_pd(_mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ));
+        r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+        /* Per lane a1 >= a2 of the values seen. maxpd and minpd return
+         * their second operand when either is NaN, so a NaN r2 leaves
+         * both as they are (the scalar test v > u is false for it). */
+        a2 = _mm256_max_pd(_mm256_min_pd(a1, r2), a2);
+        a1 = _mm256_max_pd(r2, a1);
+    }
+    if (bad)
+        return -1;
+    _mm256_storeu_pd(l1, a1);
+    _mm256_storeu_pd(l2, a2);
+    for (l = 0; l < 4; l++) {
+        top2(l1[l], &v1, &v2);
+        top2(l2[l], &v1, &v2);
+    }
+    for (; i < hi; i++) {
+        double dxs = s->x[i] - x0[i] - dg * y0[i];
+        double dys = s->y[i] - y0[i];
+        sd_box_min_image(&s->box, &dxs, &dys);
+        top2(dxs * dxs + dys * dys, &v1, &v2);
+    }
+    *u1 = v1;
+    *u2 = v2;
+    return 0;
+}
+
 #else
 
 int sd_force_avx2_available(void)
@@ -205,6 +278,21 @@ int sd_force_avx2_block(const struct sd_state *s, const uint32_t *pi,
     (void)n;
     (void)hertzian;
     b->contacts = 0;
+    return -1;
+}
+
+int sd_force_avx2_top2(const struct sd_state *s, const double *x0,
+                       const double *y0, double dg, size_t lo, size_t hi,
+                       double *u1, double *u2)
+{
+    (void)s;
+    (void)x0;
+    (void)y0;
+    (void)dg;
+    (void)lo;
+    (void)hi;
+    (void)u1;
+    (void)u2;
     return -1;
 }
 

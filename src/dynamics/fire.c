@@ -36,6 +36,7 @@ struct sd_fire *sd_fire_alloc(const struct sd_state *s,
     fire->forces = sd_force_alloc(s, err);
     if (fire->forces == NULL)
         goto fail;
+    fire->cells->vector = fire->forces->kernel == SD_FORCE_KERNEL_AVX2;
     fire->vx = calloc(n, sizeof *fire->vx);
     fire->vy = calloc(n, sizeof *fire->vy);
     if (fire->vx == NULL || fire->vy == NULL) {

@@ -60,6 +60,9 @@ struct sd_integrate *sd_integrate_alloc(const struct sd_state *s,
     in->f2 = sd_force_alloc(s, err);
     if (in->f1 == NULL || in->f2 == NULL)
         goto fail;
+    /* The list check in vectors only with the vector force kernel, so
+     * that SOFTDISK_FORCE_KERNEL=scalar runs the scalar reference. */
+    in->cells->vector = in->f1->kernel == SD_FORCE_KERNEL_AVX2;
     in->k1x = malloc(n * sizeof *in->k1x);
     in->k1y = malloc(n * sizeof *in->k1y);
     in->x0 = malloc(n * sizeof *in->x0);
