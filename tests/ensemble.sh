@@ -124,7 +124,9 @@ if [ -n "${MPIRUN:-}" ]; then
             $MPIRUN -n $k "$MPIBIN" ensemble scene.ini --quiet > sig.txt 2> sigerr.txt &
             pid=$!
             midway
-            if [ $whom = ranks ]; then pkill -$sig -P "$pid"; else kill -$sig "$pid"; fi
+            # The job may have ended already (a fast machine): then the
+            # signal lands nowhere and the try is repeated below.
+            if [ $whom = ranks ]; then pkill -$sig -P "$pid" || true; else kill -$sig "$pid" 2>/dev/null || true; fi
             wait "$pid" || status=$?
             if [ ! -f e/ensemble.csv ]; then landed=1; break; fi
         done
