@@ -1,0 +1,304 @@
+#!/usr/bin/env python3
+"""The body of `make reproduce-paper PROFILE=...` (docs/paper.md): the
+paper's figures from ensembles over packings.
+
+    tools/reproduce_paper.py run   --profile P [--out DIR] [--jobs J]
+    tools/reproduce_paper.py dry   --profile P [--ranks K]
+    tools/reproduce_paper.py doc   --profile P [--out DIR] [--doc FILE]
+
+Every figure has one parameter file under docs/paper/ (fig*.ini): the
+keys of `softdisk ensemble` plus two of this pipeline, `phis` and
+`potentials`, which make one ensemble per (phi, potential). A profile,
+docs/paper/profile-P.ini, changes only the sizes, seeds and run lengths
+of these files (PROFILE_KEYS), as lines `STAGE.KEY = VALUE`; any other key
+is refused with its file and line before anything runs.
+
+`run` makes (or resumes) every ensemble into OUT/STAGE/CONFIG/ with
+`softdisk ensemble`, then `softdisk modulus` of every packing of the flow
+stages (G0 and V_s for the collapse), and removes the velocity
+snapshots once their correlations are written (KEEP_SNAPSHOTS=1 keeps
+them). `dry` prints each ensemble's member count and core-hours from
+`softdisk ensemble --dry-run` and their totals, and runs nothing. `doc`
+writes DOC (default docs/paper.md) and its plots (DOCDIR, default
+docs/paper/) from the run folders: every number is read from them, none
+typed in, except the paper's own values (PAPER), which are quoted.
+
+Python standard library only; gnuplot draws; power laws are fitted by
+tools/powfit (sd_fit_pow of the library, docs/fit.md).
+"""
+import argparse
+import math
+import os
+import shutil
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+PAPER_DIR = os.path.join(ROOT, "docs", "paper")
+
+# (stage, figure file, kind): flow = a flow curve per configuration,
+# sweep = fc-sweep members. In this order they run and are written up.
+STAGES = [
+    ("fc-phi", "fig1-fc-phi.ini", "sweep"),
+    ("ss", "fig3-ss.ini", "flow"),
+    ("srf-cpv", "fig3-srf-cpv.ini", "flow"),
+    ("fc-n", "figS-fc-n.ini", "sweep"),
+]
+PIPELINE_KEYS = ("phis", "potentials")
+PROFILE_KEYS = ("n", "ns", "seeds", "steps", "strain", "travel", "time",
+                "time_max", "transient", "snapshot_spacing",
+                "checkpoint_every")
+
+
+def die(msg):
+    sys.stderr.write("reproduce-paper: %s\n" % msg)
+    sys.exit(1)
+
+
+def say(msg):
+    sys.stderr.write("reproduce-paper: %s\n" % msg)
+    sys.stderr.flush()
+
+
+def read_ini(path):
+    """[(key, value, line number)] of a softdisk parameter file."""
+    out = []
+    try:
+        fp = open(path)
+    except OSError as e:
+        die("cannot read %s: %s" % (path, e.strerror))
+    with fp:
+        for no, line in enumerate(fp, 1):
+            line = line.split("#", 1)[0].strip()
+            if not line:
+                continue
+            if "=" not in line:
+                die("%s:%d: not 'key = value': %s" % (path, no, line))
+            k, v = (w.strip() for w in line.split("=", 1))
+            out.append((k, v, no))
+    return out
+
+
+def read_profile(name):
+    """{stage: {key: value}} of docs/paper/profile-NAME.ini, checked."""
+    path = os.path.join(PAPER_DIR, "profile-%s.ini" % name)
+    if not os.path.exists(path):
+        have = sorted(f[8:-4] for f in os.listdir(PAPER_DIR)
+                      if f.startswith("profile-") and f.endswith(".ini"))
+        die("PROFILE=%s: no %s (profiles: %s)" % (name, path, ", ".join(have)))
+    figs = {s: dict((k, v) for k, v, _ in read_ini(os.path.join(PAPER_DIR, f)))
+            for s, f, _ in STAGES}
+    prof = {s: {} for s, _, _ in STAGES}
+    for k, v, no in read_ini(path):
+        stage, _, key = k.partition(".")
+        if stage not in prof:
+            die("%s:%d: unknown stage '%s' (stages: %s)"
+                % (path, no, stage, ", ".join(prof)))
+        if key not in PROFILE_KEYS:
+            die("%s:%d: a profile may not change '%s' (only the sizes, seeds "
+                "and run lengths: %s)" % (path, no, key, ", ".join(PROFILE_KEYS)))
+        if key not in figs[stage]:
+            die("%s:%d: '%s' is not a key of %s's figure file, so a profile "
+                "cannot change it" % (path, no, key, stage))
+        prof[stage][key] = v
+    return prof
+
+
+def configs(profile):
+    """[(stage, kind, config name, phi, potential, {key: value})]."""
+    prof = read_profile(profile)
+    out = []
+    for stage, fname, kind in STAGES:
+        keys = dict((k, v) for k, v, _ in read_ini(os.path.join(PAPER_DIR, fname)))
+        for k in PIPELINE_KEYS:
+            if k not in keys:
+                die("%s: no '%s'" % (fname, k))
+        phis = keys.pop("phis").split(",")
+        pots = keys.pop("potentials").split(",")
+        keys.update(prof[stage])
+        for phi in phis:
+            for pot in pots:
+                k = dict(keys)
+                k["phi"] = phi
+                k["potential"] = pot
+                out.append((stage, kind, "phi-%s-%s" % (phi, pot), float(phi),
+                            pot, k))
+    return out
+
+
+def write_atomic(path, text):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as fp:
+        fp.write(text)
+    os.replace(tmp, path)
+
+
+def scene_file(out, stage, name, keys, profile):
+    """OUT/STAGE/NAME.ini: the ensemble's parameter file."""
+    os.makedirs(os.path.join(out, stage), exist_ok=True)
+    path = os.path.join(out, stage, name + ".ini")
+    text = "# reproduce-paper: stage %s, %s, profile %s\n" % (stage, name, profile)
+    text += "".join("%s = %s\n" % kv for kv in keys.items())
+    write_atomic(path, text)
+    return path
+
+
+def commit():
+    try:
+        c = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"],
+                           capture_output=True, text=True).stdout.strip()
+        d = subprocess.run(["git", "-C", ROOT, "status", "--porcelain",
+                            "--untracked-files=no"],
+                           capture_output=True, text=True).stdout.strip()
+    except OSError:
+        return "unknown"
+    return (c or "unknown") + ("-dirty" if d else "")
+
+
+def packings(dirpath):
+    """[(N, seed, seed folder)] under an ensemble folder."""
+    out = []
+    for nd in sorted(os.listdir(dirpath)):
+        if not nd.startswith("n-"):
+            continue
+        for sd in sorted(os.listdir(os.path.join(dirpath, nd))):
+            if sd.startswith("seed-"):
+                out.append((int(nd[2:]), int(sd[5:]),
+                            os.path.join(dirpath, nd, sd)))
+    return out
+
+
+def run_modulus(binp, seeddir):
+    """softdisk modulus of a packing into its modulus.txt, once."""
+    pk = os.path.join(seeddir, "packing.xyz")
+    out = os.path.join(seeddir, "modulus.txt")
+    if os.path.exists(out) or not os.path.exists(pk):
+        return
+    r = subprocess.run([binp, "modulus", pk], capture_output=True, text=True)
+    if r.returncode != 0:
+        say("modulus of %s failed (%d): %s" % (pk, r.returncode, r.stderr.strip()))
+        return
+    write_atomic(out, r.stdout)
+
+
+def drop_snapshots(dirpath):
+    """Remove members' snapshots/ once their corr_t.csv is written."""
+    for root, dirs, files in os.walk(dirpath):
+        if "snapshots" in dirs and "corr_t.csv" in files:
+            shutil.rmtree(os.path.join(root, "snapshots"))
+            dirs.remove("snapshots")
+
+
+def cmd_run(a):
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    plan = configs(a.profile)
+    os.makedirs(a.out, exist_ok=True)
+    t_start = time.time()
+    failed = []
+    for i, (stage, kind, name, phi, pot, keys) in enumerate(plan):
+        ini = scene_file(a.out, stage, name, keys, a.profile)
+        dest = os.path.join(a.out, stage, name)
+        log = dest + ".log"
+        say("[%d/%d] %s %s: softdisk ensemble %s (log %s)"
+            % (i + 1, len(plan), stage, name, ini, log))
+        t0 = time.time()
+        with open(log, "a") as lf:
+            r = subprocess.run([a.bin, "ensemble", ini, "out=" + dest,
+                                "--jobs", str(a.jobs), "--quiet"],
+                               stdout=lf, stderr=subprocess.STDOUT, env=env)
+        wall = time.time() - t0
+        with open(dest + ".wall", "a") as wf:
+            wf.write("%.1f\n" % wall)
+        if r.returncode == 1:
+            failed.append("%s/%s" % (stage, name))
+            say("%s %s: some members failed (%s/failures.txt)" % (stage, name, dest))
+        elif r.returncode != 0:
+            die("%s %s: softdisk ensemble exited %d (see %s)"
+                % (stage, name, r.returncode, log))
+        if kind == "flow":
+            for _, _, sd in packings(dest):
+                run_modulus(a.bin, sd)
+            if os.environ.get("KEEP_SNAPSHOTS", "0") != "1":
+                drop_snapshots(dest)
+        say("%s %s: %.0f s" % (stage, name, wall))
+    with open(os.path.join(a.out, "run.txt"), "a") as fp:
+        fp.write("invocation profile %s commit %s start %s end %s wall %.0f jobs %d\n"
+                 % (a.profile, commit(),
+                    time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(t_start)),
+                    time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                    time.time() - t_start, a.jobs))
+    if failed:
+        say("members failed in: %s (the reductions use the rest)" % ", ".join(failed))
+
+
+def cmd_dry(a):
+    plan = configs(a.profile)
+    tmp = os.path.join(a.out, "dry-run")
+    os.makedirs(tmp, exist_ok=True)
+    tot_m, tot_h, bound = 0, 0.0, False
+    print("# reproduce-paper PROFILE=%s: members and cost of every ensemble "
+          "(softdisk ensemble --dry-run, speed measured on this machine)" % a.profile)
+    print("%-8s %-22s %8s %14s" % ("stage", "config", "members", "core-hours"))
+    longest = 0.0
+    for stage, kind, name, phi, pot, keys in plan:
+        ini = scene_file(tmp, stage, name, keys, a.profile)
+        r = subprocess.run([a.bin, "ensemble", ini,
+                            "out=" + os.path.join(tmp, stage, name),
+                            "--dry-run", "--ranks", str(a.ranks)],
+                           capture_output=True, text=True,
+                           env=dict(os.environ, OMP_NUM_THREADS="1"))
+        if r.returncode != 0:
+            die("%s %s: softdisk ensemble --dry-run exited %d: %s"
+                % (stage, name, r.returncode, r.stderr.strip()))
+        members, hours, lower = 0, float("nan"), False
+        for line in r.stdout.splitlines():
+            w = line.split()
+            if w and w[0] == "member":
+                members += 1
+                longest = max(longest, float(w[-1]) / 3600.0)
+            elif w[:1] == ["total"]:
+                hours = float(w[1])
+                lower = "lower bound" in line
+        tot_m += members
+        tot_h += hours
+        bound = bound or lower
+        print("%-8s %-22s %8d %14.4g%s" % (stage, name, members, hours,
+                                           " (lower bound)" if lower else ""))
+    print("total %d members, %.4g core-hours%s; wall on %d processes or ranks "
+          "at least %.3g hours (the larger of total/K and the longest member)"
+          % (tot_m, tot_h, " (a lower bound: fc-sweep members make an unknown "
+             "number of relaxations)" if bound else "", a.ranks,
+             max(tot_h / a.ranks, longest)))
+    print("not costed: FIRE packings and softdisk modulus of every packing")
+    shutil.rmtree(tmp)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("what", choices=("run", "dry", "doc"))
+    p.add_argument("--profile", required=True)
+    p.add_argument("--bin", default=os.path.join(ROOT, "build", "softdisk"))
+    p.add_argument("--powfit", default=os.path.join(ROOT, "build", "tools", "powfit"))
+    p.add_argument("--out", default=None)
+    p.add_argument("--doc", default=os.path.join(ROOT, "docs", "paper.md"))
+    p.add_argument("--docdir", default=None)
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--ranks", type=int, default=64)
+    a = p.parse_args()
+    if a.out is None:
+        a.out = os.path.join(ROOT, "build", "reproduce-paper-" + a.profile)
+    if not os.access(a.bin, os.X_OK):
+        die("no %s (run make first)" % a.bin)
+    if a.what == "run":
+        cmd_run(a)
+    elif a.what == "dry":
+        cmd_dry(a)
+    else:
+        import paper_doc
+        paper_doc.write(a, configs(a.profile), STAGES)
+
+
+if __name__ == "__main__":
+    main()
