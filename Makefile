@@ -63,7 +63,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   lgamma
 
 PHONY_QS := quasistatic
-.PHONY: $(PHONY_QS) crossval-lammps verify golden-reference mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: $(PHONY_QS) crossval-lammps verify golden-reference mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small reproduce-paper check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden golden-oracle docs clean validate-jamming format format-check lint cppcheck
 
 all: $(BIN) $(LIB)
@@ -466,6 +466,31 @@ reproduce-small: $(BIN) $(BUILD)/tools/powfit
 	@scripts/ensure-deps.sh gnuplot-nox
 	BIN=$(BIN) POWFIT=$(BUILD)/tools/powfit OUT=$(REPRO_OUT) \
 	    DOC=$(REPRO_DOC) tools/reproduce_small.sh
+
+# The paper figure by figure from ensembles over packings
+# (tools/reproduce_paper.py, docs/paper/fig*.ini): PROFILE=local (the
+# default) fits this 2-core machine and writes docs/paper.md and
+# docs/paper/*.png; PROFILE=ci runs every stage in about a minute into
+# $(BUILD)/reproduce-paper-ci (.ci/run does it); PROFILE=paper is the
+# paper's sizes, for a cluster (PAPER_MPIRUN='mpirun -n 64' runs the
+# ensembles under softdisk-mpi). DRY_RUN=1 prints the member count and
+# core-hours of every ensemble and runs nothing.
+PROFILE ?= local
+PAPER_OUT ?= $(BUILD)/reproduce-paper-$(PROFILE)
+PAPER_DOC ?= $(if $(filter local,$(PROFILE)),docs/paper.md,$(PAPER_OUT)/paper.md)
+PAPER_JOBS ?= 2
+PAPER_MPIRUN ?=
+reproduce-paper: $(BIN) $(BUILD)/tools/powfit
+	@scripts/ensure-deps.sh gnuplot-nox python3
+ifeq ($(DRY_RUN),1)
+	python3 tools/reproduce_paper.py dry --profile $(PROFILE) --bin $(BIN) --out $(PAPER_OUT)
+else
+	$(if $(PAPER_MPIRUN),$(MAKE) -s --no-print-directory mpi,@true)
+	python3 tools/reproduce_paper.py run --profile $(PROFILE) --bin $(BIN) \
+	    --out $(PAPER_OUT) --jobs $(PAPER_JOBS) --mpirun "$(PAPER_MPIRUN)" --mpibin $(MPI_BIN)
+	python3 tools/reproduce_paper.py doc --profile $(PROFILE) --bin $(BIN) \
+	    --powfit $(BUILD)/tools/powfit --out $(PAPER_OUT) --doc $(PAPER_DOC)
+endif
 
 # AQS and AQRD over packings and sizes, their avalanches and the
 # minimiser's tolerance (tools/quasistatic.sh): writes the measured section

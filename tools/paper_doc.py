@@ -226,7 +226,7 @@ class Doc:
 def clauses(data, blocks, names, style):
     """gnuplot plot clauses for the non-empty blocks of a data file."""
     return ", ".join("'%s' index %d u 1:2%s w %s t '%s'" % (
-        data, i, ":3" if style != "lp" else "", style, n)
+        data, i, ":3" if "error" in style else "", style, n)
         for i, (b, n) in enumerate(zip(blocks, names)) if b)
 
 
@@ -390,21 +390,34 @@ def section_header(d, runs):
         "files are docs/paper/fig*.ini; docs/paper/profile-*.ini change only "
         "sizes, seeds and run lengths.")
     d.w()
+    d.w("**Running it.** `make reproduce-paper PROFILE=local` (this document), "
+        "`PROFILE=ci` (every stage in about a minute, into build/; .ci/run "
+        "runs it), `PROFILE=paper` (the paper's sizes and ensemble counts). "
+        "`DRY_RUN=1` prints every ensemble's member count and core-hours from "
+        "a speed measured on the spot, and runs nothing. On a cluster, "
+        "`make reproduce-paper PROFILE=paper PAPER_MPIRUN='mpirun -n 64'` runs "
+        "each ensemble under `softdisk-mpi` (docs/ensemble.md); the shear-"
+        "reversal runs, modulus, corr and mips go as processes on the node "
+        "that runs make. A rerun resumes: finished members are skipped, "
+        "unfinished ones continue from their checkpoints.")
+    d.w()
 
 
-def section_fig1(d, sweeps, flows):
+def section_fig1(d, sweeps, flows, fstars):
     d.w("## Fig. 1: the f–φ phase diagram of SRF")
     d.w()
     d.w("Paper: three regions above φ_J = 0.843 bounded by f_c (below it a "
         "solid) and f* (above it phase separation), at N = 16384; the "
         "liquid window between them shrinks toward jamming. Its text gives "
-        "no f_c(φ) value to compare with. Ours: f_c by `softdisk fc-sweep` "
-        "(SRF-CSF, harmonic) over packings at each φ, beside f_c of the "
-        "SRF-CPV Herschel-Bulkley fits at the same φ.")
+        "no f_c(φ) or f*(φ) value to compare with. Ours: f_c by `softdisk "
+        "fc-sweep` (SRF-CSF, harmonic) over packings at each φ, beside f_c "
+        "of the SRF-CPV Herschel-Bulkley fits at the same φ; f* from the "
+        "SRF-CSF runs above f_c (Fig. 2 below), by the equal-probability "
+        "rule and by the pressure rule.")
     d.w()
-    d.w("| φ | N | packings | converged | f_c [ε/r0] | f_c/(p0 r0) | p0 [ε/r0²] | f_c of SRF-CPV (HB, same φ, harmonic) |")
-    d.w("|---|---|---|---|---|---|---|---|")
-    pts = []
+    d.w("| φ | N | packings | converged | f_c [ε/r0] | f_c/(p0 r0) | p0 [ε/r0²] | f* (P(\\|v\\|)) [ε/r0] | f* (pressure) [ε/r0] | f_c of SRF-CPV (HB, same φ) |")
+    d.w("|---|---|---|---|---|---|---|---|---|---|")
+    lo, up, win = [], [], []
     for s in sweeps:
         cpv = [c for c in flows if c["stage"] == SRF and c["pot"] == "harmonic"
                and c["phi"] == s["phi"]]
@@ -412,11 +425,25 @@ def section_fig1(d, sweeps, flows):
             pm(cpv[0]["sc"], cpv[0]["sc_err"]), cpv[0]["n"],
             kdiff(cpv[0]["sc"], cpv[0]["sc_err"], s["fc"][0], s["fc_se"][0]))
               if cpv else "–")
-        d.w("| %g | %d | %d | %d | %s | %s | %s | %s |" % (
+        fs = [c for c in fstars if c["phi"] == s["phi"] and "skip" not in c]
+        fv = fp_ = "–"
+        if fs:
+            c = fs[0]
+            fstar_numbers(c)
+            fv = ("%s (between %s and %s)" % (g(c["fstar_v"]), g(c["fstar_v_br"][0]),
+                                              g(c["fstar_v_br"][1]))
+                  if fin(c["fstar_v"]) else c["fstar_note"])
+            fp_ = ("%s (between %s and %s)" % (g(c["fstar_p"]), g(c["fstar_p_br"][0]),
+                                               g(c["fstar_p_br"][1]))
+                   if fin(c["fstar_p"]) else c["fstar_p_note"])
+            if fin(c["fstar_v"]):
+                up.append((s["phi"], c["fstar_v"] / s["p0"][0], 0))
+                win.append((s["phi"], (c["fstar_v"] - s["fc"][0]) / s["p0"][0]))
+        d.w("| %g | %d | %d | %d | %s | %s | %s | %s | %s | %s |" % (
             s["phi"], s["n"][0], s["packings"][0], s["converged"][0],
             pm(s["fc"][0], s["fc_se"][0]), pm(s["fc_over_p0"][0], s["fc_over_p0_se"][0]),
-            g(s["p0"][0]), hb))
-        pts.append((s["phi"], s["fc_over_p0"][0], s["fc_over_p0_se"][0]))
+            g(s["p0"][0]), fv, fp_, hb))
+        lo.append((s["phi"], s["fc_over_p0"][0], s["fc_over_p0_se"][0]))
     d.w()
     nconv = sum(s["converged"][0] for s in sweeps)
     npk = sum(s["packings"][0] for s in sweeps)
@@ -425,16 +452,77 @@ def section_fig1(d, sweeps, flows):
             "f_c are lower bounds (docs/sweep.md), and so are the means."
             % (npk - nconv, npk))
         d.w()
-    if pts:
-        d.plot("fig1-fc-phi", TERM + "set xlabel 'phi'\nset ylabel 'f_c/(p0 r0)'\n"
-               "set key top left\nplot '@D0@' u 1:2:3 w yerrorlines pt 7 t 'f_c (fc-sweep, harmonic)'\n",
-               [[pts]])
-    d.w("**Not produced by this pipeline yet:** the upper line f* against φ "
-        "(SRF-CSF runs above f_c at each φ through `softdisk mips`), the "
-        "regions drawn between the lines, and the three renders of Fig. 1b–d "
-        "(`softdisk render color=speed` of states below f_c, between f_c "
-        "and f*, above f*). Verdict on the shrinking liquid window: not "
-        "measured.")
+    if lo:
+        d.plot("fig1-phase", TERM + "set xlabel 'phi'\nset ylabel 'f/(p0 r0)'\n"
+               "set key top left\nset label 'solid' at graph 0.5, graph 0.05\n"
+               "plot '@D0@' u 1:2:3 w yerrorlines pt 7 t 'f_c (fc-sweep)'"
+               + (", '@D1@' u 1:2 w lp pt 5 t 'f* (P(|v|) equal weights)'" if up else "")
+               + "\n", [[lo], [up]])
+    if len(win) >= 2:
+        win.sort()
+        d.w("The liquid window (f* − f_c)/(p0 r0) from φ = %g to %g: %s. "
+            "Verdict on \"shrinks toward jamming\": %s (the window at the "
+            "smallest φ against the largest; no errors on f*, whose "
+            "resolution is the f grid above)." % (
+                win[0][0], win[-1][0], ", ".join("%s at %g" % (g(w_), p_) for p_, w_ in win),
+                "agrees" if win[0][1] < win[-1][1] else "differs (it does not shrink)"))
+    else:
+        d.w("The liquid window needs f* at two φ or more: not measured.")
+    d.w()
+    renders(d, sweeps, fstars)
+
+
+def renders(d, sweeps, fstars):
+    """Fig. 1b-d: softdisk render color=speed below f_c, between, above f*."""
+    fs = [c for c in fstars if "skip" not in c and c["runs"]]
+    fs = [c for c in fs if c["phi"] == 0.925] or fs
+    sw = [s for s in sweeps if fs and s["phi"] == fs[0]["phi"]]
+    if not fs or not sw:
+        d.w("Fig. 1b–d renders: no SRF-CSF runs above f_c to draw.")
+        d.w()
+        return
+    c, s = fs[0], sw[0]
+    seed_dir = os.path.join(s["dir"], "n-%d" % s["n"][0], "seed-1", "states")
+    solid = None
+    if os.path.isdir(seed_dir):
+        best = None
+        for f in os.listdir(seed_dir):
+            if "bracket" in f or not f.endswith(".xyz"):
+                continue
+            fv = num(f.rsplit("-f", 1)[1][:-4])
+            if fv <= s["fc"][0] + 1e-12 and (best is None or fv > best[0]):
+                best = (fv, os.path.join(seed_dir, f))
+        solid = best
+    seed1 = sorted((r for r in c["runs"] if "/seed-1/" in r["dir"]), key=lambda r: r["f"])
+    liquid = [r for r in seed1 if not r["sep"] and r["state"] == "flowing"]
+    gas = [r for r in seed1 if r["sep"]]
+    picks = []
+    if solid:
+        picks.append(("solid", solid[1], solid[0], "below f_c (the fc-sweep's "
+                      "state at f = %s, seed 1)" % g(solid[0])))
+    if liquid:
+        picks.append(("liquid", os.path.join(liquid[0]["dir"], "final.xyz"), liquid[0]["f"],
+                      "between f_c and f* (f = %s, seed 1, not separated)" % g(liquid[0]["f"])))
+    if gas:
+        picks.append(("separated", os.path.join(gas[-1]["dir"], "final.xyz"), gas[-1]["f"],
+                      "above f* (f = %s, seed 1, p/p0 > 1.05)" % g(gas[-1]["f"])))
+    d.w("Fig. 1b–d at φ = %g (`softdisk render color=speed`, |v_i| = |F_i + f n_i| "
+        "in r0/t0):" % c["phi"])
+    d.w()
+    for tag, xyz, f, what in picks:
+        png = os.path.join(d.docdir, "fig1-render-%s.png" % tag)
+        r = subprocess.run([d.a.bin, "render", xyz, "color=speed", "f=%.17g" % f,
+                            "out=" + png + ".tmp.png"], capture_output=True, text=True)
+        if r.returncode != 0:
+            d.w("- %s: render failed: %s" % (what, r.stderr.strip()))
+            continue
+        os.replace(png + ".tmp.png", png)
+        d.pngs.append(png)
+        rel = os.path.relpath(png, os.path.dirname(os.path.abspath(d.a.doc)))
+        d.w("- %s: ![%s](%s)" % (what, tag, rel))
+    missing = {"solid", "liquid", "separated"} - set(p[0] for p in picks)
+    if missing:
+        d.w("- no state for: %s (none of seed 1's runs is in that region)" % ", ".join(sorted(missing)))
     d.w()
 
 
@@ -445,15 +533,81 @@ def kdiff(a, ea, b, eb):
     return "%.1f standard errors" % (abs(a - b) / e)
 
 
-def section_fig2(d):
+def section_fig2(d, fstars):
     d.w("## Fig. 2: P(|v|) around f*")
     d.w()
-    d.w("Paper: P(|v|) is bimodal at f* = 0.137 p0 r0 (N = 16384, φ = 0.925, "
-        "harmonic). **Not produced by this pipeline yet**: `softdisk mips` "
-        "measures P(|v|), f* by the equal-probability rule and the pressure "
-        "rule per run folder (docs/mips.md), but no stage runs the SRF-CSF "
-        "ensembles around f* for it. Verdict: not measured.")
+    d.w("Paper: P(|v|), the distribution of the mean speed over samples, is "
+        "bimodal at f* = 0.137 p0 r0 (N = 16384, φ = 0.925, harmonic): a "
+        "liquid mode and a nucleated one; one mode below and above. Ours: "
+        "`softdisk mips` of the SRF-CSF runs (docs/mips.md): Otsu's threshold "
+        "on the pooled log speeds, f* where the fast-mode weight crosses 1/2; "
+        "beside it the pressure rule, f* where half the packings reach "
+        "p/p0 > 1.05.")
     d.w()
+    fs = [c for c in fstars if "skip" not in c]
+    for c in fstars:
+        if "skip" in c:
+            d.w("φ = %g: %s." % (c["phi"], c["skip"]))
+            d.w()
+    if not fs:
+        return
+    c = ([x for x in fs if x["phi"] == 0.925] or fs)[0]
+    fstar_numbers(c)
+    d.w("At φ = %g (N = %d, %d packings, f_c = %s, p0 = %s): pooled bimodality "
+        "%s; speed threshold %s; f* (equal probability) = %s; f* (pressure) "
+        "= %s." % (c["phi"], c["n"], c["packings"], g(c["fc"]), g(c["p0"]),
+                   c["lines"].get("pooled_bimodality", "n/a").split("(")[0].strip(),
+                   c["lines"].get("speed_threshold", "n/a").split("(")[0].strip(),
+                   c["fstar_note"].split("(")[0].strip() if not fin(c["fstar_v"])
+                   else "%s ε/r0 = %s p0 r0" % (g(c["fstar_v"]), g(c["fstar_v"] / c["p0"])),
+                   "%s ε/r0 = %s p0 r0" % (g(c["fstar_p"]), g(c["fstar_p"] / c["p0"]))
+                   if fin(c["fstar_p"]) else c["fstar_p_note"]))
+    d.w()
+    if fin(c["fstar_v"]):
+        lo, hi = c["fstar_v_br"]
+        e = (hi - lo) / 2 / c["p0"]
+        d.w("Against the paper's f*/(p0 r0) = 0.137: ours %s (half the bracket "
+            "as its error, the f grid's resolution): %s. The paper's force "
+            "scale is not pinned down (docs/physics.md §9.8); (f* − f_c)/(p0 r0) "
+            "= %s against the paper's 0.137 − 0.071 = 0.066: %s." % (
+                pm(c["fstar_v"] / c["p0"], e), verdict(c["fstar_v"] / c["p0"], e, 0.137),
+                pm((c["fstar_v"] - c["fc"]) / c["p0"], e),
+                verdict((c["fstar_v"] - c["fc"]) / c["p0"], e, 0.066)))
+        d.w()
+    hist = pdf_v(c)
+    if hist:
+        d.plot("fig2-pv", TERM + "set logscale x\nset xlabel 'mean speed |v| [r0/t0]'\n"
+               "set ylabel 'P(log10 |v|)'\nset key top left\nplot "
+               + clauses("@D0@", [h for _, h in hist], ["f = %s" % g(f) for f, _ in hist], "lp")
+               + "\n", [[h for _, h in hist]])
+
+
+def pdf_v(c):
+    """Per f: the histogram of log10 mean speed of every sample after the
+    transient, pooled over the packings (24 bins over the pooled range)."""
+    trans = num(c["cfg"]["keys"].get("transient", "0"))
+    per = {}
+    for sd, r in c["members"]:
+        head, rows = read_csv(os.path.join(sd, r, "series.csv"))
+        if not rows:
+            continue
+        t, v = column(head, rows, "t"), column(head, rows, "mean_speed")
+        per.setdefault(r, []).extend(math.log10(x) for ti, x in zip(t, v)
+                                     if ti >= trans and x > 0)
+    allv = [x for vs in per.values() for x in vs]
+    if not allv:
+        return []
+    lo, hi = min(allv), max(allv) + 1e-12
+    nb = 24
+    out = []
+    for r, vs in sorted(per.items(), key=lambda kv: num(kv[0][5:])):
+        h = [0] * nb
+        for x in vs:
+            h[min(nb - 1, int((x - lo) / (hi - lo) * nb))] += 1
+        w = (hi - lo) / nb
+        out.append((num(r[5:]), [(10 ** (lo + (i + 0.5) * w), h[i] / (len(vs) * w))
+                                 for i in range(nb)]))
+    return out
 
 
 def flow_table(d, cs):
@@ -627,7 +781,8 @@ def lengths_of(c):
             t, te = c["t1e"][j], c["t1e_err"][j]
         else:
             t, te, _ = tstar_rel(c["corr_t"].get(r, []))
-        out.append((c["rate"][i], c["s"][i] - c["sc"], c["xi"][j], c["xi_err"][j], t, te))
+        out.append((c["rate"][i], c["s"][i] - c["sc"], c["xi"][j], c["xi_err"][j], t, te,
+                    ctl[i]))
     return out
 
 
@@ -782,13 +937,132 @@ def section_supplement(d, fcn, flows):
     d.w()
     d.plot("figS-fc-n", TERM + "set logscale x\nset xlabel 'N'\nset ylabel 'f_c [eps/r0]'\n"
            "plot '@D0@' u 1:2:3 w yerrorlines pt 7 t 'f_c, mean over seeds'\n", [[pts]])
-    d.w("### Not produced by this pipeline yet")
+
+
+def section_supplement2(d, flows, fstars, revs):
+    fs = [c for c in fstars if "skip" not in c]
+    c = ([x for x in fs if x["phi"] == 0.925] or fs or [None])[0]
+    d.w("### CPV against CSF")
     d.w()
-    d.w("- CPV against CSF (γ̇^R against f of both algorithms on one plot).")
-    d.w("- p(t) and A_eff around f* (`softdisk mips` measures both per run folder).")
-    d.w("- Shear-reversal t* against γ̇ for both potentials (docs/reversal.md; "
-        "`make reproduce-small` does the harmonic one at N = 16384, docs/rheology.md).")
+    d.w("Paper: γ̇^R against f from SRF-CPV and SRF-CSF fall on one curve "
+        "where CSF does not stagnate (N = 16384, φ = 0.925, harmonic).")
     d.w()
+    cpv = [x for x in flows if x["stage"] == SRF and x["pot"] == "harmonic"
+           and c is not None and x["phi"] == c["phi"]]
+    if c is None or not cpv:
+        d.w("Not measured: this profile has no SRF-CSF and SRF-CPV runs at one φ.")
+        d.w()
+    else:
+        x = cpv[0]
+        csf = [(c["f"][i], c["gR"][i], c["gR_se"][i]) for i in range(len(c["f"]))]
+        cp = [(x["s"][i], x["rate"][i], x["rate_se"][i]) for i in range(len(x["s"]))]
+        # Where the f ranges overlap: CPV's gdot_R interpolated (log) at CSF's f.
+        cps = sorted(cp)
+        diffs = []
+        for f, gr, ge in csf:
+            for (f0, g0, e0), (f1, g1, e1) in zip(cps, cps[1:]):
+                if f0 <= f <= f1 and g0 > 0 and g1 > 0 and gr > 0:
+                    t = (f - f0) / (f1 - f0) if f1 > f0 else 0
+                    gi = math.exp(math.log(g0) + t * (math.log(g1) - math.log(g0)))
+                    ei = max(e0, e1)
+                    diffs.append((f, gr, gi, math.hypot(ge, ei)))
+        d.w("CSF at N = %d, CPV at N = %d (φ = %g). Where the f ranges "
+            "overlap (CPV's γ̇^R interpolated in log at CSF's f): %s." % (
+                c["n"], x["n"], c["phi"],
+                "; ".join("f = %s: CSF %s, CPV %s, %s" % (
+                    g(f), g(gr), g(gi), "%.1f standard errors apart" % (abs(gr - gi) / e)
+                    if fin(e) and e > 0 else "no error") for f, gr, gi, e in diffs)
+                or "none: the two f ranges do not overlap"))
+        if c["n"] != x["n"]:
+            d.w("The two sizes differ in this profile, so a finite-size "
+                "difference is not a difference of the algorithms.")
+        d.w()
+        d.plot("figS-cpv-csf", TERM + "set logscale y\nset xlabel 'f [eps/r0]'\n"
+               "set ylabel 'gdot_R [1/t0]'\nset key top left\n"
+               "plot '@D0@' u 1:2:3 w yerrorbars pt 7 t 'SRF-CSF', "
+               "'@D1@' u 1:2:3 w yerrorlines pt 5 t 'SRF-CPV'\n",
+               [[[p_ for p_ in csf if p_[1] > 0]], [[p_ for p_ in cp if p_[1] > 0]]])
+    d.w("### p(t) and A_eff around f*")
+    d.w()
+    d.w("Paper (N = 16384, φ = 0.925, harmonic): at (f − f_c)/(p0 r0) = 0.02 "
+        "the pressure stays flat (a homogeneous liquid), at 0.07 it rises in "
+        "some packings, at 0.18 in all; the mean p and A_eff against "
+        "(f − f_c)/(p0 r0).")
+    d.w()
+    if c is None or not c["runs"]:
+        d.w("Not measured: no SRF-CSF runs in this profile.")
+        d.w()
+    else:
+        aeff = per_f(c["runs"], "aeff")
+        sep = {round(f, 12): m for f, m, _, _ in c["sep"]}
+        d.w("| f [ε/r0] | (f − f_c)/(p0 r0) | packings | mean p/p0 | separated (p/p0 > 1.05) | A_eff/L² |")
+        d.w("|---|---|---|---|---|---|")
+        for i, f in enumerate(c["f"]):
+            a_ = [x_ for x_ in aeff if abs(x_[0] - f) <= 1e-9 * f]
+            sp = [m for ff, m in sep.items() if abs(ff - f) <= 1e-9 * f]
+            d.w("| %s | %s | %d | %s | %s | %s |" % (
+                g(f, 4), g((f - c["fc"]) / c["p0"]), c["packings"],
+                pm(c["pp0"][i], c["pp0_se"][i]), "%.0f %%" % (100 * sp[0]) if sp else "n/a",
+                pm(a_[0][1], a_[0][2]) if a_ else "n/a"))
+        d.w()
+        xs = [(f - c["fc"]) / c["p0"] for f in c["f"]]
+        chosen = []
+        for target in (0.02, 0.07, 0.18):
+            i = min(range(len(xs)), key=lambda k: abs(xs[k] - target))
+            if i not in chosen:
+                chosen.append(i)
+        blocks, names = [], []
+        for i in chosen:
+            r = "rate-%s" % [m[1][5:] for m in c["members"]
+                             if abs(num(m[1][5:]) - c["f"][i]) <= 1e-9 * c["f"][i]][0]
+            for sd, rr in c["members"]:
+                if rr != r:
+                    continue
+                head, rows = read_csv(os.path.join(sd, rr, "series.csv"))
+                blocks.append(list(zip(column(head, rows, "t"), column(head, rows, "p_over_p0"))))
+                names.append("(f-f_c)/p0 = %s, %s" % (g(xs[i], 2), os.path.basename(sd)))
+        if blocks:
+            d.plot("figS-pt", TERM + "set xlabel 't [t0]'\nset ylabel 'p/p0'\n"
+                   "set key top left\nplot " + clauses("@D0@", blocks, names, "l") + "\n",
+                   [blocks])
+        d.plot("figS-aeff", TERM + "set xlabel '(f - f_c)/(p0 r0)'\nset ylabel 'A_eff/L^2, p/p0'\n"
+               "set key bottom left\nplot '@D0@' u 1:2:3 w yerrorlines pt 7 t 'A_eff/L^2', "
+               "'@D1@' u 1:2:3 w yerrorlines pt 5 t 'mean p/p0'\n",
+               [[[((f - c["fc"]) / c["p0"], m, se) for f, m, se, _ in aeff]],
+                [[(xs[i], c["pp0"][i], c["pp0_se"][i]) for i in range(len(xs))]]])
+    d.w("### Shear-reversal t* against γ̇")
+    d.w()
+    d.w("Paper (N = 65536, both potentials): t* = t_f − t_i after γ̇ → −γ̇ "
+        "scales as γ̇^−0.93. Ours: `softdisk run` with reverse_every "
+        "(docs/reversal.md) per seed and rate; t* the mean over each run's "
+        "reversals, then over seeds.")
+    d.w()
+    if not revs:
+        d.w("Not measured in this profile.")
+        d.w()
+        return
+    d.w("| potential | N | γ̇ [1/t0] | seeds | t* [t0] |")
+    d.w("|---|---|---|---|---|")
+    blocks = []
+    for r in revs:
+        for rate, m, se, k in r["rows"]:
+            d.w("| %s | %d | %s | %d | %s |" % (r["pot"], r["n"], g(rate), k, pm(m, se)))
+        blocks.append([(rate, m, se) for rate, m, se, _ in r["rows"] if fin(m) and m > 0])
+    d.w()
+    for r, b_ in zip(revs, blocks):
+        fit = d.powfit(b_)
+        if fit:
+            d.w("%s: t* ~ γ̇^b with b = %s, χ²/dof = %s/%d; against −0.93: %s." % (
+                r["pot"], pm(fit["b"], fit["b_err_scaled"]), g(fit["chi2"]), fit["dof"],
+                verdict(fit["b"], fit["b_err_scaled"], -0.93)))
+        else:
+            d.w("%s: no power-law fit (fewer than 3 rates with a t* and an error)." % r["pot"])
+        if r["failed"]:
+            d.w("(%d runs of %s have no summary.txt.)" % (r["failed"], r["pot"]))
+    d.w()
+    d.plot("figS-reversal", TERM + "set logscale xy\nset xlabel 'gdot [1/t0]'\n"
+           "set ylabel 't* [t0]'\nplot " + clauses("@D0@", blocks, [r["pot"] for r in revs],
+                                                   "yerrorlines") + "\n", [blocks])
 
 
 def section_checks(d, flows, sweeps):
@@ -808,9 +1082,9 @@ def section_checks(d, flows, sweeps):
         trans = num(keys.get("transient", "0"))
         ctl = c["rate"] if c["stage"] == SS else c["ctl"]
         ratios = []
-        for p, r in zip(lengths_of(c), [r for r in c["len_rate"]]):
+        for p in lengths_of(c):
             if fin(p[4]) and p[4] > 0:
-                ratios.append((length - trans) / r / p[4])
+                ratios.append((length - trans) / p[6] / p[4])
         dec = math.log10(max(ctl) / min(ctl)) if ctl and min(ctl) > 0 else float("nan")
         d.w("| %s | %d | %s | %s | %d | %s | %d |" % (
             label(c), c["packings"], g(min(ratios)) if ratios else "n/a",
@@ -837,13 +1111,19 @@ def write(a, plan, stages):
         for line in fp:
             w = line.split()
             runs.append(dict(zip(w[1::2], w[2::2])))
-    flows, sweeps, fcn = [], [], None
-    for stage, kind, name, phi, pot, keys in plan:
+    flows, sweeps, fstars, revs, fcn = [], [], [], [], None
+    for cfg in plan:
+        stage, kind, name, phi, pot = (cfg["stage"], cfg["kind"], cfg["name"],
+                                       cfg["phi"], cfg["pot"])
         if kind == "flow":
             c = load_flow(d, stage, name, phi, pot)
             if c is None:
                 die("%s/%s/%s: no ensemble.csv (is the run finished?)" % (a.out, stage, name))
             flows.append(c)
+        elif kind == "fstar":
+            fstars.append(load_fstar(d, cfg, plan))
+        elif kind == "runs":
+            revs.append(load_reversal(d, cfg))
         elif stage == "fc-phi":
             s = load_sweep(d, stage, name, phi)
             if s is None:
@@ -852,16 +1132,125 @@ def write(a, plan, stages):
         else:
             fcn = load_sweep(d, stage, name, phi)
     section_header(d, runs)
-    section_fig1(d, sweeps, flows)
-    section_fig2(d)
+    section_fig1(d, sweeps, flows, fstars)
+    section_fig2(d, fstars)
     groups = section_fig3(d, flows)
     section_fig4(d, flows)
     section_fig5(d, flows)
     section_scaling(d, flows, groups)
     section_supplement(d, fcn, flows)
+    section_supplement2(d, flows, fstars, revs)
     section_checks(d, flows, sweeps)
     tmp = a.doc + ".tmp"
     with open(tmp, "w") as fp:
         fp.write("\n".join(d.text).rstrip("\n") + "\n")
     os.replace(tmp, a.doc)
     sys.stderr.write("paper_doc: wrote %s and %d plots in %s\n" % (a.doc, len(d.pngs), d.docdir))
+
+
+def load_fstar(d, cfg, plan):
+    """The SRF-CSF ensemble above f_c and its softdisk mips."""
+    from reproduce_paper import fc_of, packings
+    dirp = os.path.join(d.out, cfg["stage"], cfg["name"])
+    c = {"phi": cfg["phi"], "pot": cfg["pot"], "dir": dirp, "cfg": cfg}
+    if os.path.exists(dirp + ".skip"):
+        with open(dirp + ".skip") as fp:
+            c["skip"] = fp.read().strip()
+        return c
+    c["fc"], c["p0"] = fc_of(d.out, plan, cfg)
+    head, rows = read_csv(os.path.join(dirp, "ensemble.csv"))
+    if not rows:
+        die("%s: no ensemble.csv (is the run finished?)" % dirp)
+    c["n"] = int(column(head, rows, "n")[0])
+    c["packings"] = int(max(column(head, rows, "packings")))
+    c["f"] = column(head, rows, "f")
+    c["gR"], c["gR_se"] = column(head, rows, "gdot_R"), column(head, rows, "gdot_R_se")
+    c["pp0"], c["pp0_se"] = column(head, rows, "p_over_p0"), column(head, rows, "p_over_p0_se")
+    c["runs"], c["lines"] = [], {}
+    mp = os.path.join(dirp, "mips.txt")
+    if os.path.exists(mp):
+        with open(mp) as fp:
+            for line in fp:
+                w = line.split()
+                if not w or line.startswith("#"):
+                    continue
+                if len(w) == 14 and os.path.sep in w[0]:
+                    c["runs"].append({"dir": w[0], "f": num(w[1]), "state": w[5],
+                                      "fast": num(w[8]), "maxpp0": num(w[9]),
+                                      "sep": w[10] == "1", "aeff": num(w[11])})
+                else:
+                    c["lines"][w[0]] = " ".join(w[1:])
+    c["members"] = [(sd, r) for _, _, sd in packings(dirp) for r in sorted(os.listdir(sd))
+                    if r.startswith("rate-")]
+    return c
+
+
+def per_f(runs, key, fn=None):
+    """[(f, mean, se, count)] of a run quantity grouped by the rate folder."""
+    groups = {}
+    for r in runs:
+        groups.setdefault(os.path.basename(r["dir"]), []).append(r)
+    out = []
+    for g_ in groups.values():
+        vals = [fn(r) if fn else r[key] for r in g_]
+        m, se, n = mean_se(vals)
+        out.append((sum(r["f"] for r in g_) / len(g_), m, se, n))
+    return sorted(out)
+
+
+def crossing(pts, level=0.5):
+    """The first x where y rises through level, linear between points;
+    with the bracketing xs. (nan, lo, hi) when it does not cross."""
+    for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+        if y0 < level <= y1:
+            return x0 + (level - y0) * (x1 - x0) / (y1 - y0), x0, x1
+    return float("nan"), float("nan"), float("nan")
+
+
+def fstar_numbers(c):
+    """f* by the equal-probability rule (mips) and by the pressure rule."""
+    fs = c["lines"].get("f_star", "none")
+    w = fs.split()
+    c["fstar_v"] = num(w[0]) if w and w[0] != "none" else float("nan")
+    c["fstar_note"] = fs
+    if not fin(c["fstar_v"]):
+        why = c["lines"].get("speed_threshold", "")
+        c["fstar_note"] = "none (%s" % why.split("(", 1)[1] if "(" in why else "none"
+    flow = sorted((r["f"], r["fast"]) for r in c["runs"] if fin(r["fast"]))
+    _, lo, hi = crossing(flow)
+    c["fstar_v_br"] = (lo, hi)
+    sep = per_f(c["runs"], None, lambda r: 1.0 if r["sep"] else 0.0)
+    c["sep"] = sep
+    c["fstar_p"], plo, phi_ = crossing([(f, m) for f, m, _, _ in sep])
+    c["fstar_p_br"] = (plo, phi_)
+    if not sep:
+        c["fstar_p_note"] = "no runs"
+    elif all(m >= 0.5 for _, m, _, _ in sep):
+        c["fstar_p_note"] = "below the smallest f (%s): every f separates" % g(sep[0][0])
+    elif all(m < 0.5 for _, m, _, _ in sep):
+        c["fstar_p_note"] = "above the largest f (%s): no f separates in half the packings" % g(sep[-1][0])
+    else:
+        c["fstar_p_note"] = ""
+
+
+def load_reversal(d, cfg):
+    dirp = os.path.join(d.out, cfg["stage"], cfg["name"])
+    from reproduce_paper import expand_seeds
+    n = cfg["keys"]["n"]
+    c = {"pot": cfg["pot"], "phi": cfg["phi"], "n": int(n), "rows": [], "failed": 0}
+    for rate in cfg["pipe"]["rates"].split(","):
+        ts = []
+        for seed in expand_seeds(cfg["pipe"]["seeds"]):
+            sp = os.path.join(dirp, "n-%s" % n, "seed-%d" % seed, "rate-%s" % rate,
+                              "summary.txt")
+            if not os.path.exists(sp):
+                c["failed"] += 1
+                continue
+            with open(sp) as fp:
+                for line in fp:
+                    w = line.split()
+                    if w[:1] == ["t_star[t0]"]:
+                        ts.append(num(w[1]))
+        m, se, k = mean_se(ts)
+        c["rows"].append((num(rate), m, se, k))
+    return c

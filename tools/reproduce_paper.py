@@ -27,8 +27,10 @@ Python standard library only; gnuplot draws; power laws are fitted by
 tools/powfit (sd_fit_pow of the library, docs/fit.md).
 """
 import argparse
+import concurrent.futures
 import math
 import os
+import shlex
 import shutil
 import subprocess
 import sys
@@ -38,15 +40,24 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 PAPER_DIR = os.path.join(ROOT, "docs", "paper")
 
-# (stage, figure file, kind): flow = a flow curve per configuration,
-# sweep = fc-sweep members. In this order they run and are written up.
+# (stage, figure file, kind): flow = a flow curve per configuration
+# (softdisk ensemble), sweep = fc-sweep members, fstar = SRF-CSF
+# ensembles at f = f_c + x p0 r0 (f_c, p0 of stage fc-phi) measured by
+# softdisk mips, runs = one softdisk run per seed and rate. In this order
+# they run and are written up.
 STAGES = [
     ("fc-phi", "fig1-fc-phi.ini", "sweep"),
+    ("fstar", "fig2-fstar.ini", "fstar"),
     ("ss", "fig3-ss.ini", "flow"),
     ("srf-cpv", "fig3-srf-cpv.ini", "flow"),
     ("fc-n", "figS-fc-n.ini", "sweep"),
+    ("reversal", "figS-reversal.ini", "runs"),
 ]
-PIPELINE_KEYS = ("phis", "potentials")
+# Keys of the pipeline, taken out of the figure files: one configuration
+# per (phi, potential); offsets of fstar; rates and seeds of runs.
+PIPELINE_KEYS = {"sweep": ("phis", "potentials"), "flow": ("phis", "potentials"),
+                 "fstar": ("phis", "potentials", "offsets"),
+                 "runs": ("phis", "potentials", "rates", "seeds")}
 PROFILE_KEYS = ("n", "ns", "seeds", "steps", "strain", "travel", "time",
                 "time_max", "transient", "snapshot_spacing",
                 "checkpoint_every")
@@ -107,25 +118,53 @@ def read_profile(name):
 
 
 def configs(profile):
-    """[(stage, kind, config name, phi, potential, {key: value})]."""
+    """The plan: one dict per configuration, in the order of STAGES, with
+    stage, kind, name, phi, potential, keys (the softdisk keys) and pipe
+    (the pipeline keys, after the profile's changes)."""
     prof = read_profile(profile)
     out = []
     for stage, fname, kind in STAGES:
         keys = dict((k, v) for k, v, _ in read_ini(os.path.join(PAPER_DIR, fname)))
-        for k in PIPELINE_KEYS:
+        keys.update(prof[stage])
+        pipe = {}
+        for k in PIPELINE_KEYS[kind]:
             if k not in keys:
                 die("%s: no '%s'" % (fname, k))
-        phis = keys.pop("phis").split(",")
-        pots = keys.pop("potentials").split(",")
-        keys.update(prof[stage])
-        for phi in phis:
-            for pot in pots:
+            pipe[k] = keys.pop(k)
+        for phi in pipe["phis"].split(","):
+            for pot in pipe["potentials"].split(","):
                 k = dict(keys)
                 k["phi"] = phi
                 k["potential"] = pot
-                out.append((stage, kind, "phi-%s-%s" % (phi, pot), float(phi),
-                            pot, k))
+                out.append({"stage": stage, "kind": kind,
+                            "name": "phi-%s-%s" % (phi, pot), "phi": float(phi),
+                            "pot": pot, "keys": k, "pipe": pipe})
     return out
+
+
+def fc_of(out, plan, cfg):
+    """(f_c, p0) of the fc-phi configuration at cfg's phi and potential:
+    the means over packings of its ensemble.csv (nan if not there)."""
+    src = [c for c in plan if c["stage"] == "fc-phi" and c["phi"] == cfg["phi"]
+           and c["pot"] == cfg["pot"]]
+    if not src:
+        die("fstar %s: no fc-phi configuration at phi = %g, %s (the two "
+            "figure files must list the same phis)" % (cfg["name"], cfg["phi"], cfg["pot"]))
+    path = os.path.join(out, "fc-phi", src[0]["name"], "ensemble.csv")
+    nan = float("nan")
+    if not os.path.exists(path):
+        return nan, nan
+    with open(path) as fp:
+        rows = [ln.strip().split(",") for ln in fp if not ln.startswith("#")]
+    head, row = rows[0], rows[1]
+    fc = float(row[head.index("fc[eps/r0]")])
+    p0 = float(row[head.index("p0[eps/r0^2]")])
+    return fc, p0
+
+
+def fstar_rates(fc, p0, offsets):
+    """The self-forces f = f_c + x p0 of the offsets x, to 4 digits."""
+    return ",".join("%.4g" % (fc + float(x) * p0) for x in offsets.split(","))
 
 
 def write_atomic(path, text):
@@ -191,32 +230,113 @@ def drop_snapshots(dirpath):
             dirs.remove("snapshots")
 
 
+def ensemble(a, ini, dest, env):
+    """softdisk ensemble INI out=DEST (or under --mpirun, softdisk-mpi),
+    its output appended to DEST.log; the exit status."""
+    if a.mpirun:
+        cmd = shlex.split(a.mpirun) + [a.mpibin, "ensemble", ini, "out=" + dest,
+                                       "--quiet"]
+    else:
+        cmd = [a.bin, "ensemble", ini, "out=" + dest, "--jobs", str(a.jobs),
+               "--quiet"]
+    with open(dest + ".log", "a") as lf:
+        return subprocess.run(cmd, stdout=lf, stderr=subprocess.STDOUT,
+                              env=env).returncode
+
+
+def run_fstar(a, plan, cfg, ini_keys, dest, env):
+    """The SRF-CSF ensemble above f_c, then softdisk mips of its members
+    into DEST/mips.txt; the ensemble's exit status, or None when f_c is
+    not known (DEST.skip says why)."""
+    fc, p0 = fc_of(a.out, plan, cfg)
+    if not (fc > 0 and p0 > 0):
+        write_atomic(dest + ".skip", "no f_c at phi = %g (fc-phi gave f_c = %g, "
+                     "p0 = %g): no self-forces to run\n" % (cfg["phi"], fc, p0))
+        return None
+    ini_keys["rates"] = fstar_rates(fc, p0, cfg["pipe"]["offsets"])
+    ini = scene_file(a.out, cfg["stage"], cfg["name"], ini_keys, a.profile)
+    rc = ensemble(a, ini, dest, env)
+    runs = sorted(os.path.join(sd, r) for _, _, sd in packings(dest)
+                  for r in os.listdir(sd) if r.startswith("rate-")
+                  and os.path.exists(os.path.join(sd, r, "summary.txt")))
+    r = subprocess.run([a.bin, "mips"] + runs, capture_output=True, text=True)
+    if r.returncode != 0:
+        say("mips of %s failed (%d): %s" % (dest, r.returncode, r.stderr.strip()))
+    else:
+        write_atomic(os.path.join(dest, "mips.txt"), r.stdout)
+    return rc
+
+
+def run_runs(a, cfg, ini, dest, env):
+    """One softdisk run per seed and rate into DEST/n-N/seed-S/rate-R,
+    --jobs at a time; a folder with its summary.txt is finished, any other
+    resumes from its checkpoint. 1 if a run failed (DEST.failures)."""
+    n = cfg["keys"]["n"]
+    todo = []
+    for seed in expand_seeds(cfg["pipe"]["seeds"]):
+        for rate in cfg["pipe"]["rates"].split(","):
+            d = os.path.join(dest, "n-%s" % n, "seed-%d" % seed, "rate-%s" % rate)
+            if not os.path.exists(os.path.join(d, "summary.txt")):
+                todo.append((seed, rate, d))
+
+    def one(job):
+        seed, rate, d = job
+        os.makedirs(os.path.dirname(d), exist_ok=True)
+        with open(d + ".log", "a") as lf:
+            return job, subprocess.run([a.bin, "run", ini, "seed=%d" % seed,
+                                        "gdot=" + rate, "out=" + d],
+                                       stdout=lf, stderr=subprocess.STDOUT,
+                                       env=env).returncode
+    bad = []
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as ex:
+        for (seed, rate, d), rc in ex.map(one, todo):
+            if rc != 0:
+                bad.append("%s exit %d (log %s.log)" % (d, rc, d))
+    write_atomic(dest + ".failures", "".join(b + "\n" for b in bad))
+    return 1 if bad else 0
+
+
+def expand_seeds(spec):
+    """The seeds of a list like 1:4,7."""
+    out = []
+    for part in spec.split(","):
+        lo, _, hi = part.partition(":")
+        out.extend(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
 def cmd_run(a):
     env = dict(os.environ, OMP_NUM_THREADS="1")
     plan = configs(a.profile)
     os.makedirs(a.out, exist_ok=True)
     t_start = time.time()
     failed = []
-    for i, (stage, kind, name, phi, pot, keys) in enumerate(plan):
-        ini = scene_file(a.out, stage, name, keys, a.profile)
+    for i, cfg in enumerate(plan):
+        stage, name, kind = cfg["stage"], cfg["name"], cfg["kind"]
         dest = os.path.join(a.out, stage, name)
-        log = dest + ".log"
-        say("[%d/%d] %s %s: softdisk ensemble %s (log %s)"
-            % (i + 1, len(plan), stage, name, ini, log))
+        keys = dict(cfg["keys"])
+        say("[%d/%d] %s %s (log %s.log)" % (i + 1, len(plan), stage, name, dest))
         t0 = time.time()
-        with open(log, "a") as lf:
-            r = subprocess.run([a.bin, "ensemble", ini, "out=" + dest,
-                                "--jobs", str(a.jobs), "--quiet"],
-                               stdout=lf, stderr=subprocess.STDOUT, env=env)
+        if kind == "fstar":
+            rc = run_fstar(a, plan, cfg, keys, dest, env)
+            if rc is None:
+                say("%s %s: skipped, no f_c (%s.skip)" % (stage, name, dest))
+                continue
+        elif kind == "runs":
+            rc = run_runs(a, cfg, scene_file(a.out, stage, name, keys, a.profile),
+                          dest, env)
+        else:
+            rc = ensemble(a, scene_file(a.out, stage, name, keys, a.profile),
+                          dest, env)
         wall = time.time() - t0
         with open(dest + ".wall", "a") as wf:
             wf.write("%.1f\n" % wall)
-        if r.returncode == 1:
+        if rc == 1:
             failed.append("%s/%s" % (stage, name))
-            say("%s %s: some members failed (%s/failures.txt)" % (stage, name, dest))
-        elif r.returncode != 0:
-            die("%s %s: softdisk ensemble exited %d (see %s)"
-                % (stage, name, r.returncode, log))
+            say("%s %s: some members failed (%s)" % (stage, name, dest))
+        elif rc != 0:
+            die("%s %s: softdisk ensemble exited %d (see %s.log)"
+                % (stage, name, rc, dest))
         if kind == "flow":
             for _, _, sd in packings(dest):
                 run_modulus(a.bin, sd)
@@ -224,11 +344,11 @@ def cmd_run(a):
                 drop_snapshots(dest)
         say("%s %s: %.0f s" % (stage, name, wall))
     with open(os.path.join(a.out, "run.txt"), "a") as fp:
-        fp.write("invocation profile %s commit %s start %s end %s wall %.0f jobs %d\n"
+        fp.write("invocation profile %s commit %s start %s end %s wall %.0f jobs %s\n"
                  % (a.profile, commit(),
                     time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(t_start)),
                     time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                    time.time() - t_start, a.jobs))
+                    time.time() - t_start, a.mpirun or a.jobs))
     if failed:
         say("members failed in: %s (the reductions use the rest)" % ", ".join(failed))
 
@@ -242,16 +362,26 @@ def cmd_dry(a):
           "(softdisk ensemble --dry-run, speed measured on this machine)" % a.profile)
     print("%-8s %-22s %8s %14s" % ("stage", "config", "members", "core-hours"))
     longest = 0.0
-    for stage, kind, name, phi, pot, keys in plan:
-        ini = scene_file(tmp, stage, name, keys, a.profile)
+    for cfg in plan:
+        keys = dict(cfg["keys"])
+        if cfg["kind"] == "fstar":
+            # The cost does not depend on f (the run length is a time).
+            keys["rates"] = ",".join("%g" % (1e-3 * (1 + i)) for i, _ in
+                                     enumerate(cfg["pipe"]["offsets"].split(",")))
+        elif cfg["kind"] == "runs":
+            # A reversal run costs what the run without reversals does.
+            keys.pop("reverse_every", None)
+            keys["rates"] = cfg["pipe"]["rates"]
+            keys["seeds"] = cfg["pipe"]["seeds"]
+        ini = scene_file(tmp, cfg["stage"], cfg["name"], keys, a.profile)
         r = subprocess.run([a.bin, "ensemble", ini,
-                            "out=" + os.path.join(tmp, stage, name),
+                            "out=" + os.path.join(tmp, cfg["stage"], cfg["name"]),
                             "--dry-run", "--ranks", str(a.ranks)],
                            capture_output=True, text=True,
                            env=dict(os.environ, OMP_NUM_THREADS="1"))
         if r.returncode != 0:
             die("%s %s: softdisk ensemble --dry-run exited %d: %s"
-                % (stage, name, r.returncode, r.stderr.strip()))
+                % (cfg["stage"], cfg["name"], r.returncode, r.stderr.strip()))
         members, hours, lower = 0, float("nan"), False
         for line in r.stdout.splitlines():
             w = line.split()
@@ -264,14 +394,16 @@ def cmd_dry(a):
         tot_m += members
         tot_h += hours
         bound = bound or lower
-        print("%-8s %-22s %8d %14.4g%s" % (stage, name, members, hours,
+        print("%-8s %-22s %8d %14.4g%s" % (cfg["stage"], cfg["name"], members, hours,
                                            " (lower bound)" if lower else ""))
     print("total %d members, %.4g core-hours%s; wall on %d processes or ranks "
           "at least %.3g hours (the larger of total/K and the longest member)"
           % (tot_m, tot_h, " (a lower bound: fc-sweep members make an unknown "
              "number of relaxations)" if bound else "", a.ranks,
              max(tot_h / a.ranks, longest)))
-    print("not costed: FIRE packings and softdisk modulus of every packing")
+    print("not costed: FIRE packings, softdisk modulus of every packing, "
+          "softdisk corr and mips; the reversal runs go as processes on one "
+          "machine even under --mpirun")
     shutil.rmtree(tmp)
 
 
@@ -286,6 +418,9 @@ def main():
     p.add_argument("--docdir", default=None)
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--ranks", type=int, default=64)
+    p.add_argument("--mpirun", default="",
+                   help="e.g. 'mpirun -n 64': ensembles under softdisk-mpi")
+    p.add_argument("--mpibin", default=os.path.join(ROOT, "build", "softdisk-mpi"))
     a = p.parse_args()
     if a.out is None:
         a.out = os.path.join(ROOT, "build", "reproduce-paper-" + a.profile)
