@@ -90,6 +90,40 @@ enum sd_status sd_cells_rebuild(struct sd_cells *c, const struct sd_state *s,
 int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s);
 
 /**
+ * Keep the two largest of a stream of values, *u1 >= *u2. A NaN v changes
+ * nothing (both tests are false for it). The list check's update, shared
+ * by its scalar path and the lanes of the AVX2 one (sd_force_avx2_top2).
+ */
+static inline void sd_cells_top2(double v, double *u1, double *u2)
+{
+    if (v > *u1) {
+        *u2 = *u1;
+        *u1 = v;
+    } else if (v > *u2) {
+        *u2 = v;
+    }
+}
+
+/**
+ * Disks [lo, hi) one at a time: the two largest |delta u_i|^2 of
+ * sd_cells_stale into *u1 >= *u2 (which hold the largest seen so far),
+ * delta u_i the minimum image of (x - x0 - dg y0, y - y0).
+ */
+static inline void sd_cells_drift_top2(const struct sd_state *s,
+                                       const double *x0, const double *y0,
+                                       double dg, size_t lo, size_t hi,
+                                       double *u1, double *u2)
+{
+    size_t i;
+    for (i = lo; i < hi; i++) {
+        double dx = s->x[i] - x0[i] - dg * y0[i];
+        double dy = s->y[i] - y0[i];
+        sd_box_min_image(&s->box, &dx, &dy);
+        sd_cells_top2(dx * dx + dy * dy, u1, u2);
+    }
+}
+
+/**
  * All pairs with r < d_ij + skin from the cell list, without storing cell
  * state (a one-off search; the Verlet list is sd_cells_rebuild).
  * @param[out] out pair list, grown as needed

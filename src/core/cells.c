@@ -319,17 +319,6 @@ static double shear_shrink(double g)
     return 1.0 - 0.5 * (sqrt(4.0 + ag * ag) - ag);
 }
 
-/* Keep the two largest of a stream of values: *u1 >= *u2. */
-static void top2(double v, double *u1, double *u2)
-{
-    if (v > *u1) {
-        *u2 = *u1;
-        *u1 = v;
-    } else if (v > *u2) {
-        *u2 = v;
-    }
-}
-
 int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
 {
     double t1[SD_PAR_MAX_THREADS], t2[SD_PAR_MAX_THREADS];
@@ -348,24 +337,19 @@ int sd_cells_stale(const struct sd_cells *c, const struct sd_state *s)
     {
         const int me = sd_par_thread();
         double a1 = 0.0, a2 = 0.0;
-        size_t lo, hi, i;
+        size_t lo, hi;
         if (me == 0)
             used = sd_par_team();
         sd_par_chunk(s->N, me, sd_par_team(), &lo, &hi);
         if (!c->vector ||
             sd_force_avx2_top2(s, c->x0, c->y0, dg, lo, hi, &a1, &a2) != 0)
-            for (i = lo; i < hi; i++) {
-                double dx = s->x[i] - c->x0[i] - dg * c->y0[i];
-                double dy = s->y[i] - c->y0[i];
-                sd_box_min_image(&s->box, &dx, &dy);
-                top2(dx * dx + dy * dy, &a1, &a2);
-            }
+            sd_cells_drift_top2(s, c->x0, c->y0, dg, lo, hi, &a1, &a2);
         t1[me] = a1;
         t2[me] = a2;
     }
     for (t = 0; t < used; t++) {
-        top2(t1[t], &u1, &u2);
-        top2(t2[t], &u1, &u2);
+        sd_cells_top2(t1[t], &u1, &u2);
+        sd_cells_top2(t2[t], &u1, &u2);
     }
     /* The lattice argument needs the offset to have moved by dg L (mod L);
      * the incremental reduction of the offset rounds, so the difference

@@ -4,6 +4,8 @@
  * says it is not there. */
 #include "softdisk/force_avx2.h"
 
+#include "softdisk/cells.h"
+
 #if defined(__AVX2__)
 #include <immintrin.h>
 
@@ -199,17 +201,6 @@ int sd_force_avx2_block(const struct sd_state *s, const uint32_t *pi,
     return 0;
 }
 
-/* The scalar check's top-2 update (cells.c): *u1 >= *u2. */
-static void top2(double v, double *u1, double *u2)
-{
-    if (v > *u1) {
-        *u2 = *u1;
-        *u1 = v;
-    } else if (v > *u2) {
-        *u2 = v;
-    }
-}
-
 int sd_force_avx2_top2(const struct sd_state *s, const double *x0,
                        const double *y0, double dg, size_t lo, size_t hi,
                        double *u1, double *u2)
@@ -242,15 +233,10 @@ int sd_force_avx2_top2(const struct sd_state *s, const double *x0,
     _mm256_storeu_pd(l1, a1);
     _mm256_storeu_pd(l2, a2);
     for (l = 0; l < 4; l++) {
-        top2(l1[l], &v1, &v2);
-        top2(l2[l], &v1, &v2);
+        sd_cells_top2(l1[l], &v1, &v2);
+        sd_cells_top2(l2[l], &v1, &v2);
     }
-    for (; i < hi; i++) {
-        double dxs = s->x[i] - x0[i] - dg * y0[i];
-        double dys = s->y[i] - y0[i];
-        sd_box_min_image(&s->box, &dxs, &dys);
-        top2(dxs * dxs + dys * dys, &v1, &v2);
-    }
+    sd_cells_drift_top2(s, x0, y0, dg, i, hi, &v1, &v2);
     *u1 = v1;
     *u2 = v2;
     return 0;
