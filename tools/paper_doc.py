@@ -376,6 +376,11 @@ def section_header(d, runs):
            len(runs), wall, wall / 3600, runs[-1].get("jobs", "?") if runs else "?",
            runs[-1].get("end", "?") if runs else "?"))
     d.w()
+    if getattr(d, "interrupted", 0) > 0:
+        d.w("%d earlier invocation(s) were interrupted before their end: "
+            "their wall time is not in the sum above (their finished members "
+            "were reused)." % d.interrupted)
+        d.w()
     if d.a.profile == "ci":
         d.w("**PROFILE=ci**: boxes of 64 to 192 disks and runs a few hundred t0 "
             "long. These numbers exercise every stage of the pipeline; they "
@@ -642,7 +647,7 @@ def flow_plots(d, cs, stage):
         names.append(label(c))
     plots = clauses("@D0@", raw, names, "xerrorlines")
     hbplots = clauses("@D0@", hb, names, "xerrorlines")
-    d.plot("fig3-%s-raw" % tag, TERM + "set logscale y\nset format y '10^{%%T}'\n"
+    d.plot("fig3-%s-raw" % tag, TERM + "set logscale y\nset format y '%%.0e'\n"
            "set xlabel '%s'\nset ylabel '%s'\nset key top left\nplot %s\n"
            % (sl, rl, plots), [raw])
     d.plot("fig3-%s-hb" % tag, TERM + "set logscale xy\nset xlabel '%s - s_c'\n"
@@ -801,20 +806,22 @@ def section_fig5(d, flows):
                                              PAPER["xi_rate_srf"], PAPER["nu_srf"],
                                              PAPER["eta"]))
     d.w()
-    d.w("| configuration | ξ ~ rate^−a: a | ξ ~ (s − s_c)^−ν: ν | t* ~ rate^−η: η | ξ range [r0] | L [r0] |")
-    d.w("|---|---|---|---|---|---|")
+    d.w("| configuration | ξ ~ rate^−a: a | ξ ~ (s − s_c)^−ν: ν | t* ~ rate^−η: η | t* ~ (s − s_c)^−w: w | ξ range [r0] | L [r0] |")
+    d.w("|---|---|---|---|---|---|---|")
     for c in flows:
         L = lengths_of(c)
         fa = d.powfit([(p[0], p[2], p[3]) for p in L])
         fn = d.powfit([(p[1], p[2], p[3]) for p in L])
         ft = d.powfit([(p[0], p[4], p[5]) for p in L])
+        fw = d.powfit([(p[1], p[4], p[5]) for p in L])
+        c["w"] = (-fw["b"], fw["b_err_scaled"]) if fw else (float("nan"),) * 2
         c["a"] = (-fa["b"], fa["b_err_scaled"]) if fa else (float("nan"),) * 2
         c["nu"] = (-fn["b"], fn["b_err_scaled"]) if fn else (float("nan"),) * 2
         c["eta"] = (-ft["b"], ft["b_err_scaled"]) if ft else (float("nan"),) * 2
         xis = [p[2] for p in L if fin(p[2])]
         c["xi_max"] = max(xis) if xis else float("nan")
-        d.w("| %s | %s | %s | %s | %s–%s | %s |" % (
-            label(c), pm(*c["a"]), pm(*c["nu"]), pm(*c["eta"]),
+        d.w("| %s | %s | %s | %s | %s | %s–%s | %s |" % (
+            label(c), pm(*c["a"]), pm(*c["nu"]), pm(*c["eta"]), pm(*c["w"]),
             g(min(xis) if xis else float("nan")), g(c["xi_max"]), g(c["L"])))
     d.w()
     for stage in (SS, SRF):
@@ -1107,10 +1114,15 @@ def write(a, plan, stages):
     rp = os.path.join(a.out, "run.txt")
     if not os.path.exists(rp):
         die("no %s: run `tools/reproduce_paper.py run --profile %s` first" % (rp, a.profile))
+    begun = 0
     with open(rp) as fp:
         for line in fp:
             w = line.split()
-            runs.append(dict(zip(w[1::2], w[2::2])))
+            if w[:1] == ["begin"]:
+                begun += 1
+            elif w[:1] == ["invocation"]:
+                runs.append(dict(zip(w[1::2], w[2::2])))
+    d.interrupted = begun - len(runs)
     flows, sweeps, fstars, revs, fcn = [], [], [], [], None
     for cfg in plan:
         stage, kind, name, phi, pot = (cfg["stage"], cfg["kind"], cfg["name"],

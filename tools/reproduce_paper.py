@@ -311,6 +311,12 @@ def cmd_run(a):
     os.makedirs(a.out, exist_ok=True)
     t_start = time.time()
     failed = []
+    # A "begin" line now, the "invocation" line when done: an interrupted
+    # invocation is a begin without its end, and the document says so.
+    with open(os.path.join(a.out, "run.txt"), "a") as fp:
+        fp.write("begin profile %s commit %s start %s\n"
+                 % (a.profile, commit(),
+                    time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(t_start))))
     for i, cfg in enumerate(plan):
         stage, name, kind = cfg["stage"], cfg["name"], cfg["kind"]
         dest = os.path.join(a.out, stage, name)
