@@ -32,7 +32,7 @@ MODULES_core := error par accum params box potential state rng cells force \
                 $(sort $(patsubst src/core/%.c,%,$(wildcard src/core/scene_*.c)))
 MODULES_io := io checkpoint
 MODULES_dynamics := integrate stability fire packing quasistatic
-MODULES_analysis := stats fit corr reversal modulus mips avalanche
+MODULES_analysis := stats fit corr corr_avx2 reversal modulus mips avalanche
 MODULES_workflow := quasistatic_run run sweep flowcurve ensemble ensemble_sweep plot render compare lammps
 MODULES := $(foreach l,$(LAYERS),$(MODULES_$(l)))
 SRCS := $(foreach l,$(LAYERS),$(MODULES_$(l):%=src/$(l)/%.c))
@@ -63,7 +63,7 @@ LIBM_FORBIDDEN := sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 \
                   lgamma
 
 PHONY_QS := quasistatic
-.PHONY: $(PHONY_QS) crossval-lammps verify golden-reference mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small reproduce-paper check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
+.PHONY: $(PHONY_QS) crossval-lammps verify golden-reference mpi check-mpi check-lib all check-alone bench bench-callgrind bench-accuracy bench-ensemble check-tutorial reproduce-small reproduce-paper check-paper check-examples check-examples-update bench-lammps check-threads deps fuzz check-kill demo docs docs-check acceptance-srf crosscheck check-ase check check-names check-libm check-asan check-valgrind \
         golden golden-oracle docs clean validate-jamming format format-check lint cppcheck
 
 all: $(BIN) $(LIB)
@@ -80,7 +80,7 @@ HEADERS := $(wildcard include/softdisk/*.h)
 # and gives the scalar kernel's bits. Without it the file is a stub.
 SIMD ?= avx2
 AVX2_FLAGS := $(if $(and $(SIMD),$(filter x86_64%,$(shell $(CC) -dumpmachine))),-mavx2)
-$(BUILD)/force_avx2.o $(BUILD)/test/force_avx2.o: override CFLAGS += $(AVX2_FLAGS)
+$(BUILD)/force_avx2.o $(BUILD)/test/force_avx2.o $(BUILD)/corr_avx2.o $(BUILD)/test/corr_avx2.o: override CFLAGS += $(AVX2_FLAGS)
 
 $(BUILD)/%.o: %.c $(HEADERS) | deps
 	@mkdir -p $(@D)
@@ -375,7 +375,7 @@ TIDY_FLAGS := $(CPPFLAGS) -Isrc/app -std=c99 $(OPENMP)
 # loops as requests without a wait; to be resolved.
 LINT_SRCS := $(filter-out src/app/mpi_ensemble.c,$(wildcard src/*/*.c))
 # The AVX2 kernel is linted as it is built (its vector path, not the stub).
-$(BUILD)/lint/src/core/force_avx2.ok: TIDY_FLAGS += $(AVX2_FLAGS)
+$(BUILD)/lint/src/core/force_avx2.ok $(BUILD)/lint/src/analysis/corr_avx2.ok: TIDY_FLAGS += $(AVX2_FLAGS)
 LINT_STAMPS := $(patsubst %.c,$(BUILD)/lint/%.ok,$(LINT_SRCS))
 lint: $(LINT_STAMPS)
 	@echo "lint: clang-tidy finds nothing in $(words $(LINT_STAMPS)) files"
@@ -491,6 +491,13 @@ else
 	python3 tools/reproduce_paper.py doc --profile $(PROFILE) --bin $(BIN) \
 	    --powfit $(BUILD)/tools/powfit --out $(PAPER_OUT) --doc $(PAPER_DOC)
 endif
+
+# The pipeline's own arithmetic and refusals against independent answers
+# (tools/check_reproduce_paper.py); PAPER_CHECK_DOC=FILE also checks a
+# finished document for every section and image.
+check-paper:
+	@scripts/ensure-deps.sh python3
+	python3 tools/check_reproduce_paper.py $(if $(PAPER_CHECK_DOC),--doc $(PAPER_CHECK_DOC))
 
 # AQS and AQRD over packings and sizes, their avalanches and the
 # minimiser's tolerance (tools/quasistatic.sh): writes the measured section

@@ -3,8 +3,10 @@
  * snapshots across resume and memory order. */
 #include "testlib.h"
 
+#include "softdisk/accum.h"
 #include "softdisk/corr.h"
 #include "softdisk/fit.h"
+#include "softdisk/force_avx2.h"
 #include "softdisk/par.h"
 #include "softdisk/run.h"
 
@@ -211,6 +213,82 @@ static void test_corr_pair_sums_cell_equals_brute(void **state)
                                        cnt_c, &var_c, &err),
                      SD_EINVAL);
     assert_non_null(strstr(err.msg, "L/2"));
+    sd_corr_snapshot_free(&snap);
+    gsl_rng_free(rng);
+}
+
+/* The AVX2 rows of the loop over all pairs give the scalar loop's bins bit
+ * for bit: a sheared box, rows of every length (tails of every residue
+ * mod 4), rmax = L/2 and a short one, and five disks of one speed 30
+ * times the others', so that their pairs' scaled products reach 2^51 and
+ * take the rows' scalar path; on 1 and 2 threads. */
+static void test_corr_pair_sums_avx2_gives_scalar_bits(void **state)
+{
+    struct sd_corr_snapshot snap;
+    struct sd_error err;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    double sum_s[200], sum_v[200], var_s, var_v, rmax[2], dmax = 0.0;
+    double d[702], mean = 0.0, scale;
+    uint64_t cnt_s[200], cnt_v[200], total = 0;
+    size_t i, j, b, q, big = 0;
+    int t;
+#ifdef _OPENMP
+    const int threads = omp_get_max_threads();
+#endif
+    (void)state;
+    if (!sd_force_avx2_available())
+        skip();
+    gsl_rng_set(rng, 4243);
+    random_snapshot(&snap, 702, 11);
+    for (i = 0; i < snap.N; i++) {
+        snap.dvx[i] = i % 140 == 3 ? 3e-2 : gsl_ran_gaussian(rng, 1e-3);
+        snap.dvy[i] = i % 140 == 3 ? 0.0 : gsl_ran_gaussian(rng, 1e-3);
+    }
+    /* The pairs whose scaled product is 2^51 or more (sd_corr_pair_sums's
+     * d_i and scale, computed again here). */
+    for (i = 0; i < snap.N; i++) {
+        d[i] = sqrt(snap.dvx[i] * snap.dvx[i] + snap.dvy[i] * snap.dvy[i]);
+        mean += d[i];
+    }
+    mean /= (double)snap.N;
+    for (i = 0; i < snap.N; i++) {
+        d[i] -= mean;
+        dmax = fmax(dmax, fabs(d[i]));
+    }
+    scale = ldexp(1.0, sd_accum_force_shift(dmax * dmax));
+    for (i = 0; i < snap.N; i++)
+        for (j = i + 1; j < snap.N; j++)
+            big += fabs(d[i] * d[j] * scale) >= 0x1p51;
+    print_message("pairs with a scaled product >= 2^51: %zu\n", big);
+    assert_true(big >= 3);
+    rmax[0] = 7.3;
+    rmax[1] = 0.5 * snap.box.L;
+    for (t = 1; t <= 2; t++)
+        for (q = 0; q < 2; q++) {
+            const size_t nb = sd_corr_nbins(rmax[q], 0.37);
+#ifdef _OPENMP
+            omp_set_num_threads(t);
+#endif
+            assert_int_equal(setenv("SOFTDISK_FORCE_KERNEL", "scalar", 1), 0);
+            assert_int_equal(sd_corr_pair_sums(&snap, rmax[q], 0.37, 1, sum_s,
+                                               cnt_s, &var_s, &err),
+                             SD_OK);
+            assert_int_equal(setenv("SOFTDISK_FORCE_KERNEL", "avx2", 1), 0);
+            assert_int_equal(sd_corr_pair_sums(&snap, rmax[q], 0.37, 1, sum_v,
+                                               cnt_v, &var_v, &err),
+                             SD_OK);
+            sd_assert_bits_equal(var_s, var_v);
+            for (b = 0; b < nb; b++) {
+                assert_true(cnt_s[b] == cnt_v[b]);
+                sd_assert_bits_equal(sum_s[b], sum_v[b]);
+                total += cnt_v[b];
+            }
+        }
+    assert_int_equal(unsetenv("SOFTDISK_FORCE_KERNEL"), 0);
+#ifdef _OPENMP
+    omp_set_num_threads(threads);
+#endif
+    assert_true(total > 100000);
     sd_corr_snapshot_free(&snap);
     gsl_rng_free(rng);
 }
@@ -582,6 +660,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_corr_space_recovers_known_xi),
         cmocka_unit_test(test_corr_pair_sums_cell_equals_brute),
+        cmocka_unit_test(test_corr_pair_sums_avx2_gives_scalar_bits),
         cmocka_unit_test(test_corr_time_recovers_random_walk_tau),
         cmocka_unit_test(test_corr_fit_exp_known_line),
         cmocka_unit_test(test_corr_analyse_warns_when_fits_do_not_apply),

@@ -74,4 +74,51 @@ int sd_force_avx2_top2(const struct sd_state *s, const double *x0,
                        const double *y0, double dg, size_t lo, size_t hi,
                        double *u1, double *u2);
 
+#if defined(__AVX2__)
+/* The inline pieces the AVX2 kernels share (force_avx2.c, corr_avx2.c);
+ * only a file built with -mavx2 sees them. */
+#include <immintrin.h>
+
+/** sd_box_min_image on four separations: the y image with the
+ * Lees-Edwards offset, both tests on the y before it moves (if / else
+ * if), then up to two x corrections each way (the while loops). Nonzero
+ * (a lane mask) where an x image would need a third. */
+static inline int sd_force_avx2_min_image4(__m256d *pdx, __m256d *pdy,
+                                           __m256d L, __m256d half,
+                                           __m256d nhalf, __m256d off)
+{
+    __m256d dx = *pdx, dy = *pdy, t;
+    const __m256d up = _mm256_cmp_pd(dy, half, _CMP_GT_OQ);
+    const __m256d dn = _mm256_cmp_pd(dy, nhalf, _CMP_LT_OQ);
+    int bad, l;
+    dy = _mm256_blendv_pd(dy, _mm256_sub_pd(dy, L), up);
+    dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, off), up);
+    dy = _mm256_blendv_pd(dy, _mm256_add_pd(dy, L), dn);
+    dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, off), dn);
+    for (l = 0; l < 2; l++) {
+        t = _mm256_cmp_pd(dx, half, _CMP_GT_OQ);
+        dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, L), t);
+    }
+    bad = _mm256_movemask_pd(_mm256_cmp_pd(dx, half, _CMP_GT_OQ));
+    for (l = 0; l < 2; l++) {
+        t = _mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ);
+        dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, L), t);
+    }
+    bad |= _mm256_movemask_pd(_mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ));
+    *pdx = dx;
+    *pdy = dy;
+    return bad;
+}
+
+/** llrint of four doubles with |v| < 2^51 as int64 lanes: v + 1.5 2^52
+ * lands on the integers of [2^52, 2^53), rounded to nearest even as
+ * llrint, and its bits less those of 1.5 2^52 are the integer. */
+static inline __m256i sd_force_avx2_rint51(__m256d v)
+{
+    const __m256d magic = _mm256_set1_pd(0x1.8p52);
+    return _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(v, magic)),
+                            _mm256_castpd_si256(magic));
+}
+#endif
+
 #endif

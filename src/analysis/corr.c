@@ -4,7 +4,9 @@
 #include "softdisk/accum.h"
 
 #include "softdisk/cells.h"
+#include "softdisk/corr_avx2.h"
 #include "softdisk/fit.h"
+#include "softdisk/force.h"
 #include "softdisk/io.h"
 #include "softdisk/par.h"
 #include "softdisk/state.h"
@@ -320,10 +322,12 @@ static void pair_add(const struct sd_corr_snapshot *s, const double *d,
 
 /* Every pair i < j, rows i = t, t + T, ... on thread t of T, each thread
  * into its own bins; the integer sums are merged exactly, so any number
- * of threads gives the same bits. */
+ * of threads gives the same bits. With @p vector, each row goes through
+ * the AVX2 row (corr_avx2.h), which adds the pairs pair_add would, and
+ * pair_add takes the ones it leaves. */
 static enum sd_status all_pairs(const struct sd_corr_snapshot *s,
                                 const double *d, double rmax, double dr,
-                                size_t nbins, double scale,
+                                size_t nbins, double scale, int vector,
                                 struct sd_accum_wide *wide, uint64_t *count,
                                 struct sd_error *err)
 {
@@ -331,23 +335,40 @@ static enum sd_status all_pairs(const struct sd_corr_snapshot *s,
     const int T = sd_par_threads_for(N * (N / 2 + 1));
     struct sd_accum_wide *tw = calloc((size_t)T * nbins, sizeof *tw);
     uint64_t *tc = calloc((size_t)T * nbins, sizeof *tc);
+    size_t *defer =
+        vector ? malloc((size_t)T * (N ? N : 1) * sizeof *defer) : NULL;
+    int64_t *acc = vector ? calloc((size_t)T * nbins, sizeof *acc) : NULL;
     size_t b;
     int t;
-    if (tw == NULL || tc == NULL) {
+    if (tw == NULL || tc == NULL ||
+        (vector && (defer == NULL || acc == NULL))) {
         free(tw);
         free(tc);
+        free(defer);
+        free(acc);
         SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %d threads' bins", T);
     }
 #pragma omp parallel num_threads(T)
     {
         const size_t me = (size_t)sd_par_thread();
         const size_t team = (size_t)sd_par_team();
-        size_t i, j;
+        struct sd_accum_wide *mw = tw + me * nbins;
+        uint64_t *mc = tc + me * nbins;
+        size_t i, j, k, nd;
         for (i = me; i < N; i += team)
-            for (j = i + 1; j < N; j++)
-                pair_add(s, d, i, j, rmax, dr, nbins, scale, tw + me * nbins,
-                         tc + me * nbins);
+            if (vector) {
+                size_t *mine = defer + me * N;
+                nd = sd_corr_avx2_row(s, d, i, i + 1, rmax, dr, nbins, scale,
+                                      mw, mc, acc + me * nbins, mine);
+                for (k = 0; k < nd; k++)
+                    pair_add(s, d, i, mine[k], rmax, dr, nbins, scale, mw, mc);
+            } else {
+                for (j = i + 1; j < N; j++)
+                    pair_add(s, d, i, j, rmax, dr, nbins, scale, mw, mc);
+            }
     }
+    free(defer);
+    free(acc);
     for (t = 0; t < T; t++)
         for (b = 0; b < nbins; b++) {
             sd_accum_wide_merge(&wide[b], &tw[(size_t)t * nbins + b]);
@@ -416,7 +437,13 @@ enum sd_status sd_corr_pair_sums(const struct sd_corr_snapshot *s, double rmax,
     expected = 0.5 * (double)N * (double)N * 3.14159265358979 * rmax * rmax /
                (s->box.L * s->box.L);
     if (brute || expected > SD_CORR_CELL_PAIRS_MAX) {
-        st = all_pairs(s, d, rmax, dr, nbins, scale, wide, count, err);
+        /* The AVX2 rows where the force kernel would be AVX2 (the CPU has
+         * it and SOFTDISK_FORCE_KERNEL does not say scalar). */
+        enum sd_force_kernel kern;
+        st = sd_force_kernel_choose(&kern, err);
+        if (st == SD_OK)
+            st = all_pairs(s, d, rmax, dr, nbins, scale,
+                           kern == SD_FORCE_KERNEL_AVX2, wide, count, err);
         goto out;
     }
     /* The cell list of sd_cells finds the pairs with r < a_i + a_j + skin:

@@ -7,7 +7,6 @@
 #include "softdisk/cells.h"
 
 #if defined(__AVX2__)
-#include <immintrin.h>
 
 int sd_force_avx2_available(void)
 {
@@ -41,36 +40,6 @@ static inline __m256d left_pack(__m256d v, __m256i perm)
         _mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
 }
 
-/* sd_box_min_image on four separations: the y image with the
- * Lees-Edwards offset, both tests on the y before it moves (if / else
- * if), then up to two x corrections each way (the while loops). Nonzero
- * (a lane mask) where an x image would need a third. */
-static inline int min_image4(__m256d *pdx, __m256d *pdy, __m256d L,
-                             __m256d half, __m256d nhalf, __m256d off)
-{
-    __m256d dx = *pdx, dy = *pdy, t;
-    const __m256d up = _mm256_cmp_pd(dy, half, _CMP_GT_OQ);
-    const __m256d dn = _mm256_cmp_pd(dy, nhalf, _CMP_LT_OQ);
-    int bad, l;
-    dy = _mm256_blendv_pd(dy, _mm256_sub_pd(dy, L), up);
-    dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, off), up);
-    dy = _mm256_blendv_pd(dy, _mm256_add_pd(dy, L), dn);
-    dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, off), dn);
-    for (l = 0; l < 2; l++) {
-        t = _mm256_cmp_pd(dx, half, _CMP_GT_OQ);
-        dx = _mm256_blendv_pd(dx, _mm256_sub_pd(dx, L), t);
-    }
-    bad = _mm256_movemask_pd(_mm256_cmp_pd(dx, half, _CMP_GT_OQ));
-    for (l = 0; l < 2; l++) {
-        t = _mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ);
-        dx = _mm256_blendv_pd(dx, _mm256_add_pd(dx, L), t);
-    }
-    bad |= _mm256_movemask_pd(_mm256_cmp_pd(dx, nhalf, _CMP_LT_OQ));
-    *pdx = dx;
-    *pdy = dy;
-    return bad;
-}
-
 /* 1. Every pair's geometry; the overlapping ones packed into b, in
  * order. Nonzero when an x image needed a third correction. */
 static int pack_overlaps(const struct sd_state *s, const uint32_t *pi,
@@ -99,7 +68,7 @@ static int pack_overlaps(const struct sd_state *s, const uint32_t *pi,
             dy = _mm256_sub_pd(lanes(s->y, pi, q), lanes(s->y, pj, q));
             d = _mm256_add_pd(lanes(s->a, pi, q), lanes(s->a, pj, q));
         }
-        bad |= min_image4(&dx, &dy, L, half, nhalf, off);
+        bad |= sd_force_avx2_min_image4(&dx, &dy, L, half, nhalf, off);
         r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
         /* r2 < d^2 is false for NaN, as the scalar test. */
         bits = _mm256_movemask_pd(
@@ -140,7 +109,6 @@ static void pair_terms(struct sd_force_avx2_block *b, int hertzian,
 {
     const __m256d one = _mm256_set1_pd(1.0), c05 = _mm256_set1_pd(0.5);
     const __m256d c04 = _mm256_set1_pd(0.4);
-    const __m256d magic = _mm256_set1_pd(0x1.8p52);
     const __m256d lim = _mm256_set1_pd(0x1p51);
     const __m256d sc = _mm256_set1_pd(scale), sign = _mm256_set1_pd(-0.0);
     const size_t c = b->contacts;
@@ -177,14 +145,10 @@ static void pair_terms(struct sd_force_avx2_block *b, int hertzian,
             far |= big;
             _mm256_storeu_pd(b->fx + m, fx);
             _mm256_storeu_pd(b->fy + m, fy);
-            _mm256_storeu_si256(
-                (__m256i *)(void *)(b->qx + m),
-                _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(vx, magic)),
-                                 _mm256_castpd_si256(magic)));
-            _mm256_storeu_si256(
-                (__m256i *)(void *)(b->qy + m),
-                _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(vy, magic)),
-                                 _mm256_castpd_si256(magic)));
+            _mm256_storeu_si256((__m256i *)(void *)(b->qx + m),
+                                sd_force_avx2_rint51(vx));
+            _mm256_storeu_si256((__m256i *)(void *)(b->qy + m),
+                                sd_force_avx2_rint51(vy));
         }
     }
     b->rounded = far == 0;
@@ -220,7 +184,7 @@ int sd_force_avx2_top2(const struct sd_state *s, const double *x0,
             _mm256_sub_pd(_mm256_loadu_pd(s->x + i), _mm256_loadu_pd(x0 + i)),
             _mm256_mul_pd(g, _mm256_loadu_pd(y0 + i)));
         dy = _mm256_sub_pd(_mm256_loadu_pd(s->y + i), _mm256_loadu_pd(y0 + i));
-        bad |= min_image4(&dx, &dy, L, half, nhalf, off);
+        bad |= sd_force_avx2_min_image4(&dx, &dy, L, half, nhalf, off);
         r2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
         /* Per lane a1 >= a2 of the values seen. maxpd and minpd return
          * their second operand when either is NaN, so a NaN r2 leaves
