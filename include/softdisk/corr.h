@@ -200,6 +200,68 @@ enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
                             struct sd_error *err);
 
 /**
+ * The directions of a series of snapshots, all that G2(t) needs of them
+ * (16 bytes per disk and snapshot instead of a snapshot's 32), so that
+ * softdisk corr reads one snapshot at a time: each one's steps, time and
+ * unit vectors dv_i/|dv_i| ((0, 0) for dv_i = 0) in the order added.
+ */
+struct sd_corr_dirs {
+    size_t n, cap, N; /**< snapshots held, room, disks each */
+    uint64_t *step;   /**< step of each */
+    double *t;        /**< time of each, t0 */
+    double *ux, *uy;  /**< unit vectors, snapshot k at k N */
+};
+
+/** Room for @p cap snapshots of @p N disks. @return SD_ENOMEM */
+enum sd_status sd_corr_dirs_init(struct sd_corr_dirs *d, size_t cap, size_t N,
+                                 struct sd_error *err);
+
+/** Add a snapshot's directions. @return SD_EINVAL if it is full or the
+ *  snapshot's N is not the first one's */
+enum sd_status sd_corr_dirs_add(struct sd_corr_dirs *d,
+                                const struct sd_corr_snapshot *s,
+                                struct sd_error *err);
+
+void sd_corr_dirs_free(struct sd_corr_dirs *d);
+
+/** sd_corr_time from the directions of sd_corr_dirs (the same bits). */
+enum sd_status sd_corr_time_dirs(const struct sd_corr_dirs *d,
+                                 size_t min_origins, double *t, double *C,
+                                 double *C_err, size_t *origins, size_t *nlag,
+                                 struct sd_error *err);
+
+/**
+ * G2(r) over snapshots given one at a time: sd_corr_space is
+ * sd_corr_space_begin, sd_corr_space_add of each snapshot in turn and
+ * sd_corr_space_end (Welford's running mean per bin, the same bits).
+ */
+struct sd_corr_space_sum {
+    size_t nbins;    /**< bins of width dr up to rmax */
+    double rmax, dr; /**< r0 */
+    double *sum, *g2, *m2;
+    uint64_t *count, *pairs;
+    size_t *nsnap;
+};
+
+/** @return SD_EINVAL unless 0 < dr <= rmax; SD_ENOMEM */
+enum sd_status sd_corr_space_begin(struct sd_corr_space_sum *a, double rmax,
+                                   double dr, struct sd_error *err);
+
+/** One snapshot's G2(r) into the running means. @return errors of
+ *  sd_corr_pair_sums; SD_EINVAL if every |dv_i| is the same */
+enum sd_status sd_corr_space_add(struct sd_corr_space_sum *a,
+                                 const struct sd_corr_snapshot *s,
+                                 struct sd_error *err);
+
+/** The results of sd_corr_space (its outputs, nbins entries each); frees
+ *  the sums. */
+void sd_corr_space_end(struct sd_corr_space_sum *a, double *r, double *g2,
+                       double *g2_err, uint64_t *pairs, size_t *nsnap);
+
+/** Free the sums without results (after an error). */
+void sd_corr_space_free(struct sd_corr_space_sum *a);
+
+/**
  * The time where C first falls below 1/e, by linear interpolation between
  * the two lags around it; the error propagates the errors of those two
  * values: d t* by d C_a = (t_b - t_a)(1/e - C_b)/(C_a - C_b)^2, by C_b

@@ -481,78 +481,116 @@ out:
     return st;
 }
 
-enum sd_status sd_corr_space(const struct sd_corr_snapshot *snaps, size_t n,
-                             double rmax, double dr, double *r, double *g2,
-                             double *g2_err, uint64_t *pairs, size_t *nsnap,
-                             struct sd_error *err)
+enum sd_status sd_corr_space_begin(struct sd_corr_space_sum *a, double rmax,
+                                   double dr, struct sd_error *err)
 {
-    size_t nbins, b, k;
-    double *sum = NULL, *m2 = NULL;
-    uint64_t *count = NULL;
-    enum sd_status st = SD_OK;
-    if (n == 0)
-        SD_RETURN_ERROR(err, SD_EINVAL, "no snapshots");
+    size_t b;
+    memset(a, 0, sizeof *a);
     if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax)))
         SD_RETURN_ERROR(err, SD_EINVAL,
                         "dr = %g and rmax = %g must satisfy "
                         "0 < dr <= rmax",
                         dr, rmax);
-    nbins = sd_corr_nbins(rmax, dr);
-    sum = malloc(nbins * sizeof *sum);
-    m2 = calloc(nbins, sizeof *m2);
-    count = malloc(nbins * sizeof *count);
-    if (sum == NULL || m2 == NULL || count == NULL) {
-        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                          "no memory for %zu bins", nbins);
-        goto out;
+    a->rmax = rmax;
+    a->dr = dr;
+    a->nbins = sd_corr_nbins(rmax, dr);
+    a->sum = malloc(a->nbins * sizeof *a->sum);
+    a->g2 = calloc(a->nbins, sizeof *a->g2);
+    a->m2 = calloc(a->nbins, sizeof *a->m2);
+    a->count = malloc(a->nbins * sizeof *a->count);
+    a->pairs = calloc(a->nbins, sizeof *a->pairs);
+    a->nsnap = calloc(a->nbins, sizeof *a->nsnap);
+    if (a->sum == NULL || a->g2 == NULL || a->m2 == NULL || a->count == NULL ||
+        a->pairs == NULL || a->nsnap == NULL) {
+        sd_corr_space_free(a);
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu bins",
+                        sd_corr_nbins(rmax, dr));
     }
-    for (b = 0; b < nbins; b++) {
-        r[b] = ((double)b + 0.5) * dr;
-        g2[b] = 0.0;
-        g2_err[b] = 0.0;
-        pairs[b] = 0;
-        nsnap[b] = 0;
+    for (b = 0; b < a->nbins; b++)
+        a->sum[b] = 0.0;
+    return SD_OK;
+}
+
+enum sd_status sd_corr_space_add(struct sd_corr_space_sum *a,
+                                 const struct sd_corr_snapshot *s,
+                                 struct sd_error *err)
+{
+    size_t b;
+    double var;
+    enum sd_status st =
+        sd_corr_pair_sums(s, a->rmax, a->dr, 0, a->sum, a->count, &var, err);
+    if (st != SD_OK) {
+        sd_error_prefix(err, "snapshot of step %llu",
+                        (unsigned long long)s->step);
+        return st;
     }
+    if (!(var > 0.0))
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "snapshot of step %llu: every |dv_i| is the "
+                        "same, G2(r) is undefined",
+                        (unsigned long long)s->step);
     /* Welford's running mean and sum of squares over snapshots. */
-    for (k = 0; k < n; k++) {
-        double var;
-        st = sd_corr_pair_sums(&snaps[k], rmax, dr, 0, sum, count, &var, err);
-        if (st != SD_OK) {
-            sd_error_prefix(err, "snapshot of step %llu",
-                            (unsigned long long)snaps[k].step);
-            goto out;
-        }
-        if (!(var > 0.0)) {
-            st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                              "snapshot of step %llu: every |dv_i| is the "
-                              "same, G2(r) is undefined",
-                              (unsigned long long)snaps[k].step);
-            goto out;
-        }
-        for (b = 0; b < nbins; b++) {
-            double g, delta;
-            if (count[b] == 0)
-                continue;
-            g = sum[b] / (double)count[b] / var;
-            nsnap[b]++;
-            pairs[b] += count[b];
-            delta = g - g2[b];
-            g2[b] += delta / (double)nsnap[b];
-            m2[b] += delta * (g - g2[b]);
-        }
-    }
-    for (b = 0; b < nbins; b++) {
-        if (nsnap[b] < 2) {
-            g2[b] = 0.0;
+    for (b = 0; b < a->nbins; b++) {
+        double g, delta;
+        if (a->count[b] == 0)
             continue;
-        }
-        g2_err[b] = sqrt(m2[b] / (double)(nsnap[b] - 1) / (double)nsnap[b]);
+        g = a->sum[b] / (double)a->count[b] / var;
+        a->nsnap[b]++;
+        a->pairs[b] += a->count[b];
+        delta = g - a->g2[b];
+        a->g2[b] += delta / (double)a->nsnap[b];
+        a->m2[b] += delta * (g - a->g2[b]);
     }
-out:
-    free(sum);
-    free(m2);
-    free(count);
-    return st;
+    return SD_OK;
+}
+
+void sd_corr_space_end(struct sd_corr_space_sum *a, double *r, double *g2,
+                       double *g2_err, uint64_t *pairs, size_t *nsnap)
+{
+    size_t b;
+    for (b = 0; b < a->nbins; b++) {
+        r[b] = ((double)b + 0.5) * a->dr;
+        pairs[b] = a->pairs[b];
+        nsnap[b] = a->nsnap[b];
+        g2[b] = a->nsnap[b] < 2 ? 0.0 : a->g2[b];
+        g2_err[b] = a->nsnap[b] < 2
+                        ? 0.0
+                        : sqrt(a->m2[b] / (double)(a->nsnap[b] - 1) /
+                               (double)a->nsnap[b]);
+    }
+    sd_corr_space_free(a);
+}
+
+void sd_corr_space_free(struct sd_corr_space_sum *a)
+{
+    free(a->sum);
+    free(a->g2);
+    free(a->m2);
+    free(a->count);
+    free(a->pairs);
+    free(a->nsnap);
+    memset(a, 0, sizeof *a);
+}
+
+enum sd_status sd_corr_space(const struct sd_corr_snapshot *snaps, size_t n,
+                             double rmax, double dr, double *r, double *g2,
+                             double *g2_err, uint64_t *pairs, size_t *nsnap,
+                             struct sd_error *err)
+{
+    struct sd_corr_space_sum a;
+    enum sd_status st;
+    size_t k;
+    if (n == 0)
+        SD_RETURN_ERROR(err, SD_EINVAL, "no snapshots");
+    st = sd_corr_space_begin(&a, rmax, dr, err);
+    for (k = 0; st == SD_OK && k < n; k++)
+        st = sd_corr_space_add(&a, &snaps[k], err);
+    if (st != SD_OK) {
+        sd_corr_space_free(&a);
+        return st;
+    }
+    sd_corr_space_end(&a, r, g2, g2_err, pairs, nsnap);
+    return SD_OK;
 }
 
 enum sd_status sd_corr_fit_exp(const double *x, const double *y,
@@ -643,16 +681,123 @@ out:
     return st;
 }
 
+enum sd_status sd_corr_dirs_init(struct sd_corr_dirs *d, size_t cap, size_t N,
+                                 struct sd_error *err)
+{
+    memset(d, 0, sizeof *d);
+    d->cap = cap;
+    d->N = N;
+    d->step = malloc((cap ? cap : 1) * sizeof *d->step);
+    d->t = malloc((cap ? cap : 1) * sizeof *d->t);
+    d->ux = malloc((cap * N > 0 ? cap * N : 1) * sizeof *d->ux);
+    d->uy = malloc((cap * N > 0 ? cap * N : 1) * sizeof *d->uy);
+    if (d->step == NULL || d->t == NULL || d->ux == NULL || d->uy == NULL) {
+        sd_corr_dirs_free(d);
+        SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu directions",
+                        cap * N);
+    }
+    return SD_OK;
+}
+
+enum sd_status sd_corr_dirs_add(struct sd_corr_dirs *d,
+                                const struct sd_corr_snapshot *s,
+                                struct sd_error *err)
+{
+    const size_t N = d->N, k = d->n;
+    size_t i;
+    if (k == d->cap)
+        SD_RETURN_ERROR(err, SD_EINVAL, "room for %zu snapshots only", d->cap);
+    if (s->N != N)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "snapshot of step %llu has N = "
+                        "%zu, not %zu",
+                        (unsigned long long)s->step, s->N, N);
+    d->step[k] = s->step;
+    d->t[k] = s->t;
+    /* Unit vectors n_i = dv_i/|dv_i|; (0, 0) marks dv_i = 0. */
+    for (i = 0; i < N; i++) {
+        const double vx = s->dvx[i], vy = s->dvy[i];
+        const double m = sqrt(vx * vx + vy * vy);
+        d->ux[k * N + i] = m > 0.0 ? vx / m : 0.0;
+        d->uy[k * N + i] = m > 0.0 ? vy / m : 0.0;
+    }
+    d->n = k + 1;
+    return SD_OK;
+}
+
+void sd_corr_dirs_free(struct sd_corr_dirs *d)
+{
+    free(d->step);
+    free(d->t);
+    free(d->ux);
+    free(d->uy);
+    memset(d, 0, sizeof *d);
+}
+
 enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
                             size_t min_origins, double *t, double *C,
                             double *C_err, size_t *origins, size_t *nlag,
                             struct sd_error *err)
 {
-    const size_t N = n > 0 ? snaps[0].N : 0;
-    double *ux = NULL, *uy = NULL;
-    size_t k, o, i;
+    struct sd_corr_dirs d;
+    enum sd_status st;
+    size_t k;
+    *nlag = 0;
+    if (n < 3)
+        SD_RETURN_ERROR(err, SD_EINVAL,
+                        "G2(t) needs at least 3 snapshots, "
+                        "there are %zu",
+                        n);
+    st = sd_corr_dirs_init(&d, n, snaps[0].N, err);
+    for (k = 0; st == SD_OK && k < n; k++)
+        st = sd_corr_dirs_add(&d, &snaps[k], err);
+    if (st == SD_OK)
+        st =
+            sd_corr_time_dirs(&d, min_origins, t, C, C_err, origins, nlag, err);
+    sd_corr_dirs_free(&d);
+    return st;
+}
+
+/* One lag k: the per-origin disk means of n_i(o).n_i(o + k), their mean
+ * and its standard error, and the number of origins. */
+static size_t lag_mean(const struct sd_corr_dirs *d, size_t k, double *mean,
+                       double *m2)
+{
+    const size_t N = d->N, n = d->n;
+    const double *ux = d->ux, *uy = d->uy;
+    size_t o, i, norig = 0;
+    *mean = 0.0;
+    *m2 = 0.0;
+    for (o = 0; o + k < n; o++) {
+        double c = 0.0, delta;
+        size_t used = 0;
+        for (i = 0; i < N; i++) {
+            const size_t a = o * N + i, b = (o + k) * N + i;
+            if ((ux[a] == 0.0 && uy[a] == 0.0) ||
+                (ux[b] == 0.0 && uy[b] == 0.0))
+                continue;
+            c += ux[a] * ux[b] + uy[a] * uy[b];
+            used++;
+        }
+        if (used == 0)
+            continue;
+        c /= (double)used;
+        norig++;
+        delta = c - *mean;
+        *mean += delta / (double)norig;
+        *m2 += delta * (c - *mean);
+    }
+    return norig;
+}
+
+enum sd_status sd_corr_time_dirs(const struct sd_corr_dirs *d,
+                                 size_t min_origins, double *t, double *C,
+                                 double *C_err, size_t *origins, size_t *nlag,
+                                 struct sd_error *err)
+{
+    const size_t n = d->n;
+    size_t k;
     uint64_t gap;
-    enum sd_status st = SD_OK;
     *nlag = 0;
     if (n < 3)
         SD_RETURN_ERROR(err, SD_EINVAL,
@@ -664,65 +809,23 @@ enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
                         "G2(t): a lag needs at least 2 "
                         "time origins for an error, not %zu",
                         min_origins);
-    gap = snaps[1].step - snaps[0].step;
-    for (k = 1; k < n; k++) {
-        if (snaps[k].N != N)
-            SD_RETURN_ERROR(err, SD_EINVAL,
-                            "snapshot of step %llu has N = "
-                            "%zu, not %zu",
-                            (unsigned long long)snaps[k].step, snaps[k].N, N);
-        if (snaps[k].step <= snaps[k - 1].step ||
-            snaps[k].step - snaps[k - 1].step != gap)
+    gap = d->step[1] - d->step[0];
+    for (k = 1; k < n; k++)
+        if (d->step[k] <= d->step[k - 1] || d->step[k] - d->step[k - 1] != gap)
             SD_RETURN_ERROR(err, SD_EINVAL,
                             "snapshots are not uniformly "
                             "spaced: steps %llu, %llu after a spacing of %llu",
-                            (unsigned long long)snaps[k - 1].step,
-                            (unsigned long long)snaps[k].step,
+                            (unsigned long long)d->step[k - 1],
+                            (unsigned long long)d->step[k],
                             (unsigned long long)gap);
-    }
-    ux = malloc(n * N * sizeof *ux);
-    uy = malloc(n * N * sizeof *uy);
-    if (ux == NULL || uy == NULL) {
-        st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__,
-                          "no memory for %zu directions", n * N);
-        goto out;
-    }
-    /* Unit vectors n_i = dv_i/|dv_i|; (0, 0) marks dv_i = 0. */
-    for (k = 0; k < n; k++)
-        for (i = 0; i < N; i++) {
-            const double vx = snaps[k].dvx[i], vy = snaps[k].dvy[i];
-            const double m = sqrt(vx * vx + vy * vy);
-            ux[k * N + i] = m > 0.0 ? vx / m : 0.0;
-            uy[k * N + i] = m > 0.0 ? vy / m : 0.0;
-        }
     for (k = 0; k + 1 < n; k++) {
-        /* Per-origin disk means, then their mean and standard error. */
-        double mean = 0.0, m2 = 0.0;
-        size_t norig = 0;
-        for (o = 0; o + k < n; o++) {
-            double c = 0.0, delta;
-            size_t used = 0;
-            for (i = 0; i < N; i++) {
-                const size_t a = o * N + i, b = (o + k) * N + i;
-                if ((ux[a] == 0.0 && uy[a] == 0.0) ||
-                    (ux[b] == 0.0 && uy[b] == 0.0))
-                    continue;
-                c += ux[a] * ux[b] + uy[a] * uy[b];
-                used++;
-            }
-            if (used == 0)
-                continue;
-            c /= (double)used;
-            norig++;
-            delta = c - mean;
-            mean += delta / (double)norig;
-            m2 += delta * (c - mean);
-        }
+        double mean, m2;
+        const size_t norig = lag_mean(d, k, &mean, &m2);
         /* Too few origins for a trusted mean: this lag and every longer
          * one (fewer origins still) are cut. */
         if (k > 0 && norig < min_origins)
             break;
-        t[k] = snaps[k].t - snaps[0].t;
+        t[k] = d->t[k] - d->t[0];
         if (origins != NULL)
             origins[k] = norig;
         *nlag = k + 1;
@@ -735,10 +838,7 @@ enum sd_status sd_corr_time(const struct sd_corr_snapshot *snaps, size_t n,
         C[k] = mean;
         C_err[k] = sqrt(m2 / (double)(norig - 1) / (double)norig);
     }
-out:
-    free(ux);
-    free(uy);
-    return st;
+    return SD_OK;
 }
 
 enum sd_status sd_corr_crossing(const double *t, const double *C,
@@ -1048,52 +1148,93 @@ static enum sd_status write_files(const char *dir,
     return sd_io_atomic_commit(&a, err);
 }
 
+/* The snapshots of dir one at a time, in step order: each one's G2(r)
+ * into @p space and its directions into @p dirs, then freed, so at most
+ * one snapshot is in memory. *rmax <= 0 becomes the default, min(15,
+ * L/2) of the first snapshot. */
+static enum sd_status stream(const char *dir, double *rmax, double dr,
+                             struct sd_corr_result *res,
+                             struct sd_corr_space_sum *space,
+                             struct sd_corr_dirs *dirs, struct sd_error *err)
+{
+    char **names = NULL;
+    size_t count = 0, k;
+    struct sd_corr_snapshot snap;
+    enum sd_status st = sd_corr_snapshot_list(dir, &names, &count, err);
+    if (st != SD_OK)
+        return st;
+    res->snapshots = count;
+    for (k = 0; st == SD_OK && k < count; k++) {
+        st = sd_corr_snapshot_read(names[k], &snap, err);
+        if (st != SD_OK)
+            break;
+        if (k == 0) {
+            res->N = snap.N;
+            res->L = snap.box.L;
+            if (count < 3)
+                st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                                  "%s has %zu snapshots; G2(r) and G2(t) "
+                                  "need at least 3",
+                                  dir, count);
+            /* The default range: 15 r0, well past xi at these rates, or
+             * L/2. */
+            if (*rmax <= 0.0)
+                *rmax = 15.0 < 0.5 * snap.box.L ? 15.0 : 0.5 * snap.box.L;
+            if (st == SD_OK &&
+                !(dr > 0.0 && *rmax > 0.0 && dr <= *rmax && isfinite(*rmax)))
+                st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                                  "--dr %g and --rmax %g must satisfy 0 < "
+                                  "dr <= rmax",
+                                  dr, *rmax);
+            if (st == SD_OK)
+                st = sd_corr_space_begin(space, *rmax, dr, err);
+            if (st == SD_OK)
+                st = sd_corr_dirs_init(dirs, count, snap.N, err);
+        } else if (snap.N != res->N) {
+            st = sd_error_set(err, SD_EFORMAT, __FILE__, __LINE__,
+                              "%s has N = %zu, the first snapshot %zu",
+                              names[k], snap.N, res->N);
+        }
+        if (st == SD_OK)
+            st = sd_corr_space_add(space, &snap, err);
+        if (st == SD_OK)
+            st = sd_corr_dirs_add(dirs, &snap, err);
+        sd_corr_snapshot_free(&snap);
+    }
+    sd_corr_snapshot_list_free(names, count);
+    if (st == SD_OK && (count == 0 || space->nbins == 0))
+        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
+                          "%s holds no snapshots", dir);
+    return st;
+}
+
 enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
                                FILE *log, struct sd_corr_result *res,
                                struct sd_error *err)
 {
-    struct sd_corr_snapshot *snaps = NULL;
+    struct sd_corr_space_sum space;
+    struct sd_corr_dirs dirs;
     struct work w;
     struct sd_error fe;
     size_t n = 0, nbins = 0, k;
     enum sd_status st;
     memset(res, 0, sizeof *res);
     memset(&w, 0, sizeof w);
+    memset(&space, 0, sizeof space);
+    memset(&dirs, 0, sizeof dirs);
     res->tstar_diff = res->t_cut_first = res->t_cut_last = (double)NAN;
-    st = sd_corr_snapshots_read(dir, &snaps, &n, err);
+    st = stream(dir, &rmax, dr, res, &space, &dirs, err);
     if (st != SD_OK)
-        return st;
-    res->snapshots = n;
-    res->N = snaps[0].N;
-    res->L = snaps[0].box.L;
-    if (n < 3) {
-        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                          "%s has %zu snapshots; G2(r) and G2(t) need at "
-                          "least 3",
-                          dir, n);
         goto out;
-    }
-    /* The default range: 15 r0, well past xi at these rates, or L/2. */
-    if (rmax <= 0.0)
-        rmax = 15.0 < 0.5 * snaps[0].box.L ? 15.0 : 0.5 * snaps[0].box.L;
-    if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax))) {
-        st = sd_error_set(err, SD_EINVAL, __FILE__, __LINE__,
-                          "--dr %g and --rmax %g must satisfy 0 < dr <= "
-                          "rmax",
-                          dr, rmax);
-        goto out;
-    }
+    n = dirs.n;
     res->rmax = rmax;
     res->dr = dr;
-    nbins = sd_corr_nbins(rmax, dr);
+    nbins = space.nbins;
     if (!work_alloc(&w, nbins, n)) {
         st = sd_error_set(err, SD_ENOMEM, __FILE__, __LINE__, "no memory");
         goto out;
     }
-    st = sd_corr_space(snaps, n, rmax, dr, w.r, w.g2, w.g2e, w.pairs, w.nsnap,
-                       err);
-    if (st != SD_OK)
-        goto out;
+    sd_corr_space_end(&space, w.r, w.g2, w.g2e, w.pairs, w.nsnap);
     for (k = 0; k < nbins; k++) {
         w.skip[k] = w.nsnap[k] < 2;
         res->nonpositive += !w.skip[k] && !(w.g2[k] > 0.0);
@@ -1103,15 +1244,15 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
         res->xi_ok = 1;
     else
         snprintf(res->xi_why, sizeof res->xi_why, "%s", fe.msg);
-    st = sd_corr_time(snaps, n, SD_CORR_MIN_ORIGINS, w.t, w.C, w.Ce, w.origins,
-                      &res->nlag, err);
+    st = sd_corr_time_dirs(&dirs, SD_CORR_MIN_ORIGINS, w.t, w.C, w.Ce,
+                           w.origins, &res->nlag, err);
     if (st != SD_OK)
         goto out;
     res->nlag_all = n - 1;
     res->t_kept = w.t[res->nlag - 1];
     if (res->nlag < res->nlag_all) {
         /* Uniform spacing (checked by sd_corr_time): lag k at k t(1). */
-        const double gap = snaps[1].t - snaps[0].t;
+        const double gap = dirs.t[1] - dirs.t[0];
         res->t_cut_first = (double)res->nlag * gap;
         res->t_cut_last = (double)(res->nlag_all - 1) * gap;
     }
@@ -1147,9 +1288,8 @@ enum sd_status sd_corr_analyse(const char *dir, double rmax, double dr,
     if (st == SD_OK)
         st = plot(dir, res, log, err);
 out:
-    for (k = 0; k < n; k++)
-        sd_corr_snapshot_free(&snaps[k]);
-    free(snaps);
+    sd_corr_space_free(&space);
+    sd_corr_dirs_free(&dirs);
     work_free(&w);
     return st;
 }
