@@ -10,6 +10,7 @@ paper's value).
 """
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -516,12 +517,16 @@ def renders(d, sweeps, fstars):
     d.w()
     for tag, xyz, f, what in picks:
         png = os.path.join(d.docdir, "fig1-render-%s.png" % tag)
+        # Rendered among the temporary files (its PIC.dat and PIC.gp stay
+        # there), the PNG alone moved beside the document.
+        tmp = os.path.join(d.tmp, "fig1-render-%s.png" % tag)
         r = subprocess.run([d.a.bin, "render", xyz, "color=speed", "f=%.17g" % f,
-                            "out=" + png + ".tmp.png"], capture_output=True, text=True)
+                            "out=" + tmp], capture_output=True, text=True)
         if r.returncode != 0:
             d.w("- %s: render failed: %s" % (what, r.stderr.strip()))
             continue
-        os.replace(png + ".tmp.png", png)
+        os.makedirs(d.docdir, exist_ok=True)
+        shutil.move(tmp, png)
         d.pngs.append(png)
         rel = os.path.relpath(png, os.path.dirname(os.path.abspath(d.a.doc)))
         d.w("- %s: ![%s](%s)" % (what, tag, rel))
@@ -1157,6 +1162,7 @@ def write(a, plan, stages):
     with open(tmp, "w") as fp:
         fp.write("\n".join(d.text).rstrip("\n") + "\n")
     os.replace(tmp, a.doc)
+    shutil.rmtree(d.tmp, ignore_errors=True)
     sys.stderr.write("paper_doc: wrote %s and %d plots in %s\n" % (a.doc, len(d.pngs), d.docdir))
 
 
