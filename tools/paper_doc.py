@@ -376,6 +376,8 @@ def section_header(d, runs):
         % (d.a.profile, os.path.relpath(os.path.abspath(d.out), os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), ", ".join(commits),
            len(runs), wall, wall / 3600, runs[-1].get("jobs", "?") if runs else "?",
            runs[-1].get("end", "?") if runs else "?"))
+    from reproduce_paper import commit
+    d.w("This document was written from those folders at commit %s." % commit())
     d.w()
     if getattr(d, "interrupted", 0) > 0:
         d.w("%d earlier invocation(s) were interrupted before their end: "
