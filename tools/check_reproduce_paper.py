@@ -82,7 +82,8 @@ check("expand_seeds", reproduce_paper.expand_seeds("1:3,7") == [1, 2, 3, 7])
 # its figure file does not set is refused, with its file and line.
 for body, want in (("ss.phi = 0.8\n", "may not change 'phi'"),
                    ("ss.n = 64\nnope.n = 64\n", ":2: unknown stage 'nope'"),
-                   ("fc-phi.strain = 2\n", "'strain' is not a key of fc-phi")):
+                   ("fc-phi.strain = 2\n", "'strain' is not a key of fc-phi"),
+                   ("ss.n = 64\nss.n = 128\n", ":2: ss.n is given twice")):
     path = os.path.join(reproduce_paper.PAPER_DIR, "profile-check-tmp.ini")
     with open(path, "w") as fp:
         fp.write(body)

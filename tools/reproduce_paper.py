@@ -113,6 +113,8 @@ def read_profile(name):
         if key not in figs[stage]:
             die("%s:%d: '%s' is not a key of %s's figure file, so a profile "
                 "cannot change it" % (path, no, key, stage))
+        if key in prof[stage]:
+            die("%s:%d: %s.%s is given twice" % (path, no, stage, key))
         prof[stage][key] = v
     return prof
 
