@@ -257,14 +257,19 @@ def load_flow(d, stage, name, phi, pot):
                            column(head, rows, "rms_nonaffine_speed_se"))
     fit = read_kv(os.path.join(dirp, "fit.txt"))
     c["beta"], c["sc"] = num(fit.get("hb_beta", "nan")), num(fit.get("hb_sc", "nan"))
-    c["beta_err"], c["sc_err"] = (num(fit.get("hb_beta_boot", "nan")),
-                                  num(fit.get("hb_sc_boot", "nan")))
-    c["err_kind"] = "bootstrap over packings"
-    if not fin(c["beta_err"]):
-        c["beta_err"], c["sc_err"] = (num(fit.get("hb_beta_cov", "nan")),
-                                      num(fit.get("hb_sc_cov", "nan")))
-        c["err_kind"] = "covariance (too few bootstrap refits)"
     c["chi2"], c["dof"] = num(fit.get("hb_chi2", "nan")), num(fit.get("hb_dof", "nan"))
+    # The error used: the larger of the bootstrap over packings and the
+    # covariance error scaled by sqrt(chi2/dof) when that exceeds 1 (a
+    # law the points scatter about more than their errors allow); with a
+    # handful of packings the bootstrap alone can be far too small.
+    red = c["chi2"] / c["dof"] if fin(c["chi2"]) and c["dof"] > 0 else float("nan")
+    sf = math.sqrt(max(1.0, red)) if fin(red) else 1.0
+    for q in ("beta", "sc"):
+        boot = num(fit.get("hb_%s_boot" % q, "nan"))
+        cov = num(fit.get("hb_%s_cov" % q, "nan")) * sf
+        c[q + "_boot"], c[q + "_covs"] = boot, cov
+        have = [x for x in (boot, cov) if fin(x)]
+        c[q + "_err"] = max(have) if have else float("nan")
     c["boot_ok"] = fit.get("hb_bootstrap_ok", "n/a")
     c["warnings"] = []
     sp = os.path.join(dirp, "summary.txt")
@@ -623,14 +628,21 @@ def pdf_v(c):
 
 
 def flow_table(d, cs):
-    d.w("| configuration | N | packings | β | s_c | χ²/dof | G0 [ε/r0²] | V_s [r0/t0] | p0 [ε/r0²] | s_c reduced | warnings |")
+    d.w("β and s_c carry the larger of two errors: the bootstrap over whole "
+        "packings and the covariance error, times √(χ²/dof) where that "
+        "exceeds 1; both are in the β column as (boot; cov·√(χ²/dof)). With 4 "
+        "packings the bootstrap has few distinct resamples and alone would "
+        "understate the error.")
+    d.w()
+    d.w("| configuration | N | packings | β (boot; cov·√(χ²/dof)) | s_c | χ²/dof | G0 [ε/r0²] | V_s [r0/t0] | p0 [ε/r0²] | s_c reduced | warnings |")
     d.w("|---|---|---|---|---|---|---|---|---|---|---|")
     for c in cs:
-        red = (c["sc"] / c["G0"], c["sc_err"] / c["G0"]) if c["stage"] == SS else \
-            (c["sc"] / c["p0"], c["sc_err"] / c["p0"])
+        red = (c["sc"] / c["G0"], abs(c["sc_err"] / c["G0"])) if c["stage"] == SS else \
+            (c["sc"] / c["p0"], abs(c["sc_err"] / c["p0"]))
         c["sc_red"], c["sc_red_err"] = red
         d.w("| %s | %d | %d | %s | %s | %s/%s | %s | %s | %s | %s %s | %s |" % (
-            label(c), c["n"], c["packings"], pm(c["beta"], c["beta_err"]),
+            label(c), c["n"], c["packings"], "%s (%s; %s)" % (
+                pm(c["beta"], c["beta_err"]), g(c["beta_boot"], 2), g(c["beta_covs"], 2)),
             pm(c["sc"], c["sc_err"]), g(c["chi2"]), g(c["dof"]),
             pm(c["G0"], c["G0_se"]), pm(c["Vs"], c["Vs_se"]), g(c["p0"]),
             pm(*red), "σ_c/G0" if c["stage"] == SS else "f_c/(p0 r0)",
