@@ -196,6 +196,9 @@ class Doc:
         for k in ("b", "b_err", "b_err_scaled", "A", "chi2", "dof", "p"):
             out[k] = num(out[k])
         out["n"] = len(pts)
+        # The error used: the covariance error, or the one scaled by
+        # sqrt(chi2/dof) where the points scatter more than their errors.
+        out["err"] = max(out["b_err"], num(out["b_err_scaled"]))
         return out
 
     def plot(self, name, script, series):
@@ -399,7 +402,10 @@ def section_header(d, runs):
         "(errors from the scatter over packings unless said otherwise), "
         "the plot, and a verdict — *agrees* (within 2 standard errors), "
         "*differs by k standard errors*, or *not resolved at this size* "
-        "(no error, or an error over half the paper's value). The figure "
+        "(no error, or an error over half the paper's value). Exponents of "
+        "power laws (tools/powfit, weighted least squares on the packing "
+        "errors) carry their covariance error, times √(χ²/dof) where that "
+        "exceeds 1. The figure "
         "files are docs/paper/fig*.ini; docs/paper/profile-*.ini change only "
         "sizes, seeds and run lengths.")
     d.w()
@@ -755,9 +761,9 @@ def section_fig4(d, flows):
             snames.append("%s phi = %g" % (pot, c["phi"]))
             c["sR_fit"] = fit
             if fit:
-                d.w("| %s | %s | %s/%d | %s |" % (label(c), pm(fit["b"], fit["b_err_scaled"]),
+                d.w("| %s | %s | %s/%d | %s |" % (label(c), pm(fit["b"], fit["err"]),
                                                   g(fit["chi2"]), fit["dof"],
-                                                  verdict(fit["b"], fit["b_err_scaled"], 1.0)))
+                                                  verdict(fit["b"], fit["err"], 1.0)))
             else:
                 d.w("| %s | no fit (fewer than 3 points above f_c) | – | not measured |" % label(c))
     d.w()
@@ -780,9 +786,9 @@ def section_fig4(d, flows):
         fit = d.powfit(pts)
         paper = PAPER["dv_ss" if c["stage"] == SS else "dv_srf"]
         if fit:
-            d.w("| %s | %s | %s/%d | %g | %s |" % (label(c), pm(fit["b"], fit["b_err_scaled"]),
+            d.w("| %s | %s | %s/%d | %g | %s |" % (label(c), pm(fit["b"], fit["err"]),
                                                    g(fit["chi2"]), fit["dof"], paper,
-                                                   verdict(fit["b"], fit["b_err_scaled"], paper)))
+                                                   verdict(fit["b"], fit["err"], paper)))
         if c["pot"] == "hertzian" and c in pick(flows, c["stage"], pot="hertzian"):
             series.append(pts)
             names.append(label(c))
@@ -833,10 +839,10 @@ def section_fig5(d, flows):
         fn = d.powfit([(p[1], p[2], p[3]) for p in L])
         ft = d.powfit([(p[0], p[4], p[5]) for p in L])
         fw = d.powfit([(p[1], p[4], p[5]) for p in L])
-        c["w"] = (-fw["b"], fw["b_err_scaled"]) if fw else (float("nan"),) * 2
-        c["a"] = (-fa["b"], fa["b_err_scaled"]) if fa else (float("nan"),) * 2
-        c["nu"] = (-fn["b"], fn["b_err_scaled"]) if fn else (float("nan"),) * 2
-        c["eta"] = (-ft["b"], ft["b_err_scaled"]) if ft else (float("nan"),) * 2
+        c["w"] = (-fw["b"], fw["err"]) if fw else (float("nan"),) * 2
+        c["a"] = (-fa["b"], fa["err"]) if fa else (float("nan"),) * 2
+        c["nu"] = (-fn["b"], fn["err"]) if fn else (float("nan"),) * 2
+        c["eta"] = (-ft["b"], ft["err"]) if ft else (float("nan"),) * 2
         xis = [p[2] for p in L if fin(p[2])]
         c["xi_max"] = max(xis) if xis else float("nan")
         d.w("| %s | %s | %s | %s | %s | %s–%s | %s |" % (
@@ -1079,8 +1085,8 @@ def section_supplement2(d, flows, fstars, revs):
         fit = d.powfit(b_)
         if fit:
             d.w("%s: t* ~ γ̇^b with b = %s, χ²/dof = %s/%d; against −0.93: %s." % (
-                r["pot"], pm(fit["b"], fit["b_err_scaled"]), g(fit["chi2"]), fit["dof"],
-                verdict(fit["b"], fit["b_err_scaled"], -0.93)))
+                r["pot"], pm(fit["b"], fit["err"]), g(fit["chi2"]), fit["dof"],
+                verdict(fit["b"], fit["err"], -0.93)))
         else:
             d.w("%s: no power-law fit (fewer than 3 rates with a t* and an error)." % r["pot"])
         if r["failed"]:
