@@ -66,12 +66,14 @@ x, lo, hi = paper_doc.crossing([(1, 0.0), (2, 0.25), (3, 0.75), (4, 1.0)])
 check("crossing", x == 2.5 and (lo, hi) == (2, 3), (x, lo, hi))
 check("crossing none", math.isnan(paper_doc.crossing([(1, 0.6), (2, 0.9)])[0]))
 
-# Verdicts: within 2 errors agrees; 3 errors differ; an error over half
-# the paper's value is not resolved; no error is not resolved.
+# Verdicts: more than 2 errors apart differs, whatever the error; within
+# 2 agrees, unless the error is over half the paper's value (not
+# resolved); no error is not resolved.
 check("verdict agrees", paper_doc.verdict(2.45, 0.1, 2.3).startswith("agrees (1.5"))
 check("verdict differs", paper_doc.verdict(2.6, 0.1, 2.3).startswith("differs by 3.0"))
 check("verdict wide", paper_doc.verdict(2.6, 2.0, 2.3).startswith("not resolved"))
 check("verdict none", paper_doc.verdict(2.6, float("nan"), 2.3).startswith("not resolved"))
+check("verdict wide but far", paper_doc.verdict(0.495, 0.075, 0.137).startswith("differs by 4.8"))
 
 # f = f_c + x p0 to 4 digits; seeds of a range list.
 check("fstar_rates", reproduce_paper.fstar_rates(0.002, 0.0075, "0.02,0.1")

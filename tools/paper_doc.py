@@ -156,13 +156,13 @@ def verdict(ours, err, paper):
         return "not measured"
     if not fin(err) or err <= 0:
         return "not resolved at this size (no error)"
-    if err > 0.5 * abs(paper):
-        return "not resolved at this size (error %s, over half the paper's %s)" % (
-            g(err, 2), g(paper))
     k = abs(ours - paper) / err
-    if k <= 2:
-        return "agrees (%.1f standard errors)" % k
-    return "differs by %.1f standard errors" % k
+    if k > 2:
+        return "differs by %.1f standard errors" % k
+    if err > 0.5 * abs(paper):
+        return ("not resolved at this size (within %.1f errors, but the error "
+                "%s is over half the paper's %s)" % (k, g(err, 2), g(paper)))
+    return "agrees (%.1f standard errors)" % k
 
 
 class Doc:
@@ -216,6 +216,13 @@ class Doc:
                     fp.write("\n\n")
             script = script.replace("@D%d@" % k, path)
         script = script.replace("@OUT@", png + ".tmp")
+        # Log axes labelled 1e-05, 1e-04, ... (no enhanced text for 10^k).
+        fmt = []
+        for line in script.splitlines():
+            w = line.split()
+            if w[:2] == ["set", "logscale"]:
+                fmt += ["set format %s '%%.0e'" % ax for ax in (w[2] if len(w) > 2 else "xy")]
+        script = script.replace("\nplot ", "\n" + "\n".join(fmt) + "\nplot ", 1) if fmt else script
         r = subprocess.run(["gnuplot"], input=script, text=True,
                            capture_output=True)
         if r.returncode != 0:
@@ -400,9 +407,9 @@ def section_header(d, runs):
         d.w()
     d.w("Each section: the paper's claim and number, ours with its error "
         "(errors from the scatter over packings unless said otherwise), "
-        "the plot, and a verdict — *agrees* (within 2 standard errors), "
-        "*differs by k standard errors*, or *not resolved at this size* "
-        "(no error, or an error over half the paper's value). Exponents of "
+        "the plot, and a verdict — *differs by k standard errors* (k > 2), "
+        "*agrees* (within 2), or *not resolved at this size* (no error, or "
+        "within 2 errors that are over half the paper's value). Exponents of "
         "power laws (tools/powfit, weighted least squares on the packing "
         "errors) carry their covariance error, times √(χ²/dof) where that "
         "exceeds 1. The figure "
@@ -436,7 +443,7 @@ def section_fig1(d, sweeps, flows, fstars):
     d.w()
     d.w("| φ | N | packings | converged | f_c [ε/r0] | f_c/(p0 r0) | p0 [ε/r0²] | f* (P(\\|v\\|)) [ε/r0] | f* (pressure) [ε/r0] | f_c of SRF-CPV (HB, same φ) |")
     d.w("|---|---|---|---|---|---|---|---|---|---|")
-    lo, up, win = [], [], []
+    lo, up, upp, win = [], [], [], []
     for s in sweeps:
         cpv = [c for c in flows if c["stage"] == SRF and c["pot"] == "harmonic"
                and c["phi"] == s["phi"]]
@@ -455,14 +462,17 @@ def section_fig1(d, sweeps, flows, fstars):
             fp_ = ("%s (between %s and %s)" % (g(c["fstar_p"]), g(c["fstar_p_br"][0]),
                                                g(c["fstar_p_br"][1]))
                    if fin(c["fstar_p"]) else c["fstar_p_note"])
+            if fin(c["fstar_p"]):
+                upp.append((s["phi"], c["fstar_p"], 0))
             if fin(c["fstar_v"]):
-                up.append((s["phi"], c["fstar_v"] / s["p0"][0], 0))
-                win.append((s["phi"], (c["fstar_v"] - s["fc"][0]) / s["p0"][0]))
+                up.append((s["phi"], c["fstar_v"], 0))
+                win.append((s["phi"], c["fstar_v"] - s["fc"][0],
+                            (c["fstar_v"] - s["fc"][0]) / s["p0"][0]))
         d.w("| %g | %d | %d | %d | %s | %s | %s | %s | %s | %s |" % (
             s["phi"], s["n"][0], s["packings"][0], s["converged"][0],
             pm(s["fc"][0], s["fc_se"][0]), pm(s["fc_over_p0"][0], s["fc_over_p0_se"][0]),
             g(s["p0"][0]), fv, fp_, hb))
-        lo.append((s["phi"], s["fc_over_p0"][0], s["fc_over_p0_se"][0]))
+        lo.append((s["phi"], s["fc"][0], s["fc_se"][0]))
     d.w()
     nconv = sum(s["converged"][0] for s in sweeps)
     npk = sum(s["packings"][0] for s in sweeps)
@@ -472,19 +482,29 @@ def section_fig1(d, sweeps, flows, fstars):
             % (npk - nconv, npk))
         d.w()
     if lo:
-        d.plot("fig1-phase", TERM + "set xlabel 'phi'\nset ylabel 'f/(p0 r0)'\n"
-               "set key top left\nset label 'solid' at graph 0.5, graph 0.05\n"
-               "plot '@D0@' u 1:2:3 w yerrorlines pt 7 t 'f_c (fc-sweep)'"
+        d.plot("fig1-phase", TERM + "set xlabel 'phi'\nset ylabel 'f [eps/r0]'\n"
+               "set logscale y\nset key top left\n"
+               "set label 'solid (below f_c)' at graph 0.55, graph 0.06\n"
+               "set label 'phase separation (above f*)' at graph 0.05, graph 0.8\n"
+               "plot '@D0@' u 1:2:3 w yerrorlines pt 7 t 'f_c (fc-sweep%s)'" % (
+                   ", lower bounds" if nconv < npk else "")
                + (", '@D1@' u 1:2 w lp pt 5 t 'f* (P(|v|) equal weights)'" if up else "")
-               + "\n", [[lo], [up]])
+               + (", '@D2@' u 1:2 w lp pt 9 t 'f* (half the packings p/p0 > 1.05)'"
+                  if upp else "") + "\n", [[lo], [up], [upp]])
     if len(win) >= 2:
         win.sort()
-        d.w("The liquid window (f* − f_c)/(p0 r0) from φ = %g to %g: %s. "
-            "Verdict on \"shrinks toward jamming\": %s (the window at the "
-            "smallest φ against the largest; no errors on f*, whose "
-            "resolution is the f grid above)." % (
-                win[0][0], win[-1][0], ", ".join("%s at %g" % (g(w_), p_) for p_, w_ in win),
-                "agrees" if win[0][1] < win[-1][1] else "differs (it does not shrink)"))
+        d.w("The liquid window f* − f_c (equal-probability f*) from φ = %g to "
+            "%g: %s ε/r0; in units of p0 r0: %s. Verdict on \"shrinks toward "
+            "jamming\", on the paper's axes (f in force units against φ): %s; "
+            "in units of p0 r0, which itself vanishes at jamming, it %s. The "
+            "window at the smallest φ against the largest, without errors: "
+            "f* has only the resolution of the f grid above." % (
+                win[0][0], win[-1][0],
+                ", ".join("%s at %g" % (g(w_), p_) for p_, w_, _ in win),
+                ", ".join("%s at %g" % (g(r_), p_) for p_, _, r_ in win),
+                "agrees (it shrinks)" if win[0][1] < win[-1][1] else
+                "differs (it does not shrink)",
+                "shrinks too" if win[0][2] < win[-1][2] else "grows"))
     else:
         d.w("The liquid window needs f* at two φ or more: not measured.")
     d.w()
@@ -1213,7 +1233,12 @@ def load_fstar(d, cfg, plan):
                 if not w or line.startswith("#"):
                     continue
                 if len(w) == 14 and os.path.sep in w[0]:
-                    c["runs"].append({"dir": w[0], "f": num(w[1]), "state": w[5],
+                    # mips names each run as the pipeline gave it (relative
+                    # to where it ran): found again under this folder.
+                    tag = "/%s/" % cfg["name"]
+                    rel = w[0].split(tag, 1)[1] if tag in w[0] else w[0]
+                    c["runs"].append({"dir": os.path.join(dirp, rel), "f": num(w[1]),
+                                      "state": w[5],
                                       "fast": num(w[8]), "maxpp0": num(w[9]),
                                       "sep": w[10] == "1", "aeff": num(w[11])})
                 else:
@@ -1254,7 +1279,9 @@ def fstar_numbers(c):
     if not fin(c["fstar_v"]):
         why = c["lines"].get("speed_threshold", "")
         c["fstar_note"] = "none (%s" % why.split("(", 1)[1] if "(" in why else "none"
-    flow = sorted((r["f"], r["fast"]) for r in c["runs"] if fin(r["fast"]))
+    # The bracket: the two self-forces between which the mean fast weight
+    # over the packings crosses 1/2 (the runs at one f grouped).
+    flow = [(f, m) for f, m, _, k in per_f(c["runs"], "fast") if k > 0]
     _, lo, hi = crossing(flow)
     c["fstar_v_br"] = (lo, hi)
     sep = per_f(c["runs"], None, lambda r: 1.0 if r["sep"] else 0.0)
