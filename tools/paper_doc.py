@@ -166,7 +166,7 @@ def verdict(ours, err, paper):
 
 
 class Doc:
-    def __init__(self, args, stages):
+    def __init__(self, args):
         self.a = args
         self.out = args.out
         self.docdir = args.docdir or os.path.join(os.path.dirname(
@@ -372,10 +372,6 @@ def wmean(vals):
 
 def label(c):
     return "%s φ = %g %s" % ("SS" if c["stage"] == SS else "SRF-CPV", c["phi"], c["pot"])
-
-
-def rate_name(c):
-    return "γ̇" if c["stage"] == SS else "γ̇^R"
 
 
 def section_header(d, runs):
@@ -951,7 +947,7 @@ def section_scaling(d, flows, groups):
     d.w()
 
 
-def section_supplement(d, fcn, flows):
+def section_supplement(d, fcn):
     d.w("## Supplement")
     d.w()
     d.w("### f_c(N)")
@@ -1120,7 +1116,7 @@ def section_supplement2(d, flows, fstars, revs):
                                                    "yerrorlines") + "\n", [blocks])
 
 
-def section_checks(d, flows, sweeps):
+def section_checks(d, flows):
     d.w("## What was checked, and where we may differ")
     d.w()
     d.w("Per configuration: the averaging window (run length less the "
@@ -1156,8 +1152,8 @@ def section_checks(d, flows, sweeps):
     d.w()
 
 
-def write(a, plan, stages):
-    d = Doc(a, stages)
+def write(a, plan):
+    d = Doc(a)
     runs = []
     rp = os.path.join(a.out, "run.txt")
     if not os.path.exists(rp):
@@ -1198,9 +1194,9 @@ def write(a, plan, stages):
     section_fig4(d, flows)
     section_fig5(d, flows)
     section_scaling(d, flows, groups)
-    section_supplement(d, fcn, flows)
+    section_supplement(d, fcn)
     section_supplement2(d, flows, fstars, revs)
-    section_checks(d, flows, sweeps)
+    section_checks(d, flows)
     tmp = a.doc + ".tmp"
     with open(tmp, "w") as fp:
         fp.write("\n".join(d.text).rstrip("\n") + "\n")

@@ -440,7 +440,7 @@ def main():
         cmd_dry(a)
     else:
         import paper_doc
-        paper_doc.write(a, configs(a.profile), STAGES)
+        paper_doc.write(a, configs(a.profile))
 
 
 if __name__ == "__main__":

@@ -484,7 +484,6 @@ out:
 enum sd_status sd_corr_space_begin(struct sd_corr_space_sum *a, double rmax,
                                    double dr, struct sd_error *err)
 {
-    size_t b;
     memset(a, 0, sizeof *a);
     if (!(dr > 0.0 && rmax > 0.0 && dr <= rmax && isfinite(rmax)))
         SD_RETURN_ERROR(err, SD_EINVAL,
@@ -494,7 +493,7 @@ enum sd_status sd_corr_space_begin(struct sd_corr_space_sum *a, double rmax,
     a->rmax = rmax;
     a->dr = dr;
     a->nbins = sd_corr_nbins(rmax, dr);
-    a->sum = malloc(a->nbins * sizeof *a->sum);
+    a->sum = calloc(a->nbins, sizeof *a->sum);
     a->g2 = calloc(a->nbins, sizeof *a->g2);
     a->m2 = calloc(a->nbins, sizeof *a->m2);
     a->count = malloc(a->nbins * sizeof *a->count);
@@ -506,8 +505,6 @@ enum sd_status sd_corr_space_begin(struct sd_corr_space_sum *a, double rmax,
         SD_RETURN_ERROR(err, SD_ENOMEM, "no memory for %zu bins",
                         sd_corr_nbins(rmax, dr));
     }
-    for (b = 0; b < a->nbins; b++)
-        a->sum[b] = 0.0;
     return SD_OK;
 }
 
